@@ -1,0 +1,56 @@
+cmake_minimum_required(VERSION 3.25)
+project(femxdem VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(FEMXDEM_ENABLE_TESTS "Build the doctest suite" ON)
+option(FEMXDEM_ENABLE_SANITIZERS "Build with AddressSanitizer and UBSan" OFF)
+set(FEMXDEM_KOKKOS_BACKEND "OPENMP" CACHE STRING "Kokkos backend the build must find: OPENMP or CUDA")
+
+# Kokkos: our own build from Debian's trilinos source (cmake/bootstrap.sh), never the
+# Serial-only libtrilinos-kokkos-dev. Kokkos_ROOT comes from the preset.
+find_package(Kokkos 3.4 REQUIRED)
+if(FEMXDEM_KOKKOS_BACKEND STREQUAL "OPENMP")
+  kokkos_check(DEVICES OpenMP Serial)
+elseif(FEMXDEM_KOKKOS_BACKEND STREQUAL "CUDA")
+  kokkos_check(DEVICES Cuda)
+else()
+  message(FATAL_ERROR "FEMXDEM_KOKKOS_BACKEND='${FEMXDEM_KOKKOS_BACKEND}': use OPENMP or CUDA")
+endif()
+message(STATUS "femxdem: Kokkos ${Kokkos_VERSION} from ${Kokkos_DIR}, devices: ${Kokkos_DEVICES}")
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(HDF5 REQUIRED COMPONENTS C)
+find_package(CLI11 QUIET CONFIG)
+find_package(tomlplusplus QUIET CONFIG)
+find_package(doctest QUIET CONFIG)
+
+add_library(femxdem_warnings INTERFACE)
+if(NOT FEMXDEM_KOKKOS_BACKEND STREQUAL "CUDA")
+  target_compile_options(femxdem_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow
+                                                    -Wno-unknown-pragmas)
+else()
+  target_compile_options(femxdem_warnings INTERFACE -Wall -Wextra)
+endif()
+if(FEMXDEM_ENABLE_SANITIZERS)
+  target_compile_options(femxdem_warnings INTERFACE -fsanitize=address,undefined
+                                                    -fno-omit-frame-pointer)
+  target_link_options(femxdem_warnings INTERFACE -fsanitize=address,undefined)
+endif()
+
+add_subdirectory(io)
+add_subdirectory(kernels)
+add_subdirectory(batch)
+add_subdirectory(fem)
+add_subdirectory(apps)
+if(FEMXDEM_ENABLE_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+add_subdirectory(perf)
+
+message(STATUS "femxdem summary: backend=${FEMXDEM_KOKKOS_BACKEND} tests=${FEMXDEM_ENABLE_TESTS} "
+               "sanitizers=${FEMXDEM_ENABLE_SANITIZERS} build=${CMAKE_BUILD_TYPE}")

@@ -1,0 +1,93 @@
+#!/usr/bin/env bash
+# femxdem dependency bootstrap: Debian packages + Kokkos 3.4.1 built from Debian's
+# trilinos source package. Idempotent: seconds when everything is already there.
+#
+#   cmake/bootstrap.sh            # packages + Kokkos (OpenMP+Serial) into .deps/
+#   cmake/bootstrap.sh --cuda     # additionally Kokkos (Cuda sm_90 + Serial) into .deps/
+#
+# Kokkos is never committed: the source is unpacked into .deps/src, the install trees
+# live in .deps/kokkos-openmp and .deps/kokkos-cuda (both ignored by git).
+set -euo pipefail
+here=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+deps="$here/.deps"
+want_cuda=0
+for a in "$@"; do
+  case "$a" in
+    --cuda) want_cuda=1 ;;
+    *) echo "bootstrap.sh: unknown option '$a' (known: --cuda)" >&2; exit 2 ;;
+  esac
+done
+
+log() { printf '[bootstrap] %s\n' "$*"; }
+
+# ---- Debian packages -------------------------------------------------------------
+pkgs=(build-essential cmake ninja-build pkg-config libeigen3-dev libxsimd-dev
+      libhdf5-dev doctest-dev libcli11-dev libtomlplusplus-dev libfmt-dev
+      python3-matplotlib python3-h5py python3-numpy xz-utils)
+missing=()
+for p in "${pkgs[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q 'install ok installed' || missing+=("$p")
+done
+if [ ${#missing[@]} -gt 0 ]; then
+  [ "$(id -u)" = 0 ] || { echo "bootstrap.sh: missing packages ${missing[*]}; run as root or install them" >&2; exit 1; }
+  log "installing Debian packages: ${missing[*]}"
+  export DEBIAN_FRONTEND=noninteractive
+  apt-get update -qq
+  apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+fi
+
+# ---- Kokkos source (Debian trilinos 13.2.0 source package) -----------------------
+ksrc="$deps/src/kokkos"
+if [ ! -f "$ksrc/CMakeLists.txt" ]; then
+  mkdir -p "$deps/src"
+  if ! ls "$deps"/src/trilinos_*.orig.tar.* >/dev/null 2>&1; then
+    if ! grep -rqs '^Types:.*deb-src' /etc/apt/sources.list.d/ && ! grep -qs '^deb-src' /etc/apt/sources.list; then
+      log "adding a deb-src entry for bookworm"
+      cat > /etc/apt/sources.list.d/femxdem-src.sources <<SRC
+Types: deb-src
+URIs: http://deb.debian.org/debian
+Suites: bookworm
+Components: main
+Signed-By: /usr/share/keyrings/debian-archive-keyring.gpg
+SRC
+      apt-get update -qq
+    fi
+    log "downloading trilinos source package (Kokkos 3.4.1 lives in it)"
+    (cd "$deps/src" && apt-get source --download-only -qq trilinos >/dev/null)
+  fi
+  tarball=$(ls "$deps"/src/trilinos_*.orig.tar.* | head -n1)
+  top=$( (tar -tf "$tarball" || true) | head -n1 | cut -d/ -f1)
+  log "unpacking $top/packages/kokkos from $(basename "$tarball")"
+  rm -rf "$deps/src/unpack" && mkdir -p "$deps/src/unpack"
+  tar -xf "$tarball" -C "$deps/src/unpack" "$top/packages/kokkos"
+  mv "$deps/src/unpack/$top/packages/kokkos" "$ksrc"
+  rm -rf "$deps/src/unpack"
+fi
+
+build_kokkos() { # name, cmake args...
+  local name=$1; shift
+  local prefix="$deps/kokkos-$name" bdir="$deps/build-kokkos-$name"
+  if [ -f "$prefix/lib/cmake/Kokkos/KokkosConfig.cmake" ] || [ -f "$prefix/lib64/cmake/Kokkos/KokkosConfig.cmake" ]; then
+    return 0
+  fi
+  log "building Kokkos ($name) into $prefix"
+  rm -rf "$bdir"
+  cmake -S "$ksrc" -B "$bdir" -G Ninja -DCMAKE_BUILD_TYPE=Release \
+        -DCMAKE_INSTALL_PREFIX="$prefix" -DCMAKE_CXX_STANDARD=17 \
+        -DKokkos_ENABLE_SERIAL=ON "$@" > "$bdir.log" 2>&1 || { tail -30 "$bdir.log"; exit 1; }
+  cmake --build "$bdir" -j "$(nproc)" >> "$bdir.log" 2>&1 || { tail -30 "$bdir.log"; exit 1; }
+  cmake --install "$bdir" >> "$bdir.log" 2>&1
+  rm -rf "$bdir"
+}
+
+build_kokkos openmp -DKokkos_ENABLE_OPENMP=ON
+
+if [ "$want_cuda" = 1 ]; then
+  "$here/cmake/kokkos-cuda13-patch.sh" "$ksrc" "$deps/src/kokkos-cuda"
+  ksrc="$deps/src/kokkos-cuda" build_kokkos_cuda=1
+  ksrc_saved=$ksrc
+  build_kokkos cuda -DKokkos_ENABLE_CUDA=ON -DKokkos_ARCH_AMPERE80=OFF \
+        -DKokkos_ENABLE_CUDA_LAMBDA=ON \
+        -DCMAKE_CXX_COMPILER="$ksrc_saved/bin/nvcc_wrapper"
+fi
+log "ok: Kokkos OpenMP at $deps/kokkos-openmp"

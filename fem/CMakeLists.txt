@@ -1,0 +1,1 @@
+# fem/: Q8 finite-strain FEM; never sees a particle.

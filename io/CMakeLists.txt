@@ -1,0 +1,6 @@
+# io/: checked HDF5 access shared by batch/ and fem/ (no physics here).
+add_library(femxdem_io Hdf5File.cpp)
+add_library(femxdem::io ALIAS femxdem_io)
+target_include_directories(femxdem_io PUBLIC ${PROJECT_SOURCE_DIR})
+target_include_directories(femxdem_io SYSTEM PRIVATE ${HDF5_INCLUDE_DIRS})
+target_link_libraries(femxdem_io PRIVATE ${HDF5_C_LIBRARIES} femxdem_warnings)
