@@ -1,1 +1,6 @@
-# tests/
+# tests/: doctest suites, run through CTest.
+find_package(doctest REQUIRED CONFIG)
+include(doctest)
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/fem/CMakeLists.txt)
+  add_subdirectory(fem)
+endif()
