@@ -11,6 +11,7 @@ int main(int argc, char** argv) {
                "Desrues)"};
   app.require_subcommand(1);
   app.set_version_flag("--version", "femxdem 0.1.0");
+  app.set_config("--config", "", "TOML file with any of the options (sections per subcommand)");
   femxdem::apps::addRevCommands(app);
   femxdem::apps::addFemCommands(app);
   try {

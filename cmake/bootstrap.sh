@@ -83,11 +83,27 @@ build_kokkos() { # name, cmake args...
 build_kokkos openmp -DKokkos_ENABLE_OPENMP=ON
 
 if [ "$want_cuda" = 1 ]; then
-  "$here/cmake/kokkos-cuda13-patch.sh" "$ksrc" "$deps/src/kokkos-cuda"
-  ksrc="$deps/src/kokkos-cuda" build_kokkos_cuda=1
-  ksrc_saved=$ksrc
-  build_kokkos cuda -DKokkos_ENABLE_CUDA=ON -DKokkos_ARCH_AMPERE80=OFF \
-        -DKokkos_ENABLE_CUDA_LAMBDA=ON \
-        -DCMAKE_CXX_COMPILER="$ksrc_saved/bin/nvcc_wrapper"
+  # Kokkos 3.4.1 predates CUDA 13 and Hopper: build from a patched copy of the source
+  # (cmake/kokkos-cuda13-patch.sh: half_t -> float, cudaMemPrefetchAsync signature,
+  # new Kokkos_ARCH_HOPPER90 = sm_90, nvcc_wrapper default arch sm_90). The copy's
+  # nvcc_wrapper is the C++ compiler; it is installed as kokkos-cuda/bin/nvcc_wrapper
+  # and must be the CMAKE_CXX_COMPILER of downstream builds too.
+  cprefix="$deps/kokkos-cuda"
+  if [ ! -f "$cprefix/lib/cmake/Kokkos/KokkosConfig.cmake" ] && [ ! -f "$cprefix/lib64/cmake/Kokkos/KokkosConfig.cmake" ]; then
+    if ! command -v nvcc >/dev/null 2>&1; then
+      [ -x /usr/local/cuda/bin/nvcc ] || { echo "bootstrap.sh: --cuda needs nvcc (CUDA 13) on PATH or in /usr/local/cuda/bin" >&2; exit 1; }
+      export PATH="/usr/local/cuda/bin:$PATH"
+    fi
+    log "preparing CUDA 13 patched Kokkos source in $deps/src/kokkos-cuda"
+    "$here/cmake/kokkos-cuda13-patch.sh" "$ksrc" "$deps/src/kokkos-cuda" >/dev/null
+    ksrc="$deps/src/kokkos-cuda"
+    build_kokkos cuda -DKokkos_ENABLE_CUDA=ON -DKokkos_ENABLE_CUDA_LAMBDA=ON \
+          -DKokkos_ARCH_HOPPER90=ON \
+          -DCMAKE_CXX_COMPILER="$ksrc/bin/nvcc_wrapper"
+    ksrc="$deps/src/kokkos"
+  fi
 fi
 log "ok: Kokkos OpenMP at $deps/kokkos-openmp"
+if [ "$want_cuda" = 1 ]; then
+  log "ok: Kokkos Cuda (sm_90) at $deps/kokkos-cuda (CXX compiler: $deps/kokkos-cuda/bin/nvcc_wrapper)"
+fi

@@ -1,0 +1,365 @@
+#pragma once
+// One kernel launch advances every active REV of a batch through many DEM steps
+// (DESIGN §5): one team per REV (one thread on the CPU backends, a thread block on Cuda).
+// Each step: cell update (imposed rate or stress servo) -> neighbour rebuild when the skin
+// is used up -> contact forces and Love-Weber stress (eq. 2) -> leapfrog integration with
+// local damping -> equilibrium check every `checkEvery` steps. A REV that reaches
+// equilibrium leaves the loop and costs nothing in later launches.
+#include "batch/RevBatchData.hpp"
+#include "kernels/CohesiveContactLaw.hpp"
+#include "kernels/PeriodicCell.hpp"
+
+#include <type_traits>
+
+namespace femxdem::batch {
+
+// Sums reduced over a REV's particles in one step.
+template <class Real> struct StepSums {
+  Real s[4] = {0, 0, 0, 0}; // sum of f (x) l, row-major
+  Real sumFn = 0;           // sum |f_n| over touching contacts
+  Real contacts = 0;
+  Real netForce = 0;        // sum |net force| + |torque| / r over particles
+  KOKKOS_INLINE_FUNCTION StepSums& operator+=(const StepSums& o) {
+    for (int c = 0; c < 4; ++c) s[c] += o.s[c];
+    sumFn += o.sumFn, contacts += o.contacts, netForce += o.netForce;
+    return *this;
+  }
+  KOKKOS_INLINE_FUNCTION void operator+=(const volatile StepSums& o) volatile {
+    for (int c = 0; c < 4; ++c) s[c] += o.s[c];
+    sumFn += o.sumFn, contacts += o.contacts, netForce += o.netForce;
+  }
+};
+
+// On the CPU backends a team is one thread: plain adds; on Cuda, atomics.
+template <class Exec> struct TeamIsOneThread : std::true_type {};
+#ifdef KOKKOS_ENABLE_CUDA
+template <> struct TeamIsOneThread<Kokkos::Cuda> : std::false_type {};
+#endif
+
+template <class Exec, class Real> struct DemAdvanceKernel {
+  using Views = RevBatchViews<typename Exec::memory_space, Real>;
+  using Member = typename Kokkos::TeamPolicy<Exec>::member_type;
+  using M2 = kernels::Mat2<Real>;
+  static constexpr bool kSerialTeam = TeamIsOneThread<Exec>::value;
+  static constexpr int kMaxNeighbours = 24; // compile-time cap of the per-particle list
+
+  Views v;
+  kernels::CohesiveContactLaw<Real> law;
+  Real dt;
+  Real damping;
+  Real skin;
+  Real servoGain;    // d(F)/dt per unit stress error
+  Real servoMaxRate; // cap on |dF/dt| of a servo component
+  Real unbalancedTol;
+  Real stressTolAbs;
+  int maxNeighbours;
+  int checkEvery;
+  int stepsPerLaunch;
+
+  template <class T> KOKKOS_INLINE_FUNCTION static void add(T& dst, T val) {
+    if constexpr (kSerialTeam) {
+      dst += val;
+    } else {
+      Kokkos::atomic_add(&dst, val);
+    }
+  }
+
+  KOKKOS_INLINE_FUNCTION M2 load(const typename Views::template PerItem<Real>& a, int rev) const {
+    return {a(rev, 0), a(rev, 1), a(rev, 2), a(rev, 3)};
+  }
+  KOKKOS_INLINE_FUNCTION static void store(const typename Views::template PerItem<Real>& a,
+                                           int rev, const M2& m) {
+    a(rev, 0) = m.xx, a(rev, 1) = m.xy, a(rev, 2) = m.yx, a(rev, 3) = m.yy;
+  }
+
+  // Cell list in reduced coordinates, then each particle's half list (j > i) with the
+  // history of pairs that were already listed carried over (DESIGN §2: f_t and the
+  // cohesion flag survive rebuilds).
+  KOKKOS_INLINE_FUNCTION void rebuild(const Member& team, int rev, int n, const M2& H) const {
+    using Kokkos::Experimental::sqrt;
+    Real w1, w2;
+    kernels::perpendicularWidths(H, w1, w2);
+    const Real rc = 2 * v.maxRadius(rev) + skin;
+    if (rc > Real(0.5) * (w1 < w2 ? w1 : w2)) {
+      Kokkos::single(Kokkos::PerTeam(team), [&]() { v.errorFlags(rev) |= kCellTooSmall; });
+      return;
+    }
+    int nb1 = static_cast<int>(w1 / rc), nb2 = static_cast<int>(w2 / rc);
+    if (nb1 < 3) nb1 = 1;
+    if (nb2 < 3) nb2 = 1;
+    while (nb1 * nb2 > static_cast<int>(v.binCount.extent(1))) {
+      if (nb1 >= nb2) nb1 = nb1 - 1 < 3 ? 1 : nb1 - 1;
+      else nb2 = nb2 - 1 < 3 ? 1 : nb2 - 1;
+    }
+    const int nbins = nb1 * nb2;
+    Kokkos::parallel_for(Kokkos::TeamThreadRange(team, nbins),
+                         [&](int b) { v.binCount(rev, b) = 0; });
+    team.team_barrier();
+    Kokkos::parallel_for(Kokkos::TeamThreadRange(team, n), [&](int i) {
+      int b1 = static_cast<int>(v.sx(rev, i) * nb1), b2 = static_cast<int>(v.sy(rev, i) * nb2);
+      b1 = b1 >= nb1 ? nb1 - 1 : b1;
+      b2 = b2 >= nb2 ? nb2 - 1 : b2;
+      const int b = b1 + nb1 * b2;
+      v.binOf(rev, i) = b;
+      add(v.binCount(rev, b), 1);
+    });
+    team.team_barrier();
+    Kokkos::single(Kokkos::PerTeam(team), [&]() {
+      int run = 0;
+      for (int b = 0; b < nbins; ++b) {
+        v.binStart(rev, b) = run;
+        run += v.binCount(rev, b);
+        v.binCount(rev, b) = 0;
+      }
+    });
+    team.team_barrier();
+    Kokkos::parallel_for(Kokkos::TeamThreadRange(team, n), [&](int i) {
+      const int b = v.binOf(rev, i);
+      int slot;
+      if constexpr (kSerialTeam) {
+        slot = v.binCount(rev, b)++;
+      } else {
+        slot = Kokkos::atomic_fetch_add(&v.binCount(rev, b), 1);
+      }
+      v.binList(rev, v.binStart(rev, b) + slot) = i;
+    });
+    team.team_barrier();
+    Kokkos::parallel_for(Kokkos::TeamThreadRange(team, n), [&](int i) {
+      const int base = i * maxNeighbours;
+      int oldJ[kMaxNeighbours];
+      Real oldFt[kMaxNeighbours];
+      std::uint8_t oldFlag[kMaxNeighbours];
+      const int oldCount = v.nbCount(rev, i);
+      for (int k = 0; k < oldCount; ++k) {
+        oldJ[k] = v.nbJ(rev, base + k);
+        oldFt[k] = v.nbFt(rev, base + k);
+        oldFlag[k] = v.nbFlag(rev, base + k);
+      }
+      const Real si = v.sx(rev, i), ti = v.sy(rev, i), ri = v.radius(rev, i);
+      const int b = v.binOf(rev, i), b1 = b % nb1, b2 = b / nb1;
+      const int lo1 = nb1 == 1 ? 0 : -1, hi1 = nb1 == 1 ? 0 : 1;
+      const int lo2 = nb2 == 1 ? 0 : -1, hi2 = nb2 == 1 ? 0 : 1;
+      int count = 0;
+      bool overflow = false;
+      for (int d2 = lo2; d2 <= hi2; ++d2) {
+        const int c2 = (b2 + d2 + nb2) % nb2;
+        for (int d1 = lo1; d1 <= hi1; ++d1) {
+          const int c = (b1 + d1 + nb1) % nb1 + nb1 * c2;
+          const int start = v.binStart(rev, c), end = start + v.binCount(rev, c);
+          for (int p = start; p < end; ++p) {
+            const int j = v.binList(rev, p);
+            if (j <= i) continue;
+            const Real dsx = kernels::minimumImage(v.sx(rev, j) - si);
+            const Real dsy = kernels::minimumImage(v.sy(rev, j) - ti);
+            Real lx, ly;
+            H.apply(dsx, dsy, lx, ly);
+            const Real reach = ri + v.radius(rev, j) + skin;
+            if (lx * lx + ly * ly >= reach * reach) continue;
+            if (count >= maxNeighbours) {
+              overflow = true;
+              continue;
+            }
+            Real ft = 0;
+            std::uint8_t flag = 0;
+            for (int k = 0; k < oldCount; ++k)
+              if (oldJ[k] == j) {
+                ft = oldFt[k];
+                flag = oldFlag[k];
+                break;
+              }
+            v.nbJ(rev, base + count) = j;
+            v.nbFt(rev, base + count) = ft;
+            v.nbFlag(rev, base + count) = flag;
+            ++count;
+          }
+        }
+      }
+      v.nbCount(rev, i) = count;
+      v.sxBuild(rev, i) = si;
+      v.syBuild(rev, i) = ti;
+      if (overflow) v.errorFlags(rev) |= kNeighbourOverflow; // benign race: same value
+    });
+    team.team_barrier();
+  }
+
+  KOKKOS_INLINE_FUNCTION void operator()(const Member& team) const {
+    using Kokkos::Experimental::fabs;
+    using Kokkos::Experimental::sqrt;
+    const int rev = team.league_rank();
+    int phase = v.phase(rev);
+    if (phase == 0 || v.errorFlags(rev) != 0) return;
+    const int n = v.numParticles(rev);
+    const int mask = v.stressMask(rev);
+    M2 F = load(v.cellF, rev);
+    const M2 H0 = load(v.cellH0, rev), rate = load(v.rateF, rev), Fend = load(v.targetF, rev);
+    const M2 target = load(v.targetStress, rev);
+    M2 HBuild = load(v.cellHBuild, rev);
+    M2 sigma = load(v.stress, rev);
+    std::int64_t stepsLeft = v.stepsLeft(rev), taken = v.stepsTaken(rev);
+    Real unbalanced = v.unbalanced(rev);
+    int errors = 0;
+
+    for (int step = 0; step < stepsPerLaunch; ++step) {
+      // Cell: imposed rate on strain-controlled components while deforming, a first-order
+      // servo on stress-controlled ones (compression positive: too little compression,
+      // sigma < target, shrinks the cell).
+      M2 Fdot;
+      for (int c = 0; c < 4; ++c) {
+        if (mask & (1 << c)) {
+          Real r = servoGain * (sigma[c] - target[c]);
+          r = r > servoMaxRate ? servoMaxRate : (r < -servoMaxRate ? -servoMaxRate : r);
+          Fdot[c] = r;
+        } else {
+          Fdot[c] = phase == 1 ? rate[c] : Real(0);
+        }
+      }
+      F = F + Fdot * dt;
+      if (phase == 1 && --stepsLeft <= 0) {
+        for (int c = 0; c < 4; ++c)
+          if (!(mask & (1 << c))) F[c] = Fend[c]; // land exactly on the target
+        phase = 2;
+      }
+      const M2 H = F * H0, Hinv = H.inverse(), Hdot = Fdot * H0;
+
+      // Neighbour list: rebuilt when a particle moved more than the skin allows, or when
+      // the cell deformed enough to change pair distances by that much.
+      const M2 relCell = H * HBuild.inverse() - M2::identity();
+      const Real cellShift = relCell.frobenius() * (2 * v.maxRadius(rev) + skin);
+      team.team_barrier();
+      if (v.rebuildFlag(rev) || cellShift > Real(0.5) * skin) {
+        team.team_barrier();
+        rebuild(team, rev, n, H);
+        HBuild = H;
+        Kokkos::single(Kokkos::PerTeam(team), [&]() { v.rebuildFlag(rev) = 0; });
+        team.team_barrier();
+        if (v.errorFlags(rev) != 0) break;
+      }
+      const Real cellShiftNow =
+          (H * HBuild.inverse() - M2::identity()).frobenius() * (2 * v.maxRadius(rev) + skin);
+      const Real dispLimit2 = (Real(0.45) * skin - Real(0.5) * cellShiftNow) *
+                              (Real(0.45) * skin - Real(0.5) * cellShiftNow);
+
+      Kokkos::parallel_for(Kokkos::TeamThreadRange(team, n), [&](int i) {
+        v.fx(rev, i) = 0, v.fy(rev, i) = 0, v.torque(rev, i) = 0;
+      });
+      team.team_barrier();
+
+      StepSums<Real> sums;
+      Kokkos::parallel_reduce(
+          Kokkos::TeamThreadRange(team, n),
+          [&](int i, StepSums<Real>& acc) {
+            const int base = i * maxNeighbours, count = v.nbCount(rev, i);
+            const Real si = v.sx(rev, i), ti = v.sy(rev, i), ri = v.radius(rev, i);
+            const Real vxi = v.vx(rev, i), vyi = v.vy(rev, i), wi = v.omega(rev, i);
+            Real fxi = 0, fyi = 0, tqi = 0;
+            for (int k = 0; k < count; ++k) {
+              const int j = v.nbJ(rev, base + k);
+              const Real dsx = kernels::minimumImage(v.sx(rev, j) - si);
+              const Real dsy = kernels::minimumImage(v.sy(rev, j) - ti);
+              Real lx, ly;
+              H.apply(dsx, dsy, lx, ly);
+              const Real rj = v.radius(rev, j);
+              const Real d = sqrt(lx * lx + ly * ly);
+              const Real delta = d - ri - rj;
+              if (delta > Real(0)) { // open: history and cohesion lost for good
+                v.nbFt(rev, base + k) = 0;
+                v.nbFlag(rev, base + k) = 0;
+                continue;
+              }
+              const Real nx = lx / d, ny = ly / d, tx = -ny, ty = nx;
+              // Relative velocity of j's contact point w.r.t. i's: fluctuations, the affine
+              // field Hdot ds across the branch, and the spins (omega x r).
+              Real ax, ay;
+              Hdot.apply(dsx, dsy, ax, ay);
+              const Real rvx = v.vx(rev, j) - vxi + ax, rvy = v.vy(rev, j) - vyi + ay;
+              const Real vt = rvx * tx + rvy * ty - wi * ri - v.omega(rev, j) * rj;
+              const auto res =
+                  law(delta, vt * dt, v.nbFt(rev, base + k), (v.nbFlag(rev, base + k) & 1) != 0);
+              v.nbFt(rev, base + k) = res.ft;
+              v.nbFlag(rev, base + k) = res.cohesive ? 1 : 0;
+              // Force on j: +fn n - ft t; on i the opposite. Torque on both: +r ft.
+              const Real fjx = res.fn * nx - res.ft * tx, fjy = res.fn * ny - res.ft * ty;
+              fxi -= fjx, fyi -= fjy, tqi += ri * res.ft;
+              add(v.fx(rev, j), fjx);
+              add(v.fy(rev, j), fjy);
+              add(v.torque(rev, j), rj * res.ft);
+              acc.s[0] += fjx * lx, acc.s[1] += fjx * ly;
+              acc.s[2] += fjy * lx, acc.s[3] += fjy * ly;
+              acc.sumFn += fabs(res.fn);
+              acc.contacts += 1;
+            }
+            add(v.fx(rev, i), fxi);
+            add(v.fy(rev, i), fyi);
+            add(v.torque(rev, i), tqi);
+          },
+          Kokkos::Sum<StepSums<Real>>(sums));
+      team.team_barrier();
+      const Real area = fabs(H.det());
+      for (int c = 0; c < 4; ++c) sigma[c] = sums.s[c] / area; // eq. (2)
+
+      StepSums<Real> motion;
+      Kokkos::parallel_reduce(
+          Kokkos::TeamThreadRange(team, n),
+          [&](int i, StepSums<Real>& acc) {
+            Real Fx = v.fx(rev, i), Fy = v.fy(rev, i), T = v.torque(rev, i);
+            const Real ri = v.radius(rev, i);
+            acc.netForce += sqrt(Fx * Fx + Fy * Fy) + fabs(T) / ri;
+            Real vxi = v.vx(rev, i), vyi = v.vy(rev, i), wi = v.omega(rev, i);
+            // Cundall local damping: each generalised force loses the fraction `damping` of
+            // its magnitude against the current velocity (no effect on static states).
+            Fx -= damping * fabs(Fx) * (vxi > 0 ? Real(1) : (vxi < 0 ? Real(-1) : Real(0)));
+            Fy -= damping * fabs(Fy) * (vyi > 0 ? Real(1) : (vyi < 0 ? Real(-1) : Real(0)));
+            T -= damping * fabs(T) * (wi > 0 ? Real(1) : (wi < 0 ? Real(-1) : Real(0)));
+            vxi += Fx * v.invMass(rev, i) * dt;
+            vyi += Fy * v.invMass(rev, i) * dt;
+            wi += T * v.invInertia(rev, i) * dt;
+            v.vx(rev, i) = vxi, v.vy(rev, i) = vyi, v.omega(rev, i) = wi;
+            Real dsx, dsy;
+            Hinv.apply(vxi * dt, vyi * dt, dsx, dsy);
+            const Real sxi = kernels::wrapUnit(v.sx(rev, i) + dsx);
+            const Real syi = kernels::wrapUnit(v.sy(rev, i) + dsy);
+            v.sx(rev, i) = sxi, v.sy(rev, i) = syi;
+            Real mx, my;
+            H.apply(kernels::minimumImage(sxi - v.sxBuild(rev, i)),
+                    kernels::minimumImage(syi - v.syBuild(rev, i)), mx, my);
+            if (mx * mx + my * my > dispLimit2) v.rebuildFlag(rev) = 1;
+          },
+          Kokkos::Sum<StepSums<Real>>(motion));
+      ++taken;
+      const Real meanFn = sums.contacts > 0 ? sums.sumFn / sums.contacts : Real(0);
+      unbalanced = meanFn > 0 ? (motion.netForce / n) / meanFn : Real(1e30);
+      if (!(motion.netForce == motion.netForce) || !(sigma.xx == sigma.xx)) {
+        errors |= kDiverged;
+        break;
+      }
+      if (phase == 2 && taken % checkEvery == 0 && unbalanced < unbalancedTol) {
+        bool ok = true;
+        for (int c = 0; c < 4; ++c)
+          if ((mask & (1 << c)) && fabs(sigma[c] - target[c]) > stressTolAbs) ok = false;
+        if (ok) {
+          phase = 0;
+          break;
+        }
+      }
+    }
+    team.team_barrier();
+    Kokkos::single(Kokkos::PerTeam(team), [&]() {
+      store(v.cellF, rev, F);
+      store(v.cellHBuild, rev, HBuild);
+      store(v.stress, rev, sigma);
+      v.phase(rev) = phase;
+      v.stepsLeft(rev) = stepsLeft;
+      v.stepsTaken(rev) = taken;
+      v.unbalanced(rev) = unbalanced;
+      v.errorFlags(rev) |= errors;
+    });
+  }
+};
+
+} // namespace femxdem::batch
+
+namespace Kokkos {
+template <class Real> struct reduction_identity<femxdem::batch::StepSums<Real>> {
+  KOKKOS_FORCEINLINE_FUNCTION static femxdem::batch::StepSums<Real> sum() { return {}; }
+};
+} // namespace Kokkos

@@ -1,0 +1,489 @@
+#include "batch/RevBatch.hpp"
+
+#include "batch/DemAdvanceKernel.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <sstream>
+
+namespace femxdem::batch {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+template <class T> using HostRow = Kokkos::View<T*, Kokkos::HostSpace, Kokkos::MemoryUnmanaged>;
+
+// Copy one REV's row of a (rev, item) View to or from a host vector.
+template <class V> auto downloadRow(const V& v, int rev, std::size_t count) {
+  using T = typename V::non_const_value_type;
+  std::vector<T> out(v.extent(1));
+  auto row = Kokkos::subview(v, rev, Kokkos::ALL());
+  Kokkos::deep_copy(HostRow<T>(out.data(), out.size()), row);
+  out.resize(count);
+  return out;
+}
+template <class V, class T> void uploadRow(const V& v, int rev, std::vector<T> data) {
+  data.resize(v.extent(1), T{});
+  auto row = Kokkos::subview(v, rev, Kokkos::ALL());
+  Kokkos::deep_copy(row, HostRow<T>(data.data(), data.size()));
+}
+template <class V> auto downloadAll(const V& v) {
+  auto h = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), v);
+  return h;
+}
+
+bool finite4(const std::array<double, 4>& a) {
+  return std::all_of(a.begin(), a.end(), [](double x) { return std::isfinite(x); });
+}
+
+std::array<double, 4> mul(const std::array<double, 4>& a, const std::array<double, 4>& b) {
+  return {a[0] * b[0] + a[1] * b[2], a[0] * b[1] + a[1] * b[3], a[2] * b[0] + a[3] * b[2],
+          a[2] * b[1] + a[3] * b[3]};
+}
+std::array<double, 4> inverse(const std::array<double, 4>& a) {
+  const double d = a[0] * a[3] - a[1] * a[2];
+  return {a[3] / d, -a[1] / d, -a[2] / d, a[0] / d};
+}
+
+} // namespace
+
+template <class ExecSpace> struct RevBatch<ExecSpace>::Impl {
+  using Views = RevBatchViews<typename ExecSpace::memory_space, double>;
+  Views cur, committed;
+  bool hasCommit = false;
+  double mu = 0.5;
+  bool cohesionOnNew = false;
+  double minMass = 0;
+  double maxCellSize = 0;
+  std::vector<int> particleCount;
+};
+
+template <class ExecSpace>
+RevBatch<ExecSpace>::RevBatch(const Config& config, ExecSpace space)
+    : config_(config), space_(space), impl_(std::make_unique<Impl>()) {
+  const auto& c = config_.controls;
+  const auto& p = config_.params;
+  auto positive = [](double x) { return std::isfinite(x) && x > 0; };
+  if (config_.numRevs < 1) throw RevBatchError("RevBatch: numRevs must be at least 1");
+  if (config_.maxParticles < 2) throw RevBatchError("RevBatch: maxParticles must be at least 2");
+  if (config_.maxNeighbours < 4 ||
+      config_.maxNeighbours > DemAdvanceKernel<ExecSpace, double>::kMaxNeighbours)
+    throw RevBatchError("RevBatch: maxNeighbours must be in [4, 24]");
+  if (!positive(p.sigma0) || !positive(p.kappa) || !positive(p.knOverKt) || !positive(p.density))
+    throw RevBatchError("RevBatch: sigma0, kappa, kn_kt and density must be positive numbers");
+  if (!(p.mu >= 0) || !(p.pstar >= 0) || !std::isfinite(p.mu) || !std::isfinite(p.pstar))
+    throw RevBatchError("RevBatch: mu and pstar must be finite and non-negative");
+  if (!positive(c.dtFactor) || c.dtFactor > DemControls::kMaxDtFactor) {
+    std::ostringstream m;
+    m << "time step factor " << c.dtFactor << " is outside (0, " << DemControls::kMaxDtFactor
+      << "]: dt = factor * sqrt(m_min / k) must stay under the stability limit of the "
+         "contact springs; use --dt-factor 0.2";
+    throw RevBatchError(m.str());
+  }
+  if (!(c.localDamping >= 0 && c.localDamping < 1))
+    throw RevBatchError("local damping must be in [0, 1)");
+  if (!positive(c.inertialNumber) || c.inertialNumber > 1e-2)
+    throw RevBatchError("inertial number must be in (0, 1e-2]; quasi-static needs < 1e-4");
+  if (!positive(c.unbalancedTol) || !positive(c.stressTol) || c.checkEvery < 1 ||
+      c.stepsPerLaunch < 1 || !positive(c.skin) || !positive(c.servoTransits) ||
+      !positive(c.maxServoInertial))
+    throw RevBatchError("DEM controls: tolerances, skin, servo and step counts must be positive");
+  impl_->mu = p.mu;
+  impl_->cur.allocate(config_.numRevs, config_.maxParticles, config_.maxNeighbours);
+  impl_->particleCount.assign(config_.numRevs, 0);
+  auto H = downloadAll(impl_->cur.cellF);
+  for (int r = 0; r < config_.numRevs; ++r) H(r, 0) = H(r, 3) = 1;
+  Kokkos::deep_copy(impl_->cur.cellF, H);
+  Kokkos::deep_copy(impl_->cur.cellH0, H);
+  Kokkos::deep_copy(impl_->cur.cellHBuild, H);
+}
+
+template <class ExecSpace> RevBatch<ExecSpace>::~RevBatch() = default;
+
+template <class ExecSpace> double RevBatch<ExecSpace>::strainRate() const {
+  const auto& p = config_.params;
+  return config_.controls.inertialNumber * std::sqrt(p.sigma0 / p.density) / p.meanDiameter;
+}
+
+template <class ExecSpace> void RevBatch<ExecSpace>::checkRev(int rev) const {
+  if (rev < 0 || rev >= config_.numRevs) {
+    std::ostringstream m;
+    m << "REV index " << rev << " outside the batch of " << config_.numRevs;
+    throw RevBatchError(m.str());
+  }
+}
+
+template <class ExecSpace> void RevBatch<ExecSpace>::load(int rev, const RevState& s) {
+  checkRev(rev);
+  const int n = s.numParticles();
+  const auto& p = config_.params;
+  std::ostringstream where;
+  where << "REV " << rev << ": ";
+  if (n < 2) throw RevBatchError(where.str() + "needs at least 2 particles");
+  if (n > config_.maxParticles) {
+    std::ostringstream m;
+    m << where.str() << n << " particles exceed the batch capacity " << config_.maxParticles;
+    throw RevBatchError(m.str());
+  }
+  if (s.x.size() != s.r.size() || s.y.size() != s.r.size())
+    throw RevBatchError(where.str() + "x, y and r must have the same length");
+  auto close = [](double a, double b) { return std::abs(a - b) <= 1e-9 * std::abs(b); };
+  if (!close(s.params.kn(), p.kn()) || !close(s.params.kt(), p.kt()) ||
+      !close(s.params.sigma0, p.sigma0) || std::abs(s.params.fc() - p.fc()) > 1e-9 * p.sigma0)
+    throw RevBatchError(where.str() + "contact parameters (kn, kt, sigma0, fc) differ from "
+                                      "the batch's; all REVs of a batch share them");
+  if (!finite4(s.H) || !finite4(s.H0) || !finite4(s.F))
+    throw RevBatchError(where.str() + "cell matrices contain NaN or infinity");
+  const double det = s.H[0] * s.H[3] - s.H[1] * s.H[2];
+  if (!(det > 0)) throw RevBatchError(where.str() + "cell matrix H must have a positive determinant");
+  const auto Hinv = inverse(s.H);
+  std::vector<double> sx(n), sy(n), invM(n), invI(n), vx(n, 0), vy(n, 0), w(n, 0);
+  double rmax = 0;
+  for (int i = 0; i < n; ++i) {
+    if (!(s.r[i] > 0) || !std::isfinite(s.r[i]) || !std::isfinite(s.x[i]) || !std::isfinite(s.y[i])) {
+      std::ostringstream m;
+      m << where.str() << "particle " << i << " has radius " << s.r[i] << " at (" << s.x[i]
+        << ", " << s.y[i] << "): radii must be positive and coordinates finite";
+      throw RevBatchError(m.str());
+    }
+    sx[i] = s.x[i] * Hinv[0] + s.y[i] * Hinv[1];
+    sy[i] = s.x[i] * Hinv[2] + s.y[i] * Hinv[3];
+    sx[i] -= std::floor(sx[i]), sy[i] -= std::floor(sy[i]);
+    if (sx[i] >= 1) sx[i] = 0;
+    if (sy[i] >= 1) sy[i] = 0;
+    const double m = p.density * kPi * s.r[i] * s.r[i];
+    invM[i] = 1 / m;
+    invI[i] = 1 / (0.5 * m * s.r[i] * s.r[i]);
+    rmax = std::max(rmax, s.r[i]);
+    if (s.vx.size() == s.r.size()) vx[i] = s.vx[i], vy[i] = s.vy[i], w[i] = s.omega[i];
+    impl_->minMass = impl_->minMass == 0 ? m : std::min(impl_->minMass, m);
+  }
+  // Loaded contacts become the particles' neighbour slots; the first rebuild keeps them.
+  const int cap = config_.maxNeighbours;
+  std::vector<int> count(n, 0), nbJ(static_cast<std::size_t>(n) * cap, 0);
+  std::vector<double> nbFt(nbJ.size(), 0);
+  std::vector<std::uint8_t> nbFlag(nbJ.size(), 0);
+  for (std::size_t c = 0; c < s.ci.size(); ++c) {
+    int i = s.ci[c], j = s.cj[c];
+    if (i < 0 || j < 0 || i >= n || j >= n || i == j) {
+      std::ostringstream m;
+      m << where.str() << "contact " << c << " names particles " << i << " and " << j
+        << ", outside [0, " << n << ")";
+      throw RevBatchError(m.str());
+    }
+    if (i > j) std::swap(i, j); // f_t is unchanged by the swap (n and t both flip)
+    if (count[i] >= cap) throw RevBatchError(where.str() + "a particle has more contacts than "
+                                                           "the neighbour capacity");
+    const std::size_t slot = static_cast<std::size_t>(i) * cap + count[i]++;
+    nbJ[slot] = j;
+    nbFt[slot] = c < s.ft.size() ? s.ft[c] : 0;
+    nbFlag[slot] = c < s.cohesive.size() && s.cohesive[c] ? 1 : 0;
+  }
+  auto& v = impl_->cur;
+  uploadRow(v.sx, rev, sx), uploadRow(v.sy, rev, sy);
+  uploadRow(v.vx, rev, vx), uploadRow(v.vy, rev, vy), uploadRow(v.omega, rev, w);
+  uploadRow(v.radius, rev, s.r), uploadRow(v.invMass, rev, invM);
+  uploadRow(v.invInertia, rev, invI);
+  uploadRow(v.sxBuild, rev, sx), uploadRow(v.syBuild, rev, sy);
+  uploadRow(v.nbCount, rev, count), uploadRow(v.nbJ, rev, nbJ);
+  uploadRow(v.nbFt, rev, nbFt), uploadRow(v.nbFlag, rev, nbFlag);
+  const std::vector<double> F(s.F.begin(), s.F.end()), H0(s.H0.begin(), s.H0.end());
+  uploadRow(v.cellF, rev, F), uploadRow(v.cellH0, rev, H0), uploadRow(v.targetF, rev, F);
+  const std::vector<double> H(s.H.begin(), s.H.end());
+  uploadRow(v.cellHBuild, rev, H);
+  uploadRow(v.stress, rev, std::vector<double>(s.stress.begin(), s.stress.end()));
+  auto setScalar = [rev](auto view, auto value) {
+    Kokkos::deep_copy(Kokkos::subview(view, rev), value);
+  };
+  setScalar(v.numParticles, n);
+  setScalar(v.maxRadius, rmax);
+  setScalar(v.phase, 0);
+  setScalar(v.rebuildFlag, 1);
+  setScalar(v.errorFlags, 0);
+  setScalar(v.stressMask, 0);
+  setScalar(v.unbalanced, 0.0);
+  impl_->particleCount[rev] = n;
+  impl_->maxCellSize = std::max(impl_->maxCellSize, std::sqrt(det));
+  dt_ = config_.controls.dtFactor * std::sqrt(impl_->minMass / std::max(p.kn(), p.kt()));
+  // F and H must agree: H = F H0.
+  const auto FH0 = mul(s.F, s.H0);
+  for (int c = 0; c < 4; ++c)
+    if (std::abs(FH0[c] - s.H[c]) > 1e-9 * std::sqrt(det))
+      throw RevBatchError(where.str() + "cell H differs from F * H0");
+}
+
+template <class ExecSpace> RevState RevBatch<ExecSpace>::extract(int rev) const {
+  checkRev(rev);
+  const auto& v = impl_->cur;
+  const int n = impl_->particleCount[rev];
+  RevState s;
+  s.params = config_.params;
+  s.params.mu = impl_->mu;
+  auto F = downloadRow(v.cellF, rev, 4), H0 = downloadRow(v.cellH0, rev, 4);
+  std::copy(F.begin(), F.end(), s.F.begin());
+  std::copy(H0.begin(), H0.end(), s.H0.begin());
+  s.H = mul(s.F, s.H0);
+  const auto sx = downloadRow(v.sx, rev, n), sy = downloadRow(v.sy, rev, n);
+  s.r = downloadRow(v.radius, rev, n);
+  s.vx = downloadRow(v.vx, rev, n), s.vy = downloadRow(v.vy, rev, n);
+  s.omega = downloadRow(v.omega, rev, n);
+  s.x.resize(n), s.y.resize(n);
+  for (int i = 0; i < n; ++i) {
+    s.x[i] = s.H[0] * sx[i] + s.H[1] * sy[i];
+    s.y[i] = s.H[2] * sx[i] + s.H[3] * sy[i];
+  }
+  const int cap = config_.maxNeighbours;
+  const auto count = downloadRow(v.nbCount, rev, n);
+  const auto nbJ = downloadRow(v.nbJ, rev, static_cast<std::size_t>(n) * cap);
+  const auto nbFt = downloadRow(v.nbFt, rev, static_cast<std::size_t>(n) * cap);
+  const auto nbFlag = downloadRow(v.nbFlag, rev, static_cast<std::size_t>(n) * cap);
+  const double kn = config_.params.kn(), fc = config_.params.fc();
+  for (int i = 0; i < n; ++i)
+    for (int k = 0; k < count[i]; ++k) {
+      const std::size_t slot = static_cast<std::size_t>(i) * cap + k;
+      const int j = nbJ[slot];
+      double dsx = sx[j] - sx[i], dsy = sy[j] - sy[i];
+      dsx -= std::floor(dsx + 0.5), dsy -= std::floor(dsy + 0.5);
+      const double lx = s.H[0] * dsx + s.H[1] * dsy, ly = s.H[2] * dsx + s.H[3] * dsy;
+      const double delta = std::sqrt(lx * lx + ly * ly) - s.r[i] - s.r[j];
+      if (delta > 0) continue;
+      s.ci.push_back(i), s.cj.push_back(j);
+      s.ft.push_back(nbFt[slot]);
+      s.cohesive.push_back(nbFlag[slot] & 1);
+      s.fn.push_back(-kn * delta + ((nbFlag[slot] & 1) ? fc : 0.0));
+    }
+  const auto st = downloadRow(v.stress, rev, 4);
+  std::copy(st.begin(), st.end(), s.stress.begin());
+  return s;
+}
+
+template <class ExecSpace> void RevBatch<ExecSpace>::setFriction(double mu) {
+  if (!(mu >= 0) || !std::isfinite(mu)) throw RevBatchError("friction mu must be finite and >= 0");
+  impl_->mu = mu;
+}
+template <class ExecSpace> void RevBatch<ExecSpace>::setCohesionOnNewContacts(bool on) {
+  impl_->cohesionOnNew = on;
+}
+template <class ExecSpace> void RevBatch<ExecSpace>::stopMotion() {
+  Kokkos::deep_copy(impl_->cur.vx, 0.0);
+  Kokkos::deep_copy(impl_->cur.vy, 0.0);
+  Kokkos::deep_copy(impl_->cur.omega, 0.0);
+}
+
+template <class ExecSpace>
+void RevBatch<ExecSpace>::imposeIncrement(const std::vector<std::array<double, 4>>& dF) {
+  std::vector<RevLoading> loading(dF.size());
+  for (std::size_t r = 0; r < dF.size(); ++r) loading[r].dF = dF[r];
+  impose(loading);
+}
+
+template <class ExecSpace> void RevBatch<ExecSpace>::impose(const std::vector<RevLoading>& L) {
+  if (static_cast<int>(L.size()) != config_.numRevs)
+    throw RevBatchError("impose: one loading per REV is needed");
+  auto& v = impl_->cur;
+  auto F = downloadAll(v.cellF);
+  auto phase = downloadAll(v.phase);
+  auto rate = downloadAll(v.rateF), targetF = downloadAll(v.targetF);
+  auto targetS = downloadAll(v.targetStress);
+  auto mask = downloadAll(v.stressMask);
+  auto left = downloadAll(v.stepsLeft), taken = downloadAll(v.stepsTaken);
+  const double epsDot = strainRate();
+  for (int r = 0; r < config_.numRevs; ++r) {
+    const auto& l = L[r];
+    if (!finite4(l.dF) || !finite4(l.stressTarget)) {
+      std::ostringstream m;
+      m << "REV " << r << ": imposed increment or stress target is NaN or infinite";
+      throw RevBatchError(m.str());
+    }
+    double largest = 0;
+    for (int c = 0; c < 4; ++c)
+      if (!(l.stressMask & (1u << c))) largest = std::max(largest, std::abs(l.dF[c]));
+    mask(r) = static_cast<int>(l.stressMask & 15u);
+    taken(r) = 0;
+    if (impl_->particleCount[r] == 0) { // empty slot of the batch
+      phase(r) = 0;
+      continue;
+    }
+    if (largest == 0 && mask(r) == 0 && phase(r) == 0) continue; // at equilibrium: free
+    const std::int64_t steps = largest > 0 ? static_cast<std::int64_t>(
+                                                 std::ceil(largest / (epsDot * dt_)))
+                                           : 0;
+    for (int c = 0; c < 4; ++c) {
+      targetF(r, c) = F(r, c) + l.dF[c];
+      rate(r, c) = steps > 0 ? l.dF[c] / (steps * dt_) : 0.0;
+      targetS(r, c) = l.stressTarget[c];
+    }
+    left(r) = steps;
+    phase(r) = steps > 0 ? 1 : 2;
+  }
+  Kokkos::deep_copy(v.phase, phase), Kokkos::deep_copy(v.rateF, rate);
+  Kokkos::deep_copy(v.targetF, targetF), Kokkos::deep_copy(v.targetStress, targetS);
+  Kokkos::deep_copy(v.stressMask, mask), Kokkos::deep_copy(v.stepsLeft, left);
+  Kokkos::deep_copy(v.stepsTaken, taken);
+}
+
+template <class ExecSpace> AdvanceReport RevBatch<ExecSpace>::advance(std::int64_t maxSteps) {
+  using Kernel = DemAdvanceKernel<ExecSpace, double>;
+  Kokkos::Profiling::pushRegion("femxdem::RevBatch::advance");
+  const auto t0 = std::chrono::steady_clock::now();
+  const auto& c = config_.controls;
+  const auto& p = config_.params;
+  if (dt_ <= 0) throw RevBatchError("advance: no REV has been loaded");
+  Kernel k;
+  k.v = impl_->cur;
+  k.law = {p.kn(), p.kt(), impl_->mu, p.fc(), impl_->cohesionOnNew};
+  k.dt = dt_;
+  k.damping = c.localDamping;
+  k.skin = c.skin * p.meanDiameter;
+  const double modulus = 0.5 * p.kn();
+  const double wave = std::sqrt(modulus / p.density);
+  k.servoGain = 1.0 / (modulus * c.servoTransits * impl_->maxCellSize / wave);
+  k.servoMaxRate = c.maxServoInertial * std::sqrt(p.sigma0 / p.density) / p.meanDiameter;
+  k.unbalancedTol = c.unbalancedTol;
+  k.stressTolAbs = c.stressTol * p.sigma0;
+  k.maxNeighbours = config_.maxNeighbours;
+  k.checkEvery = c.checkEvery;
+  k.stepsPerLaunch = static_cast<int>(std::min<std::int64_t>(c.stepsPerLaunch, maxSteps));
+
+  const int teamSize = Kernel::kSerialTeam ? 1 : 128;
+  AdvanceReport report;
+  const int n = config_.numRevs;
+  auto phase = Kokkos::create_mirror_view(impl_->cur.phase);
+  auto errors = Kokkos::create_mirror_view(impl_->cur.errorFlags);
+  auto taken = Kokkos::create_mirror_view(impl_->cur.stepsTaken);
+  Kokkos::deep_copy(taken, impl_->cur.stepsTaken);
+  std::vector<std::int64_t> takenBefore(taken.data(), taken.data() + n);
+  for (;;) {
+    Kokkos::deep_copy(phase, impl_->cur.phase);
+    int active = 0;
+    for (int r = 0; r < n; ++r) active += phase(r) != 0;
+    if (active == 0) break;
+    Kokkos::parallel_for("femxdem::RevBatch::advance::dem_steps",
+                         Kokkos::TeamPolicy<ExecSpace>(space_, n, teamSize), k);
+    space_.fence();
+    ++report.launches;
+    Kokkos::deep_copy(errors, impl_->cur.errorFlags);
+    Kokkos::deep_copy(taken, impl_->cur.stepsTaken);
+    for (int r = 0; r < n; ++r) {
+      if (errors(r) == 0) continue;
+      std::ostringstream m;
+      m << "REV " << r << ": ";
+      if (errors(r) & kDiverged)
+        m << "the DEM diverged (NaN); reduce --dt-factor or the imposed increment";
+      else if (errors(r) & kNeighbourOverflow)
+        m << "a particle has more than " << config_.maxNeighbours
+          << " neighbours; check for strongly overlapping discs or reduce the skin";
+      else if (errors(r) & kCellTooSmall)
+        m << "the interaction range exceeds half the cell width: the cell is too small or "
+             "too distorted for this particle size (use more particles)";
+      Kokkos::Profiling::popRegion();
+      throw RevBatchError(m.str());
+    }
+    bool changed = false;
+    for (int r = 0; r < n; ++r)
+      if (taken(r) - takenBefore[r] >= maxSteps) {
+        Kokkos::deep_copy(phase, impl_->cur.phase);
+        if (phase(r) != 0) {
+          phase(r) = 0;
+          ++report.notConverged;
+          changed = true;
+        }
+      }
+    if (changed) Kokkos::deep_copy(impl_->cur.phase, phase);
+  }
+  for (int r = 0; r < n; ++r) {
+    const std::int64_t s = taken(r) - takenBefore[r];
+    report.revSteps += s;
+    report.particleSteps += s * impl_->particleCount[r];
+    report.maxStepsOneRev = std::max(report.maxStepsOneRev, s);
+  }
+  report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  Kokkos::Profiling::popRegion();
+  return report;
+}
+
+template <class ExecSpace> void RevBatch<ExecSpace>::commit() {
+  if (!impl_->hasCommit) {
+    impl_->committed.allocate(config_.numRevs, config_.maxParticles, config_.maxNeighbours);
+    impl_->hasCommit = true;
+  }
+  impl_->committed.copyStateFrom(impl_->cur);
+}
+
+template <class ExecSpace> void RevBatch<ExecSpace>::restore() {
+  if (!impl_->hasCommit) throw RevBatchError("restore: nothing was committed");
+  impl_->cur.copyStateFrom(impl_->committed);
+}
+
+template <class ExecSpace>
+std::vector<std::array<double, 4>> RevBatch<ExecSpace>::stresses() const {
+  auto h = downloadAll(impl_->cur.stress);
+  std::vector<std::array<double, 4>> out(config_.numRevs);
+  for (int r = 0; r < config_.numRevs; ++r)
+    for (int c = 0; c < 4; ++c) out[r][c] = h(r, c);
+  return out;
+}
+
+template <class ExecSpace>
+std::vector<std::array<double, 4>> RevBatch<ExecSpace>::deformationGradients() const {
+  auto h = downloadAll(impl_->cur.cellF);
+  std::vector<std::array<double, 4>> out(config_.numRevs);
+  for (int r = 0; r < config_.numRevs; ++r)
+    for (int c = 0; c < 4; ++c) out[r][c] = h(r, c);
+  return out;
+}
+
+template <class ExecSpace> std::vector<int> RevBatch<ExecSpace>::phases() const {
+  auto h = downloadAll(impl_->cur.phase);
+  return std::vector<int>(h.data(), h.data() + config_.numRevs);
+}
+
+template <class ExecSpace> RevSummary RevBatch<ExecSpace>::summary(int rev) const {
+  RevSummary s = summarize(extract(rev));
+  auto u = downloadAll(impl_->cur.unbalanced);
+  s.unbalanced = u(rev);
+  return s;
+}
+
+RevSummary summarize(const RevState& s) {
+  RevSummary out;
+  const int n = s.numParticles();
+  out.particles = n;
+  out.contacts = static_cast<int>(s.ci.size());
+  std::vector<int> deg(n, 0);
+  double area = 0;
+  for (int i = 0; i < n; ++i) area += kPi * s.r[i] * s.r[i];
+  out.packingFraction = area / std::abs(s.H[0] * s.H[3] - s.H[1] * s.H[2]);
+  double sum = 0;
+  out.minFn = out.contacts ? 1e300 : 0;
+  out.maxFn = out.contacts ? -1e300 : 0;
+  for (int c = 0; c < out.contacts; ++c) {
+    deg[s.ci[c]]++, deg[s.cj[c]]++;
+    out.cohesiveContacts += s.cohesive[c] != 0;
+    out.tensileContacts += s.fn[c] < 0;
+    out.minFn = std::min(out.minFn, s.fn[c]);
+    out.maxFn = std::max(out.maxFn, s.fn[c]);
+    sum += s.fn[c];
+  }
+  out.meanFn = out.contacts ? sum / out.contacts : 0;
+  int kept = 0, keptContacts = 0;
+  for (int i = 0; i < n; ++i) (deg[i] < 2 ? out.rattlers : kept)++;
+  for (int c = 0; c < out.contacts; ++c)
+    keptContacts += deg[s.ci[c]] >= 2 && deg[s.cj[c]] >= 2;
+  out.coordination = kept ? 2.0 * keptContacts / kept : 0;
+  out.coordinationAll = n ? 2.0 * out.contacts / n : 0;
+  out.stress = s.stress;
+  out.F = s.F;
+  return out;
+}
+
+template class RevBatch<Kokkos::DefaultHostExecutionSpace>;
+#if defined(KOKKOS_ENABLE_SERIAL) && defined(KOKKOS_ENABLE_OPENMP)
+template class RevBatch<Kokkos::Serial>;
+#endif
+#ifdef KOKKOS_ENABLE_CUDA
+template class RevBatch<Kokkos::Cuda>;
+#endif
+
+} // namespace femxdem::batch

@@ -1,0 +1,116 @@
+#pragma once
+// RevBatch: N bi-periodic 2D DEM REVs (paper §3) in structure-of-arrays Kokkos Views,
+// advanced together. Each REV has its own particle count, cell and loading; all share the
+// contact parameters. Typical use per Newton iteration of the FEM: restore() ->
+// imposeIncrement(dF of every REV) -> advance() -> stresses(); commit() once the macro
+// step has converged.
+#include "batch/RevParams.hpp"
+#include "batch/RevState.hpp"
+
+#include <Kokkos_Core.hpp>
+
+#include <array>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace femxdem::batch {
+
+class RevBatchError : public std::runtime_error {
+public:
+  using std::runtime_error::runtime_error;
+};
+
+// What to impose on one REV during the next advance: for each component c of the
+// displacement-gradient increment (row-major xx, xy, yx, yy) either a strain increment
+// dF[c] (applied at the quasi-static rate, then held) or, if bit c of stressMask is set, a
+// target Love-Weber stress (compression positive) held by the servo.
+struct RevLoading {
+  std::array<double, 4> dF{0, 0, 0, 0};
+  unsigned stressMask = 0;
+  std::array<double, 4> stressTarget{0, 0, 0, 0};
+};
+
+struct RevSummary {
+  int particles = 0;
+  int contacts = 0;          // touching pairs
+  int cohesiveContacts = 0;
+  int tensileContacts = 0;   // f_n < 0
+  int rattlers = 0;          // particles with fewer than 2 contacts
+  double coordination = 0;   // 2 contacts / non-rattler particles
+  double coordinationAll = 0; // 2 contacts / all particles
+  double packingFraction = 0;
+  double minFn = 0, meanFn = 0, maxFn = 0;
+  double unbalanced = 0;
+  std::array<double, 4> stress{0, 0, 0, 0};
+  std::array<double, 4> F{1, 0, 0, 1};
+};
+
+template <class ExecSpace> class RevBatch {
+public:
+  using Real = double;
+
+  struct Config {
+    int numRevs = 1;
+    int maxParticles = 400;
+    int maxNeighbours = 20;
+    RevParams params;
+    DemControls controls;
+  };
+
+  explicit RevBatch(const Config& config, ExecSpace space = ExecSpace());
+  ~RevBatch();
+  RevBatch(const RevBatch&) = delete;
+  RevBatch& operator=(const RevBatch&) = delete;
+
+  int size() const { return config_.numRevs; }
+  const Config& config() const { return config_; }
+  const RevParams& params() const { return config_.params; }
+  double timeStep() const { return dt_; }
+  double strainRate() const; // the quasi-static rate of imposed increments, 1/time
+  double inertialNumber() const { return config_.controls.inertialNumber; }
+
+  // Host <-> device, one REV at a time. A loaded REV is at rest until loaded otherwise.
+  void load(int rev, const RevState& state);
+  RevState extract(int rev) const;
+
+  // Friction and the preparation-only cohesion mode (every touching contact becomes
+  // cohesive) for the whole batch.
+  void setFriction(double mu);
+  void setCohesionOnNewContacts(bool on);
+  // Zero all velocities and spins (end of preparation).
+  void stopMotion();
+
+  // Loading for the next advance, per REV (size() entries). A REV given a zero increment
+  // and no stress control that was at equilibrium stays idle and costs nothing.
+  void impose(const std::vector<RevLoading>& loading);
+  void imposeIncrement(const std::vector<std::array<double, 4>>& dF);
+
+  // Advance every REV that is not at equilibrium until it is (quasi-static increment then
+  // relaxation), at most maxStepsPerRev DEM steps each. REVs that do not converge are
+  // counted in the report; errors (NaN, neighbour overflow, cell too small) throw.
+  AdvanceReport advance(std::int64_t maxStepsPerRev);
+
+  // Keep or go back to the state at the last commit (Newton iterations restart there).
+  void commit();
+  void restore();
+
+  std::vector<std::array<double, 4>> stresses() const; // Love-Weber, compression positive
+  std::vector<std::array<double, 4>> deformationGradients() const;
+  std::vector<int> phases() const; // 0 equilibrium, 1 deforming, 2 relaxing
+  RevSummary summary(int rev) const;
+
+private:
+  struct Impl;
+  Config config_;
+  ExecSpace space_;
+  double dt_ = 0;
+  std::unique_ptr<Impl> impl_;
+  void checkRev(int rev) const;
+};
+
+// Summary of a host-side state (same quantities as RevBatch::summary).
+RevSummary summarize(const RevState& s);
+
+} // namespace femxdem::batch

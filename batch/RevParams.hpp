@@ -1,0 +1,60 @@
+#pragma once
+// Physical parameters (paper Table 1) and the numerical controls of the quasi-static DEM.
+// Units: sigma0 = 1-free; all quantities are in the units of the inputs. The mean grain
+// diameter `a` is the one measured on the sample (paper §3: p* = |f_c| / (a sigma0)).
+#include <cmath>
+#include <cstdint>
+#include <string>
+
+namespace femxdem::batch {
+
+struct RevParams {
+  double sigma0 = 1.0;      // 2D confining pressure (force per length)
+  double kappa = 1000.0;    // k_n / sigma0, stiffness number
+  double knOverKt = 1.0;    // k_n / k_t
+  double mu = 0.5;          // intergranular friction
+  double pstar = 1.0;       // |f_c| / (a sigma0), cohesion number
+  double radiusRatio = 2.5; // R_max / R_min
+  double density = 1.0;     // 2D grain density (mass per area)
+  double meanDiameter = 1.0; // a: generation target; set from the sample when loaded
+
+  double kn() const { return kappa * sigma0; }
+  double kt() const { return kn() / knOverKt; }
+  double fc() const { return -pstar * meanDiameter * sigma0; } // <= 0
+};
+
+struct DemControls {
+  // Time step as a fraction of sqrt(m_min / max(k_n, k_t)). Stability of one contact
+  // between two of the smallest discs, with rotation, needs dtFactor < 0.816 (tangential
+  // mode, effective mass m/3 per disc); a disc held by several contacts lowers it further.
+  // We refuse values above kMaxDtFactor and default well below.
+  double dtFactor = 0.2;
+  static constexpr double kMaxDtFactor = 0.5;
+  // Cundall's local non-viscous damping on fluctuating velocities and spins (0 = none).
+  double localDamping = 0.3;
+  // Quasi-static driving: the inertial number I = eps_dot * a * sqrt(rho / sigma0).
+  double inertialNumber = 1e-5;
+  // Equilibrium: mean |net force| over mean |f_n| of contacts, and |sigma - target| / sigma0
+  // for stress-controlled components.
+  double unbalancedTol = 1e-4;
+  double stressTol = 1e-4;
+  int checkEvery = 25;        // steps between equilibrium checks
+  int stepsPerLaunch = 2000;  // DEM steps in one kernel launch
+  double skin = 0.15;         // Verlet skin as a fraction of the mean diameter
+  // Stress servo: eps_dot = (sigma - target) / (E_est * servoTime), E_est = k_n / 2,
+  // servoTime in units of the shear-wave transit time of the cell.
+  double servoTransits = 4.0;
+  double maxServoInertial = 1e-3; // cap on the servo strain rate (as an inertial number)
+};
+
+// Outcome of advancing a batch.
+struct AdvanceReport {
+  std::int64_t launches = 0;
+  std::int64_t revSteps = 0;       // sum over REVs of the DEM steps each took
+  std::int64_t particleSteps = 0;  // sum over REVs of steps * particles
+  std::int64_t maxStepsOneRev = 0;
+  int notConverged = 0;            // REVs that hit the step limit
+  double seconds = 0;
+};
+
+} // namespace femxdem::batch

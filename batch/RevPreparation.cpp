@@ -1,0 +1,206 @@
+#include "batch/RevPreparation.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+#include <sstream>
+
+namespace femxdem::batch {
+namespace {
+constexpr double kPi = 3.14159265358979323846;
+
+// Uniform double in [0,1) from 53 random bits (identical on every platform).
+double unit(std::mt19937_64& g) { return static_cast<double>(g() >> 11) * 0x1.0p-53; }
+} // namespace
+
+RevState generateLoosePacking(const RevParams& params, int n, std::uint64_t seed,
+                              double phi) {
+  if (n < 16) {
+    std::ostringstream m;
+    m << "--particles " << n << " is too small for a REV: use at least 16 (the paper uses 400)";
+    throw RevBatchError(m.str());
+  }
+  if (!(params.radiusRatio >= 1) || !std::isfinite(params.radiusRatio))
+    throw RevBatchError("radius ratio R_max/R_min must be a finite number >= 1");
+  if (!(params.meanDiameter > 0) || !std::isfinite(params.meanDiameter))
+    throw RevBatchError("mean diameter must be positive");
+  if (!(phi > 0.05 && phi <= 0.6)) throw RevBatchError("initial packing fraction must be in (0.05, 0.6]");
+  std::mt19937_64 rng(seed);
+  // Uniform radii with mean radius a/2: R_min + R_max = a.
+  const double rmin = params.meanDiameter / (1 + params.radiusRatio);
+  const double rmax = rmin * params.radiusRatio;
+  RevState s;
+  s.params = params;
+  s.seed = seed;
+  s.r.resize(n);
+  double area = 0;
+  for (int i = 0; i < n; ++i) {
+    s.r[i] = rmin + (rmax - rmin) * unit(rng);
+    area += kPi * s.r[i] * s.r[i];
+  }
+  const double L = std::sqrt(area / phi);
+  s.H = {L, 0, 0, L};
+  s.H0 = s.H;
+  s.F = {1, 0, 0, 1};
+  // Random sequential addition, largest first, on a periodic grid of bins of size >= 2 R_max.
+  std::vector<int> order(n);
+  for (int i = 0; i < n; ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return s.r[a] > s.r[b]; });
+  const int nbFit = static_cast<int>(L / (2 * rmax));
+  const int nb = nbFit >= 3 ? nbFit : 1; // a 3x3 stencil needs 3 distinct bins per axis
+  const double bin = L / nb;
+  std::vector<std::vector<int>> bins(static_cast<std::size_t>(nb) * nb);
+  s.x.assign(n, 0), s.y.assign(n, 0);
+  auto wrapd = [L](double d) { return d - L * std::floor(d / L + 0.5); };
+  for (int i : order) {
+    bool placed = false;
+    for (int attempt = 0; attempt < 100000 && !placed; ++attempt) {
+      const double x = L * unit(rng), y = L * unit(rng);
+      const int bx = std::min(nb - 1, static_cast<int>(x / bin));
+      const int by = std::min(nb - 1, static_cast<int>(y / bin));
+      bool free = true;
+      for (int dy = -1; dy <= 1 && free; ++dy)
+        for (int dx = -1; dx <= 1 && free; ++dx) {
+          const auto& b = bins[((bx + dx + nb) % nb) + nb * ((by + dy + nb) % nb)];
+          for (int j : b) {
+            const double ex = wrapd(s.x[j] - x), ey = wrapd(s.y[j] - y);
+            const double rr = s.r[i] + s.r[j];
+            if (ex * ex + ey * ey < rr * rr) {
+              free = false;
+              break;
+            }
+          }
+          if (nb == 1) dx = dy = 2; // one bin holds everything: one pass is enough
+        }
+      if (free) {
+        s.x[i] = x, s.y[i] = y;
+        bins[bx + nb * by].push_back(i);
+        placed = true;
+      }
+    }
+    if (!placed)
+      throw RevBatchError("random placement failed: lower the initial packing fraction");
+  }
+  s.vx.assign(n, 0), s.vy.assign(n, 0), s.omega.assign(n, 0);
+  return s;
+}
+
+void validatePacking(const RevState& s, double maxOverlap) {
+  const int n = s.numParticles();
+  if (n < 16) {
+    std::ostringstream m;
+    m << "packing has " << n << " discs: a REV needs at least 16";
+    throw RevBatchError(m.str());
+  }
+  if (s.x.size() != s.r.size() || s.y.size() != s.r.size())
+    throw RevBatchError("packing: x, y and r columns differ in length");
+  const double det = s.H[0] * s.H[3] - s.H[1] * s.H[2];
+  if (!(det > 0) || !std::isfinite(det))
+    throw RevBatchError("packing: the cell must have positive, finite size (--cell LX,LY)");
+  double rmax = 0;
+  for (int i = 0; i < n; ++i) {
+    if (!(s.r[i] > 0) || !std::isfinite(s.r[i]) || !std::isfinite(s.x[i]) ||
+        !std::isfinite(s.y[i])) {
+      std::ostringstream m;
+      m << "packing: disc " << i << " (line " << i + 2 << " of a CSV with header) has r = "
+        << s.r[i] << ", x = " << s.x[i] << ", y = " << s.y[i]
+        << ": radii must be positive, coordinates finite";
+      throw RevBatchError(m.str());
+    }
+    rmax = std::max(rmax, s.r[i]);
+  }
+  // Overlaps, all pairs through a bin grid in reduced coordinates.
+  const auto& H = s.H;
+  const double Hi[4] = {H[3] / det, -H[1] / det, -H[2] / det, H[0] / det};
+  std::vector<double> sx(n), sy(n);
+  for (int i = 0; i < n; ++i) {
+    sx[i] = Hi[0] * s.x[i] + Hi[1] * s.y[i];
+    sy[i] = Hi[2] * s.x[i] + Hi[3] * s.y[i];
+    sx[i] -= std::floor(sx[i]), sy[i] -= std::floor(sy[i]);
+  }
+  const double w1 = det / std::hypot(H[1], H[3]), w2 = det / std::hypot(H[0], H[2]);
+  if (2 * rmax > 0.5 * std::min(w1, w2))
+    throw RevBatchError("packing: the cell is smaller than four of its largest discs across; "
+                        "use a larger cell or more discs");
+  const int n1 = std::max(1, static_cast<int>(w1 / (2 * rmax)));
+  const int n2 = std::max(1, static_cast<int>(w2 / (2 * rmax)));
+  std::vector<std::vector<int>> bins(static_cast<std::size_t>(n1) * n2);
+  auto binOf = [&](int i) {
+    return std::min(n1 - 1, static_cast<int>(sx[i] * n1)) +
+           n1 * std::min(n2 - 1, static_cast<int>(sy[i] * n2));
+  };
+  for (int i = 0; i < n; ++i) bins[binOf(i)].push_back(i);
+  for (int i = 0; i < n; ++i) {
+    const int b = binOf(i), b1 = b % n1, b2 = b / n1;
+    for (int d2 = (n2 < 3 ? 0 : -1); d2 <= (n2 < 3 ? 0 : 1); ++d2)
+      for (int d1 = (n1 < 3 ? 0 : -1); d1 <= (n1 < 3 ? 0 : 1); ++d1) {
+        const int c1 = n1 < 3 ? -1 : (b1 + d1 + n1) % n1;
+        const int c2 = n2 < 3 ? -1 : (b2 + d2 + n2) % n2;
+        for (std::size_t bb = 0; bb < bins.size(); ++bb) {
+          if (c1 >= 0 && static_cast<int>(bb % n1) != c1) continue;
+          if (c2 >= 0 && static_cast<int>(bb / n1) != c2) continue;
+          for (int j : bins[bb]) {
+            if (j <= i) continue;
+            double dx = sx[j] - sx[i], dy = sy[j] - sy[i];
+            dx -= std::floor(dx + 0.5), dy -= std::floor(dy + 0.5);
+            const double lx = H[0] * dx + H[1] * dy, ly = H[2] * dx + H[3] * dy;
+            const double overlap = s.r[i] + s.r[j] - std::sqrt(lx * lx + ly * ly);
+            if (overlap > maxOverlap * std::min(s.r[i], s.r[j])) {
+              std::ostringstream m;
+              m << "packing: discs " << i << " and " << j << " overlap by " << overlap
+                << ", more than " << maxOverlap
+                << " of the smaller radius; the packing is not a valid starting state "
+                   "(check units and the --cell size)";
+              throw RevBatchError(m.str());
+            }
+          }
+        }
+      }
+  }
+}
+
+template <class ExecSpace>
+PreparationReport prepareIsotropic(RevBatch<ExecSpace>& batch, std::int64_t maxSteps) {
+  const double s0 = batch.params().sigma0;
+  std::vector<RevLoading> isotropic(batch.size());
+  for (auto& l : isotropic) {
+    // sigma = sigma0 I: xx, yy at sigma0 and the shear stress at zero through F_xy; F_yx
+    // stays fixed, which excludes a rigid rotation of the cell.
+    l.stressMask = 1u | 2u | 8u;
+    l.stressTarget = {s0, 0, 0, s0};
+  }
+  PreparationReport rep;
+  // Stage 1: frictionless compaction gives a dense packing (paper §3: "dense").
+  batch.setFriction(0.0);
+  batch.setCohesionOnNewContacts(false);
+  batch.impose(isotropic);
+  rep.compaction = batch.advance(maxSteps);
+  // Stage 2: friction and cohesion on every contact, re-equilibrated at sigma0.
+  batch.setFriction(batch.params().mu);
+  batch.setCohesionOnNewContacts(true);
+  batch.impose(isotropic);
+  rep.cohesion = batch.advance(maxSteps);
+  // End of preparation: from now on new contacts get no cohesion.
+  batch.setCohesionOnNewContacts(false);
+  batch.stopMotion();
+  for (int r = 0; r < batch.size(); ++r) {
+    RevState s = batch.extract(r);
+    s.H0 = s.H;
+    s.F = {1, 0, 0, 1};
+    s.prepared = true;
+    batch.load(r, s);
+  }
+  rep.notConverged = rep.compaction.notConverged + rep.cohesion.notConverged;
+  return rep;
+}
+
+template PreparationReport prepareIsotropic(RevBatch<Kokkos::DefaultHostExecutionSpace>&,
+                                            std::int64_t);
+#if defined(KOKKOS_ENABLE_SERIAL) && defined(KOKKOS_ENABLE_OPENMP)
+template PreparationReport prepareIsotropic(RevBatch<Kokkos::Serial>&, std::int64_t);
+#endif
+#ifdef KOKKOS_ENABLE_CUDA
+template PreparationReport prepareIsotropic(RevBatch<Kokkos::Cuda>&, std::int64_t);
+#endif
+
+} // namespace femxdem::batch

@@ -1,0 +1,34 @@
+#pragma once
+// Making REVs (paper §3-4, DESIGN §2): a loose random packing, then isotropic compression
+// to sigma0 with mu = 0 (dense), then mu and cohesion on every contact, re-equilibrated at
+// sigma0. The contacts present at the end are the cohesive ones (Fig. 5).
+#include "batch/RevBatch.hpp"
+
+#include <cstdint>
+#include <string>
+
+namespace femxdem::batch {
+
+// A loose, non-overlapping random packing in a square cell at the given packing fraction:
+// radii uniform in [R_min, R_max] with R_max / R_min = params.radiusRatio and mean
+// diameter params.meanDiameter. Deterministic for a seed.
+RevState generateLoosePacking(const RevParams& params, int particles, std::uint64_t seed,
+                              double packingFraction = 0.5);
+
+// Checks a user-given packing (e.g. from CSV): positive finite radii, a positive cell,
+// no pair overlapping by more than maxOverlap times the smaller radius. Throws
+// RevBatchError naming the offending particles.
+void validatePacking(const RevState& state, double maxOverlap = 0.05);
+
+struct PreparationReport {
+  AdvanceReport compaction;   // mu = 0 stage
+  AdvanceReport cohesion;     // mu, cohesion stage
+  int notConverged = 0;
+};
+
+// Runs both stages on every REV of the batch (all loaded beforehand) and leaves each REV
+// at rest, with F = I and the prepared cell as reference H0.
+template <class ExecSpace>
+PreparationReport prepareIsotropic(RevBatch<ExecSpace>& batch, std::int64_t maxStepsPerStage);
+
+} // namespace femxdem::batch
