@@ -63,7 +63,7 @@ void printSummary(const batch::RevSummary& s, const batch::RevParams& p, const c
               s.stress[0] / p.sigma0, s.stress[3] / p.sigma0,
               0.5 * (s.stress[1] + s.stress[2]) / p.sigma0);
   std::printf("  F                  [%.6f %.6f; %.6f %.6f]\n", s.F[0], s.F[1], s.F[2], s.F[3]);
-  std::printf("  unbalanced force   %.3e\n", s.unbalanced);
+  if (s.unbalanced >= 0) std::printf("  unbalanced force   %.3e\n", s.unbalanced);
 }
 
 // CSV of x,y,r (header line optional), positions absolute in [0,LX)x[0,LY).

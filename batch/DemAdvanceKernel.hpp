@@ -45,10 +45,8 @@ template <class Exec, class Real> struct DemAdvanceKernel {
 
   Views v;
   kernels::CohesiveContactLaw<Real> law;
-  Real dt;
   Real damping;
   Real skin;
-  Real servoGain;    // d(F)/dt per unit stress error
   Real servoMaxRate; // cap on |dF/dt| of a servo component
   Real unbalancedTol;
   Real stressTolAbs;
@@ -187,8 +185,9 @@ template <class Exec, class Real> struct DemAdvanceKernel {
     using Kokkos::Experimental::sqrt;
     const int rev = team.league_rank();
     int phase = v.phase(rev);
-    if (phase == 0 || v.errorFlags(rev) != 0) return;
+    if (phase <= 0 || v.errorFlags(rev) != 0) return; // at equilibrium or halted
     const int n = v.numParticles(rev);
+    const Real dt = v.timeStep(rev), servoGain = v.servoGain(rev);
     const int mask = v.stressMask(rev);
     M2 F = load(v.cellF, rev);
     const M2 H0 = load(v.cellH0, rev), rate = load(v.rateF, rev), Fend = load(v.targetF, rev);

@@ -54,8 +54,8 @@ template <class ExecSpace> struct RevBatch<ExecSpace>::Impl {
   bool hasCommit = false;
   double mu = 0.5;
   bool cohesionOnNew = false;
-  double minMass = 0;
-  double maxCellSize = 0;
+  double servoInertialCap = 0;
+  std::vector<double> timeStep; // per REV, host copy
   std::vector<int> particleCount;
 };
 
@@ -74,7 +74,8 @@ RevBatch<ExecSpace>::RevBatch(const Config& config, ExecSpace space)
     throw RevBatchError("RevBatch: sigma0, kappa, kn_kt and density must be positive numbers");
   if (!(p.mu >= 0) || !(p.pstar >= 0) || !std::isfinite(p.mu) || !std::isfinite(p.pstar))
     throw RevBatchError("RevBatch: mu and pstar must be finite and non-negative");
-  if (!positive(c.dtFactor) || c.dtFactor > DemControls::kMaxDtFactor) {
+  if (!positive(c.dtFactor) ||
+      (c.dtFactor > DemControls::kMaxDtFactor && !c.allowUnstableTimeStep)) {
     std::ostringstream m;
     m << "time step factor " << c.dtFactor << " is outside (0, " << DemControls::kMaxDtFactor
       << "]: dt = factor * sqrt(m_min / k) must stay under the stability limit of the "
@@ -90,8 +91,10 @@ RevBatch<ExecSpace>::RevBatch(const Config& config, ExecSpace space)
       !positive(c.maxServoInertial))
     throw RevBatchError("DEM controls: tolerances, skin, servo and step counts must be positive");
   impl_->mu = p.mu;
+  impl_->servoInertialCap = c.maxServoInertial;
   impl_->cur.allocate(config_.numRevs, config_.maxParticles, config_.maxNeighbours);
   impl_->particleCount.assign(config_.numRevs, 0);
+  impl_->timeStep.assign(config_.numRevs, 0.0);
   auto H = downloadAll(impl_->cur.cellF);
   for (int r = 0; r < config_.numRevs; ++r) H(r, 0) = H(r, 3) = 1;
   Kokkos::deep_copy(impl_->cur.cellF, H);
@@ -100,6 +103,11 @@ RevBatch<ExecSpace>::RevBatch(const Config& config, ExecSpace space)
 }
 
 template <class ExecSpace> RevBatch<ExecSpace>::~RevBatch() = default;
+
+template <class ExecSpace> double RevBatch<ExecSpace>::timeStep(int rev) const {
+  checkRev(rev);
+  return impl_->timeStep[rev];
+}
 
 template <class ExecSpace> double RevBatch<ExecSpace>::strainRate() const {
   const auto& p = config_.params;
@@ -139,7 +147,7 @@ template <class ExecSpace> void RevBatch<ExecSpace>::load(int rev, const RevStat
   if (!(det > 0)) throw RevBatchError(where.str() + "cell matrix H must have a positive determinant");
   const auto Hinv = inverse(s.H);
   std::vector<double> sx(n), sy(n), invM(n), invI(n), vx(n, 0), vy(n, 0), w(n, 0);
-  double rmax = 0;
+  double rmax = 0, minMass = 0;
   for (int i = 0; i < n; ++i) {
     if (!(s.r[i] > 0) || !std::isfinite(s.r[i]) || !std::isfinite(s.x[i]) || !std::isfinite(s.y[i])) {
       std::ostringstream m;
@@ -157,7 +165,7 @@ template <class ExecSpace> void RevBatch<ExecSpace>::load(int rev, const RevStat
     invI[i] = 1 / (0.5 * m * s.r[i] * s.r[i]);
     rmax = std::max(rmax, s.r[i]);
     if (s.vx.size() == s.r.size()) vx[i] = s.vx[i], vy[i] = s.vy[i], w[i] = s.omega[i];
-    impl_->minMass = impl_->minMass == 0 ? m : std::min(impl_->minMass, m);
+    minMass = i == 0 ? m : std::min(minMass, m);
   }
   // Loaded contacts become the particles' neighbour slots; the first rebuild keeps them.
   const int cap = config_.maxNeighbours;
@@ -198,14 +206,21 @@ template <class ExecSpace> void RevBatch<ExecSpace>::load(int rev, const RevStat
   };
   setScalar(v.numParticles, n);
   setScalar(v.maxRadius, rmax);
-  setScalar(v.phase, 0);
+  setScalar(v.phase, 2); // equilibrium of a loaded state is not known: first relax/check it
   setScalar(v.rebuildFlag, 1);
   setScalar(v.errorFlags, 0);
   setScalar(v.stressMask, 0);
-  setScalar(v.unbalanced, 0.0);
+  setScalar(v.unbalanced, -1.0); // unknown until the REV has been advanced
   impl_->particleCount[rev] = n;
-  impl_->maxCellSize = std::max(impl_->maxCellSize, std::sqrt(det));
-  dt_ = config_.controls.dtFactor * std::sqrt(impl_->minMass / std::max(p.kn(), p.kt()));
+  // Each REV steps with its own stable time step and servo, so that a REV in a batch
+  // gets exactly the result it gets alone.
+  const auto& ctl = config_.controls;
+  const double dt = ctl.dtFactor * std::sqrt(minMass / std::max(p.kn(), p.kt()));
+  const double modulus = 0.5 * p.kn(), wave = std::sqrt(modulus / p.density);
+  const double gain = 1.0 / (modulus * ctl.servoTransits * std::sqrt(det) / wave);
+  setScalar(v.timeStep, dt);
+  setScalar(v.servoGain, gain);
+  impl_->timeStep[rev] = dt;
   // F and H must agree: H = F H0.
   const auto FH0 = mul(s.F, s.H0);
   for (int c = 0; c < 4; ++c)
@@ -265,6 +280,11 @@ template <class ExecSpace> void RevBatch<ExecSpace>::setFriction(double mu) {
 template <class ExecSpace> void RevBatch<ExecSpace>::setCohesionOnNewContacts(bool on) {
   impl_->cohesionOnNew = on;
 }
+template <class ExecSpace> void RevBatch<ExecSpace>::setServoInertialCap(double inertial) {
+  if (!(inertial > 0) || !std::isfinite(inertial))
+    throw RevBatchError("servo rate cap must be a positive inertial number");
+  impl_->servoInertialCap = inertial;
+}
 template <class ExecSpace> void RevBatch<ExecSpace>::stopMotion() {
   Kokkos::deep_copy(impl_->cur.vx, 0.0);
   Kokkos::deep_copy(impl_->cur.vy, 0.0);
@@ -307,11 +327,11 @@ template <class ExecSpace> void RevBatch<ExecSpace>::impose(const std::vector<Re
     }
     if (largest == 0 && mask(r) == 0 && phase(r) == 0) continue; // at equilibrium: free
     const std::int64_t steps = largest > 0 ? static_cast<std::int64_t>(
-                                                 std::ceil(largest / (epsDot * dt_)))
+                                                 std::ceil(largest / (epsDot * impl_->timeStep[r])))
                                            : 0;
     for (int c = 0; c < 4; ++c) {
       targetF(r, c) = F(r, c) + l.dF[c];
-      rate(r, c) = steps > 0 ? l.dF[c] / (steps * dt_) : 0.0;
+      rate(r, c) = steps > 0 ? l.dF[c] / (steps * impl_->timeStep[r]) : 0.0;
       targetS(r, c) = l.stressTarget[c];
     }
     left(r) = steps;
@@ -329,17 +349,15 @@ template <class ExecSpace> AdvanceReport RevBatch<ExecSpace>::advance(std::int64
   const auto t0 = std::chrono::steady_clock::now();
   const auto& c = config_.controls;
   const auto& p = config_.params;
-  if (dt_ <= 0) throw RevBatchError("advance: no REV has been loaded");
+  if (std::none_of(impl_->particleCount.begin(), impl_->particleCount.end(),
+                   [](int n) { return n > 0; }))
+    throw RevBatchError("advance: no REV has been loaded");
   Kernel k;
   k.v = impl_->cur;
   k.law = {p.kn(), p.kt(), impl_->mu, p.fc(), impl_->cohesionOnNew};
-  k.dt = dt_;
   k.damping = c.localDamping;
   k.skin = c.skin * p.meanDiameter;
-  const double modulus = 0.5 * p.kn();
-  const double wave = std::sqrt(modulus / p.density);
-  k.servoGain = 1.0 / (modulus * c.servoTransits * impl_->maxCellSize / wave);
-  k.servoMaxRate = c.maxServoInertial * std::sqrt(p.sigma0 / p.density) / p.meanDiameter;
+  k.servoMaxRate = impl_->servoInertialCap * std::sqrt(p.sigma0 / p.density) / p.meanDiameter;
   k.unbalancedTol = c.unbalancedTol;
   k.stressTolAbs = c.stressTol * p.sigma0;
   k.maxNeighbours = config_.maxNeighbours;
@@ -357,7 +375,7 @@ template <class ExecSpace> AdvanceReport RevBatch<ExecSpace>::advance(std::int64
   for (;;) {
     Kokkos::deep_copy(phase, impl_->cur.phase);
     int active = 0;
-    for (int r = 0; r < n; ++r) active += phase(r) != 0;
+    for (int r = 0; r < n; ++r) active += phase(r) > 0;
     if (active == 0) break;
     Kokkos::parallel_for("femxdem::RevBatch::advance::dem_steps",
                          Kokkos::TeamPolicy<ExecSpace>(space_, n, teamSize), k);
@@ -381,11 +399,11 @@ template <class ExecSpace> AdvanceReport RevBatch<ExecSpace>::advance(std::int64
       throw RevBatchError(m.str());
     }
     bool changed = false;
+    Kokkos::deep_copy(phase, impl_->cur.phase);
     for (int r = 0; r < n; ++r)
       if (taken(r) - takenBefore[r] >= maxSteps) {
-        Kokkos::deep_copy(phase, impl_->cur.phase);
-        if (phase(r) != 0) {
-          phase(r) = 0;
+        if (phase(r) > 0) {
+          phase(r) = -1; // halted at the step limit, not at equilibrium
           ++report.notConverged;
           changed = true;
         }

@@ -67,11 +67,12 @@ public:
   int size() const { return config_.numRevs; }
   const Config& config() const { return config_; }
   const RevParams& params() const { return config_.params; }
-  double timeStep() const { return dt_; }
+  double timeStep(int rev = 0) const; // each REV's own, from its smallest disc
   double strainRate() const; // the quasi-static rate of imposed increments, 1/time
   double inertialNumber() const { return config_.controls.inertialNumber; }
 
-  // Host <-> device, one REV at a time. A loaded REV is at rest until loaded otherwise.
+  // Host <-> device, one REV at a time. A loaded REV counts as not yet at equilibrium: the
+  // next advance relaxes it (a few check intervals if it was at equilibrium already).
   void load(int rev, const RevState& state);
   RevState extract(int rev) const;
 
@@ -79,6 +80,8 @@ public:
   // cohesive) for the whole batch.
   void setFriction(double mu);
   void setCohesionOnNewContacts(bool on);
+  // Cap on the servo strain rate, as an inertial number (default: controls.maxServoInertial).
+  void setServoInertialCap(double inertialNumber);
   // Zero all velocities and spins (end of preparation).
   void stopMotion();
 
@@ -98,14 +101,14 @@ public:
 
   std::vector<std::array<double, 4>> stresses() const; // Love-Weber, compression positive
   std::vector<std::array<double, 4>> deformationGradients() const;
-  std::vector<int> phases() const; // 0 equilibrium, 1 deforming, 2 relaxing
+  // 0 at equilibrium, 1 deforming, 2 relaxing, -1 halted at the step limit
+  std::vector<int> phases() const;
   RevSummary summary(int rev) const;
 
 private:
   struct Impl;
   Config config_;
   ExecSpace space_;
-  double dt_ = 0;
   std::unique_ptr<Impl> impl_;
   void checkRev(int rev) const;
 };

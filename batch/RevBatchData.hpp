@@ -31,12 +31,14 @@ template <class MemSpace, class Real> struct RevBatchViews {
   // Per REV.
   PerRev<int> numParticles;
   PerRev<Real> maxRadius;
+  PerRev<Real> timeStep;  // per REV: dtFactor sqrt(m_min / k) of its own smallest disc
+  PerRev<Real> servoGain; // per REV: 1 / (E_est * servoTransits * wave transit of its cell)
   PerItem<Real> cellF, cellH0, cellHBuild; // (rev, 4), row-major 2x2
   PerItem<Real> rateF;                     // prescribed dF/dt during the deformation phase
   PerItem<Real> targetF;                   // F at the end of the deformation phase
   PerItem<Real> targetStress;              // for stress-controlled components
   PerRev<int> stressMask;                  // bit c: component c is stress-controlled
-  PerRev<int> phase;                       // 0 idle (at equilibrium), 1 deforming, 2 relaxing
+  PerRev<int> phase; // 0 at equilibrium, 1 deforming, 2 relaxing, -1 halted (step limit)
   PerRev<std::int64_t> stepsLeft;          // deformation steps still to do
   PerRev<std::int64_t> stepsTaken;         // DEM steps since the last imposeIncrement
   PerItem<Real> stress;                    // (rev, 4) Love-Weber, compression positive
@@ -74,6 +76,7 @@ void RevBatchViews<MemSpace, Real>::allocate(int numRevs, int maxParticles, int 
   item(nbCount, "nbCount", p), item(nbJ, "nbJ", s), item(nbFt, "nbFt", s);
   item(nbFlag, "nbFlag", s);
   rev(numParticles, "numParticles"), rev(maxRadius, "maxRadius");
+  rev(timeStep, "timeStep"), rev(servoGain, "servoGain");
   item(cellF, "cellF", 4), item(cellH0, "cellH0", 4), item(cellHBuild, "cellHBuild", 4);
   item(rateF, "rateF", 4), item(targetF, "targetF", 4), item(targetStress, "targetStress", 4);
   rev(stressMask, "stressMask"), rev(phase, "phase"), rev(stepsLeft, "stepsLeft");
@@ -92,6 +95,7 @@ void RevBatchViews<MemSpace, Real>::copyStateFrom(const RevBatchViews& o) {
   Kokkos::deep_copy(nbCount, o.nbCount), Kokkos::deep_copy(nbJ, o.nbJ);
   Kokkos::deep_copy(nbFt, o.nbFt), Kokkos::deep_copy(nbFlag, o.nbFlag);
   Kokkos::deep_copy(numParticles, o.numParticles), Kokkos::deep_copy(maxRadius, o.maxRadius);
+  Kokkos::deep_copy(timeStep, o.timeStep), Kokkos::deep_copy(servoGain, o.servoGain);
   Kokkos::deep_copy(cellF, o.cellF), Kokkos::deep_copy(cellH0, o.cellH0);
   Kokkos::deep_copy(cellHBuild, o.cellHBuild), Kokkos::deep_copy(stress, o.stress);
   Kokkos::deep_copy(unbalanced, o.unbalanced), Kokkos::deep_copy(rebuildFlag, o.rebuildFlag);

@@ -43,8 +43,13 @@ struct DemControls {
   double skin = 0.15;         // Verlet skin as a fraction of the mean diameter
   // Stress servo: eps_dot = (sigma - target) / (E_est * servoTime), E_est = k_n / 2,
   // servoTime in units of the shear-wave transit time of the cell.
-  double servoTransits = 4.0;
+  double servoTransits = 1.0;
   double maxServoInertial = 1e-3; // cap on the servo strain rate (as an inertial number)
+  // The frictionless compaction of preparation starts from a loose gas: the servo may move
+  // faster there (its dynamics are erased by the re-equilibration that follows).
+  double compactionInertial = 1e-2;
+  // Studies of the time-step limit only: skip the refusal of dtFactor > kMaxDtFactor.
+  bool allowUnstableTimeStep = false;
 };
 
 // Outcome of advancing a batch.

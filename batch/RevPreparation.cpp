@@ -174,7 +174,9 @@ PreparationReport prepareIsotropic(RevBatch<ExecSpace>& batch, std::int64_t maxS
   batch.setFriction(0.0);
   batch.setCohesionOnNewContacts(false);
   batch.impose(isotropic);
+  batch.setServoInertialCap(batch.config().controls.compactionInertial);
   rep.compaction = batch.advance(maxSteps);
+  batch.setServoInertialCap(batch.config().controls.maxServoInertial);
   // Stage 2: friction and cohesion on every contact, re-equilibrated at sigma0.
   batch.setFriction(batch.params().mu);
   batch.setCohesionOnNewContacts(true);

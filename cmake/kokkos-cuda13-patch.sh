@@ -2,8 +2,11 @@
 # kokkos-cuda13-patch.sh SRC DST
 #
 # Copies the pristine Kokkos 3.4.1 source tree SRC to DST (DST is recreated) and adapts
-# the copy to CUDA 13 + NVIDIA Hopper (H100, sm_90). SRC itself is never modified and
-# none of this is committed: it is applied at build time by cmake/bootstrap.sh --cuda.
+# the copy to CUDA 13 + NVIDIA Hopper (H100, sm_90): 1. half_t falls back to float,
+# 2. CUDA 13 cudaMemPrefetchAsync signature, 3. new arch Kokkos_ARCH_HOPPER90 (sm_90,
+# also nvcc_wrapper's default arch), 4. fewer absolute paths in the installed
+# KokkosConfig*.cmake. SRC itself is never modified and none of this is committed: it is
+# applied at build time by cmake/bootstrap.sh --cuda.
 #
 # Every edit is an exact-text replacement that must match exactly once; if the text is
 # not found (other Kokkos version, already patched, ...) the script aborts with an error

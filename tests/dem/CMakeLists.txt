@@ -1,0 +1,12 @@
+add_executable(femxdem_dem_tests test_main.cpp test_contact_law.cpp test_rev_batch.cpp
+                                 test_rev_physics.cpp test_preparation.cpp)
+target_link_libraries(femxdem_dem_tests PRIVATE femxdem::batch femxdem::kernels doctest::doctest
+                                                femxdem_warnings)
+target_include_directories(femxdem_dem_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+# Each case on its own at 2 OpenMP threads; the whole suite once more at 1 thread (STYLE:
+# OpenMP tests also at 1 and 2 threads).
+doctest_discover_tests(femxdem_dem_tests
+                       PROPERTIES ENVIRONMENT "FEMXDEM_TEST_THREADS=2;OMP_PROC_BIND=false")
+add_test(NAME "dem suite [threads=1]" COMMAND femxdem_dem_tests)
+set_tests_properties("dem suite [threads=1]" PROPERTIES ENVIRONMENT
+                     "FEMXDEM_TEST_THREADS=1;OMP_PROC_BIND=false")

@@ -1,0 +1,123 @@
+// Preparation (paper Fig. 5), state files, and refusal of bad input.
+#include "TestStates.hpp"
+#include "batch/RevStateFile.hpp"
+
+#include <doctest/doctest.h>
+
+#include <cstdio>
+#include <filesystem>
+
+using namespace femxdem;
+using Host = Kokkos::DefaultHostExecutionSpace;
+
+namespace {
+batch::RevState prepared(int n, std::uint64_t seed) {
+  auto s = batch::generateLoosePacking(test::tableOne(), n, seed, 0.5);
+  auto b = test::makeBatch<Host>(1, n, test::tableOne(), batch::DemControls{});
+  b.load(0, s);
+  const auto rep = batch::prepareIsotropic(b, 4000000);
+  REQUIRE(rep.notConverged == 0);
+  auto out = b.extract(0);
+  out.seed = seed;
+  out.prepared = true;
+  return out;
+}
+} // namespace
+
+TEST_CASE("isotropic preparation: sigma0 I, dense, every contact cohesive (Fig. 5)") {
+  const auto s = prepared(120, 2);
+  const auto sum = batch::summarize(s);
+  // Equilibrium criterion of the preparation: |sigma - sigma0 I| <= 1e-4 sigma0.
+  CHECK(std::abs(s.stress[0] - 1.0) <= 1e-4);
+  CHECK(std::abs(s.stress[3] - 1.0) <= 1e-4);
+  CHECK(std::abs(s.stress[1]) <= 1e-4);
+  // Frictionless compaction gives random close packing: 0.82-0.86 for polydisperse discs
+  // (plus ~0.3% of overlap at kappa = 1000); a looser value would mean a friction bug.
+  CHECK(sum.packingFraction > 0.82);
+  CHECK(sum.packingFraction < 0.87);
+  // Isostatic frictionless packings have z = 4 on the non-rattlers, up to finite size.
+  CHECK(sum.coordination > 3.8);
+  CHECK(sum.cohesiveContacts == sum.contacts);
+  CHECK(s.F == std::array<double, 4>{1, 0, 0, 1});
+  CHECK(s.H == s.H0);
+  MESSAGE("tensile contacts (f_n < 0) after preparation: " << sum.tensileContacts << " of "
+                                                          << sum.contacts);
+}
+
+TEST_CASE("state file round trip keeps every field, and the reloaded REV is at equilibrium") {
+  const auto s = prepared(60, 4);
+  const std::string path = (std::filesystem::temp_directory_path() / "femxdem_roundtrip.h5").string();
+  batch::writeRevState(path, s);
+  const auto r = batch::readRevState(path);
+  CHECK(r.x == s.x);
+  CHECK(r.y == s.y);
+  CHECK(r.r == s.r);
+  CHECK(r.H == s.H);
+  CHECK(r.H0 == s.H0);
+  CHECK(r.ci == s.ci);
+  CHECK(r.ft == s.ft);
+  CHECK(r.fn == s.fn);
+  CHECK(r.cohesive == s.cohesive);
+  CHECK(r.stress == s.stress);
+  CHECK(r.seed == 4);
+  CHECK(r.prepared);
+  CHECK(r.params.kn() == doctest::Approx(s.params.kn()).epsilon(1e-15));
+  CHECK(r.params.fc() == doctest::Approx(s.params.fc()).epsilon(1e-15));
+  // Reloaded and relaxed: it needs no more than a couple of check intervals.
+  auto b = test::makeBatch<Host>(1, 60, r.params, batch::DemControls{});
+  b.load(0, r);
+  const auto rep = b.advance(100000);
+  CHECK(rep.maxStepsOneRev <= 4 * batch::DemControls{}.checkEvery);
+  CHECK(b.stresses()[0][0] == doctest::Approx(s.stress[0]).epsilon(1e-3));
+  std::filesystem::remove(path);
+  CHECK_THROWS_WITH_AS(batch::readRevState(path), doctest::Contains("does not exist"),
+                       std::runtime_error);
+}
+
+TEST_CASE("bad packings are refused with the offending discs named") {
+  auto p = test::tableOne();
+  auto grid = [&](double r) {
+    std::vector<double> x, y, rr;
+    for (int j = 0; j < 5; ++j)
+      for (int i = 0; i < 5; ++i) x.push_back(1.0 + 2 * i), y.push_back(1.0 + 2 * j), rr.push_back(r);
+    return test::handState(p, {10, 0, 0, 10}, x, y, rr);
+  };
+  CHECK_NOTHROW(batch::validatePacking(grid(0.9)));
+  auto neg = grid(0.9);
+  neg.r[7] = -0.5;
+  CHECK_THROWS_WITH_AS(batch::validatePacking(neg), doctest::Contains("disc 7"),
+                       batch::RevBatchError);
+  auto over = grid(0.9);
+  over.x[1] = over.x[0] + 1.6; // overlap 0.2 = 22% of the radius
+  CHECK_THROWS_WITH_AS(batch::validatePacking(over), doctest::Contains("discs 0 and 1 overlap"),
+                       batch::RevBatchError);
+  auto few = grid(0.9);
+  few.x.resize(10), few.y.resize(10), few.r.resize(10);
+  CHECK_THROWS_WITH_AS(batch::validatePacking(few), doctest::Contains("at least 16"),
+                       batch::RevBatchError);
+  auto nanx = grid(0.9);
+  nanx.x[3] = std::nan("");
+  CHECK_THROWS_AS(batch::validatePacking(nanx), batch::RevBatchError);
+  CHECK_THROWS_WITH_AS(batch::generateLoosePacking(p, 8, 1), doctest::Contains("at least 16"),
+                       batch::RevBatchError);
+}
+
+TEST_CASE("loading refuses NaN, bad contacts and foreign parameters") {
+  auto p = test::tableOne();
+  auto s = test::handState(p, {10, 0, 0, 10}, {2, 5}, {2, 5}, {0.5, 0.5});
+  auto b = test::makeBatch<Host>(1, 2, p, test::undamped());
+  auto bad = s;
+  bad.y[1] = std::nan("");
+  CHECK_THROWS_WITH_AS(b.load(0, bad), doctest::Contains("particle 1"), batch::RevBatchError);
+  bad = s;
+  bad.ci = {0}, bad.cj = {5}, bad.ft = {0}, bad.cohesive = {0};
+  CHECK_THROWS_WITH_AS(b.load(0, bad), doctest::Contains("contact 0"), batch::RevBatchError);
+  bad = s;
+  bad.params.kappa = 500;
+  CHECK_THROWS_WITH_AS(b.load(0, bad), doctest::Contains("differ"), batch::RevBatchError);
+  CHECK_THROWS_AS(b.load(3, s), batch::RevBatchError);
+  bad = s;
+  bad.H = {10, 0, 0, -10};
+  CHECK_THROWS_WITH_AS(b.load(0, bad), doctest::Contains("positive determinant"),
+                       batch::RevBatchError);
+}

@@ -1,0 +1,182 @@
+// RevBatch on many-particle REVs: energy, time-step limit, batching, backends,
+// commit/restore and mixed stress/strain control.
+#include "TestStates.hpp"
+
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <random>
+
+using namespace femxdem;
+using Host = Kokkos::DefaultHostExecutionSpace;
+
+namespace {
+
+// A frictionless, cohesionless dense-ish packing: the loose packing compressed by hand
+// into overlap, with random velocities; nothing dissipates when damping is off.
+batch::RevState elasticGas(std::uint64_t seed, double vscale) {
+  batch::RevParams p;
+  p.mu = 0, p.pstar = 0;
+  auto s = batch::generateLoosePacking(p, 64, seed, 0.6);
+  const double shrink = 0.95; // packing fraction 0.66: many contacts at any time
+  for (auto* a : {&s.x, &s.y})
+    for (double& v : *a) v *= shrink;
+  for (double& h : s.H) h *= shrink;
+  s.H0 = s.H;
+  std::mt19937_64 g(seed + 7);
+  std::normal_distribution<double> n(0.0, vscale);
+  for (int i = 0; i < s.numParticles(); ++i) s.vx[i] = n(g), s.vy[i] = n(g);
+  return s;
+}
+
+double runEnergy(const batch::RevState& s, double dtFactor, int steps, double* e0) {
+  auto c = test::undamped();
+  c.dtFactor = dtFactor;
+  c.allowUnstableTimeStep = true;
+  auto b = test::makeBatch<Host>(1, s.numParticles(), s.params, c);
+  b.load(0, s);
+  b.advance(1);
+  *e0 = test::totalEnergy(b.extract(0));
+  b.impose({batch::RevLoading{}});
+  b.advance(steps);
+  return test::totalEnergy(b.extract(0));
+}
+
+// Three different REVs: different sizes, seeds and loadings.
+std::vector<batch::RevState> threeRevs() {
+  std::vector<batch::RevState> out;
+  const int sizes[3] = {40, 64, 50};
+  for (int k = 0; k < 3; ++k) {
+    auto s = batch::generateLoosePacking(test::tableOne(), sizes[k], 11 + k, 0.5);
+    out.push_back(s);
+  }
+  return out;
+}
+
+const std::vector<std::array<double, 4>> kIncrements = {
+    {0, 0, 0, -1e-3}, {2e-4, 5e-4, 0, -2e-4}, {0, 0, 0, 0}};
+
+template <class Exec>
+std::vector<batch::RevState> prepareAndDeform(const std::vector<batch::RevState>& start,
+                                              const std::vector<int>& which) {
+  int cap = 0;
+  for (int k : which) cap = std::max(cap, start[k].numParticles());
+  auto b = test::makeBatch<Exec>(static_cast<int>(which.size()), cap, test::tableOne(),
+                                 batch::DemControls{});
+  for (std::size_t r = 0; r < which.size(); ++r) b.load(static_cast<int>(r), start[which[r]]);
+  batch::prepareIsotropic(b, 2000000);
+  std::vector<std::array<double, 4>> inc;
+  for (int k : which) inc.push_back(kIncrements[k]);
+  b.imposeIncrement(inc);
+  b.advance(2000000);
+  std::vector<batch::RevState> out;
+  for (std::size_t r = 0; r < which.size(); ++r) out.push_back(b.extract(static_cast<int>(r)));
+  return out;
+}
+
+void checkIdentical(const batch::RevState& a, const batch::RevState& b) {
+  REQUIRE(a.numParticles() == b.numParticles());
+  for (int i = 0; i < a.numParticles(); ++i) {
+    CHECK(a.x[i] == b.x[i]);
+    CHECK(a.y[i] == b.y[i]);
+  }
+  for (int c = 0; c < 4; ++c) CHECK(a.stress[c] == b.stress[c]);
+  CHECK(a.ci.size() == b.ci.size());
+}
+
+} // namespace
+
+TEST_CASE("energy is conserved with damping off and blows up past the stability limit") {
+  const auto s = elasticGas(3, 0.3);
+  // Leapfrog conserves a shadow energy: no drift, only a bounded error. Measured with
+  // velocities half a step behind the positions, that error is O(dt) (measured here:
+  // 9.8e-3 at dt_factor 0.2 over 20000 steps, 4.7e-4 at 0.05 over 40000); at 0.05 a bound
+  // of 5e-3 excludes a secular drift while leaving the O(dt) offset room.
+  double e0 = 0;
+  const double e1 = runEnergy(s, 0.05, 40000, &e0);
+  MESSAGE("relative energy change at dt_factor 0.05: " << (e1 - e0) / e0);
+  CHECK(std::abs(e1 - e0) / e0 < 5e-3);
+  // Far past the limit the explicit scheme is unstable: energy grows without bound or the
+  // run stops with a divergence error; either way the failure is visible.
+  bool visible = false;
+  try {
+    double f0 = 0;
+    const double f1 = runEnergy(s, 3.0, 2000, &f0);
+    visible = !(f1 < 10 * f0);
+  } catch (const batch::RevBatchError& e) {
+    visible = std::string(e.what()).find("diverged") != std::string::npos;
+  }
+  CHECK(visible);
+}
+
+TEST_CASE("the default time step factor above the limit is refused") {
+  batch::DemControls c;
+  c.dtFactor = 0.8;
+  CHECK_THROWS_WITH_AS(test::makeBatch<Host>(1, 10, test::tableOne(), c),
+                       doctest::Contains("stability limit"), batch::RevBatchError);
+  c.dtFactor = std::nan("");
+  CHECK_THROWS_AS(test::makeBatch<Host>(1, 10, test::tableOne(), c), batch::RevBatchError);
+}
+
+TEST_CASE("a batch of different REVs gives each REV the result it gets alone") {
+  const auto start = threeRevs();
+  const auto together = prepareAndDeform<Host>(start, {0, 1, 2});
+  for (int k = 0; k < 3; ++k) {
+    const auto alone = prepareAndDeform<Host>(start, {k});
+    // One REV is one thread's sequential work on the CPU: identical to the bit.
+    checkIdentical(together[k], alone[0]);
+  }
+}
+
+#if defined(KOKKOS_ENABLE_SERIAL) && defined(KOKKOS_ENABLE_OPENMP)
+TEST_CASE("OpenMP equals Serial") {
+  const auto start = threeRevs();
+  const auto omp = prepareAndDeform<Kokkos::OpenMP>(start, {0, 1, 2});
+  const auto ser = prepareAndDeform<Kokkos::Serial>(start, {0, 1, 2});
+  MESSAGE("OpenMP threads: " << Kokkos::OpenMP::concurrency());
+  // Same per-REV arithmetic in the same order whatever thread runs it: bitwise.
+  for (int k = 0; k < 3; ++k) checkIdentical(omp[k], ser[k]);
+}
+#endif
+
+TEST_CASE("restore goes back to the committed state exactly") {
+  auto s = batch::generateLoosePacking(test::tableOne(), 50, 5, 0.5);
+  auto b = test::makeBatch<Host>(1, 50, test::tableOne(), batch::DemControls{});
+  b.load(0, s);
+  batch::prepareIsotropic(b, 2000000);
+  b.advance(100000);
+  b.commit();
+  const auto committed = b.extract(0);
+  b.imposeIncrement({{0, 0, 0, -1e-3}});
+  b.advance(2000000);
+  const auto first = b.stresses()[0];
+  b.restore();
+  checkIdentical(b.extract(0), committed);
+  b.imposeIncrement({{0, 0, 0, -1e-3}});
+  b.advance(2000000);
+  const auto second = b.stresses()[0];
+  for (int c = 0; c < 4; ++c) CHECK(first[c] == second[c]); // deterministic replay
+  CHECK(first[3] > committed.stress[3]); // vertical compression raised sigma_yy
+}
+
+TEST_CASE("mixed control: sigma_xx held at sigma0 while yy is strained") {
+  auto s = batch::generateLoosePacking(test::tableOne(), 80, 9, 0.5);
+  auto b = test::makeBatch<Host>(1, 80, test::tableOne(), batch::DemControls{});
+  b.load(0, s);
+  batch::prepareIsotropic(b, 2000000);
+  batch::RevLoading l;
+  l.dF = {0, 0, 0, -2e-3};
+  l.stressMask = 1u | 2u; // xx and xy stress-controlled: sigma_xx = sigma0, sigma_xy = 0
+  l.stressTarget = {1.0, 0, 0, 0};
+  b.impose({l});
+  const auto rep = b.advance(4000000);
+  CHECK(rep.notConverged == 0);
+  const auto st = b.stresses()[0];
+  const auto F = b.deformationGradients()[0];
+  // Equilibrium criterion: |sigma - target| <= stressTol sigma0 = 1e-4.
+  CHECK(std::abs(st[0] - 1.0) <= 1e-4);
+  CHECK(std::abs(st[1]) <= 1e-4);
+  CHECK(F[3] == doctest::Approx(1 - 2e-3).epsilon(1e-12)); // exactly the imposed strain
+  CHECK(F[0] > 1.0);      // the cell bulged laterally to keep sigma_xx = sigma0
+  CHECK(st[3] > 1.05);    // and the vertical stress rose (deviatoric loading)
+}
