@@ -19,14 +19,15 @@ template <class Real> struct StepSums {
   Real sumFn = 0;           // sum |f_n| over touching contacts
   Real contacts = 0;
   Real netForce = 0;        // sum |net force| + |torque| / r over particles
+  Real runaway = 0;         // particles that moved more than a tenth of their radius
   KOKKOS_INLINE_FUNCTION StepSums& operator+=(const StepSums& o) {
     for (int c = 0; c < 4; ++c) s[c] += o.s[c];
-    sumFn += o.sumFn, contacts += o.contacts, netForce += o.netForce;
+    sumFn += o.sumFn, contacts += o.contacts, netForce += o.netForce, runaway += o.runaway;
     return *this;
   }
   KOKKOS_INLINE_FUNCTION void operator+=(const volatile StepSums& o) volatile {
     for (int c = 0; c < 4; ++c) s[c] += o.s[c];
-    sumFn += o.sumFn, contacts += o.contacts, netForce += o.netForce;
+    sumFn += o.sumFn, contacts += o.contacts, netForce += o.netForce, runaway += o.runaway;
   }
 };
 
@@ -313,6 +314,13 @@ template <class Exec, class Real> struct DemAdvanceKernel {
             vyi += Fy * v.invMass(rev, i) * dt;
             wi += T * v.invInertia(rev, i) * dt;
             v.vx(rev, i) = vxi, v.vy(rev, i) = vyi, v.omega(rev, i) = wi;
+            // A quasi-static disc never moves a tenth of its radius in one step: if it does,
+            // the explicit scheme is unstable (time step) or the loading is far too fast.
+            const Real step2 = (vxi * vxi + vyi * vyi) * dt * dt;
+            if (!(step2 < Real(0.01) * ri * ri)) {
+              acc.runaway += 1; // position left as it was: the run stops with an error
+              return;
+            }
             Real dsx, dsy;
             Hinv.apply(vxi * dt, vyi * dt, dsx, dsy);
             const Real sxi = kernels::wrapUnit(v.sx(rev, i) + dsx);
@@ -327,7 +335,8 @@ template <class Exec, class Real> struct DemAdvanceKernel {
       ++taken;
       const Real meanFn = sums.contacts > 0 ? sums.sumFn / sums.contacts : Real(0);
       unbalanced = meanFn > 0 ? (motion.netForce / n) / meanFn : Real(1e30);
-      if (!(motion.netForce == motion.netForce) || !(sigma.xx == sigma.xx)) {
+      if (motion.runaway > 0 || !(motion.netForce == motion.netForce) ||
+          !(sigma.xx == sigma.xx)) {
         errors |= kDiverged;
         break;
       }

@@ -388,7 +388,8 @@ template <class ExecSpace> AdvanceReport RevBatch<ExecSpace>::advance(std::int64
       std::ostringstream m;
       m << "REV " << r << ": ";
       if (errors(r) & kDiverged)
-        m << "the DEM diverged (NaN); reduce --dt-factor or the imposed increment";
+        m << "the DEM diverged (a disc moved over a tenth of its radius in one step, or "
+             "NaN); reduce --dt-factor or the loading rate (--inertial)";
       else if (errors(r) & kNeighbourOverflow)
         m << "a particle has more than " << config_.maxNeighbours
           << " neighbours; check for strongly overlapping discs or reduce the skin";

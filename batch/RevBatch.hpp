@@ -42,7 +42,7 @@ struct RevSummary {
   double coordinationAll = 0; // 2 contacts / all particles
   double packingFraction = 0;
   double minFn = 0, meanFn = 0, maxFn = 0;
-  double unbalanced = 0;
+  double unbalanced = -1; // < 0: not known (a state not advanced since loading)
   std::array<double, 4> stress{0, 0, 0, 0};
   std::array<double, 4> F{1, 0, 0, 1};
 };

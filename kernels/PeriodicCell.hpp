@@ -7,17 +7,21 @@
 
 namespace femxdem::kernels {
 
-// Nearest periodic image of a reduced-coordinate difference: components in [-1/2, 1/2].
-// Valid as the physical minimum image while the interaction range stays below half the
-// cell's perpendicular widths (checked where neighbour lists are built).
+// Nearest periodic image of a reduced-coordinate difference of two wrapped positions
+// (so d in (-1, 1)): components in [-1/2, 1/2]. Branch-free compares instead of floor(),
+// which is a library call without SSE4.1. Valid as the physical minimum image while the
+// interaction range stays below half the cell's perpendicular widths (checked where
+// neighbour lists are built).
 template <class Real> KOKKOS_INLINE_FUNCTION Real minimumImage(Real d) {
-  return d - Kokkos::Experimental::floor(d + Real(0.5));
+  return d - Real(d > Real(0.5)) + Real(d < Real(-0.5));
 }
 
-// Wrap a reduced coordinate into [0, 1).
+// Wrap a reduced coordinate that left [0, 1) by less than one period back into it. The
+// DEM step guarantees that: a disc moving a tenth of its radius in one step stops the run
+// as diverged before its position is updated.
 template <class Real> KOKKOS_INLINE_FUNCTION Real wrapUnit(Real s) {
-  Real w = s - Kokkos::Experimental::floor(s);
-  return w >= Real(1) ? w - Real(1) : w; // floor rounding can leave exactly 1
+  s = s - Real(s >= Real(1)) + Real(s < Real(0));
+  return s >= Real(1) ? Real(0) : s; // -tiny + 1 can round to exactly 1
 }
 
 // Distances between the two pairs of opposite cell edges: area / |h2| and area / |h1|

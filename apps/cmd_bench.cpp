@@ -1,0 +1,124 @@
+// `femxdem bench rev`: particle-steps per second of the batched DEM (perf/ benchmark 1).
+#include "apps/Commands.hpp"
+#include "apps/KokkosSession.hpp"
+#include "batch/RevBatch.hpp"
+#include "batch/RevPreparation.hpp"
+#include "batch/RevStateFile.hpp"
+
+#include <algorithm>
+#include <cstdio>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace femxdem::apps {
+namespace {
+
+struct BenchOptions {
+  int batchSize = 16;
+  int particles = 400;
+  long long steps = 2000;
+  int repeats = 5;
+  int threads = 0;
+  std::string backend = "default";
+  std::string rev;
+  std::string state = "isotropic";
+  unsigned long long seed = 1;
+};
+
+template <class Exec> void runBench(const BenchOptions& o, const batch::RevState& base) {
+  typename batch::RevBatch<Exec>::Config cfg;
+  cfg.numRevs = o.batchSize;
+  cfg.maxParticles = base.numParticles();
+  cfg.params = base.params;
+  batch::RevBatch<Exec> b(cfg);
+  for (int r = 0; r < o.batchSize; ++r) b.load(r, base);
+  b.commit();
+  // An increment larger than the timed steps can apply: every REV stays in its deforming
+  // phase (contacts sliding, the cell changing) for exactly `steps` steps.
+  const double dF = 2.0 * o.steps * b.strainRate() * b.timeStep(0);
+  std::vector<std::array<double, 4>> inc(o.batchSize, {0.5 * dF, 0, 0, -dF});
+  std::vector<double> rates;
+  batch::AdvanceReport last;
+  for (int k = 0; k < o.repeats + 1; ++k) { // the first run warms up
+    b.restore();
+    b.imposeIncrement(inc);
+    last = b.advance(o.steps);
+    if (k > 0) rates.push_back(static_cast<double>(last.particleSteps) / last.seconds);
+  }
+  std::sort(rates.begin(), rates.end());
+  const double median = rates[rates.size() / 2];
+  std::printf("femxdem bench rev: backend %s (concurrency %d), batch %d, particles %d, steps %lld, "
+              "repeats %d, state %s\n",
+              Exec::name(), Exec::concurrency(), o.batchSize, base.numParticles(), o.steps,
+              o.repeats, o.state.c_str());
+  std::printf("  per run: %.4f s, %lld launches; rates min %.3e median %.3e max %.3e\n",
+              last.seconds, static_cast<long long>(last.launches), rates.front(), median,
+              rates.back());
+  std::printf("rev_steps_per_s=%.6e\n", median / base.numParticles());
+  std::printf("particle_steps_per_s=%.6e\n", median);
+}
+
+void bench(const BenchOptions& o) {
+  if (o.batchSize < 1 || o.steps < 1 || o.repeats < 1)
+    throw std::invalid_argument("--batch, --steps and --repeats must be positive");
+  if (o.state != "isotropic")
+    throw std::invalid_argument("--state: only 'isotropic' exists so far (sheared: issue 7)");
+  KokkosSession kokkos(o.threads);
+  batch::RevState base;
+  if (!o.rev.empty()) {
+    base = batch::readRevState(o.rev);
+  } else {
+    auto loose = batch::generateLoosePacking(batch::RevParams{}, o.particles, o.seed);
+    typename batch::RevBatch<Kokkos::DefaultHostExecutionSpace>::Config cfg;
+    cfg.maxParticles = o.particles;
+    cfg.params = loose.params;
+    batch::RevBatch<Kokkos::DefaultHostExecutionSpace> prep(cfg);
+    prep.load(0, loose);
+    batch::prepareIsotropic(prep, 20000000);
+    base = prep.extract(0);
+  }
+  if (o.backend == "default") {
+    runBench<Kokkos::DefaultExecutionSpace>(o, base);
+  } else if (o.backend == "serial") {
+#ifdef KOKKOS_ENABLE_SERIAL
+    runBench<Kokkos::Serial>(o, base);
+#else
+    throw std::invalid_argument("--backend serial: this build has no Serial backend");
+#endif
+  } else {
+    throw std::invalid_argument("--backend must be 'default' (" +
+                                std::string(Kokkos::DefaultExecutionSpace::name()) +
+                                ") or 'serial'");
+  }
+}
+
+} // namespace
+
+void addBenchCommands(CLI::App& root) {
+  auto* b = root.add_subcommand("bench", "throughput benchmarks");
+  b->require_subcommand(1);
+  auto o = std::make_shared<BenchOptions>();
+  auto* r = b->add_subcommand("rev", "particle-steps per second of a batch of REVs");
+  r->add_option("--batch", o->batchSize, "number of REVs")->capture_default_str();
+  r->add_option("--particles", o->particles, "discs per REV (ignored with --rev)")
+      ->capture_default_str();
+  r->add_option("--steps", o->steps, "DEM steps per timed run")->capture_default_str();
+  r->add_option("--repeats", o->repeats, "timed runs (median reported)")->capture_default_str();
+  r->add_option("--threads", o->threads, "OpenMP threads");
+  r->add_option("--backend", o->backend, "default | serial")->capture_default_str();
+  r->add_option("--rev", o->rev, "prepared REV file to replicate (else one is prepared)");
+  r->add_option("--state", o->state, "isotropic")->capture_default_str();
+  r->add_option("--seed", o->seed, "seed of the prepared REV")->capture_default_str();
+  r->callback([o]() {
+    try {
+      bench(*o);
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "femxdem: error: %s\n", e.what());
+      throw CLI::RuntimeError(1);
+    }
+  });
+}
+
+} // namespace femxdem::apps

@@ -1,0 +1,34 @@
+# Command-line behaviour: bad input gives a clear error and writes nothing.
+set(fail ${CMAKE_CURRENT_SOURCE_DIR}/expect_failure.sh)
+set(exe $<TARGET_FILE:femxdem>)
+set(data ${CMAKE_CURRENT_SOURCE_DIR}/data)
+set(tmp ${CMAKE_CURRENT_BINARY_DIR})
+function(femxdem_cli_failure name regex)
+  add_test(NAME "cli: ${name}" COMMAND ${fail} "${regex}" ${exe} ${ARGN})
+  set_tests_properties("cli: ${name}" PROPERTIES ENVIRONMENT "OMP_PROC_BIND=false")
+endfunction()
+femxdem_cli_failure("too few particles" "at least 16"
+  rev prepare --particles 5 --out ${tmp}/few.h5)
+femxdem_cli_failure("NaN option" "must be a finite number"
+  rev prepare --particles 20 --mu nan --out ${tmp}/nan.h5)
+femxdem_cli_failure("time step over the stability limit" "stability limit"
+  rev prepare --particles 20 --dt-factor 0.9 --out ${tmp}/dt.h5)
+femxdem_cli_failure("negative radius in CSV" "disc 2 .*radii must be positive"
+  rev prepare --from-csv ${data}/negative_radius.csv --cell 10,10 --out ${tmp}/neg.h5)
+femxdem_cli_failure("overlapping discs in CSV" "discs 0 and 1 overlap"
+  rev prepare --from-csv ${data}/overlapping.csv --cell 10,10 --out ${tmp}/ovl.h5)
+femxdem_cli_failure("CSV without cell" "--cell"
+  rev prepare --from-csv ${data}/overlapping.csv --out ${tmp}/nocell.h5)
+femxdem_cli_failure("missing REV file" "does not exist"
+  rev deform --rev ${tmp}/no_such.h5 --grad 0,0,0,-1e-4 --out ${tmp}/x.h5)
+femxdem_cli_failure("not an HDF5 file" "not an HDF5 file"
+  rev deform --rev ${data}/overlapping.csv --grad 0,0,0,-1e-4 --out ${tmp}/x.h5)
+femxdem_cli_failure("grad with three numbers" "four numbers"
+  rev deform --rev ${tmp}/no_such.h5 --grad 0,0,-1e-4 --out ${tmp}/x.h5)
+
+# A good CSV packing is prepared, read back by `rev info`, and deformed: the chain of
+# commands a user runs, with output checked by regex.
+add_test(NAME "cli: prepare from CSV, info, deform"
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/csv_chain.sh ${exe} ${data}/square_lattice.csv ${tmp})
+set_tests_properties("cli: prepare from CSV, info, deform" PROPERTIES ENVIRONMENT
+                     "OMP_PROC_BIND=false")
