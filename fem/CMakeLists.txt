@@ -1,1 +1,13 @@
-# fem/: Q8 finite-strain FEM; never sees a particle.
+# fem/: Q8 finite-strain FEM; never sees a particle (no Kokkos here: it only needs Eigen).
+add_library(femxdem_fem
+  Material.cpp
+  AnalyticMaterials.cpp
+  Kinematics.cpp
+  Mesh.cpp
+  Gmsh.cpp
+  Solver.cpp
+  Biaxial.cpp
+  Output.cpp)
+add_library(femxdem::fem ALIAS femxdem_fem)
+target_include_directories(femxdem_fem PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(femxdem_fem PUBLIC Eigen3::Eigen PRIVATE femxdem::io femxdem_warnings)

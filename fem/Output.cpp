@@ -1,0 +1,184 @@
+#include "fem/Output.hpp"
+
+#include "fem/Kinematics.hpp"
+#include "io/Hdf5File.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <sstream>
+
+namespace femxdem::fem {
+
+namespace fs = std::filesystem;
+
+struct ResultWriter::Impl {
+  fs::path dir;
+  const Mesh& mesh;
+  std::vector<std::string> columns;
+  io::Hdf5File h5;
+  std::ostringstream csv, grids;
+  int steps = 0;
+  bool finished = false;
+  Impl(fs::path d, const Mesh& m, std::vector<std::string> c)
+      : dir(std::move(d)), mesh(m), columns(std::move(c)),
+        h5(io::Hdf5File::create((dir / kH5).string())) {}
+};
+
+namespace {
+std::string dataItem(const std::string& path, std::size_t rows, int cols, bool isInt) {
+  std::ostringstream s;
+  s << "<DataItem Dimensions=\"" << rows;
+  if (cols > 1) s << " " << cols;
+  s << "\" NumberType=\"" << (isInt ? "Int" : "Float") << "\" Precision=\"" << (isInt ? 4 : 8)
+    << "\" Format=\"HDF\">" << ResultWriter::kH5 << ":" << path << "</DataItem>";
+  return s.str();
+}
+} // namespace
+
+ResultWriter::ResultWriter(const std::string& dir, const Mesh& mesh,
+                           std::vector<std::string> curveColumns, bool overwrite) {
+  fs::path d(dir);
+  std::error_code ec;
+  fs::create_directories(d, ec);
+  if (ec || !fs::is_directory(d))
+    throw std::runtime_error("output directory '" + dir + "' cannot be created: " +
+                             ec.message());
+  for (const char* f : {kH5, kXdmf, kCurve})
+    if (fs::exists(d / f)) {
+      if (!overwrite)
+        throw std::runtime_error("output directory '" + dir + "' already holds " + f +
+                                 " from an earlier run; choose another directory or allow "
+                                 "overwriting");
+      fs::remove(d / f);
+    }
+  impl_ = std::make_unique<Impl>(d, mesh, std::move(curveColumns));
+  auto& h5 = impl_->h5;
+  const auto nn = static_cast<std::uint64_t>(mesh.numNodes());
+  const auto ne = static_cast<std::uint64_t>(mesh.numElements());
+  h5.write("/mesh/geometry", mesh.x, {nn, 2});
+  std::vector<std::int32_t> topo(mesh.conn.begin(), mesh.conn.end());
+  h5.write("/mesh/topology", topo, {ne, 8});
+  std::vector<std::int32_t> ids(mesh.elementIds.begin(), mesh.elementIds.end());
+  h5.write("/mesh/element_ids", ids);
+  h5.writeAttribute("/mesh", "source", mesh.source);
+  h5.writeAttribute("/", "tensor_order", std::string("xx,xy,yx,yy; stress Cauchy, tension +"));
+  for (std::size_t i = 0; i < impl_->columns.size(); ++i)
+    impl_->csv << (i ? "," : "") << impl_->columns[i];
+  impl_->csv << "\n";
+}
+
+ResultWriter::~ResultWriter() {
+  if (impl_ && !impl_->finished) {
+    std::error_code ec;
+    fs::remove(impl_->dir / (std::string(kXdmf) + ".part"), ec);
+    fs::remove(impl_->dir / (std::string(kCurve) + ".part"), ec);
+  } // the Hdf5File removes its own .part
+}
+
+void ResultWriter::writeStep(const Solver& s, double time, const std::vector<double>& values) {
+  Impl& im = *impl_;
+  if (values.size() != im.columns.size())
+    throw std::invalid_argument("ResultWriter: curve row has the wrong number of columns");
+  const Mesh& m = im.mesh;
+  char name[32];
+  std::snprintf(name, sizeof name, "/step_%05d", im.steps);
+  const std::string g = name;
+  const auto nn = static_cast<std::uint64_t>(m.numNodes());
+  const auto ne = static_cast<std::size_t>(m.numElements());
+  const std::size_t np = 4 * ne;
+  std::vector<double> u3(3 * nn, 0.0);
+  for (std::size_t n = 0; n < nn; ++n)
+    u3[3 * n] = s.displacement()[2 * n], u3[3 * n + 1] = s.displacement()[2 * n + 1];
+  im.h5.write(g + "/displacement", u3, {nn, 3});
+  const auto& F = s.gaussF();
+  const auto& sig = s.gaussCauchy();
+  std::vector<double> eps(4 * np), ps(3 * np), pe(3 * np), epsD(np);
+  for (std::size_t p = 0; p < np; ++p) {
+    const double* f = &F[4 * p];
+    eps[4 * p] = f[0] - 1.0, eps[4 * p + 3] = f[3] - 1.0;
+    eps[4 * p + 1] = eps[4 * p + 2] = 0.5 * (f[1] + f[2]);
+    principal(&sig[4 * p], ps[3 * p], ps[3 * p + 1], ps[3 * p + 2]);
+    principal(&eps[4 * p], pe[3 * p], pe[3 * p + 1], pe[3 * p + 2]);
+    epsD[p] = pe[3 * p] - pe[3 * p + 1];
+  }
+  const auto np64 = static_cast<std::uint64_t>(np);
+  im.h5.write(g + "/gauss/F", F, {np64, 4});
+  im.h5.write(g + "/gauss/cauchy", sig, {np64, 4});
+  im.h5.write(g + "/gauss/strain", eps, {np64, 4});
+  im.h5.write(g + "/gauss/principal_stress", ps, {np64, 3});
+  im.h5.write(g + "/gauss/principal_strain", pe, {np64, 3});
+  im.h5.write(g + "/gauss/eps_D", epsD);
+  // Element averages.
+  std::vector<std::pair<std::string, std::vector<double>>> cell = {
+      {"sigma_xx", {}}, {"sigma_yy", {}}, {"sigma_xy", {}}, {"sigma_I", {}}, {"sigma_II", {}},
+      {"eps_xx", {}},   {"eps_yy", {}},   {"eps_xy", {}},   {"eps_I", {}},   {"eps_II", {}},
+      {"eps_D", {}}};
+  std::vector<double> dirI(3 * ne, 0.0);
+  for (std::size_t e = 0; e < ne; ++e) {
+    double sa[4] = {0, 0, 0, 0}, ea[4] = {0, 0, 0, 0};
+    for (int q = 0; q < 4; ++q)
+      for (int k = 0; k < 4; ++k)
+        sa[k] += 0.25 * sig[4 * (4 * e + q) + k], ea[k] += 0.25 * eps[4 * (4 * e + q) + k];
+    double s1, s2, a1, e1, e2, b1;
+    principal(sa, s1, s2, a1);
+    principal(ea, e1, e2, b1);
+    const double v[11] = {sa[0], sa[3], 0.5 * (sa[1] + sa[2]), s1, s2,     ea[0],
+                          ea[3], ea[1], e1,                    e2, e1 - e2};
+    for (int k = 0; k < 11; ++k) cell[static_cast<std::size_t>(k)].second.push_back(v[k]);
+    dirI[3 * e] = std::cos(a1), dirI[3 * e + 1] = std::sin(a1);
+  }
+  std::ostringstream x;
+  x << "   <Grid Name=\"" << g.substr(1) << "\" GridType=\"Uniform\">\n"
+    << "    <Time Value=\"" << std::setprecision(12) << time << "\"/>\n"
+    << "    <Topology TopologyType=\"Quadrilateral_8\" NumberOfElements=\"" << ne << "\">\n     "
+    << dataItem("/mesh/topology", ne, 8, true) << "\n    </Topology>\n"
+    << "    <Geometry GeometryType=\"XY\">\n     " << dataItem("/mesh/geometry", nn, 2, false)
+    << "\n    </Geometry>\n"
+    << "    <Attribute Name=\"displacement\" AttributeType=\"Vector\" Center=\"Node\">\n     "
+    << dataItem(g + "/displacement", nn, 3, false) << "\n    </Attribute>\n";
+  for (const auto& [n, v] : cell) {
+    im.h5.write(g + "/cell/" + n, v);
+    x << "    <Attribute Name=\"" << n << "\" AttributeType=\"Scalar\" Center=\"Cell\">\n     "
+      << dataItem(g + "/cell/" + n, ne, 1, false) << "\n    </Attribute>\n";
+  }
+  im.h5.write(g + "/cell/sigma_I_direction", dirI, {ne, 3});
+  x << "    <Attribute Name=\"sigma_I_direction\" AttributeType=\"Vector\" Center=\"Cell\">\n     "
+    << dataItem(g + "/cell/sigma_I_direction", ne, 3, false) << "\n    </Attribute>\n"
+    << "   </Grid>\n";
+  im.grids << x.str();
+  im.h5.writeAttribute(g, "time", time);
+  for (std::size_t i = 0; i < values.size(); ++i) {
+    im.h5.writeAttribute(g, im.columns[i], values[i]);
+    im.csv << (i ? "," : "") << std::setprecision(12) << values[i];
+  }
+  im.csv << "\n";
+  ++im.steps;
+}
+
+void ResultWriter::finish() {
+  Impl& im = *impl_;
+  im.h5.writeAttribute("/", "num_steps", static_cast<std::int64_t>(im.steps));
+  auto writeText = [&](const char* file, const std::string& text) {
+    const fs::path part = im.dir / (std::string(file) + ".part");
+    std::ofstream out(part);
+    out << text;
+    out.close();
+    if (!out) throw std::runtime_error("cannot write " + part.string());
+  };
+  std::ostringstream x;
+  x << "<?xml version=\"1.0\" ?>\n<Xdmf Version=\"3.0\">\n <Domain>\n"
+    << "  <Grid Name=\"steps\" GridType=\"Collection\" CollectionType=\"Temporal\">\n"
+    << im.grids.str() << "  </Grid>\n </Domain>\n</Xdmf>\n";
+  writeText(kXdmf, x.str());
+  writeText(kCurve, im.csv.str());
+  im.h5.commit();
+  fs::rename(im.dir / (std::string(kCurve) + ".part"), im.dir / kCurve);
+  // results.xdmf last: its presence marks a finished run.
+  fs::rename(im.dir / (std::string(kXdmf) + ".part"), im.dir / kXdmf);
+  im.finished = true;
+}
+
+} // namespace femxdem::fem

@@ -1,0 +1,48 @@
+#pragma once
+// Results of a run in a directory: results.h5 (mesh, then one group per converged step),
+// results.xdmf (a temporal collection ParaView opens as a time series) and curve.csv.
+// Everything is written under temporary names (".part") and only renamed by finish(): a
+// directory with results.xdmf in it is a finished run. A writer destroyed before finish()
+// removes its temporary files.
+//
+// Per step (HDF5 group /step_NNNNN, attributes time and the curve columns):
+//   displacement       nodes x 3 (ux, uy, 0: three components so ParaView can warp by it)
+//   gauss/F, gauss/cauchy, gauss/strain    points x 4 (xx, xy, yx, yy); strain = sym(F) - I
+//   gauss/principal_stress, gauss/principal_strain   points x 3 (v_I >= v_II, angle of I)
+//   gauss/eps_D        points: eps_I - eps_II
+//   cell/*             element averages of the Gauss values (principal values of the
+//                      averaged tensor), the XDMF cell attributes.
+#include "fem/Mesh.hpp"
+#include "fem/Solver.hpp"
+
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace femxdem::fem {
+
+class ResultWriter {
+public:
+  // Creates dir if needed; throws if it already holds results.xdmf, results.h5 or curve.csv
+  // (a finished run) unless overwrite is set.
+  ResultWriter(const std::string& dir, const Mesh& mesh, std::vector<std::string> curveColumns,
+               bool overwrite = false);
+  ~ResultWriter();
+  ResultWriter(const ResultWriter&) = delete;
+  ResultWriter& operator=(const ResultWriter&) = delete;
+
+  // One converged state; curveValues go to curve.csv and to the step's attributes.
+  void writeStep(const Solver& solver, double time, const std::vector<double>& curveValues);
+  // Publishes the three files (renames them); nothing is visible before.
+  void finish();
+
+  static constexpr const char* kH5 = "results.h5";
+  static constexpr const char* kXdmf = "results.xdmf";
+  static constexpr const char* kCurve = "curve.csv";
+
+private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+} // namespace femxdem::fem

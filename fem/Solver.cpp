@@ -1,0 +1,355 @@
+#include "fem/Solver.hpp"
+
+#include "fem/Kinematics.hpp"
+
+#include <Eigen/Sparse>
+#include <Eigen/SparseLU>
+
+#include <algorithm>
+#include <cmath>
+#include <set>
+#include <sstream>
+
+namespace femxdem::fem {
+
+struct Solver::Impl {
+  std::vector<int> freeIndex; // dof -> free equation, -1 when prescribed
+  int numFree = 0;
+  std::vector<Eigen::Triplet<double>> triplets;
+  Eigen::SparseMatrix<double> K;
+  Eigen::SparseLU<Eigen::SparseMatrix<double>, Eigen::COLAMDOrdering<int>> lu;
+  bool patternAnalysed = false;
+};
+
+Solver::Solver(const Mesh& mesh, BatchedMaterial& material, SolverOptions options)
+    : mesh_(mesh), material_(material), opt_(options), impl_(std::make_shared<Impl>()) {
+  validateMesh(mesh_);
+  const int np = mesh_.numGaussPoints();
+  if (material_.numPoints() != static_cast<std::size_t>(np))
+    throw SolverError("material '" + material_.name() + "' has " +
+                      std::to_string(material_.numPoints()) + " points but the mesh " +
+                      mesh_.source + " has " + std::to_string(np) +
+                      " Gauss points (4 per element); build it with mesh.numGaussPoints()");
+  const auto names = material_.tangentNames();
+  if (opt_.tangent < 0 || opt_.tangent >= static_cast<int>(names.size()))
+    throw SolverError("tangent index " + std::to_string(opt_.tangent) + " out of range for '" +
+                      material_.name() + "'");
+  dNdX_.resize(static_cast<std::size_t>(np) * 16);
+  wdet_.resize(static_cast<std::size_t>(np));
+  for (int e = 0; e < mesh_.numElements(); ++e) {
+    const int* c = &mesh_.conn[static_cast<std::size_t>(8 * e)];
+    for (int g = 0; g < 4; ++g) {
+      double N[8], dxi[8], deta[8];
+      Q8::shape(Gauss2x2::xi(g), Gauss2x2::eta(g), N, dxi, deta);
+      double J[4] = {0, 0, 0, 0}; // dX_i/dxi_j
+      for (int a = 0; a < 8; ++a) {
+        J[0] += dxi[a] * mesh_.x[2 * c[a]], J[1] += deta[a] * mesh_.x[2 * c[a]];
+        J[2] += dxi[a] * mesh_.x[2 * c[a] + 1], J[3] += deta[a] * mesh_.x[2 * c[a] + 1];
+      }
+      const double det = J[0] * J[3] - J[1] * J[2];
+      const std::size_t p = static_cast<std::size_t>(4 * e + g);
+      wdet_[p] = det; // 2x2 Gauss weights are 1
+      for (int a = 0; a < 8; ++a) { // dN/dX = J^-T dN/dxi
+        dNdX_[(p * 8 + a) * 2 + 0] = (J[3] * dxi[a] - J[2] * deta[a]) / det;
+        dNdX_[(p * 8 + a) * 2 + 1] = (-J[1] * dxi[a] + J[0] * deta[a]) / det;
+      }
+    }
+  }
+  double xmin = 1e300, xmax = -1e300, ymin = 1e300, ymax = -1e300;
+  for (int n = 0; n < mesh_.numNodes(); ++n) {
+    xmin = std::min(xmin, mesh_.x[2 * n]), xmax = std::max(xmax, mesh_.x[2 * n]);
+    ymin = std::min(ymin, mesh_.x[2 * n + 1]), ymax = std::max(ymax, mesh_.x[2 * n + 1]);
+  }
+  length_ = std::hypot(xmax - xmin, ymax - ymin);
+  u_.assign(static_cast<std::size_t>(numDofs()), 0.0);
+  fint_.assign(u_.size(), 0.0);
+  F_.assign(static_cast<std::size_t>(4 * np), 0.0);
+  for (int p = 0; p < np; ++p) F_[4 * p] = F_[4 * p + 3] = 1.0;
+  // Stress of the committed initial state (may be a prestress for a DEM material).
+  material_.evaluate(F_, sigma_, nullptr, opt_.tangent);
+  material_.restore();
+}
+
+std::vector<double> Solver::gaussPoints() const {
+  std::vector<double> out;
+  for (int e = 0; e < mesh_.numElements(); ++e)
+    for (int g = 0; g < 4; ++g) {
+      double N[8], dxi[8], deta[8];
+      Q8::shape(Gauss2x2::xi(g), Gauss2x2::eta(g), N, dxi, deta);
+      double X = 0, Y = 0;
+      for (int a = 0; a < 8; ++a) {
+        const int n = mesh_.conn[static_cast<std::size_t>(8 * e + a)];
+        X += N[a] * mesh_.x[2 * n], Y += N[a] * mesh_.x[2 * n + 1];
+      }
+      out.push_back(X), out.push_back(Y);
+    }
+  return out;
+}
+
+std::vector<int> Solver::groupDofs(const std::string& group, int component) const {
+  std::vector<int> d;
+  for (int n : groupNodes(mesh_, group)) d.push_back(2 * n + component);
+  return d;
+}
+
+void Solver::assemble(const Stage& stage, double lam, const std::vector<double>& dup,
+                      std::vector<double>& R, std::vector<double>& rhs, bool withK,
+                      double& fextNorm) {
+  Impl& im = *impl_;
+  const int ne = mesh_.numElements();
+  const std::size_t np = static_cast<std::size_t>(4 * ne);
+  // 1. Deformation gradients at all Gauss points: F = I + sum_a u_a (x) dN_a/dX.
+  for (std::size_t p = 0; p < np; ++p) {
+    const int* c = &mesh_.conn[8 * (p / 4)];
+    double f[4] = {1, 0, 0, 1};
+    for (int a = 0; a < 8; ++a)
+      for (int i = 0; i < 2; ++i)
+        for (int J = 0; J < 2; ++J)
+          f[2 * i + J] += u_[2 * c[a] + i] * dNdX_[(p * 8 + a) * 2 + J];
+    std::copy(f, f + 4, &F_[4 * p]);
+  }
+  // 2. One batched material call.
+  material_.evaluate(F_, sigma_, withK ? &dsdF_ : nullptr, opt_.tangent);
+  // 3. Element loop.
+  std::fill(fint_.begin(), fint_.end(), 0.0);
+  rhs.assign(static_cast<std::size_t>(im.numFree), 0.0);
+  im.triplets.clear();
+  for (int e = 0; e < ne; ++e) {
+    const int* c = &mesh_.conn[static_cast<std::size_t>(8 * e)];
+    double fe[16] = {};
+    double Ke[16][16] = {};
+    for (int g = 0; g < 4; ++g) {
+      const std::size_t p = static_cast<std::size_t>(4 * e + g);
+      double P[4], A[16];
+      cauchyToFirstPiola(&F_[4 * p], &sigma_[4 * p], withK ? &dsdF_[16 * p] : nullptr, P,
+                         withK ? A : nullptr);
+      const double* B = &dNdX_[p * 16];
+      const double w = wdet_[p];
+      for (int a = 0; a < 8; ++a)
+        for (int i = 0; i < 2; ++i)
+          fe[2 * a + i] += w * (P[2 * i] * B[2 * a] + P[2 * i + 1] * B[2 * a + 1]);
+      if (!withK) continue;
+      for (int a = 0; a < 8; ++a)
+        for (int b = 0; b < 8; ++b)
+          for (int i = 0; i < 2; ++i)
+            for (int m = 0; m < 2; ++m) {
+              double k = 0.0;
+              for (int J = 0; J < 2; ++J)
+                for (int N = 0; N < 2; ++N)
+                  k += B[2 * a + J] * A[4 * (2 * i + J) + 2 * m + N] * B[2 * b + N];
+              Ke[2 * a + i][2 * b + m] += w * k;
+            }
+    }
+    for (int r = 0; r < 16; ++r) {
+      const int dr = 2 * c[r / 2] + r % 2;
+      fint_[static_cast<std::size_t>(dr)] += fe[r];
+      if (!withK) continue;
+      const int fr = im.freeIndex[static_cast<std::size_t>(dr)];
+      if (fr < 0) continue;
+      for (int q = 0; q < 16; ++q) {
+        const int dq = 2 * c[q / 2] + q % 2;
+        const int fq = im.freeIndex[static_cast<std::size_t>(dq)];
+        if (fq >= 0)
+          im.triplets.emplace_back(fr, fq, Ke[r][q]);
+        else
+          rhs[static_cast<std::size_t>(fr)] -= Ke[r][q] * dup[static_cast<std::size_t>(dq)];
+      }
+    }
+  }
+  // 4. Follower pressures: traction -p n da on the current edge; with the edge traversed
+  // counter-clockwise, n da = (t_y, -t_x) ds, t = dx/ds. Load stiffness d f_ext / du:
+  // d f_ax/d u_by = -p int N_a N_b' ds, d f_ay/d u_bx = +p int N_a N_b' ds.
+  std::vector<double> fext(u_.size(), 0.0);
+  static const double s3[3] = {-std::sqrt(0.6), 0.0, std::sqrt(0.6)};
+  static const double w3[3] = {5.0 / 9.0, 8.0 / 9.0, 5.0 / 9.0};
+  for (const auto& load : stage.pressures) {
+    const double p = load.start + lam * (load.end - load.start);
+    if (p == 0.0) continue;
+    for (const auto& edge : orientedEdges(mesh_, load.group)) {
+      double x[3][2];
+      for (int q = 0; q < 3; ++q)
+        for (int i = 0; i < 2; ++i)
+          x[q][i] = mesh_.x[2 * edge.nodes[q] + i] + u_[2 * edge.nodes[q] + i];
+      double Kl[6][6] = {};
+      for (int gp = 0; gp < 3; ++gp) {
+        double N[3], dN[3];
+        Line3::shape(s3[gp], N, dN);
+        double t[2] = {0, 0};
+        for (int q = 0; q < 3; ++q) t[0] += dN[q] * x[q][0], t[1] += dN[q] * x[q][1];
+        for (int a = 0; a < 3; ++a) {
+          const int n = edge.nodes[a];
+          fext[2 * n] += -p * w3[gp] * N[a] * t[1];
+          fext[2 * n + 1] += p * w3[gp] * N[a] * t[0];
+          for (int b = 0; b < 3; ++b) {
+            Kl[2 * a][2 * b + 1] += -p * w3[gp] * N[a] * dN[b];
+            Kl[2 * a + 1][2 * b] += p * w3[gp] * N[a] * dN[b];
+          }
+        }
+      }
+      if (!withK) continue;
+      for (int r = 0; r < 6; ++r) {
+        const int dr = 2 * edge.nodes[r / 2] + r % 2;
+        const int fr = im.freeIndex[static_cast<std::size_t>(dr)];
+        if (fr < 0) continue;
+        for (int q = 0; q < 6; ++q) {
+          const int dq = 2 * edge.nodes[q / 2] + q % 2;
+          const int fq = im.freeIndex[static_cast<std::size_t>(dq)];
+          if (fq >= 0)
+            im.triplets.emplace_back(fr, fq, -Kl[r][q]); // K = K_int - d f_ext/du
+          else
+            rhs[static_cast<std::size_t>(fr)] += Kl[r][q] * dup[static_cast<std::size_t>(dq)];
+        }
+      }
+    }
+  }
+  R.resize(u_.size());
+  fextNorm = 0.0;
+  for (std::size_t d = 0; d < u_.size(); ++d) {
+    R[d] = fint_[d] - fext[d];
+    fextNorm += fext[d] * fext[d];
+    const int f = im.freeIndex[d];
+    if (f >= 0 && withK) rhs[static_cast<std::size_t>(f)] -= R[d];
+  }
+  fextNorm = std::sqrt(fextNorm);
+}
+
+Solver::Attempt Solver::attempt(const Stage& stage, const std::vector<double>& stageStart,
+                                double lam1) {
+  Impl& im = *impl_;
+  Attempt out;
+  const std::vector<double> uStart = u_;
+  std::vector<double> dup(u_.size(), 0.0), R, rhs;
+  for (std::size_t k = 0; k < stage.dofs.size(); ++k) {
+    const auto d = static_cast<std::size_t>(stage.dofs[k]);
+    dup[d] = stageStart[d] + lam1 * stage.increments[k] - u_[d];
+  }
+  double first = -1.0, lastIncrement = 0.0;
+  try {
+    for (int it = 0; it <= opt_.maxIterations; ++it) {
+      double fextNorm = 0.0;
+      assemble(stage, lam1, dup, R, rhs, true, fextNorm);
+      double rn = 0.0, fn = 0.0;
+      for (std::size_t d = 0; d < R.size(); ++d) {
+        if (im.freeIndex[d] >= 0) rn += R[d] * R[d];
+        fn += fint_[d] * fint_[d];
+      }
+      rn = std::sqrt(rn);
+      const double scale = std::max(std::sqrt(fn), fextNorm);
+      const double rel = scale > 0.0 ? rn / scale : rn;
+      out.residuals.push_back(rel);
+      if (!std::isfinite(rn)) {
+        out.failure = "residual is not finite";
+        break;
+      }
+      // Reference for divergence: the larger of the first two residuals (iteration 0 may
+      // be ~0 when only prescribed displacements change).
+      if (it <= 1) first = std::max(first, rn);
+      const bool resOk = rn <= opt_.residualTol * scale || rn <= opt_.absoluteResidualTol;
+      if (it > 0 && resOk && lastIncrement <= opt_.incrementTol * length_) {
+        out.converged = true;
+        return out; // keep u_ and the material's trial state
+      }
+      if (it > 1 && rn > opt_.divergenceFactor * first) {
+        out.failure = "residual grew by more than " + std::to_string(opt_.divergenceFactor);
+        break;
+      }
+      if (it == opt_.maxIterations) {
+        out.failure = "no convergence in " + std::to_string(opt_.maxIterations) + " iterations";
+        break;
+      }
+      im.K.resize(im.numFree, im.numFree);
+      im.K.setFromTriplets(im.triplets.begin(), im.triplets.end());
+      if (!im.patternAnalysed) {
+        im.lu.analyzePattern(im.K);
+        im.patternAnalysed = true;
+      }
+      im.lu.factorize(im.K);
+      if (im.lu.info() != Eigen::Success) {
+        out.failure = "tangent stiffness is singular (" + im.lu.lastErrorMessage() + ")";
+        break;
+      }
+      Eigen::Map<Eigen::VectorXd> b(rhs.data(), im.numFree);
+      Eigen::VectorXd du = im.lu.solve(b);
+      lastIncrement = 0.0;
+      for (std::size_t d = 0; d < u_.size(); ++d) {
+        const int f = im.freeIndex[d];
+        const double inc = f >= 0 ? du[f] : dup[d];
+        u_[d] += inc;
+        lastIncrement = std::max(lastIncrement, std::abs(inc));
+      }
+      std::fill(dup.begin(), dup.end(), 0.0); // prescribed values reached after iteration 0
+      if (!std::isfinite(lastIncrement)) {
+        out.failure = "increment is not finite";
+        break;
+      }
+    }
+  } catch (const MaterialFailure& e) {
+    out.failure = e.what();
+  }
+  u_ = uStart; // failed attempt: back to the committed state
+  return out;
+}
+
+void Solver::runStage(const Stage& stage, const std::function<void(const StepReport&)>& onStep) {
+  if (stage.steps < 1)
+    throw SolverError("stage '" + stage.name + "': steps must be >= 1");
+  if (stage.dofs.size() != stage.increments.size())
+    throw SolverError("stage '" + stage.name + "': dofs and increments differ in size");
+  Impl& im = *impl_;
+  im.freeIndex.assign(u_.size(), 0);
+  for (int d : stage.dofs) {
+    if (d < 0 || d >= numDofs())
+      throw SolverError("stage '" + stage.name + "': prescribed DOF out of range");
+    im.freeIndex[static_cast<std::size_t>(d)] = -1;
+  }
+  im.numFree = 0;
+  for (int& f : im.freeIndex)
+    if (f >= 0) f = im.numFree++;
+  im.patternAnalysed = false;
+  for (const auto& p : stage.pressures) orientedEdges(mesh_, p.group); // fails early
+  const std::vector<double> stageStart = u_;
+  const double nominal = 1.0 / stage.steps;
+  double lam = 0.0, dlam = nominal;
+  int cuts = 0, step = 0;
+  std::string lastFailure;
+  while (lam < 1.0 - 1e-14) {
+    const double target = std::min(1.0, lam + dlam);
+    Attempt a = attempt(stage, stageStart, target);
+    if (!a.converged) {
+      material_.restore();
+      lastFailure = a.failure;
+      if (++cuts > opt_.maxCuts) {
+        std::ostringstream msg;
+        msg << "stage '" << stage.name << "': Newton failed from load factor " << lam << " to "
+            << target << " after " << opt_.maxCuts << " step cuts (last: " << lastFailure
+            << "); use more steps, a smaller load, or allow more cuts";
+        throw SolverError(msg.str());
+      }
+      dlam *= 0.5;
+      continue;
+    }
+    // Converged: u_, F_, sigma_ and fint_ hold the final state of the step.
+    material_.commit();
+    lam = target;
+    ++step;
+    ++totalSteps_;
+    if (onStep) {
+      StepReport r;
+      r.stage = stage.name;
+      r.stageIndex = stageCount_;
+      r.step = step;
+      r.totalSteps = totalSteps_;
+      r.loadFactor = lam;
+      r.cuts = cuts;
+      r.residuals = a.residuals;
+      r.lastFailure = lastFailure;
+      onStep(r);
+    }
+    cuts = 0;
+    lastFailure.clear();
+    dlam = std::min(nominal, 2.0 * dlam); // recover the nominal step after a cut
+  }
+  ++stageCount_;
+}
+
+} // namespace femxdem::fem

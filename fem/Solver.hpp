@@ -1,0 +1,110 @@
+#pragma once
+// Quasi-static total-Lagrangian Newton-Raphson solver for Q8 plane-strain meshes with a
+// batched material. Loads are applied in stages; each stage ramps prescribed displacement
+// increments and follower pressures linearly in a load factor 0 -> 1 over `steps` steps,
+// cutting a step in half when Newton diverges.
+#include "fem/Material.hpp"
+#include "fem/Mesh.hpp"
+
+#include <functional>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace femxdem::fem {
+
+class SolverError : public std::runtime_error {
+public:
+  using std::runtime_error::runtime_error;
+};
+
+struct SolverOptions {
+  int tangent = 0;                   // index into material.tangentNames()
+  double residualTol = 1e-9;         // ||R_free|| <= residualTol * max(||f_int||, ||f_ext||)
+  double absoluteResidualTol = 0.0;  // or ||R_free|| <= this (for load-free problems)
+  double incrementTol = 1e-9;        // max |du| <= incrementTol * (bounding-box diagonal)
+  int maxIterations = 25;            // per attempt; more counts as divergence
+  int maxCuts = 8;                   // halvings of one step before giving up
+  double divergenceFactor = 1e4;     // residual above this times the first: diverged
+};
+
+// Follower pressure on a boundary group, compression positive, ramped start -> end.
+struct PressureLoad {
+  std::string group;
+  double start = 0.0;
+  double end = 0.0;
+};
+
+struct Stage {
+  std::string name;
+  int steps = 1;
+  // Prescribed DOFs (2*node + component) and their increment over the stage, relative to
+  // their value at the start of the stage (zero: held fixed).
+  std::vector<int> dofs;
+  std::vector<double> increments;
+  std::vector<PressureLoad> pressures;
+};
+
+struct StepReport {
+  std::string stage;
+  int stageIndex = 0;           // 0-based stage counter of this solver
+  int step = 0;                 // converged steps in this stage so far (1-based)
+  int totalSteps = 0;           // converged steps over all stages
+  double loadFactor = 0.0;      // in (0, 1]
+  int cuts = 0;                 // step halvings before this step converged
+  std::vector<double> residuals; // relative residual at each Newton iteration
+  std::string lastFailure;      // why the last cut attempt failed (empty if none)
+};
+
+class Solver {
+public:
+  Solver(const Mesh& mesh, BatchedMaterial& material, SolverOptions options = {});
+
+  // Runs a stage to load factor 1; onStep is called after each converged step (after
+  // material.commit()). Throws SolverError when a step is cut maxCuts times.
+  void runStage(const Stage& stage, const std::function<void(const StepReport&)>& onStep = {});
+
+  const Mesh& mesh() const { return mesh_; }
+  int numDofs() const { return 2 * mesh_.numNodes(); }
+  // Converged state: nodal displacement (2 per node), Gauss F and Cauchy stress (4 per
+  // point, point 4*e+g), internal force f_int (2 per node; at prescribed DOFs it is the
+  // reaction the supports exert), and current pressure values.
+  const std::vector<double>& displacement() const { return u_; }
+  const std::vector<double>& gaussF() const { return F_; }
+  const std::vector<double>& gaussCauchy() const { return sigma_; }
+  const std::vector<double>& internalForce() const { return fint_; }
+  // Reference coordinates of the Gauss points (2 per point) and their weight*detJ0.
+  std::vector<double> gaussPoints() const;
+  const std::vector<double>& gaussWeights() const { return wdet_; }
+
+  // DOFs of a group's nodes, component 0 (x) or 1 (y).
+  std::vector<int> groupDofs(const std::string& group, int component) const;
+
+private:
+  struct Attempt {
+    bool converged = false;
+    std::vector<double> residuals;
+    std::string failure;
+  };
+  Attempt attempt(const Stage& stage, const std::vector<double>& stageStart, double lam1);
+  // Assembles at u_: f_int into fint_, residual R = f_int - f_ext, K on free DOFs and the
+  // right-hand side -(R_f + K_fp dup). Evaluates the material (F_, sigma_).
+  void assemble(const Stage& stage, double lam, const std::vector<double>& dup,
+                std::vector<double>& R, std::vector<double>& rhs, bool withK, double& fextNorm);
+
+  const Mesh& mesh_;
+  BatchedMaterial& material_;
+  SolverOptions opt_;
+  std::vector<double> dNdX_; // (p*8 + a)*2 + J
+  std::vector<double> wdet_; // per point
+  double length_ = 1.0;
+  std::vector<double> u_, F_, sigma_, fint_;
+  std::vector<double> dsdF_;
+  struct Impl;
+  std::shared_ptr<Impl> impl_;
+  int stageCount_ = 0;
+  int totalSteps_ = 0;
+};
+
+} // namespace femxdem::fem
