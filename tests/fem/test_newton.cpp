@@ -1,1 +1,153 @@
+// Newton convergence rates and step cutting.
+#include "fem/AnalyticMaterials.hpp"
+#include "fem/Biaxial.hpp"
+#include "fem/Solver.hpp"
+
+#include "Helpers.hpp"
+
 #include <doctest/doctest.h>
+
+#include <cmath>
+#include <sstream>
+
+using namespace femxdem::fem;
+using femxdem::fem::test::has;
+using femxdem::fem::test::messageOf;
+
+namespace {
+const ElasticConstants kC{1000.0, 0.3};
+
+// A thick beam [0,4]x[0,1] clamped at x = 0, its right end pushed up by `lift` and in by
+// lift/4 in one step: strongly non-homogeneous finite strain.
+std::vector<double> beamResiduals(int tangent, double lift, int maxIterations) {
+  const Mesh m = structuredRectangle(8, 2, 4.0, 1.0);
+  NeoHookean mat(static_cast<std::size_t>(m.numGaussPoints()), kC);
+  SolverOptions opt;
+  opt.tangent = tangent;
+  opt.maxIterations = maxIterations;
+  opt.residualTol = 1e-12;
+  opt.incrementTol = 1e-12;
+  Solver s(m, mat, opt);
+  Stage st;
+  st.name = "bend";
+  for (int n : groupNodes(m, "left"))
+    for (int i = 0; i < 2; ++i) st.dofs.push_back(2 * n + i), st.increments.push_back(0.0);
+  for (int n : groupNodes(m, "right")) {
+    st.dofs.push_back(2 * n), st.increments.push_back(-0.25 * lift);
+    st.dofs.push_back(2 * n + 1), st.increments.push_back(lift);
+  }
+  std::vector<double> res;
+  int cuts = 0;
+  s.runStage(st, [&](const StepReport& r) {
+    res = r.residuals;
+    cuts = r.cuts;
+  });
+  REQUIRE(cuts == 0);
+  return res;
+}
+
+std::string seq(const std::vector<double>& r) {
+  std::ostringstream s;
+  for (double v : r) s << " " << v;
+  return s.str();
+}
+} // namespace
+
+TEST_CASE("Newton converges quadratically with the exact tangent") {
+  const auto r = beamResiduals(0, 0.8, 25);
+  MESSAGE("exact tangent, relative residuals:" << seq(r));
+  int checked = 0;
+  for (std::size_t k = 1; k + 1 < r.size(); ++k) {
+    // Quadratic: r_{k+1} ~ C r_k^2. Test log r_{k+1} / log r_k >= 1.7 once r_k < 1e-2 and
+    // while r_{k+1} is above the round-off floor (~3e-14 here, so 1e-12).
+    if (r[k] < 1e-2 && r[k + 1] > 1e-12) {
+      MESSAGE("  log ratio " << std::log(r[k + 1]) / std::log(r[k]));
+      CHECK(std::log(r[k + 1]) / std::log(r[k]) > 1.7);
+      ++checked;
+    }
+  }
+  CHECK(checked >= 1);
+  CHECK(r.size() <= 10);
+}
+
+TEST_CASE("Newton converges linearly with the fixed initial tangent") {
+  const auto r = beamResiduals(1, 0.2, 200);
+  MESSAGE("initial tangent, " << r.size() << " relative residuals:" << seq(r));
+  // Linear: the ratio r_{k+1}/r_k settles to a constant in (0, 1). Compare the ratios of the
+  // middle part (away from the first step and from round-off).
+  std::vector<double> ratio;
+  for (std::size_t k = 2; k + 1 < r.size(); ++k)
+    if (r[k + 1] > 1e-11) ratio.push_back(r[k + 1] / r[k]);
+  REQUIRE(ratio.size() >= 4);
+  const double last = ratio.back();
+  MESSAGE("  asymptotic ratio " << last);
+  CHECK(last > 0.01);
+  CHECK(last < 0.95);
+  // Constant rate: the last ratios differ by < 20% (a linear, not quadratic, sequence).
+  CHECK(std::abs(ratio[ratio.size() - 2] / last - 1.0) < 0.2);
+  CHECK(r.size() > 10);
+}
+
+namespace {
+// Fails like a REV that cannot follow a large increment: any point whose F moves by more
+// than `limit` from the committed state throws MaterialFailure.
+class FragileMaterial final : public BatchedMaterial {
+public:
+  FragileMaterial(std::size_t n, double limit) : inner_(n, kC), limit_(limit) {
+    committed_.assign(4 * n, 0.0);
+    for (std::size_t p = 0; p < n; ++p) committed_[4 * p] = committed_[4 * p + 3] = 1.0;
+  }
+  std::size_t numPoints() const override { return inner_.numPoints(); }
+  void evaluate(const std::vector<double>& F, std::vector<double>& s, std::vector<double>* C,
+                int t) override {
+    for (std::size_t k = 0; k < F.size(); ++k)
+      if (std::abs(F[k] - committed_[k]) > limit_)
+        throw MaterialFailure("fragile material: increment too large at point " +
+                              std::to_string(k / 4));
+    trial_ = F;
+    inner_.evaluate(F, s, C, t);
+  }
+  void commit() override {
+    committed_ = trial_;
+    ++commits;
+  }
+  void restore() override { ++restores; }
+  std::string name() const override { return "fragile"; }
+  int commits = 0, restores = 0;
+
+private:
+  NeoHookean inner_;
+  double limit_;
+  std::vector<double> committed_, trial_;
+};
+} // namespace
+
+TEST_CASE("diverging steps are cut, and exhausted cuts give a clear error") {
+  const Mesh m = structuredRectangle(2, 4, 1.0, 2.0);
+  BiaxialOptions o;
+  o.sigma0 = 10.0;
+  o.strain = 0.1;
+  o.steps = 1;
+  o.isotropicSteps = 1;
+  SUBCASE("cuts succeed") {
+    FragileMaterial mat(static_cast<std::size_t>(m.numGaussPoints()), 0.03);
+    const auto pts = runBiaxial(m, mat, o);
+    int cuts = 0;
+    for (const auto& p : pts) cuts += p.cuts;
+    MESSAGE("steps " << pts.size() - 1 << ", cuts " << cuts << ", restores " << mat.restores);
+    CHECK(cuts >= 2); // 0.1 axial strain with a 0.03 limit: at least two halvings
+    CHECK(pts.back().eps1 == doctest::Approx(0.1).epsilon(1e-12));
+    CHECK(mat.restores >= cuts);
+  }
+  SUBCASE("cuts exhausted") {
+    FragileMaterial mat(static_cast<std::size_t>(m.numGaussPoints()), 0.03);
+    o.solver.maxCuts = 1;
+    {
+    const std::string msg = messageOf<SolverError>([&] { runBiaxial(m, mat, o); });
+    MESSAGE(msg);
+    CHECK(has(msg, "stage 'axial'"));
+    CHECK(has(msg, "after 1 step cuts"));
+    CHECK(has(msg, "increment too large"));
+  }
+  }
+}

@@ -1,1 +1,124 @@
+// Results directory: HDF5 + XDMF time series + curve.csv, read back.
+#include "fem/AnalyticMaterials.hpp"
+#include "fem/Biaxial.hpp"
+#include "fem/Output.hpp"
+#include "io/Hdf5File.hpp"
+
 #include <doctest/doctest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <regex>
+#include <sstream>
+
+using namespace femxdem::fem;
+namespace fs = std::filesystem;
+
+namespace {
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// Minimal XML well-formedness check: every start tag is closed in order.
+bool wellFormed(const std::string& xml) {
+  std::vector<std::string> stack;
+  std::regex tag(R"(<(/?)([A-Za-z_][\w]*)[^>]*?(/?)>)");
+  for (auto it = std::sregex_iterator(xml.begin(), xml.end(), tag); it != std::sregex_iterator();
+       ++it) {
+    const auto& m = *it;
+    if (m[1] == "/") {
+      if (stack.empty() || stack.back() != m[2]) return false;
+      stack.pop_back();
+    } else if (m[3] != "/") {
+      stack.push_back(m[2]);
+    }
+  }
+  return stack.empty();
+}
+} // namespace
+
+TEST_CASE("biaxial results: XDMF time series whose datasets exist in the HDF5 file") {
+  const fs::path dir = fs::temp_directory_path() / "femxdem_test_output";
+  fs::remove_all(dir);
+  const Mesh m = structuredRectangle(2, 4, 1.0, 2.0);
+  NeoHookean mat(static_cast<std::size_t>(m.numGaussPoints()), {1000.0, 0.3});
+  BiaxialOptions o;
+  o.steps = 3;
+  o.isotropicSteps = 2;
+  int written = 0;
+  {
+    ResultWriter w(dir.string(), m, {"eps1", "q_over_sigma0"});
+    runBiaxial(m, mat, o, [&](const Solver& s, const StepReport*, const BiaxialPoint& p) {
+      w.writeStep(s, p.time, {p.eps1, p.qOverSigma0});
+      ++written;
+    });
+    CHECK_FALSE(fs::exists(dir / ResultWriter::kXdmf)); // nothing looks finished yet
+    CHECK_FALSE(fs::exists(dir / ResultWriter::kCurve));
+    w.finish();
+  }
+  CHECK(written == 1 + 2 + 3);
+  for (const auto& e : fs::directory_iterator(dir)) CHECK(e.path().extension() != ".part");
+
+  const std::string xml = slurp(dir / ResultWriter::kXdmf);
+  CHECK(wellFormed(xml));
+  CHECK(xml.find("CollectionType=\"Temporal\"") != std::string::npos);
+  CHECK(xml.find("TopologyType=\"Quadrilateral_8\"") != std::string::npos);
+  const std::regex timeRe(R"re(<Time Value="([^"]+)")re");
+  int grids = 0;
+  for (auto it = std::sregex_iterator(xml.begin(), xml.end(), timeRe);
+       it != std::sregex_iterator(); ++it)
+    ++grids;
+  CHECK(grids == written);
+
+  // Every DataItem: read the dataset it names and compare its dimensions.
+  const auto h5 = femxdem::io::Hdf5File::openRead((dir / ResultWriter::kH5).string());
+  const std::regex item(
+      R"re(<DataItem Dimensions="([0-9 ]+)" NumberType="(\w+)"[^>]*>results\.h5:([^<]+)</DataItem>)re");
+  int items = 0;
+  for (auto it = std::sregex_iterator(xml.begin(), xml.end(), item); it != std::sregex_iterator();
+       ++it, ++items) {
+    std::istringstream ds((*it)[1].str());
+    std::vector<std::uint64_t> want, dims;
+    for (std::uint64_t d; ds >> d;) want.push_back(d);
+    const std::string path = (*it)[3];
+    std::size_t count;
+    if ((*it)[2] == "Int")
+      count = h5.readInts(path, &dims).size();
+    else
+      count = h5.readDoubles(path, &dims).size();
+    CHECK_MESSAGE(dims == want, path);
+    std::size_t prod = 1;
+    for (auto d : want) prod *= d;
+    CHECK(count == prod);
+  }
+  CHECK(items == written * (3 + 12)); // topology, geometry, displacement + 12 cell fields
+
+  // Content: last step's eps_D and curve.csv agree with the run.
+  const auto epsD = h5.readDoubles("/step_00005/gauss/eps_D");
+  CHECK(epsD.size() == 32);
+  CHECK(epsD[0] > 0.04); // homogeneous: eps_I - eps_II ~ 0.05 axial + lateral expansion
+  const std::string csv = slurp(dir / ResultWriter::kCurve);
+  CHECK(csv.rfind("eps1,q_over_sigma0\n", 0) == 0);
+  CHECK(std::count(csv.begin(), csv.end(), '\n') == written + 1);
+  fs::remove_all(dir);
+}
+
+TEST_CASE("an unfinished writer leaves no result files; finished results are not overwritten") {
+  const fs::path dir = fs::temp_directory_path() / "femxdem_test_output_abort";
+  fs::remove_all(dir);
+  const Mesh m = structuredRectangle(1, 2, 1.0, 2.0);
+  {
+    ResultWriter w(dir.string(), m, {"eps1"});
+  } // destroyed without finish(): a failed run
+  CHECK(fs::is_empty(dir));
+  {
+    ResultWriter w(dir.string(), m, {"eps1"});
+    w.finish();
+  }
+  CHECK_THROWS_WITH(ResultWriter(dir.string(), m, {"eps1"}), doctest::Contains("earlier run"));
+  CHECK_NOTHROW(ResultWriter(dir.string(), m, {"eps1"}, true));
+  fs::remove_all(dir);
+}
