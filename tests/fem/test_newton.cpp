@@ -46,6 +46,45 @@ std::vector<double> beamResiduals(int tangent, double lift, int maxIterations) {
   return res;
 }
 
+// The same beam bent by a follower pressure on its top face (load stiffness in the tangent).
+std::vector<double> pressureResiduals(double p) {
+  const Mesh m = structuredRectangle(8, 2, 4.0, 1.0);
+  NeoHookean mat(static_cast<std::size_t>(m.numGaussPoints()), kC);
+  SolverOptions opt;
+  opt.residualTol = 1e-12;
+  opt.incrementTol = 1e-12;
+  Solver s(m, mat, opt);
+  Stage st;
+  st.name = "pressure";
+  for (int n : groupNodes(m, "left"))
+    for (int i = 0; i < 2; ++i) st.dofs.push_back(2 * n + i), st.increments.push_back(0.0);
+  st.pressures = {{"top", 0.0, p}};
+  std::vector<double> res;
+  double tipY = 0;
+  s.runStage(st, [&](const StepReport& r) { res = r.residuals; });
+  for (int n : groupNodes(m, "right")) tipY = std::min(tipY, s.displacement()[2 * n + 1]);
+  MESSAGE("follower pressure " << p << ": tip deflection " << tipY);
+  CHECK(tipY < -0.15); // tip rotation ~0.1: follower and geometric terms matter
+  return res;
+}
+
+// Checks r_{k+1} <= 100 r_k^2 for every pair with r_k < 0.1 and r_{k+1} above the
+// round-off floor (~1e-13 here, so 1e-12); returns the number of pairs checked. 100 is
+// a generous quadratic constant (measured 0.02..17); a linear rate of 0.1 fails it as soon
+// as r_k < 1e-3.
+int quadraticPairs(const std::vector<double>& r) {
+  int checked = 0;
+  for (std::size_t k = 1; k + 1 < r.size(); ++k)
+    if (r[k] < 0.1 && r[k + 1] > 1e-12) {
+      MESSAGE("  r_k " << r[k] << " -> r_k+1 " << r[k + 1] << ": r_k+1/r_k^2 = "
+                       << r[k + 1] / (r[k] * r[k])
+                       << ", log ratio " << std::log(r[k + 1]) / std::log(r[k]));
+      CHECK(r[k + 1] <= 100.0 * r[k] * r[k]);
+      ++checked;
+    }
+  return checked;
+}
+
 std::string seq(const std::vector<double>& r) {
   std::ostringstream s;
   for (double v : r) s << " " << v;
@@ -56,18 +95,14 @@ std::string seq(const std::vector<double>& r) {
 TEST_CASE("Newton converges quadratically with the exact tangent") {
   const auto r = beamResiduals(0, 0.8, 25);
   MESSAGE("exact tangent, relative residuals:" << seq(r));
-  int checked = 0;
-  for (std::size_t k = 1; k + 1 < r.size(); ++k) {
-    // Quadratic: r_{k+1} ~ C r_k^2. Test log r_{k+1} / log r_k >= 1.7 once r_k < 1e-2 and
-    // while r_{k+1} is above the round-off floor (~3e-14 here, so 1e-12).
-    if (r[k] < 1e-2 && r[k + 1] > 1e-12) {
-      MESSAGE("  log ratio " << std::log(r[k + 1]) / std::log(r[k]));
-      CHECK(std::log(r[k + 1]) / std::log(r[k]) > 1.7);
-      ++checked;
-    }
-  }
-  CHECK(checked >= 1);
+  CHECK(quadraticPairs(r) >= 2);
   CHECK(r.size() <= 10);
+}
+
+TEST_CASE("Newton converges quadratically under a follower pressure (load stiffness)") {
+  const auto r = pressureResiduals(0.5);
+  MESSAGE("follower pressure, relative residuals:" << seq(r));
+  CHECK(quadraticPairs(r) >= 2);
 }
 
 TEST_CASE("Newton converges linearly with the fixed initial tangent") {
