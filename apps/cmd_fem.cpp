@@ -57,14 +57,14 @@ int runBiaxialCommand(const BiaxialArgs& a) {
   o.solver.maxCuts = a.maxCuts;
   fem::checkBiaxial(mesh, o);
   fem::ResultWriter writer(a.out, mesh,
-                           {"eps1", "q_over_sigma0", "sigma1", "sigma2", "eps_v", "time",
-                            "stage", "step", "iterations", "cuts"},
+                           {"eps1", "q_over_sigma0", "sigma1", "sigma2", "eps_v", "time", "stage",
+                            "step", "iterations", "cuts"},
                            a.overwrite);
   std::printf("femxdem fem biaxial: %s, %d elements, %d Gauss points, material %s (E=%g, "
               "nu=%g, tangent %s), sigma0=%g, strain=%g in %d steps -> %s\n",
               mesh.source.c_str(), mesh.numElements(), mesh.numGaussPoints(),
-              material->name().c_str(), a.E, a.nu, a.tangent.c_str(), a.sigma0, a.strain,
-              a.steps, a.out.c_str());
+              material->name().c_str(), a.E, a.nu, a.tangent.c_str(), a.sigma0, a.strain, a.steps,
+              a.out.c_str());
   const auto t0 = std::chrono::steady_clock::now();
   auto onPoint = [&](const fem::Solver& s, const fem::StepReport* r, const fem::BiaxialPoint& p) {
     writer.writeStep(s, p.time,
@@ -102,8 +102,9 @@ void addFemCommands(CLI::App& root) {
   b->add_option("--nu", args->nu, "Poisson ratio")->capture_default_str();
   b->add_option("--sigma0", args->sigma0, "lateral pressure (compression positive)")
       ->capture_default_str();
-  auto* mesh = b->add_option("--mesh", args->mesh, "structured NXxNY Q8 mesh (8x8 = FD64, "
-                                                   "8x16 = FD128)")
+  auto* mesh = b->add_option("--mesh", args->mesh,
+                             "structured NXxNY Q8 mesh (8x8 = FD64, "
+                             "8x16 = FD128)")
                    ->capture_default_str();
   b->add_option("--msh", args->msh, "gmsh .msh (2.2 or 4.1) with groups bottom,right,top,left")
       ->check(CLI::ExistingFile)

@@ -7,7 +7,9 @@ namespace femxdem::fem {
 
 namespace {
 constexpr double kI[4] = {1.0, 0.0, 0.0, 1.0};
-inline double delta(int i, int j) { return i == j ? 1.0 : 0.0; }
+inline double delta(int i, int j) {
+  return i == j ? 1.0 : 0.0;
+}
 
 void checkSize(const std::vector<double>& F, std::size_t n, const char* who) {
   if (F.size() != 4 * n) {
@@ -39,7 +41,8 @@ void evaluateAll(const ElasticConstants& c, std::size_t n, const std::vector<dou
                             e.what());
     }
     if (dCauchydF && tangent == 1)
-      for (int k = 0; k < 16; ++k) (*dCauchydF)[16 * p + k] = initial[k];
+      for (int k = 0; k < 16; ++k)
+        (*dCauchydF)[16 * p + k] = initial[k];
   }
 }
 } // namespace
@@ -62,9 +65,11 @@ void LinearElastic::stress(const ElasticConstants& c, const double F[4], double 
   const double lam = c.lambda(), mu = c.mu();
   double eps[4];
   for (int i = 0; i < 2; ++i)
-    for (int k = 0; k < 2; ++k) eps[2 * i + k] = 0.5 * (F[2 * i + k] + F[2 * k + i]) - kI[2 * i + k];
+    for (int k = 0; k < 2; ++k)
+      eps[2 * i + k] = 0.5 * (F[2 * i + k] + F[2 * k + i]) - kI[2 * i + k];
   const double tr = eps[0] + eps[3];
-  for (int a = 0; a < 4; ++a) sigma[a] = lam * tr * kI[a] + 2.0 * mu * eps[a];
+  for (int a = 0; a < 4; ++a)
+    sigma[a] = lam * tr * kI[a] + 2.0 * mu * eps[a];
   if (!dsdF) return;
   for (int i = 0; i < 2; ++i)
     for (int k = 0; k < 2; ++k)
@@ -117,17 +122,14 @@ void NeoHookean::stress(const ElasticConstants& c, const double F[4], double sig
 
 void NeoHookean::evaluate(const std::vector<double>& F, std::vector<double>& cauchy,
                           std::vector<double>* dCauchydF, int tangent) {
-  evaluateAll(c_, n_, F, cauchy, dCauchydF, tangent, "neo-Hookean material",
-              &NeoHookean::stress);
+  evaluateAll(c_, n_, F, cauchy, dCauchydF, tangent, "neo-Hookean material", &NeoHookean::stress);
 }
 
 std::unique_ptr<BatchedMaterial> makeAnalyticMaterial(const std::string& name,
-                                                      std::size_t numPoints,
-                                                      ElasticConstants c) {
+                                                      std::size_t numPoints, ElasticConstants c) {
   if (name == "elastic") return std::make_unique<LinearElastic>(numPoints, c);
   if (name == "neo-hookean") return std::make_unique<NeoHookean>(numPoints, c);
-  throw std::invalid_argument("unknown material '" + name +
-                              "'; choose 'elastic' or 'neo-hookean'");
+  throw std::invalid_argument("unknown material '" + name + "'; choose 'elastic' or 'neo-hookean'");
 }
 
 } // namespace femxdem::fem

@@ -32,8 +32,7 @@ public:
   void restore() override {}
   std::string name() const override { return "elastic"; }
   // One point, for tests and closed forms.
-  static void stress(const ElasticConstants& c, const double F[4], double sigma[4],
-                     double* dsdF);
+  static void stress(const ElasticConstants& c, const double F[4], double sigma[4], double* dsdF);
 
 private:
   std::size_t n_;
@@ -55,8 +54,7 @@ public:
   void restore() override {}
   std::string name() const override { return "neo-hookean"; }
   // One point; throws MaterialFailure when J <= 0.
-  static void stress(const ElasticConstants& c, const double F[4], double sigma[4],
-                     double* dsdF);
+  static void stress(const ElasticConstants& c, const double F[4], double sigma[4], double* dsdF);
 
 private:
   std::size_t n_;

@@ -13,8 +13,7 @@ void checkBiaxial(const Mesh& mesh, const BiaxialOptions& o) {
   if (!(o.strain > 0.0 && o.strain < 1.0))
     throw std::invalid_argument("strain = " + std::to_string(o.strain) +
                                 " must lie in (0, 1) (axial strain, compression positive)");
-  if (o.steps < 1 || o.isotropicSteps < 1)
-    throw std::invalid_argument("steps must be >= 1");
+  if (o.steps < 1 || o.isotropicSteps < 1) throw std::invalid_argument("steps must be >= 1");
   requireGroups(mesh, {"bottom", "right", "top", "left"});
   const auto b = groupNodes(mesh, "bottom"), l = groupNodes(mesh, "left");
   std::vector<int> corner;
@@ -23,7 +22,8 @@ void checkBiaxial(const Mesh& mesh, const BiaxialOptions& o) {
     throw MeshError(mesh.source + ": groups 'bottom' and 'left' share " +
                     std::to_string(corner.size()) +
                     " nodes; they must meet in exactly one (bottom-left) corner node");
-  for (const auto& g : {"bottom", "right", "top", "left"}) orientedEdges(mesh, g);
+  for (const auto& g : {"bottom", "right", "top", "left"})
+    orientedEdges(mesh, g);
 }
 
 namespace {
@@ -56,7 +56,8 @@ std::vector<BiaxialPoint> runBiaxial(const Mesh& mesh, BatchedMaterial& material
   Solver solver(mesh, material, o.solver);
   const auto top = groupNodes(mesh, "top");
   std::vector<int> supports = solver.groupDofs("bottom", 1);
-  for (int d : solver.groupDofs("left", 0)) supports.push_back(d);
+  for (int d : solver.groupDofs("left", 0))
+    supports.push_back(d);
 
   std::vector<BiaxialPoint> points;
   double H = 0.0, topStart = 0.0, areaStart = 0.0;
@@ -93,7 +94,8 @@ std::vector<BiaxialPoint> runBiaxial(const Mesh& mesh, BatchedMaterial& material
   topStart = start.topY;
   areaStart = start.area;
   double bottomY = 0.0;
-  for (int n : groupNodes(mesh, "bottom")) bottomY += mesh.x[2 * n + 1];
+  for (int n : groupNodes(mesh, "bottom"))
+    bottomY += mesh.x[2 * n + 1];
   bottomY /= static_cast<double>(groupNodes(mesh, "bottom").size());
   H = topStart - bottomY;
 

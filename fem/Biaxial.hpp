@@ -24,10 +24,10 @@
 namespace femxdem::fem {
 
 struct BiaxialOptions {
-  double sigma0 = 1.0;      // lateral pressure (compression positive), > 0
-  double strain = 0.05;     // final axial strain eps1, in (0, 1)
-  int steps = 50;           // steps of the axial stage
-  int isotropicSteps = 4;   // steps of the isotropic stage
+  double sigma0 = 1.0;    // lateral pressure (compression positive), > 0
+  double strain = 0.05;   // final axial strain eps1, in (0, 1)
+  int steps = 50;         // steps of the axial stage
+  int isotropicSteps = 4; // steps of the isotropic stage
   SolverOptions solver;
 };
 
@@ -49,8 +49,7 @@ struct BiaxialPoint {
 // bad input before any work.
 void checkBiaxial(const Mesh& mesh, const BiaxialOptions& options);
 
-using BiaxialObserver =
-    std::function<void(const Solver&, const StepReport*, const BiaxialPoint&)>;
+using BiaxialObserver = std::function<void(const Solver&, const StepReport*, const BiaxialPoint&)>;
 
 // Runs both stages; onPoint is called for the initial state (StepReport null) and after
 // every converged step. Returns all points.

@@ -14,46 +14,72 @@ const char* kRemesh = "mesh with 'gmsh -2 -order 2' and Mesh.RecombineAll=1, "
 
 std::string typeName(int t) {
   switch (t) {
-  case 1: return "2-node line";
-  case 2: return "3-node triangle";
-  case 3: return "4-node quadrangle";
-  case 8: return "3-node line";
-  case 9: return "6-node triangle";
-  case 10: return "9-node quadrangle";
-  case 16: return "8-node quadrangle";
-  case 15: return "point";
-  default: return "gmsh type " + std::to_string(t);
+  case 1:
+    return "2-node line";
+  case 2:
+    return "3-node triangle";
+  case 3:
+    return "4-node quadrangle";
+  case 8:
+    return "3-node line";
+  case 9:
+    return "6-node triangle";
+  case 10:
+    return "9-node quadrangle";
+  case 16:
+    return "8-node quadrangle";
+  case 15:
+    return "point";
+  default:
+    return "gmsh type " + std::to_string(t);
   }
 }
 int numNodesOf(int t) {
   switch (t) {
-  case 1: return 2;
-  case 2: return 3;
-  case 3: return 4;
-  case 8: return 3;
-  case 9: return 6;
-  case 10: return 9;
-  case 16: return 8;
-  case 15: return 1;
-  case 4: return 4;
-  case 5: return 8;
-  case 11: return 10;
-  case 21: return 10;
-  default: return -1;
+  case 1:
+    return 2;
+  case 2:
+    return 3;
+  case 3:
+    return 4;
+  case 8:
+    return 3;
+  case 9:
+    return 6;
+  case 10:
+    return 9;
+  case 16:
+    return 8;
+  case 15:
+    return 1;
+  case 4:
+    return 4;
+  case 5:
+    return 8;
+  case 11:
+    return 10;
+  case 21:
+    return 10;
+  default:
+    return -1;
   }
 }
 int dimOf(int t) {
   switch (t) {
-  case 15: return 0;
+  case 15:
+    return 0;
   case 1:
-  case 8: return 1;
+  case 8:
+    return 1;
   case 2:
   case 3:
   case 9:
   case 10:
   case 16:
-  case 21: return 2;
-  default: return 3;
+  case 21:
+    return 2;
+  default:
+    return 3;
   }
 }
 
@@ -95,7 +121,7 @@ Mesh readGmsh(const std::string& path) {
   Mesh m;
   m.source = path;
   std::string version;
-  std::map<std::pair<int, int>, std::string> physNames; // (dim, tag) -> name
+  std::map<std::pair<int, int>, std::string> physNames;       // (dim, tag) -> name
   std::map<std::pair<int, int>, std::vector<int>> entityPhys; // 4.1: (dim, entity) -> tags
   std::unordered_map<long, int> nodeIndex;
   std::vector<RawElement> elems;
@@ -128,13 +154,16 @@ Mesh readGmsh(const std::string& path) {
       for (int dim = 0; dim < 4; ++dim)
         for (long i = 0; i < counts[dim]; ++i) {
           const int tag = r.get<int>("entity tag");
-          for (int k = 0; k < (dim == 0 ? 3 : 6); ++k) r.get<double>("bounding box");
+          for (int k = 0; k < (dim == 0 ? 3 : 6); ++k)
+            r.get<double>("bounding box");
           const long nphys = r.get<long>("physical tag count");
           auto& v = entityPhys[{dim, tag}];
-          for (long k = 0; k < nphys; ++k) v.push_back(r.get<int>("physical tag"));
+          for (long k = 0; k < nphys; ++k)
+            v.push_back(r.get<int>("physical tag"));
           if (dim > 0) {
             const long nb = r.get<long>("bounding entity count");
-            for (long k = 0; k < nb; ++k) r.get<long>("bounding entity");
+            for (long k = 0; k < nb; ++k)
+              r.get<long>("bounding entity");
           }
         }
       r.expect("$EndEntities");
@@ -157,12 +186,14 @@ Mesh readGmsh(const std::string& path) {
           const int parametric = r.get<int>("parametric flag");
           const long n = r.get<long>("nodes in block");
           std::vector<long> tags(static_cast<std::size_t>(n));
-          for (auto& t : tags) t = r.get<long>("node tag");
+          for (auto& t : tags)
+            t = r.get<long>("node tag");
           for (long t : tags) {
             const double x = r.get<double>("x"), y = r.get<double>("y");
             r.get<double>("z");
-            if (parametric) r.fail("parametric node coordinates are not supported; save with "
-                                   "Mesh.SaveParametric=0");
+            if (parametric)
+              r.fail("parametric node coordinates are not supported; save with "
+                     "Mesh.SaveParametric=0");
             nodeIndex[t] = static_cast<int>(m.nodeIds.size());
             m.nodeIds.push_back(t), m.x.push_back(x), m.x.push_back(y);
           }
@@ -184,8 +215,10 @@ Mesh readGmsh(const std::string& path) {
             if (k == 0) e.physical = t;
           }
           const int nn = numNodesOf(e.type);
-          if (nn < 0) r.fail("element " + std::to_string(e.id) + " has unknown " + typeName(e.type));
-          for (int k = 0; k < nn; ++k) e.nodes.push_back(r.get<long>("element node"));
+          if (nn < 0)
+            r.fail("element " + std::to_string(e.id) + " has unknown " + typeName(e.type));
+          for (int k = 0; k < nn; ++k)
+            e.nodes.push_back(r.get<long>("element node"));
           elems.push_back(std::move(e));
         }
       } else {
@@ -196,8 +229,9 @@ Mesh readGmsh(const std::string& path) {
           const int type = r.get<int>("element type");
           const long n = r.get<long>("elements in block");
           const int nn = numNodesOf(type);
-          if (nn < 0) r.fail("element block of entity " + std::to_string(tag) + " has unknown " +
-                             typeName(type));
+          if (nn < 0)
+            r.fail("element block of entity " + std::to_string(tag) + " has unknown " +
+                   typeName(type));
           const auto& phys = entityPhys[{dim, tag}];
           if (phys.size() > 1 && dim == 1)
             r.fail("curve " + std::to_string(tag) + " is in several physical groups; keep one");
@@ -206,7 +240,8 @@ Mesh readGmsh(const std::string& path) {
             e.id = r.get<long>("element tag");
             e.type = type;
             e.physical = phys.empty() ? -1 : phys.front();
-            for (int k = 0; k < nn; ++k) e.nodes.push_back(r.get<long>("element node"));
+            for (int k = 0; k < nn; ++k)
+              e.nodes.push_back(r.get<long>("element node"));
             elems.push_back(std::move(e));
           }
         }
@@ -233,7 +268,8 @@ Mesh readGmsh(const std::string& path) {
              ", unsupported: femxdem needs 8-node quadrangles; " + kRemesh);
     if (dim == 3) r.fail("element " + std::to_string(e.id) + " is 3D; femxdem is plane strain");
     if (e.type == 16) {
-      for (long id : e.nodes) m.conn.push_back(node(id, e.id));
+      for (long id : e.nodes)
+        m.conn.push_back(node(id, e.id));
       m.elementIds.push_back(e.id);
     } else if (dim == 1 && e.physical >= 0) {
       if (e.type != 8)
@@ -241,8 +277,8 @@ Mesh readGmsh(const std::string& path) {
                "; boundaries of Q8 meshes must be 3-node lines (" + kRemesh + ")");
       auto nm = physNames.find({1, e.physical});
       const std::string name = nm != physNames.end() ? nm->second : std::to_string(e.physical);
-      m.boundaries[name].push_back({node(e.nodes[0], e.id), node(e.nodes[1], e.id),
-                                    node(e.nodes[2], e.id)});
+      m.boundaries[name].push_back(
+          {node(e.nodes[0], e.id), node(e.nodes[1], e.id), node(e.nodes[2], e.id)});
     }
   }
   dropUnusedNodes(m);

@@ -11,8 +11,8 @@ int tangentIndex(const BatchedMaterial& material, const std::string& tangentName
     if (names[i] == tangentName) return static_cast<int>(i);
     offered += (i ? ", " : "") + names[i];
   }
-  throw std::invalid_argument("material '" + material.name() + "' has no tangent '" +
-                              tangentName + "'; choose one of: " + offered);
+  throw std::invalid_argument("material '" + material.name() + "' has no tangent '" + tangentName +
+                              "'; choose one of: " + offered);
 }
 
 } // namespace femxdem::fem

@@ -62,8 +62,10 @@ void validateMesh(const Mesh& m) {
   // Jacobians are polynomial, and a sign change between samples is what inversion or a
   // misplaced mid-side node looks like.
   std::vector<std::pair<double, double>> samples;
-  for (int g = 0; g < 4; ++g) samples.emplace_back(Gauss2x2::xi(g), Gauss2x2::eta(g));
-  for (int a = 0; a < 8; ++a) samples.emplace_back(Q8::kXi[a], Q8::kEta[a]);
+  for (int g = 0; g < 4; ++g)
+    samples.emplace_back(Gauss2x2::xi(g), Gauss2x2::eta(g));
+  for (int a = 0; a < 8; ++a)
+    samples.emplace_back(Q8::kXi[a], Q8::kEta[a]);
   samples.emplace_back(0.0, 0.0);
   for (int e = 0; e < m.numElements(); ++e) {
     const int* c = &m.conn[static_cast<std::size_t>(8 * e)];
@@ -96,8 +98,8 @@ void validateMesh(const Mesh& m) {
       jmin = std::min(jmin, det), jmax = std::max(jmax, det);
     }
     // 1e-10 of the size scale: far below any usable element, far above round-off.
-    if (std::abs(jmin) <= 1e-10 * scale || std::abs(jmax) <= 1e-10 * scale ||
-        !(scale > 0.0) || (jmin < 0.0) != (jmax < 0.0))
+    if (std::abs(jmin) <= 1e-10 * scale || std::abs(jmax) <= 1e-10 * scale || !(scale > 0.0) ||
+        (jmin < 0.0) != (jmax < 0.0))
       throw MeshError(m.elementName(e) +
                       " is degenerate or distorted (its Jacobian vanishes or changes sign "
                       "inside it); move its nodes, mid-side nodes near the edge middles");
@@ -107,7 +109,8 @@ void validateMesh(const Mesh& m) {
   }
   for (int n = 0; n < m.numNodes(); ++n)
     if (!used[static_cast<std::size_t>(n)])
-      throw MeshError(m.source + ": node " + std::to_string(m.nodeIds[static_cast<std::size_t>(n)]) +
+      throw MeshError(m.source + ": node " +
+                      std::to_string(m.nodeIds[static_cast<std::size_t>(n)]) +
                       " belongs to no element; remove it");
 }
 
@@ -116,9 +119,10 @@ void requireGroups(const Mesh& m, const std::vector<std::string>& names) {
   for (const auto& n : names)
     if (!m.boundaries.count(n) || m.boundaries.at(n).empty()) missing += " '" + n + "'";
   if (missing.empty()) return;
-  for (const auto& [n, edges] : m.boundaries) present += " '" + n + "'";
-  throw MeshError(m.source + ": missing boundary group(s)" + missing + " (present:" +
-                  (present.empty() ? std::string(" none") : present) +
+  for (const auto& [n, edges] : m.boundaries)
+    present += " '" + n + "'";
+  throw MeshError(m.source + ": missing boundary group(s)" + missing +
+                  " (present:" + (present.empty() ? std::string(" none") : present) +
                   "); name the boundary curves with Physical Curve(\"name\") in gmsh");
 }
 
@@ -133,7 +137,8 @@ std::vector<OrientedEdge> orientedEdges(const Mesh& m, const std::string& group)
       OrientedEdge oe;
       oe.element = e;
       oe.localEdge = k;
-      for (int q = 0; q < 3; ++q) oe.nodes[q] = c[Q8::kEdges[k][q]];
+      for (int q = 0; q < 3; ++q)
+        oe.nodes[q] = c[Q8::kEdges[k][q]];
       auto key = std::minmax(oe.nodes[0], oe.nodes[1]);
       auto [pos, inserted] = owner.emplace(key, std::make_pair(oe, 1));
       if (!inserted) pos->second.second += 1;
@@ -162,7 +167,8 @@ std::vector<int> groupNodes(const Mesh& m, const std::string& group) {
   auto it = m.boundaries.find(group);
   if (it == m.boundaries.end()) requireGroups(m, {group});
   std::set<int> s;
-  for (const auto& e : it->second) s.insert(e.begin(), e.end());
+  for (const auto& e : it->second)
+    s.insert(e.begin(), e.end());
   return {s.begin(), s.end()};
 }
 
@@ -171,7 +177,8 @@ void dropUnusedNodes(Mesh& m) {
   std::vector<double> x;
   std::vector<long> ids;
   for (int& n : m.conn) {
-    if (n < 0 || n >= m.numNodes()) throw MeshError(m.source + ": element references a missing node");
+    if (n < 0 || n >= m.numNodes())
+      throw MeshError(m.source + ": element references a missing node");
     int& t = map[static_cast<std::size_t>(n)];
     if (t < 0) {
       t = static_cast<int>(ids.size());

@@ -16,11 +16,11 @@ public:
 };
 
 struct Mesh {
-  std::string source;                  // file name or "structured 8x16", for messages
-  std::vector<double> x;               // 2 per node, reference coordinates
-  std::vector<long> nodeIds;           // source id of each node
-  std::vector<int> conn;               // 8 per element
-  std::vector<long> elementIds;        // source id of each element
+  std::string source;           // file name or "structured 8x16", for messages
+  std::vector<double> x;        // 2 per node, reference coordinates
+  std::vector<long> nodeIds;    // source id of each node
+  std::vector<int> conn;        // 8 per element
+  std::vector<long> elementIds; // source id of each element
   // Boundary edges (corner, corner, mid) by group name, orientation as in the source.
   std::map<std::string, std::vector<std::array<int, 3>>> boundaries;
 

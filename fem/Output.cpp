@@ -44,8 +44,7 @@ ResultWriter::ResultWriter(const std::string& dir, const Mesh& mesh,
   std::error_code ec;
   fs::create_directories(d, ec);
   if (ec || !fs::is_directory(d))
-    throw std::runtime_error("output directory '" + dir + "' cannot be created: " +
-                             ec.message());
+    throw std::runtime_error("output directory '" + dir + "' cannot be created: " + ec.message());
   for (const char* f : {kH5, kXdmf, kCurve})
     if (fs::exists(d / f)) {
       if (!overwrite)
@@ -113,9 +112,9 @@ void ResultWriter::writeStep(const Solver& s, double time, const std::vector<dou
   im.h5.write(g + "/gauss/eps_D", epsD);
   // Element averages.
   std::vector<std::pair<std::string, std::vector<double>>> cell = {
-      {"sigma_xx", {}}, {"sigma_yy", {}}, {"sigma_xy", {}}, {"sigma_I", {}}, {"sigma_II", {}},
-      {"eps_xx", {}},   {"eps_yy", {}},   {"eps_xy", {}},   {"eps_I", {}},   {"eps_II", {}},
-      {"eps_D", {}}};
+      {"sigma_xx", {}}, {"sigma_yy", {}}, {"sigma_xy", {}}, {"sigma_I", {}},
+      {"sigma_II", {}}, {"eps_xx", {}},   {"eps_yy", {}},   {"eps_xy", {}},
+      {"eps_I", {}},    {"eps_II", {}},   {"eps_D", {}}};
   std::vector<double> dirI(3 * ne, 0.0);
   for (std::size_t e = 0; e < ne; ++e) {
     double sa[4] = {0, 0, 0, 0}, ea[4] = {0, 0, 0, 0};
@@ -125,9 +124,10 @@ void ResultWriter::writeStep(const Solver& s, double time, const std::vector<dou
     double s1, s2, a1, e1, e2, b1;
     principal(sa, s1, s2, a1);
     principal(ea, e1, e2, b1);
-    const double v[11] = {sa[0], sa[3], 0.5 * (sa[1] + sa[2]), s1, s2,     ea[0],
-                          ea[3], ea[1], e1,                    e2, e1 - e2};
-    for (int k = 0; k < 11; ++k) cell[static_cast<std::size_t>(k)].second.push_back(v[k]);
+    const double v[11] = {sa[0], sa[3],  0.5 * (sa[1] + sa[2]), s1, s2, ea[0], ea[3], ea[1], e1,
+                          e2,    e1 - e2};
+    for (int k = 0; k < 11; ++k)
+      cell[static_cast<std::size_t>(k)].second.push_back(v[k]);
     dirI[3 * e] = std::cos(a1), dirI[3 * e + 1] = std::sin(a1);
   }
   std::ostringstream x;

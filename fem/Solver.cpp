@@ -48,7 +48,7 @@ Solver::Solver(const Mesh& mesh, BatchedMaterial& material, SolverOptions option
       }
       const double det = J[0] * J[3] - J[1] * J[2];
       const std::size_t p = static_cast<std::size_t>(4 * e + g);
-      wdet_[p] = det; // 2x2 Gauss weights are 1
+      wdet_[p] = det;               // 2x2 Gauss weights are 1
       for (int a = 0; a < 8; ++a) { // dN/dX = J^-T dN/dxi
         dNdX_[(p * 8 + a) * 2 + 0] = (J[3] * dxi[a] - J[2] * deta[a]) / det;
         dNdX_[(p * 8 + a) * 2 + 1] = (-J[1] * dxi[a] + J[0] * deta[a]) / det;
@@ -64,7 +64,8 @@ Solver::Solver(const Mesh& mesh, BatchedMaterial& material, SolverOptions option
   u_.assign(static_cast<std::size_t>(numDofs()), 0.0);
   fint_.assign(u_.size(), 0.0);
   F_.assign(static_cast<std::size_t>(4 * np), 0.0);
-  for (int p = 0; p < np; ++p) F_[4 * p] = F_[4 * p + 3] = 1.0;
+  for (int p = 0; p < np; ++p)
+    F_[4 * p] = F_[4 * p + 3] = 1.0;
   // Stress of the committed initial state (may be a prestress for a DEM material).
   material_.evaluate(F_, sigma_, nullptr, opt_.tangent);
   material_.restore();
@@ -88,7 +89,8 @@ std::vector<double> Solver::gaussPoints() const {
 
 std::vector<int> Solver::groupDofs(const std::string& group, int component) const {
   std::vector<int> d;
-  for (int n : groupNodes(mesh_, group)) d.push_back(2 * n + component);
+  for (int n : groupNodes(mesh_, group))
+    d.push_back(2 * n + component);
   return d;
 }
 
@@ -175,7 +177,8 @@ void Solver::assemble(const Stage& stage, double lam, const std::vector<double>&
         double N[3], dN[3];
         Line3::shape(s3[gp], N, dN);
         double t[2] = {0, 0};
-        for (int q = 0; q < 3; ++q) t[0] += dN[q] * x[q][0], t[1] += dN[q] * x[q][1];
+        for (int q = 0; q < 3; ++q)
+          t[0] += dN[q] * x[q][0], t[1] += dN[q] * x[q][1];
         for (int a = 0; a < 3; ++a) {
           const int n = edge.nodes[a];
           fext[2 * n] += -p * w3[gp] * N[a] * t[1];
@@ -291,8 +294,7 @@ Solver::Attempt Solver::attempt(const Stage& stage, const std::vector<double>& s
 }
 
 void Solver::runStage(const Stage& stage, const std::function<void(const StepReport&)>& onStep) {
-  if (stage.steps < 1)
-    throw SolverError("stage '" + stage.name + "': steps must be >= 1");
+  if (stage.steps < 1) throw SolverError("stage '" + stage.name + "': steps must be >= 1");
   if (stage.dofs.size() != stage.increments.size())
     throw SolverError("stage '" + stage.name + "': dofs and increments differ in size");
   Impl& im = *impl_;
@@ -306,7 +308,8 @@ void Solver::runStage(const Stage& stage, const std::function<void(const StepRep
   for (int& f : im.freeIndex)
     if (f >= 0) f = im.numFree++;
   im.patternAnalysed = false;
-  for (const auto& p : stage.pressures) orientedEdges(mesh_, p.group); // fails early
+  for (const auto& p : stage.pressures)
+    orientedEdges(mesh_, p.group); // fails early
   const std::vector<double> stageStart = u_;
   const double nominal = 1.0 / stage.steps;
   double lam = 0.0, dlam = nominal;

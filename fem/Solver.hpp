@@ -20,13 +20,13 @@ public:
 };
 
 struct SolverOptions {
-  int tangent = 0;                   // index into material.tangentNames()
-  double residualTol = 1e-9;         // ||R_free|| <= residualTol * max(||f_int||, ||f_ext||)
-  double absoluteResidualTol = 0.0;  // or ||R_free|| <= this (for load-free problems)
-  double incrementTol = 1e-9;        // max |du| <= incrementTol * (bounding-box diagonal)
-  int maxIterations = 25;            // per attempt; more counts as divergence
-  int maxCuts = 8;                   // halvings of one step before giving up
-  double divergenceFactor = 1e4;     // residual above this times the first: diverged
+  int tangent = 0;                  // index into material.tangentNames()
+  double residualTol = 1e-9;        // ||R_free|| <= residualTol * max(||f_int||, ||f_ext||)
+  double absoluteResidualTol = 0.0; // or ||R_free|| <= this (for load-free problems)
+  double incrementTol = 1e-9;       // max |du| <= incrementTol * (bounding-box diagonal)
+  int maxIterations = 25;           // per attempt; more counts as divergence
+  int maxCuts = 8;                  // halvings of one step before giving up
+  double divergenceFactor = 1e4;    // residual above this times the first: diverged
 };
 
 // Follower pressure on a boundary group, compression positive, ramped start -> end.
@@ -48,13 +48,13 @@ struct Stage {
 
 struct StepReport {
   std::string stage;
-  int stageIndex = 0;           // 0-based stage counter of this solver
-  int step = 0;                 // converged steps in this stage so far (1-based)
-  int totalSteps = 0;           // converged steps over all stages
-  double loadFactor = 0.0;      // in (0, 1]
-  int cuts = 0;                 // step halvings before this step converged
+  int stageIndex = 0;            // 0-based stage counter of this solver
+  int step = 0;                  // converged steps in this stage so far (1-based)
+  int totalSteps = 0;            // converged steps over all stages
+  double loadFactor = 0.0;       // in (0, 1]
+  int cuts = 0;                  // step halvings before this step converged
   std::vector<double> residuals; // relative residual at each Newton iteration
-  std::string lastFailure;      // why the last cut attempt failed (empty if none)
+  std::string lastFailure;       // why the last cut attempt failed (empty if none)
 };
 
 class Solver {

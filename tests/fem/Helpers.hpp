@@ -35,7 +35,8 @@ inline Mesh distortedRectangle(int nx, int ny, double W, double H, double amp) {
   };
   std::vector<char> isCorner(static_cast<std::size_t>(m.numNodes()), 0);
   for (int e = 0; e < m.numElements(); ++e)
-    for (int a = 0; a < 4; ++a) isCorner[static_cast<std::size_t>(m.conn[8 * e + a])] = 1;
+    for (int a = 0; a < 4; ++a)
+      isCorner[static_cast<std::size_t>(m.conn[8 * e + a])] = 1;
   for (int n = 0; n < m.numNodes(); ++n) {
     if (!isCorner[static_cast<std::size_t>(n)] || onBoundary(n)) continue;
     const double x = m.x[2 * n], y = m.x[2 * n + 1];
@@ -44,7 +45,8 @@ inline Mesh distortedRectangle(int nx, int ny, double W, double H, double amp) {
   }
   for (int e = 0; e < m.numElements(); ++e)
     for (int k = 0; k < 4; ++k) {
-      const int c0 = m.conn[8 * e + k], c1 = m.conn[8 * e + (k + 1) % 4], mid = m.conn[8 * e + 4 + k];
+      const int c0 = m.conn[8 * e + k], c1 = m.conn[8 * e + (k + 1) % 4],
+                mid = m.conn[8 * e + 4 + k];
       if (onBoundary(mid)) continue;
       const double dx = m.x[2 * c1] - m.x[2 * c0], dy = m.x[2 * c1 + 1] - m.x[2 * c0 + 1];
       const double off = 0.25 * amp * std::sin(3.7 * mid);
@@ -58,7 +60,8 @@ inline Mesh distortedRectangle(int nx, int ny, double W, double H, double amp) {
 inline std::vector<int> boundaryNodes(const Mesh& m) {
   std::vector<int> out;
   for (const auto& [name, edges] : m.boundaries)
-    for (int n : groupNodes(m, name)) out.push_back(n);
+    for (int n : groupNodes(m, name))
+      out.push_back(n);
   return out;
 }
 

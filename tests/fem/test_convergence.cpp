@@ -36,7 +36,8 @@ struct Cantilever {
 // cubic field on affine elements up to a degree-6 integrand; enough for a rate).
 double solveAndError(int nx, int ny, const Cantilever& cb) {
   Mesh m = structuredRectangle(nx, ny, cb.L, 2 * cb.c);
-  for (int n = 0; n < m.numNodes(); ++n) m.x[2 * n + 1] -= cb.c;
+  for (int n = 0; n < m.numNodes(); ++n)
+    m.x[2 * n + 1] -= cb.c;
   LinearElastic mat(static_cast<std::size_t>(m.numGaussPoints()), {cb.E, cb.nu});
   SolverOptions opt;
   // Strains ~2e-7 carry ~1e-16/2e-7 = 5e-10 relative round-off in F = I + grad u, the

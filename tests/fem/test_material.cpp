@@ -15,19 +15,22 @@ const ElasticConstants kC{1000.0, 0.3};
 const double kFs[3][4] = {{1.0, 0.0, 0.0, 1.0}, {1.02, -0.01, 0.015, 0.97}, {1.3, 0.4, -0.2, 0.8}};
 
 // Central differences of a 4 -> 4 map; column b = d out / d F_b.
-void centralDiff(const std::function<void(const double*, double*)>& f, const double F[4],
-                 double h, double out[16]) {
+void centralDiff(const std::function<void(const double*, double*)>& f, const double F[4], double h,
+                 double out[16]) {
   for (int b = 0; b < 4; ++b) {
     double Fp[4], Fm[4], vp[4], vm[4];
-    for (int k = 0; k < 4; ++k) Fp[k] = Fm[k] = F[k];
+    for (int k = 0; k < 4; ++k)
+      Fp[k] = Fm[k] = F[k];
     Fp[b] += h, Fm[b] -= h;
     f(Fp, vp), f(Fm, vm);
-    for (int a = 0; a < 4; ++a) out[4 * a + b] = (vp[a] - vm[a]) / (2 * h);
+    for (int a = 0; a < 4; ++a)
+      out[4 * a + b] = (vp[a] - vm[a]) / (2 * h);
   }
 }
 double maxAbs(const double* v, int n) {
   double m = 0;
-  for (int i = 0; i < n; ++i) m = std::max(m, std::abs(v[i]));
+  for (int i = 0; i < n; ++i)
+    m = std::max(m, std::abs(v[i]));
   return m;
 }
 } // namespace
@@ -39,7 +42,8 @@ TEST_CASE("material tangents match central differences of sigma(F)") {
       law(kC, F, s, C);
       centralDiff([&](const double* f, double* o) { law(kC, f, o, nullptr); }, F, 1e-6, fd);
       double err[16];
-      for (int k = 0; k < 16; ++k) err[k] = C[k] - fd[k];
+      for (int k = 0; k < 16; ++k)
+        err[k] = C[k] - fd[k];
       // h = 1e-6: truncation ~h^2 |d3 sigma| ~1e-9 E, round-off ~1e-16 E / h = 1e-10 E.
       CHECK(maxAbs(err, 16) <= 1e-6 * maxAbs(C, 16));
     }
@@ -57,7 +61,8 @@ TEST_CASE("Cauchy -> P conversion and dP/dF match finite differences") {
     cauchyToFirstPiola(F, s, C, Pv, A);
     centralDiff(P, F, 1e-6, fd);
     double err[16];
-    for (int k = 0; k < 16; ++k) err[k] = A[k] - fd[k];
+    for (int k = 0; k < 16; ++k)
+      err[k] = A[k] - fd[k];
     MESSAGE("F = (" << F[0] << "," << F[1] << "," << F[2] << "," << F[3]
                     << "): max |dP/dF - FD| = " << maxAbs(err, 16));
     CHECK(maxAbs(err, 16) <= 1e-6 * maxAbs(A, 16)); // same FD error budget as above
@@ -78,7 +83,8 @@ TEST_CASE("neo-Hookean P equals dW/dF of the stated energy") {
     cauchyToFirstPiola(F, s, nullptr, P, nullptr);
     for (int b = 0; b < 4; ++b) {
       double Fp[4], Fm[4];
-      for (int k = 0; k < 4; ++k) Fp[k] = Fm[k] = F[k];
+      for (int k = 0; k < 4; ++k)
+        Fp[k] = Fm[k] = F[k];
       Fp[b] += 1e-6, Fm[b] -= 1e-6;
       const double dW = (W(Fp) - W(Fm)) / 2e-6;
       CHECK(std::abs(dW - P[b]) <= 1e-6 * kC.E); // FD of W: round-off 1e-16 W/h ~ 1e-10 E
@@ -91,13 +97,15 @@ TEST_CASE("neo-Hookean is objective point-wise, Hooke is not") {
   const double* F = kFs[2];
   double RF[4];
   for (int i = 0; i < 2; ++i)
-    for (int j = 0; j < 2; ++j) RF[2 * i + j] = R[2 * i] * F[j] + R[2 * i + 1] * F[2 + j];
+    for (int j = 0; j < 2; ++j)
+      RF[2 * i + j] = R[2 * i] * F[j] + R[2 * i + 1] * F[2 + j];
   auto rotated = [&](const double s[4], double out[4]) { // R s R^T
     for (int i = 0; i < 2; ++i)
       for (int j = 0; j < 2; ++j) {
         double v = 0;
         for (int k = 0; k < 2; ++k)
-          for (int l = 0; l < 2; ++l) v += R[2 * i + k] * s[2 * k + l] * R[2 * j + l];
+          for (int l = 0; l < 2; ++l)
+            v += R[2 * i + k] * s[2 * k + l] * R[2 * j + l];
         out[2 * i + j] = v;
       }
   };
@@ -105,12 +113,14 @@ TEST_CASE("neo-Hookean is objective point-wise, Hooke is not") {
   NeoHookean::stress(kC, F, s, nullptr);
   NeoHookean::stress(kC, RF, sR, nullptr);
   rotated(s, expect);
-  for (int k = 0; k < 4; ++k) CHECK(sR[k] == doctest::Approx(expect[k]).epsilon(1e-12));
+  for (int k = 0; k < 4; ++k)
+    CHECK(sR[k] == doctest::Approx(expect[k]).epsilon(1e-12));
   LinearElastic::stress(kC, F, s, nullptr);
   LinearElastic::stress(kC, RF, sR, nullptr);
   rotated(s, expect);
   double diff = 0;
-  for (int k = 0; k < 4; ++k) diff = std::max(diff, std::abs(sR[k] - expect[k]));
+  for (int k = 0; k < 4; ++k)
+    diff = std::max(diff, std::abs(sR[k] - expect[k]));
   CHECK(diff > 1.0); // the small-strain law sees a rotation as strain: ~E * (1 - cos th)
 }
 
@@ -125,10 +135,12 @@ TEST_CASE("batched evaluation, tangent selection and refusals") {
   CHECK(C.size() == 48);
   double one[4], Cone[16];
   NeoHookean::stress(kC, &F[4], one, Cone);
-  for (int k = 0; k < 4; ++k) CHECK(s[4 + k] == one[k]);
+  for (int k = 0; k < 4; ++k)
+    CHECK(s[4 + k] == one[k]);
   m.evaluate(F, s, &C, 1);
   NeoHookean::stress(kC, &F[0], one, Cone); // initial tangent = exact tangent at F = I
-  for (int k = 0; k < 16; ++k) CHECK(C[32 + k] == Cone[k]);
+  for (int k = 0; k < 16; ++k)
+    CHECK(C[32 + k] == Cone[k]);
   F[8] = -1.0; // point 2 inverted
   CHECK_THROWS_WITH_AS(m.evaluate(F, s, nullptr, 0), doctest::Contains("Gauss point 2"),
                        MaterialFailure);

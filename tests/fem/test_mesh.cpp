@@ -15,8 +15,12 @@ using femxdem::fem::test::has;
 using femxdem::fem::test::messageOf;
 
 namespace {
-std::string data(const std::string& f) { return std::string(FEMXDEM_TEST_DATA_DIR) + "/" + f; }
-std::string meshes(const std::string& f) { return std::string(FEMXDEM_MESH_DIR) + "/" + f; }
+std::string data(const std::string& f) {
+  return std::string(FEMXDEM_TEST_DATA_DIR) + "/" + f;
+}
+std::string meshes(const std::string& f) {
+  return std::string(FEMXDEM_MESH_DIR) + "/" + f;
+}
 double area(const Mesh& m) {
   double a = 0;
   for (int e = 0; e < m.numElements(); ++e)
@@ -38,11 +42,13 @@ TEST_CASE("Q8 shape functions: partition of unity, Kronecker property, derivativ
   for (int a = 0; a < 8; ++a) {
     double N[8], dx[8], de[8];
     Q8::shape(Q8::kXi[a], Q8::kEta[a], N, dx, de);
-    for (int b = 0; b < 8; ++b) CHECK(N[b] == doctest::Approx(a == b ? 1.0 : 0.0));
+    for (int b = 0; b < 8; ++b)
+      CHECK(N[b] == doctest::Approx(a == b ? 1.0 : 0.0));
   }
   double N[8], dx[8], de[8], s = 0, sx = 0, se = 0;
   Q8::shape(0.3, -0.7, N, dx, de);
-  for (int b = 0; b < 8; ++b) s += N[b], sx += dx[b], se += de[b];
+  for (int b = 0; b < 8; ++b)
+    s += N[b], sx += dx[b], se += de[b];
   CHECK(s == doctest::Approx(1.0));
   CHECK(std::abs(sx) < 1e-14); // exact zero up to round-off
   CHECK(std::abs(se) < 1e-14);
@@ -56,9 +62,8 @@ TEST_CASE("structured rectangles: FD64 and FD128 layouts") {
   const Mesh fd64 = structuredRectangle(8, 8, 1.0, 2.0);
   CHECK(fd64.numElements() == 64);
   for (const char* g : {"bottom", "right", "top", "left"}) {
-    CHECK(orientedEdges(fd128, g).size() == (std::string(g) == "bottom" || std::string(g) == "top"
-                                                 ? 8u
-                                                 : 16u));
+    CHECK(orientedEdges(fd128, g).size() ==
+          (std::string(g) == "bottom" || std::string(g) == "top" ? 8u : 16u));
   }
   validateMesh(fd128);
   CHECK_THROWS_AS(structuredRectangle(0, 4, 1, 1), MeshError);
@@ -77,7 +82,8 @@ TEST_CASE("gmsh 2.2 and 4.1 readers give the same two-element mesh") {
     CHECK(m->boundaries.count("domain") == 0); // surface groups are not boundaries
   }
   CHECK(a.conn == b.conn);
-  for (std::size_t i = 0; i < a.x.size(); ++i) CHECK(a.x[i] == doctest::Approx(b.x[i]));
+  for (std::size_t i = 0; i < a.x.size(); ++i)
+    CHECK(a.x[i] == doctest::Approx(b.x[i]));
   // Oriented from the elements: the right edge runs bottom -> top.
   const auto r = orientedEdges(a, "right");
   CHECK(a.x[2 * r[0].nodes[1] + 1] > a.x[2 * r[0].nodes[0] + 1]);

@@ -31,7 +31,8 @@ std::vector<double> beamResiduals(int tangent, double lift, int maxIterations) {
   Stage st;
   st.name = "bend";
   for (int n : groupNodes(m, "left"))
-    for (int i = 0; i < 2; ++i) st.dofs.push_back(2 * n + i), st.increments.push_back(0.0);
+    for (int i = 0; i < 2; ++i)
+      st.dofs.push_back(2 * n + i), st.increments.push_back(0.0);
   for (int n : groupNodes(m, "right")) {
     st.dofs.push_back(2 * n), st.increments.push_back(-0.25 * lift);
     st.dofs.push_back(2 * n + 1), st.increments.push_back(lift);
@@ -57,12 +58,14 @@ std::vector<double> pressureResiduals(double p) {
   Stage st;
   st.name = "pressure";
   for (int n : groupNodes(m, "left"))
-    for (int i = 0; i < 2; ++i) st.dofs.push_back(2 * n + i), st.increments.push_back(0.0);
+    for (int i = 0; i < 2; ++i)
+      st.dofs.push_back(2 * n + i), st.increments.push_back(0.0);
   st.pressures = {{"top", 0.0, p}};
   std::vector<double> res;
   double tipY = 0;
   s.runStage(st, [&](const StepReport& r) { res = r.residuals; });
-  for (int n : groupNodes(m, "right")) tipY = std::min(tipY, s.displacement()[2 * n + 1]);
+  for (int n : groupNodes(m, "right"))
+    tipY = std::min(tipY, s.displacement()[2 * n + 1]);
   MESSAGE("follower pressure " << p << ": tip deflection " << tipY);
   CHECK(tipY < -0.15); // tip rotation ~0.1: follower and geometric terms matter
   return res;
@@ -76,9 +79,9 @@ int quadraticPairs(const std::vector<double>& r) {
   int checked = 0;
   for (std::size_t k = 1; k + 1 < r.size(); ++k)
     if (r[k] < 0.1 && r[k + 1] > 1e-12) {
-      MESSAGE("  r_k " << r[k] << " -> r_k+1 " << r[k + 1] << ": r_k+1/r_k^2 = "
-                       << r[k + 1] / (r[k] * r[k])
-                       << ", log ratio " << std::log(r[k + 1]) / std::log(r[k]));
+      MESSAGE("  r_k " << r[k] << " -> r_k+1 " << r[k + 1]
+                       << ": r_k+1/r_k^2 = " << r[k + 1] / (r[k] * r[k]) << ", log ratio "
+                       << std::log(r[k + 1]) / std::log(r[k]));
       CHECK(r[k + 1] <= 100.0 * r[k] * r[k]);
       ++checked;
     }
@@ -87,7 +90,8 @@ int quadraticPairs(const std::vector<double>& r) {
 
 std::string seq(const std::vector<double>& r) {
   std::ostringstream s;
-  for (double v : r) s << " " << v;
+  for (double v : r)
+    s << " " << v;
   return s.str();
 }
 } // namespace
@@ -130,7 +134,8 @@ class FragileMaterial final : public BatchedMaterial {
 public:
   FragileMaterial(std::size_t n, double limit) : inner_(n, kC), limit_(limit) {
     committed_.assign(4 * n, 0.0);
-    for (std::size_t p = 0; p < n; ++p) committed_[4 * p] = committed_[4 * p + 3] = 1.0;
+    for (std::size_t p = 0; p < n; ++p)
+      committed_[4 * p] = committed_[4 * p + 3] = 1.0;
   }
   std::size_t numPoints() const override { return inner_.numPoints(); }
   void evaluate(const std::vector<double>& F, std::vector<double>& s, std::vector<double>* C,
@@ -168,7 +173,8 @@ TEST_CASE("diverging steps are cut, and exhausted cuts give a clear error") {
     FragileMaterial mat(static_cast<std::size_t>(m.numGaussPoints()), 0.03);
     const auto pts = runBiaxial(m, mat, o);
     int cuts = 0;
-    for (const auto& p : pts) cuts += p.cuts;
+    for (const auto& p : pts)
+      cuts += p.cuts;
     MESSAGE("steps " << pts.size() - 1 << ", cuts " << cuts << ", restores " << mat.restores);
     CHECK(cuts >= 2); // 0.1 axial strain with a 0.03 limit: at least two halvings
     CHECK(pts.back().eps1 == doctest::Approx(0.1).epsilon(1e-12));
@@ -178,11 +184,11 @@ TEST_CASE("diverging steps are cut, and exhausted cuts give a clear error") {
     FragileMaterial mat(static_cast<std::size_t>(m.numGaussPoints()), 0.03);
     o.solver.maxCuts = 1;
     {
-    const std::string msg = messageOf<SolverError>([&] { runBiaxial(m, mat, o); });
-    MESSAGE(msg);
-    CHECK(has(msg, "stage 'axial'"));
-    CHECK(has(msg, "after 1 step cuts"));
-    CHECK(has(msg, "increment too large"));
-  }
+      const std::string msg = messageOf<SolverError>([&] { runBiaxial(m, mat, o); });
+      MESSAGE(msg);
+      CHECK(has(msg, "stage 'axial'"));
+      CHECK(has(msg, "after 1 step cuts"));
+      CHECK(has(msg, "increment too large"));
+    }
   }
 }

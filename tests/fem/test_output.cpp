@@ -60,7 +60,8 @@ TEST_CASE("biaxial results: XDMF time series whose datasets exist in the HDF5 fi
     w.finish();
   }
   CHECK(written == 1 + 2 + 3);
-  for (const auto& e : fs::directory_iterator(dir)) CHECK(e.path().extension() != ".part");
+  for (const auto& e : fs::directory_iterator(dir))
+    CHECK(e.path().extension() != ".part");
 
   const std::string xml = slurp(dir / ResultWriter::kXdmf);
   CHECK(wellFormed(xml));
@@ -68,8 +69,8 @@ TEST_CASE("biaxial results: XDMF time series whose datasets exist in the HDF5 fi
   CHECK(xml.find("TopologyType=\"Quadrilateral_8\"") != std::string::npos);
   const std::regex timeRe(R"re(<Time Value="([^"]+)")re");
   int grids = 0;
-  for (auto it = std::sregex_iterator(xml.begin(), xml.end(), timeRe);
-       it != std::sregex_iterator(); ++it)
+  for (auto it = std::sregex_iterator(xml.begin(), xml.end(), timeRe); it != std::sregex_iterator();
+       ++it)
     ++grids;
   CHECK(grids == written);
 
@@ -82,7 +83,8 @@ TEST_CASE("biaxial results: XDMF time series whose datasets exist in the HDF5 fi
        ++it, ++items) {
     std::istringstream ds((*it)[1].str());
     std::vector<std::uint64_t> want, dims;
-    for (std::uint64_t d; ds >> d;) want.push_back(d);
+    for (std::uint64_t d; ds >> d;)
+      want.push_back(d);
     const std::string path = (*it)[3];
     std::size_t count;
     if ((*it)[2] == "Int")
@@ -91,7 +93,8 @@ TEST_CASE("biaxial results: XDMF time series whose datasets exist in the HDF5 fi
       count = h5.readDoubles(path, &dims).size();
     CHECK_MESSAGE(dims == want, path);
     std::size_t prod = 1;
-    for (auto d : want) prod *= d;
+    for (auto d : want)
+      prod *= d;
     CHECK(count == prod);
   }
   CHECK(items == written * (3 + 12)); // topology, geometry, displacement + 12 cell fields
@@ -110,9 +113,7 @@ TEST_CASE("an unfinished writer leaves no result files; finished results are not
   const fs::path dir = fs::temp_directory_path() / "femxdem_test_output_abort";
   fs::remove_all(dir);
   const Mesh m = structuredRectangle(1, 2, 1.0, 2.0);
-  {
-    ResultWriter w(dir.string(), m, {"eps1"});
-  } // destroyed without finish(): a failed run
+  { ResultWriter w(dir.string(), m, {"eps1"}); } // destroyed without finish(): a failed run
   CHECK(fs::is_empty(dir));
   {
     ResultWriter w(dir.string(), m, {"eps1"});

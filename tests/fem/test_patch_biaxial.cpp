@@ -26,13 +26,15 @@ void patchErrors(const Solver& s, const double F[4],
   uErr = sErr = 0;
   for (int n = 0; n < m.numNodes(); ++n)
     for (int i = 0; i < 2; ++i) {
-      const double ex = (F[2 * i] - (i == 0)) * m.x[2 * n] + (F[2 * i + 1] - (i == 1)) * m.x[2 * n + 1];
+      const double ex =
+          (F[2 * i] - (i == 0)) * m.x[2 * n] + (F[2 * i + 1] - (i == 1)) * m.x[2 * n + 1];
       uErr = std::max(uErr, std::abs(s.displacement()[2 * n + i] - ex));
     }
   double sx[4];
   law(F, sx);
   for (std::size_t p = 0; p < s.gaussCauchy().size() / 4; ++p)
-    for (int k = 0; k < 4; ++k) sErr = std::max(sErr, std::abs(s.gaussCauchy()[4 * p + k] - sx[k]));
+    for (int k = 0; k < 4; ++k)
+      sErr = std::max(sErr, std::abs(s.gaussCauchy()[4 * p + k] - sx[k]));
 }
 } // namespace
 
@@ -46,8 +48,9 @@ TEST_CASE("patch test: constant strain exact on distorted Q8 meshes") {
       Solver s(m, mat);
       s.runStage(homogeneousStage(m, s.displacement(), F, 1));
       double ue, se;
-      patchErrors(s, F, [&](const double* f, double* o) { LinearElastic::stress(kC, f, o, nullptr); },
-                  ue, se);
+      patchErrors(
+          s, F, [&](const double* f, double* o) { LinearElastic::stress(kC, f, o, nullptr); }, ue,
+          se);
       MESSAGE("amp " << amp << " elastic: max|u err| " << ue << ", max|sigma err| " << se);
       CHECK(ue < 1e-13); // round-off of a 32-node solve, displacements ~1e-3
       CHECK(se < 1e-9);  // stresses ~1 (E 1000 x strain 1e-3), round-off of F times E
@@ -58,8 +61,8 @@ TEST_CASE("patch test: constant strain exact on distorted Q8 meshes") {
       Solver s(m, mat);
       s.runStage(homogeneousStage(m, s.displacement(), F, 3));
       double ue, se;
-      patchErrors(s, F, [&](const double* f, double* o) { NeoHookean::stress(kC, f, o, nullptr); },
-                  ue, se);
+      patchErrors(
+          s, F, [&](const double* f, double* o) { NeoHookean::stress(kC, f, o, nullptr); }, ue, se);
       MESSAGE("amp " << amp << " neo-Hookean: max|u err| " << ue << ", max|sigma err| " << se);
       CHECK(ue < 1e-12); // Newton stops at residual 1e-9 relative; quadratic, so ~1e-15
       CHECK(se < 1e-8);  // stresses ~100
@@ -123,8 +126,7 @@ TEST_CASE("homogeneous biaxial matches the closed form (elastic and neo-Hookean)
       double epsV = 0;
       const double q = closedFormQ(law, sigma0, strain, &epsV);
       MESSAGE(m->source << " " << name << ": q/sigma0 FEM " << pts.back().qOverSigma0
-                        << " closed form " << q << ", eps_v " << pts.back().epsV << " vs "
-                        << epsV);
+                        << " closed form " << q << ", eps_v " << pts.back().epsV << " vs " << epsV);
       CHECK(pts.back().eps1 == doctest::Approx(strain).epsilon(1e-12));
       // The FE solution of a homogeneous state is exact; the error budget is the Newton
       // tolerance (1e-9 relative) amplified by q/sigma0 ~ 10.
@@ -164,7 +166,8 @@ TEST_CASE("rigid rotation of the whole sample: no stress change with neo-Hookean
         for (int j = 0; j < 2; ++j) {
           back[2 * i + j] = 0;
           for (int k = 0; k < 2; ++k)
-            for (int l = 0; l < 2; ++l) back[2 * i + j] += R[2 * k + i] * sg[2 * k + l] * R[2 * l + j];
+            for (int l = 0; l < 2; ++l)
+              back[2 * i + j] += R[2 * k + i] * sg[2 * k + l] * R[2 * l + j];
         }
       for (int k = 0; k < 4; ++k) {
         err = std::max(err, std::abs(back[k] - sigma1[4 * p + k]));
