@@ -33,7 +33,8 @@ template <class Exec> void runBench(const BenchOptions& o, const batch::RevState
   cfg.maxParticles = base.numParticles();
   cfg.params = base.params;
   batch::RevBatch<Exec> b(cfg);
-  for (int r = 0; r < o.batchSize; ++r) b.load(r, base);
+  for (int r = 0; r < o.batchSize; ++r)
+    b.load(r, base);
   b.commit();
   // An increment larger than the timed steps can apply: every REV stays in its deforming
   // phase (contacts sliding, the cell changing) for exactly `steps` steps.

@@ -33,8 +33,7 @@ void addDemOptions(CLI::App* cmd, DemOptions& o) {
   cmd->add_option("--inertial", c.inertialNumber,
                   "inertial number I = eps_dot a sqrt(rho/sigma0) of imposed increments")
       ->capture_default_str();
-  cmd->add_option("--tol-unbalanced", c.unbalancedTol,
-                  "equilibrium: mean |net force| / mean |f_n|")
+  cmd->add_option("--tol-unbalanced", c.unbalancedTol, "equilibrium: mean |net force| / mean |f_n|")
       ->capture_default_str();
   cmd->add_option("--tol-stress", c.stressTol, "equilibrium: |sigma - target| / sigma0")
       ->capture_default_str();
@@ -45,7 +44,8 @@ void addDemOptions(CLI::App* cmd, DemOptions& o) {
 }
 
 void checkFinite(const char* name, double v) {
-  if (!std::isfinite(v)) throw std::invalid_argument(std::string(name) + " must be a finite number");
+  if (!std::isfinite(v))
+    throw std::invalid_argument(std::string(name) + " must be a finite number");
 }
 
 void printSummary(const batch::RevSummary& s, const batch::RevParams& p, const char* title) {
@@ -94,7 +94,8 @@ batch::RevState readCsvPacking(const std::string& path, double lx, double ly,
   s.H = {lx, 0, 0, ly};
   s.H0 = s.H;
   double sumD = 0;
-  for (double r : s.r) sumD += 2 * r;
+  for (double r : s.r)
+    sumD += 2 * r;
   if (!s.r.empty()) s.params.meanDiameter = sumD / s.r.size();
   batch::validatePacking(s);
   s.vx.assign(s.r.size(), 0), s.vy.assign(s.r.size(), 0), s.omega.assign(s.r.size(), 0);
@@ -113,9 +114,12 @@ struct PrepareOptions {
 };
 
 void runPrepare(const PrepareOptions& o) {
-  for (auto [n, v] : {std::pair{"--kappa", o.params.kappa}, {"--kn-kt", o.params.knOverKt},
-                      {"--mu", o.params.mu}, {"--pstar", o.params.pstar},
-                      {"--sigma0", o.params.sigma0}, {"--radius-ratio", o.params.radiusRatio}})
+  for (auto [n, v] : {std::pair{"--kappa", o.params.kappa},
+                      {"--kn-kt", o.params.knOverKt},
+                      {"--mu", o.params.mu},
+                      {"--pstar", o.params.pstar},
+                      {"--sigma0", o.params.sigma0},
+                      {"--radius-ratio", o.params.radiusRatio}})
     checkFinite(n, v);
   KokkosSession kokkos(o.dem.threads);
   batch::RevState start;
@@ -125,7 +129,8 @@ void runPrepare(const PrepareOptions& o) {
   } else {
     start = batch::generateLoosePacking(o.params, o.particles, o.seed, o.initialPacking);
     double sumD = 0;
-    for (double r : start.r) sumD += 2 * r;
+    for (double r : start.r)
+      sumD += 2 * r;
     start.params.meanDiameter = sumD / start.r.size(); // a of p* = |f_c|/(a sigma0)
   }
   start.seed = o.seed;
@@ -138,9 +143,9 @@ void runPrepare(const PrepareOptions& o) {
   batch.load(0, start);
   std::printf("femxdem rev prepare: %d discs, R_max/R_min %.2f, kappa %.0f, kn/kt %.2f, mu %.2f, "
               "p* %.2f, sigma0 %g, dt %.4g, damping %.2f, backend %s\n",
-              start.numParticles(), cfg.params.radiusRatio, cfg.params.kappa,
-              cfg.params.knOverKt, cfg.params.mu, cfg.params.pstar, cfg.params.sigma0,
-              batch.timeStep(), cfg.controls.localDamping, Exec::name());
+              start.numParticles(), cfg.params.radiusRatio, cfg.params.kappa, cfg.params.knOverKt,
+              cfg.params.mu, cfg.params.pstar, cfg.params.sigma0, batch.timeStep(),
+              cfg.controls.localDamping, Exec::name());
   const auto rep = batch::prepareIsotropic(batch, o.dem.maxSteps);
   std::printf("  stage 1 (mu = 0 compaction): %lld steps, %.2f s\n",
               static_cast<long long>(rep.compaction.maxStepsOneRev), rep.compaction.seconds);
@@ -171,7 +176,8 @@ struct DeformOptions {
 
 void runDeform(const DeformOptions& o) {
   if (o.grad.size() != 4) throw std::runtime_error("--grad needs four numbers HXX,HXY,HYX,HYY");
-  for (double g : o.grad) checkFinite("--grad", g);
+  for (double g : o.grad)
+    checkFinite("--grad", g);
   KokkosSession kokkos(o.dem.threads);
   auto state = batch::readRevState(o.rev);
   Batch::Config cfg;
@@ -235,8 +241,7 @@ void addRevCommands(CLI::App& root) {
   p->add_option("--pstar", prep->params.pstar, "cohesion number |f_c|/(a sigma0)")
       ->capture_default_str();
   p->add_option("--sigma0", prep->params.sigma0, "confining pressure")->capture_default_str();
-  p->add_option("--radius-ratio", prep->params.radiusRatio, "R_max / R_min")
-      ->capture_default_str();
+  p->add_option("--radius-ratio", prep->params.radiusRatio, "R_max / R_min")->capture_default_str();
   p->add_option("--initial-packing", prep->initialPacking,
                 "packing fraction of the loose random start")
       ->capture_default_str();

@@ -18,15 +18,17 @@ template <class Real> struct StepSums {
   Real s[4] = {0, 0, 0, 0}; // sum of f (x) l, row-major
   Real sumFn = 0;           // sum |f_n| over touching contacts
   Real contacts = 0;
-  Real netForce = 0;        // sum |net force| + |torque| / r over particles
-  Real runaway = 0;         // particles that moved more than a tenth of their radius
+  Real netForce = 0; // sum |net force| + |torque| / r over particles
+  Real runaway = 0;  // particles that moved more than a tenth of their radius
   KOKKOS_INLINE_FUNCTION StepSums& operator+=(const StepSums& o) {
-    for (int c = 0; c < 4; ++c) s[c] += o.s[c];
+    for (int c = 0; c < 4; ++c)
+      s[c] += o.s[c];
     sumFn += o.sumFn, contacts += o.contacts, netForce += o.netForce, runaway += o.runaway;
     return *this;
   }
   KOKKOS_INLINE_FUNCTION void operator+=(const volatile StepSums& o) volatile {
-    for (int c = 0; c < 4; ++c) s[c] += o.s[c];
+    for (int c = 0; c < 4; ++c)
+      s[c] += o.s[c];
     sumFn += o.sumFn, contacts += o.contacts, netForce += o.netForce, runaway += o.runaway;
   }
 };
@@ -66,8 +68,8 @@ template <class Exec, class Real> struct DemAdvanceKernel {
   KOKKOS_INLINE_FUNCTION M2 load(const typename Views::template PerItem<Real>& a, int rev) const {
     return {a(rev, 0), a(rev, 1), a(rev, 2), a(rev, 3)};
   }
-  KOKKOS_INLINE_FUNCTION static void store(const typename Views::template PerItem<Real>& a,
-                                           int rev, const M2& m) {
+  KOKKOS_INLINE_FUNCTION static void store(const typename Views::template PerItem<Real>& a, int rev,
+                                           const M2& m) {
     a(rev, 0) = m.xx, a(rev, 1) = m.xy, a(rev, 2) = m.yx, a(rev, 3) = m.yy;
   }
 
@@ -87,8 +89,10 @@ template <class Exec, class Real> struct DemAdvanceKernel {
     if (nb1 < 3) nb1 = 1;
     if (nb2 < 3) nb2 = 1;
     while (nb1 * nb2 > static_cast<int>(v.binCount.extent(1))) {
-      if (nb1 >= nb2) nb1 = nb1 - 1 < 3 ? 1 : nb1 - 1;
-      else nb2 = nb2 - 1 < 3 ? 1 : nb2 - 1;
+      if (nb1 >= nb2)
+        nb1 = nb1 - 1 < 3 ? 1 : nb1 - 1;
+      else
+        nb2 = nb2 - 1 < 3 ? 1 : nb2 - 1;
     }
     const int nbins = nb1 * nb2;
     Kokkos::parallel_for(Kokkos::TeamThreadRange(team, nbins),
@@ -295,7 +299,8 @@ template <class Exec, class Real> struct DemAdvanceKernel {
           Kokkos::Sum<StepSums<Real>>(sums));
       team.team_barrier();
       const Real area = fabs(H.det());
-      for (int c = 0; c < 4; ++c) sigma[c] = sums.s[c] / area; // eq. (2)
+      for (int c = 0; c < 4; ++c)
+        sigma[c] = sums.s[c] / area; // eq. (2)
 
       StepSums<Real> motion;
       Kokkos::parallel_reduce(
@@ -335,8 +340,7 @@ template <class Exec, class Real> struct DemAdvanceKernel {
       ++taken;
       const Real meanFn = sums.contacts > 0 ? sums.sumFn / sums.contacts : Real(0);
       unbalanced = meanFn > 0 ? (motion.netForce / n) / meanFn : Real(1e30);
-      if (motion.runaway > 0 || !(motion.netForce == motion.netForce) ||
-          !(sigma.xx == sigma.xx)) {
+      if (motion.runaway > 0 || !(motion.netForce == motion.netForce) || !(sigma.xx == sigma.xx)) {
         errors |= kDiverged;
         break;
       }

@@ -96,7 +96,8 @@ RevBatch<ExecSpace>::RevBatch(const Config& config, ExecSpace space)
   impl_->particleCount.assign(config_.numRevs, 0);
   impl_->timeStep.assign(config_.numRevs, 0.0);
   auto H = downloadAll(impl_->cur.cellF);
-  for (int r = 0; r < config_.numRevs; ++r) H(r, 0) = H(r, 3) = 1;
+  for (int r = 0; r < config_.numRevs; ++r)
+    H(r, 0) = H(r, 3) = 1;
   Kokkos::deep_copy(impl_->cur.cellF, H);
   Kokkos::deep_copy(impl_->cur.cellH0, H);
   Kokkos::deep_copy(impl_->cur.cellHBuild, H);
@@ -144,15 +145,17 @@ template <class ExecSpace> void RevBatch<ExecSpace>::load(int rev, const RevStat
   if (!finite4(s.H) || !finite4(s.H0) || !finite4(s.F))
     throw RevBatchError(where.str() + "cell matrices contain NaN or infinity");
   const double det = s.H[0] * s.H[3] - s.H[1] * s.H[2];
-  if (!(det > 0)) throw RevBatchError(where.str() + "cell matrix H must have a positive determinant");
+  if (!(det > 0))
+    throw RevBatchError(where.str() + "cell matrix H must have a positive determinant");
   const auto Hinv = inverse(s.H);
   std::vector<double> sx(n), sy(n), invM(n), invI(n), vx(n, 0), vy(n, 0), w(n, 0);
   double rmax = 0, minMass = 0;
   for (int i = 0; i < n; ++i) {
-    if (!(s.r[i] > 0) || !std::isfinite(s.r[i]) || !std::isfinite(s.x[i]) || !std::isfinite(s.y[i])) {
+    if (!(s.r[i] > 0) || !std::isfinite(s.r[i]) || !std::isfinite(s.x[i]) ||
+        !std::isfinite(s.y[i])) {
       std::ostringstream m;
-      m << where.str() << "particle " << i << " has radius " << s.r[i] << " at (" << s.x[i]
-        << ", " << s.y[i] << "): radii must be positive and coordinates finite";
+      m << where.str() << "particle " << i << " has radius " << s.r[i] << " at (" << s.x[i] << ", "
+        << s.y[i] << "): radii must be positive and coordinates finite";
       throw RevBatchError(m.str());
     }
     sx[i] = s.x[i] * Hinv[0] + s.y[i] * Hinv[1];
@@ -181,8 +184,9 @@ template <class ExecSpace> void RevBatch<ExecSpace>::load(int rev, const RevStat
       throw RevBatchError(m.str());
     }
     if (i > j) std::swap(i, j); // f_t is unchanged by the swap (n and t both flip)
-    if (count[i] >= cap) throw RevBatchError(where.str() + "a particle has more contacts than "
-                                                           "the neighbour capacity");
+    if (count[i] >= cap)
+      throw RevBatchError(where.str() + "a particle has more contacts than "
+                                        "the neighbour capacity");
     const std::size_t slot = static_cast<std::size_t>(i) * cap + count[i]++;
     nbJ[slot] = j;
     nbFt[slot] = c < s.ft.size() ? s.ft[c] : 0;
@@ -294,7 +298,8 @@ template <class ExecSpace> void RevBatch<ExecSpace>::stopMotion() {
 template <class ExecSpace>
 void RevBatch<ExecSpace>::imposeIncrement(const std::vector<std::array<double, 4>>& dF) {
   std::vector<RevLoading> loading(dF.size());
-  for (std::size_t r = 0; r < dF.size(); ++r) loading[r].dF = dF[r];
+  for (std::size_t r = 0; r < dF.size(); ++r)
+    loading[r].dF = dF[r];
   impose(loading);
 }
 
@@ -326,9 +331,9 @@ template <class ExecSpace> void RevBatch<ExecSpace>::impose(const std::vector<Re
       continue;
     }
     if (largest == 0 && mask(r) == 0 && phase(r) == 0) continue; // at equilibrium: free
-    const std::int64_t steps = largest > 0 ? static_cast<std::int64_t>(
-                                                 std::ceil(largest / (epsDot * impl_->timeStep[r])))
-                                           : 0;
+    const std::int64_t steps =
+        largest > 0 ? static_cast<std::int64_t>(std::ceil(largest / (epsDot * impl_->timeStep[r])))
+                    : 0;
     for (int c = 0; c < 4; ++c) {
       targetF(r, c) = F(r, c) + l.dF[c];
       rate(r, c) = steps > 0 ? l.dF[c] / (steps * impl_->timeStep[r]) : 0.0;
@@ -375,7 +380,8 @@ template <class ExecSpace> AdvanceReport RevBatch<ExecSpace>::advance(std::int64
   for (;;) {
     Kokkos::deep_copy(phase, impl_->cur.phase);
     int active = 0;
-    for (int r = 0; r < n; ++r) active += phase(r) > 0;
+    for (int r = 0; r < n; ++r)
+      active += phase(r) > 0;
     if (active == 0) break;
     Kokkos::parallel_for("femxdem::RevBatch::advance::dem_steps",
                          Kokkos::TeamPolicy<ExecSpace>(space_, n, teamSize), k);
@@ -440,7 +446,8 @@ std::vector<std::array<double, 4>> RevBatch<ExecSpace>::stresses() const {
   auto h = downloadAll(impl_->cur.stress);
   std::vector<std::array<double, 4>> out(config_.numRevs);
   for (int r = 0; r < config_.numRevs; ++r)
-    for (int c = 0; c < 4; ++c) out[r][c] = h(r, c);
+    for (int c = 0; c < 4; ++c)
+      out[r][c] = h(r, c);
   return out;
 }
 
@@ -449,7 +456,8 @@ std::vector<std::array<double, 4>> RevBatch<ExecSpace>::deformationGradients() c
   auto h = downloadAll(impl_->cur.cellF);
   std::vector<std::array<double, 4>> out(config_.numRevs);
   for (int r = 0; r < config_.numRevs; ++r)
-    for (int c = 0; c < 4; ++c) out[r][c] = h(r, c);
+    for (int c = 0; c < 4; ++c)
+      out[r][c] = h(r, c);
   return out;
 }
 
@@ -472,7 +480,8 @@ RevSummary summarize(const RevState& s) {
   out.contacts = static_cast<int>(s.ci.size());
   std::vector<int> deg(n, 0);
   double area = 0;
-  for (int i = 0; i < n; ++i) area += kPi * s.r[i] * s.r[i];
+  for (int i = 0; i < n; ++i)
+    area += kPi * s.r[i] * s.r[i];
   out.packingFraction = area / std::abs(s.H[0] * s.H[3] - s.H[1] * s.H[2]);
   double sum = 0;
   out.minFn = out.contacts ? 1e300 : 0;
@@ -487,7 +496,8 @@ RevSummary summarize(const RevState& s) {
   }
   out.meanFn = out.contacts ? sum / out.contacts : 0;
   int kept = 0, keptContacts = 0;
-  for (int i = 0; i < n; ++i) (deg[i] < 2 ? out.rattlers : kept)++;
+  for (int i = 0; i < n; ++i)
+    (deg[i] < 2 ? out.rattlers : kept)++;
   for (int c = 0; c < out.contacts; ++c)
     keptContacts += deg[s.ci[c]] >= 2 && deg[s.cj[c]] >= 2;
   out.coordination = kept ? 2.0 * keptContacts / kept : 0;

@@ -34,11 +34,11 @@ struct RevLoading {
 
 struct RevSummary {
   int particles = 0;
-  int contacts = 0;          // touching pairs
+  int contacts = 0; // touching pairs
   int cohesiveContacts = 0;
-  int tensileContacts = 0;   // f_n < 0
-  int rattlers = 0;          // particles with fewer than 2 contacts
-  double coordination = 0;   // 2 contacts / non-rattler particles
+  int tensileContacts = 0;    // f_n < 0
+  int rattlers = 0;           // particles with fewer than 2 contacts
+  double coordination = 0;    // 2 contacts / non-rattler particles
   double coordinationAll = 0; // 2 contacts / all particles
   double packingFraction = 0;
   double minFn = 0, meanFn = 0, maxFn = 0;
@@ -68,7 +68,7 @@ public:
   const Config& config() const { return config_; }
   const RevParams& params() const { return config_.params; }
   double timeStep(int rev = 0) const; // each REV's own, from its smallest disc
-  double strainRate() const; // the quasi-static rate of imposed increments, 1/time
+  double strainRate() const;          // the quasi-static rate of imposed increments, 1/time
   double inertialNumber() const { return config_.controls.inertialNumber; }
 
   // Host <-> device, one REV at a time. A loaded REV counts as not yet at equilibrium: the

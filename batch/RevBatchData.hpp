@@ -17,15 +17,15 @@ template <class MemSpace, class Real> struct RevBatchViews {
   // Particles, (rev, particle). Positions are reduced coordinates in [0,1)^2 (x = H s);
   // velocities are fluctuations about the affine field.
   PerItem<Real> sx, sy, vx, vy, omega;
-  PerItem<Real> fx, fy, torque;   // forces of the current step
+  PerItem<Real> fx, fy, torque; // forces of the current step
   PerItem<Real> radius, invMass, invInertia;
   PerItem<Real> sxBuild, syBuild; // positions when the neighbour list was built
   PerItem<int> binOf, binList, binCount, binStart;
 
   // Half neighbour list with contact history, (rev, i * maxNeighbours + k), j > i.
-  PerItem<int> nbCount;       // (rev, particle)
-  PerItem<int> nbJ;           // partner j
-  PerItem<Real> nbFt;         // tangential force history
+  PerItem<int> nbCount;         // (rev, particle)
+  PerItem<int> nbJ;             // partner j
+  PerItem<Real> nbFt;           // tangential force history
   PerItem<std::uint8_t> nbFlag; // bit 0: cohesive
 
   // Per REV.
@@ -39,12 +39,12 @@ template <class MemSpace, class Real> struct RevBatchViews {
   PerItem<Real> targetStress;              // for stress-controlled components
   PerRev<int> stressMask;                  // bit c: component c is stress-controlled
   PerRev<int> phase; // 0 at equilibrium, 1 deforming, 2 relaxing, -1 halted (step limit)
-  PerRev<std::int64_t> stepsLeft;          // deformation steps still to do
-  PerRev<std::int64_t> stepsTaken;         // DEM steps since the last imposeIncrement
-  PerItem<Real> stress;                    // (rev, 4) Love-Weber, compression positive
-  PerRev<Real> unbalanced;                 // mean |net force| / mean |f_n|
-  PerRev<int> rebuildFlag;                 // neighbour list must be rebuilt
-  PerRev<int> errorFlags;                  // RevError bits
+  PerRev<std::int64_t> stepsLeft;  // deformation steps still to do
+  PerRev<std::int64_t> stepsTaken; // DEM steps since the last imposeIncrement
+  PerItem<Real> stress;            // (rev, 4) Love-Weber, compression positive
+  PerRev<Real> unbalanced;         // mean |net force| / mean |f_n|
+  PerRev<int> rebuildFlag;         // neighbour list must be rebuilt
+  PerRev<int> errorFlags;          // RevError bits
 
   void allocate(int numRevs, int maxParticles, int maxNeighbours);
   void copyStateFrom(const RevBatchViews& o); // the state that commit/restore keep

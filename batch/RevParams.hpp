@@ -9,13 +9,13 @@
 namespace femxdem::batch {
 
 struct RevParams {
-  double sigma0 = 1.0;      // 2D confining pressure (force per length)
-  double kappa = 1000.0;    // k_n / sigma0, stiffness number
-  double knOverKt = 1.0;    // k_n / k_t
-  double mu = 0.5;          // intergranular friction
-  double pstar = 1.0;       // |f_c| / (a sigma0), cohesion number
-  double radiusRatio = 2.5; // R_max / R_min
-  double density = 1.0;     // 2D grain density (mass per area)
+  double sigma0 = 1.0;       // 2D confining pressure (force per length)
+  double kappa = 1000.0;     // k_n / sigma0, stiffness number
+  double knOverKt = 1.0;     // k_n / k_t
+  double mu = 0.5;           // intergranular friction
+  double pstar = 1.0;        // |f_c| / (a sigma0), cohesion number
+  double radiusRatio = 2.5;  // R_max / R_min
+  double density = 1.0;      // 2D grain density (mass per area)
   double meanDiameter = 1.0; // a: generation target; set from the sample when loaded
 
   double kn() const { return kappa * sigma0; }
@@ -38,9 +38,9 @@ struct DemControls {
   // for stress-controlled components.
   double unbalancedTol = 1e-4;
   double stressTol = 1e-4;
-  int checkEvery = 25;        // steps between equilibrium checks
-  int stepsPerLaunch = 2000;  // DEM steps in one kernel launch
-  double skin = 0.15;         // Verlet skin as a fraction of the mean diameter
+  int checkEvery = 25;       // steps between equilibrium checks
+  int stepsPerLaunch = 2000; // DEM steps in one kernel launch
+  double skin = 0.15;        // Verlet skin as a fraction of the mean diameter
   // Stress servo: eps_dot = (sigma - target) / (E_est * servoTime), E_est = k_n / 2,
   // servoTime in units of the shear-wave transit time of the cell.
   double servoTransits = 1.0;
@@ -55,10 +55,10 @@ struct DemControls {
 // Outcome of advancing a batch.
 struct AdvanceReport {
   std::int64_t launches = 0;
-  std::int64_t revSteps = 0;       // sum over REVs of the DEM steps each took
-  std::int64_t particleSteps = 0;  // sum over REVs of steps * particles
+  std::int64_t revSteps = 0;      // sum over REVs of the DEM steps each took
+  std::int64_t particleSteps = 0; // sum over REVs of steps * particles
   std::int64_t maxStepsOneRev = 0;
-  int notConverged = 0;            // REVs that hit the step limit
+  int notConverged = 0; // REVs that hit the step limit
   double seconds = 0;
 };
 

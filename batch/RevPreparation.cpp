@@ -10,11 +10,12 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 
 // Uniform double in [0,1) from 53 random bits (identical on every platform).
-double unit(std::mt19937_64& g) { return static_cast<double>(g() >> 11) * 0x1.0p-53; }
+double unit(std::mt19937_64& g) {
+  return static_cast<double>(g() >> 11) * 0x1.0p-53;
+}
 } // namespace
 
-RevState generateLoosePacking(const RevParams& params, int n, std::uint64_t seed,
-                              double phi) {
+RevState generateLoosePacking(const RevParams& params, int n, std::uint64_t seed, double phi) {
   if (n < 16) {
     std::ostringstream m;
     m << "--particles " << n << " is too small for a REV: use at least 16 (the paper uses 400)";
@@ -24,7 +25,8 @@ RevState generateLoosePacking(const RevParams& params, int n, std::uint64_t seed
     throw RevBatchError("radius ratio R_max/R_min must be a finite number >= 1");
   if (!(params.meanDiameter > 0) || !std::isfinite(params.meanDiameter))
     throw RevBatchError("mean diameter must be positive");
-  if (!(phi > 0.05 && phi <= 0.6)) throw RevBatchError("initial packing fraction must be in (0.05, 0.6]");
+  if (!(phi > 0.05 && phi <= 0.6))
+    throw RevBatchError("initial packing fraction must be in (0.05, 0.6]");
   std::mt19937_64 rng(seed);
   // Uniform radii with mean radius a/2: R_min + R_max = a.
   const double rmin = params.meanDiameter / (1 + params.radiusRatio);
@@ -44,7 +46,8 @@ RevState generateLoosePacking(const RevParams& params, int n, std::uint64_t seed
   s.F = {1, 0, 0, 1};
   // Random sequential addition, largest first, on a periodic grid of bins of size >= 2 R_max.
   std::vector<int> order(n);
-  for (int i = 0; i < n; ++i) order[i] = i;
+  for (int i = 0; i < n; ++i)
+    order[i] = i;
   std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return s.r[a] > s.r[b]; });
   const int nbFit = static_cast<int>(L / (2 * rmax));
   const int nb = nbFit >= 3 ? nbFit : 1; // a 3x3 stencil needs 3 distinct bins per axis
@@ -78,8 +81,7 @@ RevState generateLoosePacking(const RevParams& params, int n, std::uint64_t seed
         placed = true;
       }
     }
-    if (!placed)
-      throw RevBatchError("random placement failed: lower the initial packing fraction");
+    if (!placed) throw RevBatchError("random placement failed: lower the initial packing fraction");
   }
   s.vx.assign(n, 0), s.vy.assign(n, 0), s.omega.assign(n, 0);
   return s;
@@ -102,8 +104,8 @@ void validatePacking(const RevState& s, double maxOverlap) {
     if (!(s.r[i] > 0) || !std::isfinite(s.r[i]) || !std::isfinite(s.x[i]) ||
         !std::isfinite(s.y[i])) {
       std::ostringstream m;
-      m << "packing: disc " << i << " (line " << i + 2 << " of a CSV with header) has r = "
-        << s.r[i] << ", x = " << s.x[i] << ", y = " << s.y[i]
+      m << "packing: disc " << i << " (line " << i + 2
+        << " of a CSV with header) has r = " << s.r[i] << ", x = " << s.x[i] << ", y = " << s.y[i]
         << ": radii must be positive, coordinates finite";
       throw RevBatchError(m.str());
     }
@@ -129,7 +131,8 @@ void validatePacking(const RevState& s, double maxOverlap) {
     return std::min(n1 - 1, static_cast<int>(sx[i] * n1)) +
            n1 * std::min(n2 - 1, static_cast<int>(sy[i] * n2));
   };
-  for (int i = 0; i < n; ++i) bins[binOf(i)].push_back(i);
+  for (int i = 0; i < n; ++i)
+    bins[binOf(i)].push_back(i);
   for (int i = 0; i < n; ++i) {
     const int b = binOf(i), b1 = b % n1, b2 = b / n1;
     for (int d2 = (n2 < 3 ? 0 : -1); d2 <= (n2 < 3 ? 0 : 1); ++d2)

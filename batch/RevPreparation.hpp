@@ -21,8 +21,8 @@ RevState generateLoosePacking(const RevParams& params, int particles, std::uint6
 void validatePacking(const RevState& state, double maxOverlap = 0.05);
 
 struct PreparationReport {
-  AdvanceReport compaction;   // mu = 0 stage
-  AdvanceReport cohesion;     // mu, cohesion stage
+  AdvanceReport compaction; // mu = 0 stage
+  AdvanceReport cohesion;   // mu, cohesion stage
   int notConverged = 0;
 };
 

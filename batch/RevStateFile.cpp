@@ -12,7 +12,9 @@ constexpr std::int64_t kFormatVersion = 1;
 
 void writeRevState(const std::string& path, const RevState& s) {
   auto f = io::Hdf5File::create(path);
-  auto vec4 = [](const std::array<double, 4>& a) { return std::vector<double>(a.begin(), a.end()); };
+  auto vec4 = [](const std::array<double, 4>& a) {
+    return std::vector<double>(a.begin(), a.end());
+  };
   f.write("/cell/H", vec4(s.H), {2, 2});
   f.write("/cell/H0", vec4(s.H0), {2, 2});
   f.write("/cell/F", vec4(s.F), {2, 2});
@@ -28,7 +30,8 @@ void writeRevState(const std::string& path, const RevState& s) {
   f.write("/contacts/fn", s.fn);
   f.write("/contacts/ft", s.ft);
   f.write("/contacts/cohesive", s.cohesive);
-  f.write("/stress", std::vector<double>{s.stress[0], s.stress[3], 0.5 * (s.stress[1] + s.stress[2])});
+  f.write("/stress",
+          std::vector<double>{s.stress[0], s.stress[3], 0.5 * (s.stress[1] + s.stress[2])});
   f.write("/stress_full", vec4(s.stress), {2, 2});
   const auto& p = s.params;
   f.writeAttribute("/", "sigma0", p.sigma0);
@@ -90,9 +93,11 @@ RevState readRevState(const std::string& path) {
   const double fc = f.readAttributeDouble("/", "fc");
   p.kappa = kn / p.sigma0;
   p.knOverKt = kn / kt;
-  p.meanDiameter = f.hasAttribute("/", "mean_diameter") ? f.readAttributeDouble("/", "mean_diameter") : 1.0;
+  p.meanDiameter =
+      f.hasAttribute("/", "mean_diameter") ? f.readAttributeDouble("/", "mean_diameter") : 1.0;
   p.pstar = -fc / (p.meanDiameter * p.sigma0);
-  if (f.hasAttribute("/", "radius_ratio")) p.radiusRatio = f.readAttributeDouble("/", "radius_ratio");
+  if (f.hasAttribute("/", "radius_ratio"))
+    p.radiusRatio = f.readAttributeDouble("/", "radius_ratio");
   if (f.hasAttribute("/", "density")) p.density = f.readAttributeDouble("/", "density");
   s.seed = static_cast<std::uint64_t>(f.readAttributeInt("/", "seed"));
   s.prepared = f.hasAttribute("/", "prepared") && f.readAttributeInt("/", "prepared") != 0;

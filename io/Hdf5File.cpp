@@ -85,10 +85,8 @@ Hdf5File Hdf5File::create(const std::string& path) {
 }
 
 Hdf5File Hdf5File::openRead(const std::string& path) {
-  if (!std::filesystem::exists(path))
-    throw Hdf5Error("HDF5 file '" + path + "' does not exist");
-  if (H5Fis_hdf5(path.c_str()) <= 0)
-    throw Hdf5Error("'" + path + "' is not an HDF5 file");
+  if (!std::filesystem::exists(path)) throw Hdf5Error("HDF5 file '" + path + "' does not exist");
+  if (H5Fis_hdf5(path.c_str()) <= 0) throw Hdf5Error("'" + path + "' is not an HDF5 file");
   hid_t id = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
   if (id < 0) throw Hdf5Error("cannot open HDF5 file '" + path + "' for reading");
   return Hdf5File(path, path, id, Mode::Read);
@@ -105,7 +103,8 @@ void Hdf5File::commit() {
   close();
   std::error_code ec;
   std::filesystem::rename(openedPath_, path_, ec);
-  if (ec) throw Hdf5Error("cannot rename '" + openedPath_ + "' to '" + path_ + "': " + ec.message());
+  if (ec)
+    throw Hdf5Error("cannot rename '" + openedPath_ + "' to '" + path_ + "': " + ec.message());
 }
 
 bool Hdf5File::exists(const std::string& name) const {
@@ -136,9 +135,9 @@ void Hdf5File::ensureParents(const std::string& name) {
   while ((pos = name.find('/', pos + 1)) != std::string::npos) {
     const std::string group = name.substr(0, pos);
     if (group.empty() || exists(group)) continue;
-    Handle g(H5Gcreate2(static_cast<hid_t>(id_), group.c_str(), H5P_DEFAULT, H5P_DEFAULT,
-                        H5P_DEFAULT),
-             H5Gclose);
+    Handle g(
+        H5Gcreate2(static_cast<hid_t>(id_), group.c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
+        H5Gclose);
     if (!g.ok()) fail("cannot create group", group);
   }
 }
@@ -167,12 +166,10 @@ template <class T>
 void Hdf5File::writeTyped(const std::string& name, const std::vector<T>& data,
                           const std::vector<std::uint64_t>& dims) {
   if (mode_ != Mode::Write) fail("write to a file opened for reading", name);
-  if (product(dims) != data.size())
-    fail("dataset size does not match its dimensions for", name);
+  if (product(dims) != data.size()) fail("dataset size does not match its dimensions for", name);
   ensureParents(name);
   std::vector<hsize_t> hdims(dims.begin(), dims.end());
-  Handle space(H5Screate_simple(static_cast<int>(hdims.size()), hdims.data(), nullptr),
-               H5Sclose);
+  Handle space(H5Screate_simple(static_cast<int>(hdims.size()), hdims.data(), nullptr), H5Sclose);
   if (!space.ok()) fail("cannot create dataspace for", name);
   Handle set(H5Dcreate2(static_cast<hid_t>(id_), name.c_str(), H5Type<T>::file(), space.get(),
                         H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
@@ -244,8 +241,7 @@ void writeAttr(hid_t file, const std::string& object, const std::string& name, h
 }
 } // namespace
 
-void Hdf5File::writeAttribute(const std::string& object, const std::string& name,
-                              double value) {
+void Hdf5File::writeAttribute(const std::string& object, const std::string& name, double value) {
   if (object != "/") ensureParents(object + "/x");
   writeAttr(static_cast<hid_t>(id_), object, name, H5T_NATIVE_DOUBLE, H5T_IEEE_F64LE, &value,
             [&](const char* w) { fail(w, object + "@" + name); });
@@ -268,8 +264,7 @@ void Hdf5File::writeAttribute(const std::string& object, const std::string& name
 
 bool Hdf5File::hasAttribute(const std::string& object, const std::string& name) const {
   if (!exists(object)) return false;
-  return H5Aexists_by_name(static_cast<hid_t>(id_), object.c_str(), name.c_str(), H5P_DEFAULT) >
-         0;
+  return H5Aexists_by_name(static_cast<hid_t>(id_), object.c_str(), name.c_str(), H5P_DEFAULT) > 0;
 }
 
 namespace {
@@ -299,11 +294,13 @@ std::string Hdf5File::readAttributeString(const std::string& object,
   Handle attr(openAttr(static_cast<hid_t>(id_), object, name), H5Aclose);
   if (!attr.ok()) fail("missing attribute", object + "@" + name);
   Handle type(H5Aget_type(attr.get()), H5Tclose);
-  if (H5Tget_class(type.get()) != H5T_STRING) fail("attribute is not a string", object + "@" + name);
+  if (H5Tget_class(type.get()) != H5T_STRING)
+    fail("attribute is not a string", object + "@" + name);
   std::string v(H5Tget_size(type.get()), '\0');
   if (H5Aread(attr.get(), type.get(), v.data()) < 0)
     fail("cannot read attribute", object + "@" + name);
-  while (!v.empty() && v.back() == '\0') v.pop_back();
+  while (!v.empty() && v.back() == '\0')
+    v.pop_back();
   return v;
 }
 

@@ -64,8 +64,7 @@ public:
   // Scalar attributes on a group or dataset ("/" for the root).
   void writeAttribute(const std::string& object, const std::string& name, double value);
   void writeAttribute(const std::string& object, const std::string& name, std::int64_t value);
-  void writeAttribute(const std::string& object, const std::string& name,
-                      const std::string& value);
+  void writeAttribute(const std::string& object, const std::string& name, const std::string& value);
   double readAttributeDouble(const std::string& object, const std::string& name) const;
   std::int64_t readAttributeInt(const std::string& object, const std::string& name) const;
   std::string readAttributeString(const std::string& object, const std::string& name) const;

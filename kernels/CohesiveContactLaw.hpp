@@ -23,10 +23,10 @@ template <class Real> struct ContactResult {
 };
 
 template <class Real> struct CohesiveContactLaw {
-  Real kn;  // normal stiffness (force per length per overlap; 2D: a stress)
-  Real kt;  // tangential stiffness
-  Real mu;  // intergranular friction coefficient
-  Real fc;  // cohesive force, <= 0 (attractive)
+  Real kn;                    // normal stiffness (force per length per overlap; 2D: a stress)
+  Real kt;                    // tangential stiffness
+  Real mu;                    // intergranular friction coefficient
+  Real fc;                    // cohesive force, <= 0 (attractive)
   bool cohesionOnNewContacts; // preparation only: every touching contact becomes cohesive
 
   // delta: interpenetration now; dut: tangential relative displacement over the step;

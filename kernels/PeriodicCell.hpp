@@ -28,8 +28,7 @@ template <class Real> KOKKOS_INLINE_FUNCTION Real wrapUnit(Real s) {
 // (h1, h2 the columns of H). A cell list of n bins along reduced axis 1 has bins of
 // physical thickness width1 / n.
 template <class Real>
-KOKKOS_INLINE_FUNCTION void perpendicularWidths(const Mat2<Real>& H, Real& width1,
-                                                Real& width2) {
+KOKKOS_INLINE_FUNCTION void perpendicularWidths(const Mat2<Real>& H, Real& width1, Real& width2) {
   using Kokkos::Experimental::fabs;
   using Kokkos::Experimental::sqrt;
   const Real area = fabs(H.det());

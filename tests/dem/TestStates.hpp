@@ -11,7 +11,9 @@ namespace femxdem::test {
 constexpr double kPi = 3.14159265358979323846;
 
 // Table 1 parameters with sigma0 = 1, a = 1: k_n = k_t = 1000, mu = 0.5, f_c = -1.
-inline batch::RevParams tableOne() { return batch::RevParams{}; }
+inline batch::RevParams tableOne() {
+  return batch::RevParams{};
+}
 
 inline batch::RevState handState(const batch::RevParams& p, std::array<double, 4> H,
                                  std::vector<double> x, std::vector<double> y,
@@ -25,7 +27,9 @@ inline batch::RevState handState(const batch::RevParams& p, std::array<double, 4
   return s;
 }
 
-inline double mass(const batch::RevParams& p, double r) { return p.density * kPi * r * r; }
+inline double mass(const batch::RevParams& p, double r) {
+  return p.density * kPi * r * r;
+}
 
 // Controls for hand tests: no damping, so that one step is plain leapfrog.
 inline batch::DemControls undamped() {

@@ -41,12 +41,13 @@ TEST_CASE("isotropic preparation: sigma0 I, dense, every contact cohesive (Fig. 
   CHECK(s.F == std::array<double, 4>{1, 0, 0, 1});
   CHECK(s.H == s.H0);
   MESSAGE("tensile contacts (f_n < 0) after preparation: " << sum.tensileContacts << " of "
-                                                          << sum.contacts);
+                                                           << sum.contacts);
 }
 
 TEST_CASE("state file round trip keeps every field, and the reloaded REV is at equilibrium") {
   const auto s = prepared(60, 4);
-  const std::string path = (std::filesystem::temp_directory_path() / "femxdem_roundtrip.h5").string();
+  const std::string path =
+      (std::filesystem::temp_directory_path() / "femxdem_roundtrip.h5").string();
   batch::writeRevState(path, s);
   const auto r = batch::readRevState(path);
   CHECK(r.x == s.x);
@@ -79,7 +80,8 @@ TEST_CASE("bad packings are refused with the offending discs named") {
   auto grid = [&](double r) {
     std::vector<double> x, y, rr;
     for (int j = 0; j < 5; ++j)
-      for (int i = 0; i < 5; ++i) x.push_back(1.0 + 2 * i), y.push_back(1.0 + 2 * j), rr.push_back(r);
+      for (int i = 0; i < 5; ++i)
+        x.push_back(1.0 + 2 * i), y.push_back(1.0 + 2 * j), rr.push_back(r);
     return test::handState(p, {10, 0, 0, 10}, x, y, rr);
   };
   CHECK_NOTHROW(batch::validatePacking(grid(0.9)));

@@ -141,7 +141,8 @@ TEST_CASE("stress of a compressed square lattice matches the hand result") {
   // sigma_xx = sigma_yy = kn delta / spacing = 10 / 0.99 (compression positive).
   std::vector<double> x, y, r;
   for (int j = 0; j < 4; ++j)
-    for (int i = 0; i < 4; ++i) x.push_back(0.5 + 0.99 * i), y.push_back(0.5 + 0.99 * j), r.push_back(0.5);
+    for (int i = 0; i < 4; ++i)
+      x.push_back(0.5 + 0.99 * i), y.push_back(0.5 + 0.99 * j), r.push_back(0.5);
   auto s = handState(P, {3.96, 0, 0, 3.96}, x, y, r);
   auto b = test::makeBatch<Host>(1, 16, P, test::undamped());
   b.load(0, s);

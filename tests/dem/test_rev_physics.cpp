@@ -20,12 +20,15 @@ batch::RevState elasticGas(std::uint64_t seed, double vscale) {
   auto s = batch::generateLoosePacking(p, 64, seed, 0.6);
   const double shrink = 0.95; // packing fraction 0.66: many contacts at any time
   for (auto* a : {&s.x, &s.y})
-    for (double& v : *a) v *= shrink;
-  for (double& h : s.H) h *= shrink;
+    for (double& v : *a)
+      v *= shrink;
+  for (double& h : s.H)
+    h *= shrink;
   s.H0 = s.H;
   std::mt19937_64 g(seed + 7);
   std::normal_distribution<double> n(0.0, vscale);
-  for (int i = 0; i < s.numParticles(); ++i) s.vx[i] = n(g), s.vy[i] = n(g);
+  for (int i = 0; i < s.numParticles(); ++i)
+    s.vx[i] = n(g), s.vy[i] = n(g);
   return s;
 }
 
@@ -60,17 +63,21 @@ template <class Exec>
 std::vector<batch::RevState> prepareAndDeform(const std::vector<batch::RevState>& start,
                                               const std::vector<int>& which) {
   int cap = 0;
-  for (int k : which) cap = std::max(cap, start[k].numParticles());
+  for (int k : which)
+    cap = std::max(cap, start[k].numParticles());
   auto b = test::makeBatch<Exec>(static_cast<int>(which.size()), cap, test::tableOne(),
                                  batch::DemControls{});
-  for (std::size_t r = 0; r < which.size(); ++r) b.load(static_cast<int>(r), start[which[r]]);
+  for (std::size_t r = 0; r < which.size(); ++r)
+    b.load(static_cast<int>(r), start[which[r]]);
   batch::prepareIsotropic(b, 2000000);
   std::vector<std::array<double, 4>> inc;
-  for (int k : which) inc.push_back(kIncrements[k]);
+  for (int k : which)
+    inc.push_back(kIncrements[k]);
   b.imposeIncrement(inc);
   b.advance(2000000);
   std::vector<batch::RevState> out;
-  for (std::size_t r = 0; r < which.size(); ++r) out.push_back(b.extract(static_cast<int>(r)));
+  for (std::size_t r = 0; r < which.size(); ++r)
+    out.push_back(b.extract(static_cast<int>(r)));
   return out;
 }
 
@@ -80,7 +87,8 @@ void checkIdentical(const batch::RevState& a, const batch::RevState& b) {
     CHECK(a.x[i] == b.x[i]);
     CHECK(a.y[i] == b.y[i]);
   }
-  for (int c = 0; c < 4; ++c) CHECK(a.stress[c] == b.stress[c]);
+  for (int c = 0; c < 4; ++c)
+    CHECK(a.stress[c] == b.stress[c]);
   CHECK(a.ci.size() == b.ci.size());
 }
 
@@ -135,7 +143,8 @@ TEST_CASE("OpenMP equals Serial") {
   const auto ser = prepareAndDeform<Kokkos::Serial>(start, {0, 1, 2});
   MESSAGE("OpenMP threads: " << Kokkos::OpenMP::concurrency());
   // Same per-REV arithmetic in the same order whatever thread runs it: bitwise.
-  for (int k = 0; k < 3; ++k) checkIdentical(omp[k], ser[k]);
+  for (int k = 0; k < 3; ++k)
+    checkIdentical(omp[k], ser[k]);
 }
 #endif
 
@@ -155,7 +164,8 @@ TEST_CASE("restore goes back to the committed state exactly") {
   b.imposeIncrement({{0, 0, 0, -1e-3}});
   b.advance(2000000);
   const auto second = b.stresses()[0];
-  for (int c = 0; c < 4; ++c) CHECK(first[c] == second[c]); // deterministic replay
+  for (int c = 0; c < 4; ++c)
+    CHECK(first[c] == second[c]);        // deterministic replay
   CHECK(first[3] > committed.stress[3]); // vertical compression raised sigma_yy
 }
 
@@ -177,6 +187,6 @@ TEST_CASE("mixed control: sigma_xx held at sigma0 while yy is strained") {
   CHECK(std::abs(st[0] - 1.0) <= 1e-4);
   CHECK(std::abs(st[1]) <= 1e-4);
   CHECK(F[3] == doctest::Approx(1 - 2e-3).epsilon(1e-12)); // exactly the imposed strain
-  CHECK(F[0] > 1.0);      // the cell bulged laterally to keep sigma_xx = sigma0
-  CHECK(st[3] > 1.05);    // and the vertical stress rose (deviatoric loading)
+  CHECK(F[0] > 1.0);   // the cell bulged laterally to keep sigma_xx = sigma0
+  CHECK(st[3] > 1.05); // and the vertical stress rose (deviatoric loading)
 }
