@@ -5,8 +5,14 @@ target_link_libraries(femxdem_dem_tests PRIVATE femxdem::batch femxdem::kernels 
 target_include_directories(femxdem_dem_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 # Each case on its own at 2 OpenMP threads; the whole suite once more at 1 thread (STYLE:
 # OpenMP tests also at 1 and 2 threads).
-doctest_discover_tests(femxdem_dem_tests
-                       PROPERTIES ENVIRONMENT "FEMXDEM_TEST_THREADS=2;OMP_PROC_BIND=false")
+# Discovery runs the binary at build time: not possible for a Cuda build on a machine
+# without a GPU, where the suite is one CTest test.
+if(FEMXDEM_KOKKOS_BACKEND STREQUAL "CUDA")
+  add_test(NAME "dem suite" COMMAND femxdem_dem_tests)
+else()
+  doctest_discover_tests(femxdem_dem_tests
+                         PROPERTIES ENVIRONMENT "FEMXDEM_TEST_THREADS=2;OMP_PROC_BIND=false")
+endif()
 add_test(NAME "dem suite [threads=1]" COMMAND femxdem_dem_tests)
 set_tests_properties("dem suite [threads=1]" PROPERTIES ENVIRONMENT
                      "FEMXDEM_TEST_THREADS=1;OMP_PROC_BIND=false")
