@@ -1,1 +1,9 @@
-# perf/
+# perf/: benchmarks. Each one is also registered as a small CTest smoke test, so it never
+# rots (STYLE: benchmarks that are also smoke tests).
+if(FEMXDEM_ENABLE_TESTS)
+  add_test(NAME "perf smoke: bench rev"
+           COMMAND femxdem bench rev --batch 3 --particles 40 --steps 50 --repeats 1 --threads 2)
+  set_tests_properties("perf smoke: bench rev" PROPERTIES
+                       PASS_REGULAR_EXPRESSION "particle_steps_per_s=[0-9.]+e[+-][0-9]+"
+                       ENVIRONMENT "OMP_PROC_BIND=false")
+endif()

@@ -32,3 +32,10 @@ add_test(NAME "cli: prepare from CSV, info, deform"
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/csv_chain.sh ${exe} ${data}/square_lattice.csv ${tmp})
 set_tests_properties("cli: prepare from CSV, info, deform" PROPERTIES ENVIRONMENT
                      "OMP_PROC_BIND=false")
+
+# Options from a TOML config file (DESIGN §6: every option also settable there).
+add_test(NAME "cli: options from a TOML config file"
+         COMMAND femxdem --config ${data}/prepare.toml rev prepare --threads 1)
+set_tests_properties("cli: options from a TOML config file" PROPERTIES
+                     PASS_REGULAR_EXPRESSION "30 discs.*mu 0.40.*wrote from_toml.h5"
+                     ENVIRONMENT "OMP_PROC_BIND=false")

@@ -190,3 +190,36 @@ TEST_CASE("mixed control: sigma_xx held at sigma0 while yy is strained") {
   CHECK(F[0] > 1.0);   // the cell bulged laterally to keep sigma_xx = sigma0
   CHECK(st[3] > 1.05); // and the vertical stress rose (deviatoric loading)
 }
+
+#ifdef KOKKOS_ENABLE_CUDA
+TEST_CASE("Cuda and the host agree on the same REVs and increments") {
+  // One prepared REV (host), four different increments, on both backends. The Cuda team
+  // sums contact forces with atomics in another order, so the trajectories differ by
+  // round-off, amplified by the DEM's chaotic dynamics; both end at equilibrium within the
+  // same tolerances (unbalanced < 1e-4, |sigma - target| < 1e-4 sigma0). Small elastic
+  // increments keep the contact network, so the equilibria coincide to about the
+  // unbalanced-force tolerance times the stress: we allow 2e-3 sigma0.
+  auto loose = batch::generateLoosePacking(test::tableOne(), 100, 21, 0.5);
+  auto prep = test::makeBatch<Host>(1, 100, test::tableOne(), batch::DemControls{});
+  prep.load(0, loose);
+  batch::prepareIsotropic(prep, 4000000);
+  const auto base = prep.extract(0);
+  const std::vector<std::array<double, 4>> inc = {
+      {0, 0, 0, -5e-4}, {5e-4, 0, 0, 0}, {0, 3e-4, 3e-4, 0}, {2e-4, 0, 0, -4e-4}};
+  auto run = [&](auto tag) {
+    using Exec = decltype(tag);
+    auto b = test::makeBatch<Exec>(4, 100, test::tableOne(), batch::DemControls{});
+    for (int r = 0; r < 4; ++r) b.load(r, base);
+    b.imposeIncrement(inc);
+    b.advance(4000000);
+    return b.stresses();
+  };
+  const auto gpu = run(Kokkos::Cuda{});
+  const auto cpu = run(Host{});
+  double worst = 0;
+  for (int r = 0; r < 4; ++r)
+    for (int c = 0; c < 4; ++c) worst = std::max(worst, std::abs(gpu[r][c] - cpu[r][c]));
+  MESSAGE("largest |sigma_cuda - sigma_host| / sigma0 = " << worst);
+  CHECK(worst < 2e-3);
+}
+#endif
