@@ -248,6 +248,10 @@ template <class Exec, class Real> struct DemAdvanceKernel {
       });
       team.team_barrier();
 
+      // The stress is needed every step only by the servo; otherwise at equilibrium checks
+      // and when the launch ends (it is what the REV reports).
+      const bool atCheck = (taken + 1) % checkEvery == 0;
+      const bool measure = mask != 0 || atCheck || step == stepsPerLaunch - 1;
       StepSums<Real> sums;
       Kokkos::parallel_reduce(
           Kokkos::TeamThreadRange(team, n),
@@ -263,13 +267,16 @@ template <class Exec, class Real> struct DemAdvanceKernel {
               Real lx, ly;
               H.apply(dsx, dsy, lx, ly);
               const Real rj = v.radius(rev, j);
-              const Real d = sqrt(lx * lx + ly * ly);
-              const Real delta = d - ri - rj;
-              if (delta > Real(0)) { // open: history and cohesion lost for good
-                v.nbFt(rev, base + k) = 0;
-                v.nbFlag(rev, base + k) = 0;
+              const Real d2 = lx * lx + ly * ly, reach = ri + rj;
+              if (d2 > reach * reach) { // open: history and cohesion lost for good
+                if (v.nbFlag(rev, base + k) != 0 || v.nbFt(rev, base + k) != Real(0)) {
+                  v.nbFt(rev, base + k) = 0;
+                  v.nbFlag(rev, base + k) = 0;
+                }
                 continue;
               }
+              const Real d = sqrt(d2);
+              const Real delta = d - reach;
               const Real nx = lx / d, ny = ly / d, tx = -ny, ty = nx;
               // Relative velocity of j's contact point w.r.t. i's: fluctuations, the affine
               // field Hdot ds across the branch, and the spins (omega x r).
@@ -287,10 +294,12 @@ template <class Exec, class Real> struct DemAdvanceKernel {
               add(v.fx(rev, j), fjx);
               add(v.fy(rev, j), fjy);
               add(v.torque(rev, j), rj * res.ft);
-              acc.s[0] += fjx * lx, acc.s[1] += fjx * ly;
-              acc.s[2] += fjy * lx, acc.s[3] += fjy * ly;
-              acc.sumFn += fabs(res.fn);
-              acc.contacts += 1;
+              if (measure) {
+                acc.s[0] += fjx * lx, acc.s[1] += fjx * ly;
+                acc.s[2] += fjy * lx, acc.s[3] += fjy * ly;
+                acc.sumFn += fabs(res.fn);
+                acc.contacts += 1;
+              }
             }
             add(v.fx(rev, i), fxi);
             add(v.fy(rev, i), fyi);
@@ -299,8 +308,9 @@ template <class Exec, class Real> struct DemAdvanceKernel {
           Kokkos::Sum<StepSums<Real>>(sums));
       team.team_barrier();
       const Real area = fabs(H.det());
-      for (int c = 0; c < 4; ++c)
-        sigma[c] = sums.s[c] / area; // eq. (2)
+      if (measure)
+        for (int c = 0; c < 4; ++c)
+          sigma[c] = sums.s[c] / area; // eq. (2)
 
       StepSums<Real> motion;
       Kokkos::parallel_reduce(
@@ -308,7 +318,7 @@ template <class Exec, class Real> struct DemAdvanceKernel {
           [&](int i, StepSums<Real>& acc) {
             Real Fx = v.fx(rev, i), Fy = v.fy(rev, i), T = v.torque(rev, i);
             const Real ri = v.radius(rev, i);
-            acc.netForce += sqrt(Fx * Fx + Fy * Fy) + fabs(T) / ri;
+            if (atCheck) acc.netForce += sqrt(Fx * Fx + Fy * Fy) + fabs(T) / ri;
             Real vxi = v.vx(rev, i), vyi = v.vy(rev, i), wi = v.omega(rev, i);
             // Cundall local damping: each generalised force loses the fraction `damping` of
             // its magnitude against the current velocity (no effect on static states).
@@ -338,13 +348,16 @@ template <class Exec, class Real> struct DemAdvanceKernel {
           },
           Kokkos::Sum<StepSums<Real>>(motion));
       ++taken;
-      const Real meanFn = sums.contacts > 0 ? sums.sumFn / sums.contacts : Real(0);
-      unbalanced = meanFn > 0 ? (motion.netForce / n) / meanFn : Real(1e30);
-      if (motion.runaway > 0 || !(motion.netForce == motion.netForce) || !(sigma.xx == sigma.xx)) {
+      if (atCheck) {
+        const Real meanFn = sums.contacts > 0 ? sums.sumFn / sums.contacts : Real(0);
+        unbalanced = meanFn > 0 ? (motion.netForce / n) / meanFn : Real(1e30);
+      }
+      // NaN velocities count as runaway (the comparison fails), so they stop every step.
+      if (motion.runaway > 0 || !(unbalanced == unbalanced) || !(sigma.xx == sigma.xx)) {
         errors |= kDiverged;
         break;
       }
-      if (phase == 2 && taken % checkEvery == 0 && unbalanced < unbalancedTol) {
+      if (phase == 2 && atCheck && unbalanced < unbalancedTol) {
         bool ok = true;
         for (int c = 0; c < 4; ++c)
           if ((mask & (1 << c)) && fabs(sigma[c] - target[c]) > stressTolAbs) ok = false;
