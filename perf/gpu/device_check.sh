@@ -1,0 +1,19 @@
+#!/usr/bin/env bash
+# Runs on the GPU machine, from the repository root, with the Cuda build carried in
+# build/cuda and its runtime libraries plus a prepared REV in .carry/ (see
+# perf/gpu/stage_carry.sh). Checks the Cuda backend against the host and times it.
+set -u
+export LD_LIBRARY_PATH=$PWD/.carry/lib:${LD_LIBRARY_PATH:-}
+export OMP_PROC_BIND=false
+B=build/cuda
+OUT=${OUT:-/tmp/out}
+mkdir -p "$OUT"
+nvidia-smi --query-gpu=name,driver_version,memory.total --format=csv,noheader
+echo "== dem test suite on the Cuda build (host backend: Serial) =="
+$B/tests/dem/femxdem_dem_tests 2>&1 | tee "$OUT/dem_tests.log" | grep -E "MESSAGE|ERROR|test cases|Status|largest"
+echo "== rev deform on Cuda: 400 discs, seed 1, dh_yy = -1e-3 =="
+$B/apps/femxdem rev deform --rev .carry/rev400_s1.h5 --grad 0,0,0,-1e-3 --out "$OUT/gpu_def.h5" 2>&1 | tee "$OUT/deform.log" | grep -E "increment|stress|contacts"
+echo "== bench rev on Cuda =="
+for b in ${BATCHES:-1 64 256 1024 4096}; do
+  $B/apps/femxdem bench rev --rev .carry/rev400_s1.h5 --batch "$b" --steps "${STEPS:-2000}" --repeats 3 2>&1 | tee -a "$OUT/bench.log" | grep -E "per run|particle_steps" | tr '\n' ' '; echo " (batch $b)"
+done
