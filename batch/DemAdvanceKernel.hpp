@@ -48,6 +48,8 @@ template <class Exec, class Real> struct DemAdvanceKernel {
 
   Views v;
   kernels::CohesiveContactLaw<Real> law;
+  int maxParticles;
+  int scratchLevel; // Cuda: team scratch level holding the REV's particles (0 if it fits)
   Real damping;
   Real skin;
   Real servoMaxRate; // cap on |dF/dt| of a servo component
@@ -56,6 +58,21 @@ template <class Exec, class Real> struct DemAdvanceKernel {
   int maxNeighbours;
   int checkEvery;
   int stepsPerLaunch;
+
+  // The particle fields of the REV a team works on. On the host they point straight into
+  // the REV's rows of the global Views (one thread, cache-resident); on Cuda they live in
+  // team scratch (shared memory when it fits), copied in at the start of a launch and out
+  // at its end, so that the per-step traffic and the force atomics stay on chip.
+  struct Local {
+    Real *sx, *sy, *vx, *vy, *omega, *fx, *fy, *torque, *radius, *invMass, *invInertia;
+  };
+  static constexpr int kLocalArrays = 11;
+  static std::size_t scratchBytes(int maxParticles) {
+    return kLocalArrays * static_cast<std::size_t>(maxParticles) * sizeof(Real) + 64;
+  }
+  KOKKOS_INLINE_FUNCTION int slot(int i, int k) const {
+    return Views::slotIndex(i, k, maxParticles, maxNeighbours);
+  }
 
   template <class T> KOKKOS_INLINE_FUNCTION static void add(T& dst, T val) {
     if constexpr (kSerialTeam) {
@@ -76,7 +93,8 @@ template <class Exec, class Real> struct DemAdvanceKernel {
   // Cell list in reduced coordinates, then each particle's half list (j > i) with the
   // history of pairs that were already listed carried over (DESIGN §2: f_t and the
   // cohesion flag survive rebuilds).
-  KOKKOS_INLINE_FUNCTION void rebuild(const Member& team, int rev, int n, const M2& H) const {
+  KOKKOS_INLINE_FUNCTION void rebuild(const Member& team, int rev, int n, const M2& H,
+                                      const Local& p) const {
     using Kokkos::Experimental::sqrt;
     Real w1, w2;
     kernels::perpendicularWidths(H, w1, w2);
@@ -99,7 +117,7 @@ template <class Exec, class Real> struct DemAdvanceKernel {
                          [&](int b) { v.binCount(rev, b) = 0; });
     team.team_barrier();
     Kokkos::parallel_for(Kokkos::TeamThreadRange(team, n), [&](int i) {
-      int b1 = static_cast<int>(v.sx(rev, i) * nb1), b2 = static_cast<int>(v.sy(rev, i) * nb2);
+      int b1 = static_cast<int>(p.sx[i] * nb1), b2 = static_cast<int>(p.sy[i] * nb2);
       b1 = b1 >= nb1 ? nb1 - 1 : b1;
       b2 = b2 >= nb2 ? nb2 - 1 : b2;
       const int b = b1 + nb1 * b2;
@@ -128,17 +146,16 @@ template <class Exec, class Real> struct DemAdvanceKernel {
     });
     team.team_barrier();
     Kokkos::parallel_for(Kokkos::TeamThreadRange(team, n), [&](int i) {
-      const int base = i * maxNeighbours;
       int oldJ[kMaxNeighbours];
       Real oldFt[kMaxNeighbours];
       std::uint8_t oldFlag[kMaxNeighbours];
       const int oldCount = v.nbCount(rev, i);
       for (int k = 0; k < oldCount; ++k) {
-        oldJ[k] = v.nbJ(rev, base + k);
-        oldFt[k] = v.nbFt(rev, base + k);
-        oldFlag[k] = v.nbFlag(rev, base + k);
+        oldJ[k] = v.nbJ(rev, slot(i, k));
+        oldFt[k] = v.nbFt(rev, slot(i, k));
+        oldFlag[k] = v.nbFlag(rev, slot(i, k));
       }
-      const Real si = v.sx(rev, i), ti = v.sy(rev, i), ri = v.radius(rev, i);
+      const Real si = p.sx[i], ti = p.sy[i], ri = p.radius[i];
       const int b = v.binOf(rev, i), b1 = b % nb1, b2 = b / nb1;
       const int lo1 = nb1 == 1 ? 0 : -1, hi1 = nb1 == 1 ? 0 : 1;
       const int lo2 = nb2 == 1 ? 0 : -1, hi2 = nb2 == 1 ? 0 : 1;
@@ -149,14 +166,14 @@ template <class Exec, class Real> struct DemAdvanceKernel {
         for (int d1 = lo1; d1 <= hi1; ++d1) {
           const int c = (b1 + d1 + nb1) % nb1 + nb1 * c2;
           const int start = v.binStart(rev, c), end = start + v.binCount(rev, c);
-          for (int p = start; p < end; ++p) {
-            const int j = v.binList(rev, p);
+          for (int q = start; q < end; ++q) {
+            const int j = v.binList(rev, q);
             if (j <= i) continue;
-            const Real dsx = kernels::minimumImage(v.sx(rev, j) - si);
-            const Real dsy = kernels::minimumImage(v.sy(rev, j) - ti);
+            const Real dsx = kernels::minimumImage(p.sx[j] - si);
+            const Real dsy = kernels::minimumImage(p.sy[j] - ti);
             Real lx, ly;
             H.apply(dsx, dsy, lx, ly);
-            const Real reach = ri + v.radius(rev, j) + skin;
+            const Real reach = ri + p.radius[j] + skin;
             if (lx * lx + ly * ly >= reach * reach) continue;
             if (count >= maxNeighbours) {
               overflow = true;
@@ -170,9 +187,9 @@ template <class Exec, class Real> struct DemAdvanceKernel {
                 flag = oldFlag[k];
                 break;
               }
-            v.nbJ(rev, base + count) = j;
-            v.nbFt(rev, base + count) = ft;
-            v.nbFlag(rev, base + count) = flag;
+            v.nbJ(rev, slot(i, count)) = j;
+            v.nbFt(rev, slot(i, count)) = ft;
+            v.nbFlag(rev, slot(i, count)) = flag;
             ++count;
           }
         }
@@ -203,6 +220,27 @@ template <class Exec, class Real> struct DemAdvanceKernel {
     Real unbalanced = v.unbalanced(rev);
     int errors = 0;
 
+    Local p;
+    if constexpr (kSerialTeam) {
+      p = {&v.sx(rev, 0),     &v.sy(rev, 0),      &v.vx(rev, 0),        &v.vy(rev, 0),
+           &v.omega(rev, 0),  &v.fx(rev, 0),      &v.fy(rev, 0),        &v.torque(rev, 0),
+           &v.radius(rev, 0), &v.invMass(rev, 0), &v.invInertia(rev, 0)};
+    } else {
+      Real* base = static_cast<Real*>(
+          team.team_scratch(scratchLevel).get_shmem(scratchBytes(maxParticles) - 64));
+      Real* a[kLocalArrays];
+      for (int k = 0; k < kLocalArrays; ++k)
+        a[k] = base + k * maxParticles;
+      p = {a[0], a[1], a[2], a[3], a[4], a[5], a[6], a[7], a[8], a[9], a[10]};
+      Kokkos::parallel_for(Kokkos::TeamThreadRange(team, n), [&](int i) {
+        p.sx[i] = v.sx(rev, i), p.sy[i] = v.sy(rev, i);
+        p.vx[i] = v.vx(rev, i), p.vy[i] = v.vy(rev, i), p.omega[i] = v.omega(rev, i);
+        p.radius[i] = v.radius(rev, i), p.invMass[i] = v.invMass(rev, i);
+        p.invInertia[i] = v.invInertia(rev, i);
+      });
+      team.team_barrier();
+    }
+
     for (int step = 0; step < stepsPerLaunch; ++step) {
       // Cell: imposed rate on strain-controlled components while deforming, a first-order
       // servo on stress-controlled ones (compression positive: too little compression,
@@ -232,7 +270,7 @@ template <class Exec, class Real> struct DemAdvanceKernel {
       team.team_barrier();
       if (v.rebuildFlag(rev) || cellShift > Real(0.5) * skin) {
         team.team_barrier();
-        rebuild(team, rev, n, H);
+        rebuild(team, rev, n, H, p);
         HBuild = H;
         Kokkos::single(Kokkos::PerTeam(team), [&]() { v.rebuildFlag(rev) = 0; });
         team.team_barrier();
@@ -243,9 +281,8 @@ template <class Exec, class Real> struct DemAdvanceKernel {
       const Real dispLimit2 = (Real(0.45) * skin - Real(0.5) * cellShiftNow) *
                               (Real(0.45) * skin - Real(0.5) * cellShiftNow);
 
-      Kokkos::parallel_for(Kokkos::TeamThreadRange(team, n), [&](int i) {
-        v.fx(rev, i) = 0, v.fy(rev, i) = 0, v.torque(rev, i) = 0;
-      });
+      Kokkos::parallel_for(Kokkos::TeamThreadRange(team, n),
+                           [&](int i) { p.fx[i] = 0, p.fy[i] = 0, p.torque[i] = 0; });
       team.team_barrier();
 
       // The stress is needed every step only by the servo; otherwise at equilibrium checks
@@ -256,22 +293,23 @@ template <class Exec, class Real> struct DemAdvanceKernel {
       Kokkos::parallel_reduce(
           Kokkos::TeamThreadRange(team, n),
           [&](int i, StepSums<Real>& acc) {
-            const int base = i * maxNeighbours, count = v.nbCount(rev, i);
-            const Real si = v.sx(rev, i), ti = v.sy(rev, i), ri = v.radius(rev, i);
-            const Real vxi = v.vx(rev, i), vyi = v.vy(rev, i), wi = v.omega(rev, i);
+            const int count = v.nbCount(rev, i);
+            const Real si = p.sx[i], ti = p.sy[i], ri = p.radius[i];
+            const Real vxi = p.vx[i], vyi = p.vy[i], wi = p.omega[i];
             Real fxi = 0, fyi = 0, tqi = 0;
             for (int k = 0; k < count; ++k) {
-              const int j = v.nbJ(rev, base + k);
-              const Real dsx = kernels::minimumImage(v.sx(rev, j) - si);
-              const Real dsy = kernels::minimumImage(v.sy(rev, j) - ti);
+              const int sk = slot(i, k);
+              const int j = v.nbJ(rev, sk);
+              const Real dsx = kernels::minimumImage(p.sx[j] - si);
+              const Real dsy = kernels::minimumImage(p.sy[j] - ti);
               Real lx, ly;
               H.apply(dsx, dsy, lx, ly);
-              const Real rj = v.radius(rev, j);
+              const Real rj = p.radius[j];
               const Real d2 = lx * lx + ly * ly, reach = ri + rj;
               if (d2 > reach * reach) { // open: history and cohesion lost for good
-                if (v.nbFlag(rev, base + k) != 0 || v.nbFt(rev, base + k) != Real(0)) {
-                  v.nbFt(rev, base + k) = 0;
-                  v.nbFlag(rev, base + k) = 0;
+                if (v.nbFlag(rev, sk) != 0 || v.nbFt(rev, sk) != Real(0)) {
+                  v.nbFt(rev, sk) = 0;
+                  v.nbFlag(rev, sk) = 0;
                 }
                 continue;
               }
@@ -282,18 +320,17 @@ template <class Exec, class Real> struct DemAdvanceKernel {
               // field Hdot ds across the branch, and the spins (omega x r).
               Real ax, ay;
               Hdot.apply(dsx, dsy, ax, ay);
-              const Real rvx = v.vx(rev, j) - vxi + ax, rvy = v.vy(rev, j) - vyi + ay;
-              const Real vt = rvx * tx + rvy * ty - wi * ri - v.omega(rev, j) * rj;
-              const auto res =
-                  law(delta, vt * dt, v.nbFt(rev, base + k), (v.nbFlag(rev, base + k) & 1) != 0);
-              v.nbFt(rev, base + k) = res.ft;
-              v.nbFlag(rev, base + k) = res.cohesive ? 1 : 0;
+              const Real rvx = p.vx[j] - vxi + ax, rvy = p.vy[j] - vyi + ay;
+              const Real vt = rvx * tx + rvy * ty - wi * ri - p.omega[j] * rj;
+              const auto res = law(delta, vt * dt, v.nbFt(rev, sk), (v.nbFlag(rev, sk) & 1) != 0);
+              v.nbFt(rev, sk) = res.ft;
+              v.nbFlag(rev, sk) = res.cohesive ? 1 : 0;
               // Force on j: +fn n - ft t; on i the opposite. Torque on both: +r ft.
               const Real fjx = res.fn * nx - res.ft * tx, fjy = res.fn * ny - res.ft * ty;
               fxi -= fjx, fyi -= fjy, tqi += ri * res.ft;
-              add(v.fx(rev, j), fjx);
-              add(v.fy(rev, j), fjy);
-              add(v.torque(rev, j), rj * res.ft);
+              add(p.fx[j], fjx);
+              add(p.fy[j], fjy);
+              add(p.torque[j], rj * res.ft);
               if (measure) {
                 acc.s[0] += fjx * lx, acc.s[1] += fjx * ly;
                 acc.s[2] += fjy * lx, acc.s[3] += fjy * ly;
@@ -301,9 +338,9 @@ template <class Exec, class Real> struct DemAdvanceKernel {
                 acc.contacts += 1;
               }
             }
-            add(v.fx(rev, i), fxi);
-            add(v.fy(rev, i), fyi);
-            add(v.torque(rev, i), tqi);
+            add(p.fx[i], fxi);
+            add(p.fy[i], fyi);
+            add(p.torque[i], tqi);
           },
           Kokkos::Sum<StepSums<Real>>(sums));
       team.team_barrier();
@@ -316,19 +353,19 @@ template <class Exec, class Real> struct DemAdvanceKernel {
       Kokkos::parallel_reduce(
           Kokkos::TeamThreadRange(team, n),
           [&](int i, StepSums<Real>& acc) {
-            Real Fx = v.fx(rev, i), Fy = v.fy(rev, i), T = v.torque(rev, i);
-            const Real ri = v.radius(rev, i);
+            Real Fx = p.fx[i], Fy = p.fy[i], T = p.torque[i];
+            const Real ri = p.radius[i];
             if (atCheck) acc.netForce += sqrt(Fx * Fx + Fy * Fy) + fabs(T) / ri;
-            Real vxi = v.vx(rev, i), vyi = v.vy(rev, i), wi = v.omega(rev, i);
+            Real vxi = p.vx[i], vyi = p.vy[i], wi = p.omega[i];
             // Cundall local damping: each generalised force loses the fraction `damping` of
             // its magnitude against the current velocity (no effect on static states).
             Fx -= damping * fabs(Fx) * (vxi > 0 ? Real(1) : (vxi < 0 ? Real(-1) : Real(0)));
             Fy -= damping * fabs(Fy) * (vyi > 0 ? Real(1) : (vyi < 0 ? Real(-1) : Real(0)));
             T -= damping * fabs(T) * (wi > 0 ? Real(1) : (wi < 0 ? Real(-1) : Real(0)));
-            vxi += Fx * v.invMass(rev, i) * dt;
-            vyi += Fy * v.invMass(rev, i) * dt;
-            wi += T * v.invInertia(rev, i) * dt;
-            v.vx(rev, i) = vxi, v.vy(rev, i) = vyi, v.omega(rev, i) = wi;
+            vxi += Fx * p.invMass[i] * dt;
+            vyi += Fy * p.invMass[i] * dt;
+            wi += T * p.invInertia[i] * dt;
+            p.vx[i] = vxi, p.vy[i] = vyi, p.omega[i] = wi;
             // A quasi-static disc never moves a tenth of its radius in one step: if it does,
             // the explicit scheme is unstable (time step) or the loading is far too fast.
             const Real step2 = (vxi * vxi + vyi * vyi) * dt * dt;
@@ -338,9 +375,9 @@ template <class Exec, class Real> struct DemAdvanceKernel {
             }
             Real dsx, dsy;
             Hinv.apply(vxi * dt, vyi * dt, dsx, dsy);
-            const Real sxi = kernels::wrapUnit(v.sx(rev, i) + dsx);
-            const Real syi = kernels::wrapUnit(v.sy(rev, i) + dsy);
-            v.sx(rev, i) = sxi, v.sy(rev, i) = syi;
+            const Real sxi = kernels::wrapUnit(p.sx[i] + dsx);
+            const Real syi = kernels::wrapUnit(p.sy[i] + dsy);
+            p.sx[i] = sxi, p.sy[i] = syi;
             Real mx, my;
             H.apply(kernels::minimumImage(sxi - v.sxBuild(rev, i)),
                     kernels::minimumImage(syi - v.syBuild(rev, i)), mx, my);
@@ -368,6 +405,13 @@ template <class Exec, class Real> struct DemAdvanceKernel {
       }
     }
     team.team_barrier();
+    if constexpr (!kSerialTeam) {
+      Kokkos::parallel_for(Kokkos::TeamThreadRange(team, n), [&](int i) {
+        v.sx(rev, i) = p.sx[i], v.sy(rev, i) = p.sy[i];
+        v.vx(rev, i) = p.vx[i], v.vy(rev, i) = p.vy[i], v.omega(rev, i) = p.omega[i];
+        v.fx(rev, i) = p.fx[i], v.fy(rev, i) = p.fy[i], v.torque(rev, i) = p.torque[i];
+      });
+    }
     Kokkos::single(Kokkos::PerTeam(team), [&]() {
       store(v.cellF, rev, F);
       store(v.cellHBuild, rev, HBuild);

@@ -172,7 +172,8 @@ template <class ExecSpace> void RevBatch<ExecSpace>::load(int rev, const RevStat
   }
   // Loaded contacts become the particles' neighbour slots; the first rebuild keeps them.
   const int cap = config_.maxNeighbours;
-  std::vector<int> count(n, 0), nbJ(static_cast<std::size_t>(n) * cap, 0);
+  const std::size_t slots = static_cast<std::size_t>(config_.maxParticles) * cap;
+  std::vector<int> count(n, 0), nbJ(slots, 0);
   std::vector<double> nbFt(nbJ.size(), 0);
   std::vector<std::uint8_t> nbFlag(nbJ.size(), 0);
   for (std::size_t c = 0; c < s.ci.size(); ++c) {
@@ -187,7 +188,7 @@ template <class ExecSpace> void RevBatch<ExecSpace>::load(int rev, const RevStat
     if (count[i] >= cap)
       throw RevBatchError(where.str() + "a particle has more contacts than "
                                         "the neighbour capacity");
-    const std::size_t slot = static_cast<std::size_t>(i) * cap + count[i]++;
+    const std::size_t slot = Impl::Views::slotIndex(i, count[i]++, config_.maxParticles, cap);
     nbJ[slot] = j;
     nbFt[slot] = c < s.ft.size() ? s.ft[c] : 0;
     nbFlag[slot] = c < s.cohesive.size() && s.cohesive[c] ? 1 : 0;
@@ -254,13 +255,14 @@ template <class ExecSpace> RevState RevBatch<ExecSpace>::extract(int rev) const 
   }
   const int cap = config_.maxNeighbours;
   const auto count = downloadRow(v.nbCount, rev, n);
-  const auto nbJ = downloadRow(v.nbJ, rev, static_cast<std::size_t>(n) * cap);
-  const auto nbFt = downloadRow(v.nbFt, rev, static_cast<std::size_t>(n) * cap);
-  const auto nbFlag = downloadRow(v.nbFlag, rev, static_cast<std::size_t>(n) * cap);
+  const std::size_t slots = static_cast<std::size_t>(config_.maxParticles) * cap;
+  const auto nbJ = downloadRow(v.nbJ, rev, slots);
+  const auto nbFt = downloadRow(v.nbFt, rev, slots);
+  const auto nbFlag = downloadRow(v.nbFlag, rev, slots);
   const double kn = config_.params.kn(), fc = config_.params.fc();
   for (int i = 0; i < n; ++i)
     for (int k = 0; k < count[i]; ++k) {
-      const std::size_t slot = static_cast<std::size_t>(i) * cap + k;
+      const std::size_t slot = Impl::Views::slotIndex(i, k, config_.maxParticles, cap);
       const int j = nbJ[slot];
       double dsx = sx[j] - sx[i], dsy = sy[j] - sy[i];
       dsx -= std::floor(dsx + 0.5), dsy -= std::floor(dsy + 0.5);
@@ -366,6 +368,8 @@ template <class ExecSpace> AdvanceReport RevBatch<ExecSpace>::advance(std::int64
   k.unbalancedTol = c.unbalancedTol;
   k.stressTolAbs = c.stressTol * p.sigma0;
   k.maxNeighbours = config_.maxNeighbours;
+  k.maxParticles = config_.maxParticles;
+  k.scratchLevel = 0;
   k.checkEvery = c.checkEvery;
   k.stepsPerLaunch = static_cast<int>(std::min<std::int64_t>(c.stepsPerLaunch, maxSteps));
 
@@ -383,8 +387,14 @@ template <class ExecSpace> AdvanceReport RevBatch<ExecSpace>::advance(std::int64
     for (int r = 0; r < n; ++r)
       active += phase(r) > 0;
     if (active == 0) break;
-    Kokkos::parallel_for("femxdem::RevBatch::advance::dem_steps",
-                         Kokkos::TeamPolicy<ExecSpace>(space_, n, teamSize), k);
+    Kokkos::TeamPolicy<ExecSpace> policy(space_, n, teamSize);
+    if (!Kernel::kSerialTeam) {
+      const std::size_t bytes = Kernel::scratchBytes(config_.maxParticles);
+      k.scratchLevel =
+          bytes <= static_cast<std::size_t>(decltype(policy)::scratch_size_max(0)) ? 0 : 1;
+      policy = policy.set_scratch_size(k.scratchLevel, Kokkos::PerTeam(bytes));
+    }
+    Kokkos::parallel_for("femxdem::RevBatch::advance::dem_steps", policy, k);
     space_.fence();
     ++report.launches;
     Kokkos::deep_copy(errors, impl_->cur.errorFlags);

@@ -6,11 +6,20 @@
 #include <Kokkos_Core.hpp>
 
 #include <cstdint>
+#include <type_traits>
 
 namespace femxdem::batch {
 
 template <class MemSpace, class Real> struct RevBatchViews {
   using Layout = Kokkos::LayoutRight;
+  // Neighbour slots of particle i: on the host one thread walks i's slots, so they are
+  // contiguous per particle (i * maxNeighbours + k); on a GPU the team's threads take
+  // consecutive particles, so slot k of consecutive particles is contiguous
+  // (k * maxParticles + i) and their loads coalesce.
+  static constexpr bool kSlotMajor = !std::is_same<MemSpace, Kokkos::HostSpace>::value;
+  KOKKOS_INLINE_FUNCTION static int slotIndex(int i, int k, int maxParticles, int maxNeighbours) {
+    return kSlotMajor ? k * maxParticles + i : i * maxNeighbours + k;
+  }
   template <class T> using PerItem = Kokkos::View<T**, Layout, MemSpace>; // (rev, item)
   template <class T> using PerRev = Kokkos::View<T*, Layout, MemSpace>;   // (rev)
 
@@ -22,7 +31,7 @@ template <class MemSpace, class Real> struct RevBatchViews {
   PerItem<Real> sxBuild, syBuild; // positions when the neighbour list was built
   PerItem<int> binOf, binList, binCount, binStart;
 
-  // Half neighbour list with contact history, (rev, i * maxNeighbours + k), j > i.
+  // Half neighbour list with contact history, (rev, slotIndex(i, k)), j > i.
   PerItem<int> nbCount;         // (rev, particle)
   PerItem<int> nbJ;             // partner j
   PerItem<Real> nbFt;           // tangential force history
