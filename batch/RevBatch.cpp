@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <sstream>
 
 namespace femxdem::batch {
@@ -373,7 +374,15 @@ template <class ExecSpace> AdvanceReport RevBatch<ExecSpace>::advance(std::int64
   k.checkEvery = c.checkEvery;
   k.stepsPerLaunch = static_cast<int>(std::min<std::int64_t>(c.stepsPerLaunch, maxSteps));
 
-  const int teamSize = Kernel::kSerialTeam ? 1 : 128;
+  // One team per REV; on Cuda 128 threads unless FEMXDEM_CUDA_TEAM_SIZE says otherwise (a
+  // tuning knob for benchmarks: perf/gpu/device_check.sh times several).
+  int teamSize = 1;
+  if (!Kernel::kSerialTeam) {
+    teamSize = 128;
+    if (const char* t = std::getenv("FEMXDEM_CUDA_TEAM_SIZE")) teamSize = std::atoi(t);
+    if (teamSize < 32 || teamSize > 1024 || teamSize % 32 != 0)
+      throw RevBatchError("FEMXDEM_CUDA_TEAM_SIZE must be a multiple of 32 in [32, 1024]");
+  }
   AdvanceReport report;
   const int n = config_.numRevs;
   auto phase = Kokkos::create_mirror_view(impl_->cur.phase);
