@@ -7,4 +7,5 @@ namespace femxdem::apps {
 void addRevCommands(CLI::App& root);
 void addFemCommands(CLI::App& root);
 void addBenchCommands(CLI::App& root);
+void addTangentCommands(CLI::App& root); // attaches `tangent` to `rev`: after addRevCommands
 } // namespace femxdem::apps

@@ -13,6 +13,7 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", "femxdem 0.1.0");
   app.set_config("--config", "", "TOML file with any of the options (sections per subcommand)");
   femxdem::apps::addRevCommands(app);
+  femxdem::apps::addTangentCommands(app);
   femxdem::apps::addFemCommands(app);
   femxdem::apps::addBenchCommands(app);
   try {

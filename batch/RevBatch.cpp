@@ -46,6 +46,43 @@ std::array<double, 4> inverse(const std::array<double, 4>& a) {
   return {a[3] / d, -a[1] / d, -a[2] / d, a[0] / d};
 }
 
+// One team per (src, dst) pair copies every row of the REV's state (issue 5: the perturbed
+// copies of the numerical tangent start from the base REV's exact state).
+template <class ExecSpace> struct ReplicateKernel {
+  using Views = RevBatchViews<typename ExecSpace::memory_space, double>;
+  using Member = typename Kokkos::TeamPolicy<ExecSpace>::member_type;
+  using Index = Kokkos::View<const int*, typename ExecSpace::memory_space>;
+  Views v;
+  Index src, dst;
+
+  template <class V>
+  KOKKOS_INLINE_FUNCTION static void row(const Member& team, const V& view, int a, int b) {
+    Kokkos::parallel_for(Kokkos::TeamThreadRange(team, static_cast<int>(view.extent(1))),
+                         [&](int k) { view(b, k) = view(a, k); });
+  }
+  KOKKOS_INLINE_FUNCTION void operator()(const Member& team) const {
+    const int a = src(team.league_rank()), b = dst(team.league_rank());
+    row(team, v.sx, a, b), row(team, v.sy, a, b), row(team, v.vx, a, b), row(team, v.vy, a, b);
+    row(team, v.omega, a, b), row(team, v.fx, a, b), row(team, v.fy, a, b);
+    row(team, v.torque, a, b), row(team, v.radius, a, b), row(team, v.invMass, a, b);
+    row(team, v.invInertia, a, b), row(team, v.sxBuild, a, b), row(team, v.syBuild, a, b);
+    row(team, v.binOf, a, b), row(team, v.binList, a, b), row(team, v.binCount, a, b);
+    row(team, v.binStart, a, b), row(team, v.nbCount, a, b), row(team, v.nbJ, a, b);
+    row(team, v.nbFt, a, b), row(team, v.nbFlag, a, b);
+    row(team, v.cellF, a, b), row(team, v.cellH0, a, b), row(team, v.cellHBuild, a, b);
+    row(team, v.rateF, a, b), row(team, v.targetF, a, b), row(team, v.targetStress, a, b);
+    row(team, v.stress, a, b);
+    Kokkos::single(Kokkos::PerTeam(team), [&]() {
+      v.numParticles(b) = v.numParticles(a), v.maxRadius(b) = v.maxRadius(a);
+      v.timeStep(b) = v.timeStep(a), v.servoGain(b) = v.servoGain(a);
+      v.stressMask(b) = v.stressMask(a), v.phase(b) = v.phase(a);
+      v.stepsLeft(b) = v.stepsLeft(a), v.stepsTaken(b) = v.stepsTaken(a);
+      v.unbalanced(b) = v.unbalanced(a), v.rebuildFlag(b) = v.rebuildFlag(a);
+      v.errorFlags(b) = v.errorFlags(a);
+    });
+  }
+};
+
 } // namespace
 
 template <class ExecSpace> struct RevBatch<ExecSpace>::Impl {
@@ -471,6 +508,55 @@ template <class ExecSpace> RevSummary RevBatch<ExecSpace>::summary(int rev) cons
   auto u = downloadAll(impl_->cur.unbalanced);
   s.unbalanced = u(rev);
   return s;
+}
+
+template <class ExecSpace>
+void RevBatch<ExecSpace>::replicate(const std::vector<int>& src, const std::vector<int>& dst) {
+  if (src.size() != dst.size()) throw RevBatchError("replicate: src and dst differ in length");
+  if (src.empty()) return;
+  std::vector<char> isDst(config_.numRevs, 0);
+  for (int d : dst) {
+    checkRev(d);
+    if (isDst[d]) throw RevBatchError("replicate: a destination REV appears twice");
+    isDst[d] = 1;
+  }
+  for (int s : src) {
+    checkRev(s);
+    if (isDst[s]) throw RevBatchError("replicate: a REV is both a source and a destination");
+  }
+  Kokkos::Profiling::pushRegion("femxdem::RevBatch::replicate");
+  using Kernel = ReplicateKernel<ExecSpace>;
+  using Mem = typename ExecSpace::memory_space;
+  const int m = static_cast<int>(src.size());
+  Kokkos::View<int*, Mem> s(
+      Kokkos::view_alloc(space_, Kokkos::WithoutInitializing, "femxdem::RevBatch::replicate::src"),
+      m);
+  Kokkos::View<int*, Mem> d(
+      Kokkos::view_alloc(space_, Kokkos::WithoutInitializing, "femxdem::RevBatch::replicate::dst"),
+      m);
+  Kokkos::deep_copy(space_, s, HostRow<const int>(src.data(), src.size()));
+  Kokkos::deep_copy(space_, d, HostRow<const int>(dst.data(), dst.size()));
+  Kernel k{impl_->cur, s, d};
+  const int teamSize = DemAdvanceKernel<ExecSpace, double>::kSerialTeam ? 1 : 128;
+  Kokkos::parallel_for("femxdem::RevBatch::replicate::copy_rows",
+                       Kokkos::TeamPolicy<ExecSpace>(space_, m, teamSize), k);
+  space_.fence();
+  for (int k2 = 0; k2 < m; ++k2) {
+    impl_->particleCount[dst[k2]] = impl_->particleCount[src[k2]];
+    impl_->timeStep[dst[k2]] = impl_->timeStep[src[k2]];
+  }
+  Kokkos::Profiling::popRegion();
+}
+
+template <class ExecSpace> auto RevBatch<ExecSpace>::views() const -> const Views& {
+  return impl_->cur;
+}
+template <class ExecSpace> double RevBatch<ExecSpace>::friction() const {
+  return impl_->mu;
+}
+template <class ExecSpace> int RevBatch<ExecSpace>::particleCount(int rev) const {
+  checkRev(rev);
+  return impl_->particleCount[rev];
 }
 
 RevSummary summarize(const RevState& s) {

@@ -4,6 +4,7 @@
 // contact parameters. Typical use per Newton iteration of the FEM: restore() ->
 // imposeIncrement(dF of every REV) -> advance() -> stresses(); commit() once the macro
 // step has converged.
+#include "batch/RevBatchData.hpp"
 #include "batch/RevParams.hpp"
 #include "batch/RevState.hpp"
 
@@ -104,6 +105,21 @@ public:
   // 0 at equilibrium, 1 deforming, 2 relaxing, -1 halted at the step limit
   std::vector<int> phases() const;
   RevSummary summary(int rev) const;
+
+  // Device-side replication (tangents, issue 5): slot dst[k] becomes an exact copy of slot
+  // src[k] -- every per-REV and per-particle/per-slot View row of the current state, loading
+  // included -- in one kernel launch. No dst may appear twice or also be a src. The
+  // committed state is untouched (commit() afterwards to keep the copies). Advancing a copy
+  // and its original with the same loading gives bit-identical results.
+  void replicate(const std::vector<int>& src, const std::vector<int>& dst);
+  void copyRev(int src, int dst) { replicate({src}, {dst}); }
+
+  // Read access to the device Views of the current state, for kernels that analyse REVs
+  // without advancing them (the frozen-contact tangent).
+  using Views = RevBatchViews<typename ExecSpace::memory_space, double>;
+  const Views& views() const;
+  double friction() const; // mu now in use (setFriction)
+  int particleCount(int rev) const;
 
 private:
   struct Impl;

@@ -1,0 +1,126 @@
+#pragma once
+// Tangent operators of the REV (paper §1-2, eq. 3-5; DESIGN §3 a-c; issue 5).
+//
+// Every tangent here is the 4x4 matrix
+//   T[4 a + b] = d sigma_a / d h_b,   a, b in row-major (xx, xy, yx, yy),
+// sigma the REV's Love-Weber Cauchy stress (eq. 2, compression positive) and h the
+// displacement-gradient increment imposed on the REV (F = F_committed + h, so d/dh = d/dF).
+// The FEM (fem/Material.hpp) wants d sigma / d F with sigma tension positive, in the same
+// component order: C = -T (materialTangent()). No other conversion is needed: the REV's F
+// is the Gauss point's F (the REV's reference cell H0 is the prepared cell, F = I there),
+// and fem/Kinematics turns d sigma / d F into the total-Lagrangian operator.
+//
+//  (a) numerical consistent tangent, eq. (5): from the same committed state, the base REV
+//      is advanced with h and 4 copies with h + eps e_b (8 with central differences,
+//      h +- eps e_b), all in one batch and one series of launches;
+//  (b) elastic tangent of the initial REV: (c) evaluated once on the prepared REVs, kept;
+//  (c) elastic tangent of the current REV with its contact set frozen: springs k_n, k_t
+//      on every touching contact (sliding ones too), non-affine displacements and
+//      rotations relaxed by a batched CG (batch/FrozenTangentKernel.hpp).
+#include "batch/RevBatch.hpp"
+
+#include <array>
+#include <string>
+#include <vector>
+
+namespace femxdem::batch {
+
+using Tangent = std::array<double, 16>;
+
+enum class Differences { Forward, Central };
+
+// Where Gauss point g's REVs sit in a batch: the base REV at base(g), then the perturbed
+// copies: component b (0..3) perturbed by +eps at perturbed(g, b, +1) and, with central
+// differences, by -eps at perturbed(g, b, -1). A batch of numRevs() slots holds them all.
+struct TangentLayout {
+  int points = 1;
+  Differences differences = Differences::Forward;
+
+  int copies() const { return differences == Differences::Forward ? 4 : 8; }
+  int stride() const { return 1 + copies(); }
+  int numRevs() const { return points * stride(); }
+  int base(int g) const { return g * stride(); }
+  int perturbed(int g, int component, int sign = +1) const {
+    return base(g) + 1 + component + (sign < 0 ? 4 : 0);
+  }
+};
+
+// The perturbation, per Gauss point: eps = epsilon if epsilon > 0, else
+//   eps = max(epsRelative * max_b |h_b|, epsFloor).
+// Defaults (docs/tangents.md, "eps sensitivity"): the DEM stress at equilibrium carries an
+// error of order 1e-5 sigma0 from the unbalanced-force tolerance 1e-4 (the noise floor);
+// with stiffnesses ~ 3e2 sigma0 a perturbation of 1e-5 keeps that noise under a few percent
+// of the tangent, and 1e-5 is also far below the strain ~ f_n / (k_n d) ~ 1e-3 at which
+// contacts open or start sliding (the nonlinearity). epsRelative keeps eps a small fraction
+// of a large increment so that the copies follow the base REV's contact events.
+struct NumericalTangentOptions {
+  Differences differences = Differences::Forward;
+  double epsilon = 0;
+  double epsRelative = 0.01;
+  double epsFloor = 1e-5;
+  std::int64_t maxStepsPerRev = 20000000;
+};
+
+struct NumericalTangentResult {
+  std::vector<std::array<double, 4>> stress; // base REV after the increment, per point
+  std::vector<Tangent> tangent;              // per point
+  std::vector<double> epsilon;               // used, per point
+  AdvanceReport report;                      // the whole batch (base + copies)
+};
+
+double perturbation(const NumericalTangentOptions& o, const std::array<double, 4>& h);
+
+// Numerical tangent of every Gauss point of `layout`. The base slots must hold the start
+// states (e.g. right after restore()); the perturbed slots are overwritten by copies of
+// them. Afterwards the base slots hold the trial states of the increments h[g] (what a
+// stress evaluation would give) and the copies the perturbed ones. Throws RevBatchError if
+// batch.size() != layout.numRevs() or if a REV does not reach equilibrium.
+template <class ExecSpace>
+NumericalTangentResult numericalTangent(RevBatch<ExecSpace>& batch, const TangentLayout& layout,
+                                        const std::vector<std::array<double, 4>>& h,
+                                        const NumericalTangentOptions& options = {});
+
+struct FrozenTangentOptions {
+  double tolerance = 1e-10; // CG: |r| <= tolerance |b|
+  int maxIterations = 0;    // 0: 10 x the number of unknowns
+};
+
+struct FrozenTangentResult {
+  std::vector<Tangent> tangent; // d sigma / d h (Cauchy, compression positive)
+  std::vector<Tangent> dPdF;    // d P / d F (first Piola-Kirchhoff): major-symmetric
+  std::vector<int> iterations, particles, contacts; // CG iterations; the non-rattlers
+  std::vector<double> residual;                     // relative CG residual reached
+};
+
+// Frozen-contact elastic tangent of the REVs `revs` of the batch in their current state,
+// one team per REV. Throws RevBatchError if a CG does not converge.
+template <class ExecSpace>
+FrozenTangentResult frozenTangent(const RevBatch<ExecSpace>& batch, const std::vector<int>& revs,
+                                  const FrozenTangentOptions& options = {});
+
+// The initial elastic tangent (b): frozenTangent of the prepared base REVs, computed once
+// and kept for the whole computation.
+template <class ExecSpace> class InitialTangent {
+public:
+  InitialTangent() = default;
+  InitialTangent(const RevBatch<ExecSpace>& batch, const TangentLayout& layout,
+                 const FrozenTangentOptions& options = {});
+  const Tangent& operator()(int g) const { return tangent_.at(g); }
+  const std::vector<Tangent>& all() const { return tangent_; }
+
+private:
+  std::vector<Tangent> tangent_;
+};
+
+// d sigma / d F from d P / d F at (sigma, F): sigma = P F^T / J (all compression positive).
+Tangent cauchyFromPiolaTangent(const Tangent& dPdF, const std::array<double, 4>& sigma,
+                               const std::array<double, 4>& F);
+// What fem/Material.hpp wants (Cauchy tension positive, C[4 a + b] = d sigma_a / d F_b): -T.
+Tangent materialTangent(const Tangent& T);
+
+// Small helpers for checks and reports.
+double frobenius(const Tangent& T);
+double relativeDifference(const Tangent& A, const Tangent& reference); // |A - ref| / |ref|
+std::string formatTangent(const Tangent& T, double scale, const char* indent = "  ");
+
+} // namespace femxdem::batch
