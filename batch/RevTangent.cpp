@@ -31,6 +31,11 @@ NumericalTangentResult numericalTangent(RevBatch<ExecSpace>& batch, const Tangen
     throw RevBatchError("numericalTangent: one increment per Gauss point is needed");
   if (!(o.epsilon >= 0) || !(o.epsRelative >= 0) || !(o.epsFloor > 0))
     throw RevBatchError("numericalTangent: epsilon options must be >= 0 (epsFloor > 0)");
+  if (!o.epsilonPerPoint.empty() &&
+      (static_cast<int>(o.epsilonPerPoint.size()) != layout.points ||
+       !std::all_of(o.epsilonPerPoint.begin(), o.epsilonPerPoint.end(),
+                    [](double e) { return e > 0 && std::isfinite(e); })))
+    throw RevBatchError("numericalTangent: epsilonPerPoint needs one positive eps per point");
   Kokkos::Profiling::pushRegion("femxdem::numericalTangent");
   NumericalTangentResult out;
   out.epsilon.resize(layout.points);
@@ -38,7 +43,7 @@ NumericalTangentResult numericalTangent(RevBatch<ExecSpace>& batch, const Tangen
   std::vector<RevLoading> loading(layout.numRevs());
   const int signs = layout.differences == Differences::Central ? 2 : 1;
   for (int g = 0; g < layout.points; ++g) {
-    const double eps = perturbation(o, h[g]);
+    const double eps = o.epsilonPerPoint.empty() ? perturbation(o, h[g]) : o.epsilonPerPoint[g];
     out.epsilon[g] = eps;
     loading[layout.base(g)].dF = h[g];
     for (int b = 0; b < 4; ++b)

@@ -58,6 +58,7 @@ struct NumericalTangentOptions {
   double epsilon = 0;
   double epsRelative = 0.01;
   double epsFloor = 1e-5;
+  std::vector<double> epsilonPerPoint; // if not empty: eps of each point (studies of eps)
   std::int64_t maxStepsPerRev = 20000000;
 };
 

@@ -32,3 +32,11 @@ add_test(NAME "cli: prepare from CSV, info, deform"
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/csv_chain.sh ${exe} ${data}/square_lattice.csv ${tmp})
 set_tests_properties("cli: prepare from CSV, info, deform" PROPERTIES ENVIRONMENT
                      "OMP_PROC_BIND=false")
+
+# `rev tangent`: the three methods print the matrix (issue 5).
+add_test(NAME "cli: rev tangent, three methods"
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tangent_chain.sh ${exe} ${data}/square_lattice.csv ${tmp})
+set_tests_properties("cli: rev tangent, three methods" PROPERTIES ENVIRONMENT
+                     "OMP_PROC_BIND=false")
+femxdem_cli_failure("tangent with an unknown method" "method"
+  rev tangent --rev ${tmp}/no_such.h5 --method secant)
