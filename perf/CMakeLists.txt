@@ -1,5 +1,5 @@
-# perf/: benchmarks. Each one is also registered as a small CTest smoke test, so it never
-# rots (STYLE: benchmarks that are also smoke tests).
+# perf/: benchmarks and studies. Each benchmark is also registered as a small CTest smoke
+# test, so it never rots (STYLE: benchmarks that are also smoke tests).
 if(FEMXDEM_ENABLE_TESTS)
   add_test(NAME "perf smoke: bench rev"
            COMMAND femxdem bench rev --batch 3 --particles 40 --steps 50 --repeats 1 --threads 2)
@@ -7,3 +7,7 @@ if(FEMXDEM_ENABLE_TESTS)
                        PASS_REGULAR_EXPRESSION "particle_steps_per_s=[0-9.]+e[+-][0-9]+"
                        ENVIRONMENT "OMP_PROC_BIND=false")
 endif()
+
+# Accuracy and cost of the REV tangents along a biaxial path (docs/tangents.md).
+add_executable(tangent_study tangent_study.cpp)
+target_link_libraries(tangent_study PRIVATE femxdem::batch femxdem_warnings)

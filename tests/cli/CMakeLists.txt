@@ -39,3 +39,11 @@ add_test(NAME "cli: options from a TOML config file"
 set_tests_properties("cli: options from a TOML config file" PROPERTIES
                      PASS_REGULAR_EXPRESSION "30 discs.*mu 0.40.*wrote from_toml.h5"
                      ENVIRONMENT "OMP_PROC_BIND=false")
+
+# `rev tangent`: the three methods print the matrix (issue 5).
+add_test(NAME "cli: rev tangent, three methods"
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tangent_chain.sh ${exe} ${data}/square_lattice.csv ${tmp})
+set_tests_properties("cli: rev tangent, three methods" PROPERTIES ENVIRONMENT
+                     "OMP_PROC_BIND=false")
+femxdem_cli_failure("tangent with an unknown method" "method"
+  rev tangent --rev ${tmp}/no_such.h5 --method secant)
