@@ -5,6 +5,7 @@
 #include "batch/RevStateFile.hpp"
 #include "batch/RevTangent.hpp"
 
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <memory>
@@ -73,11 +74,13 @@ void runTangent(const TangentOptions& o) {
       std::printf("  note: this REV is not a prepared one (F != I or --grad given): 'initial' "
                   "is the frozen-contact tangent of the state, the tangent a computation "
                   "starting from it would keep\n");
+    const auto t0 = std::chrono::steady_clock::now();
     const auto res = batch::frozenTangent(b, {0});
+    const double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     T = res.tangent[0];
-    std::printf("  frozen contacts: %d springs between %d non-rattler discs, CG %d iterations, "
-                "residual %.1e\n",
-                res.contacts[0], res.particles[0], res.iterations[0], res.residual[0]);
+    std::printf("  frozen contacts: %d springs between %d non-rattler discs, CG %d iterations "
+                "(largest of 4 solves), residual %.1e, %.3f s\n",
+                res.contacts[0], res.particles[0], res.iterations[0], res.residual[0], sec);
   } else {
     throw std::runtime_error("--method must be numerical, initial or frozen");
   }

@@ -47,12 +47,14 @@ struct TangentLayout {
 
 // The perturbation, per Gauss point: eps = epsilon if epsilon > 0, else
 //   eps = max(epsRelative * max_b |h_b|, epsFloor).
-// Defaults (docs/tangents.md, "eps sensitivity"): the DEM stress at equilibrium carries an
-// error of order 1e-5 sigma0 from the unbalanced-force tolerance 1e-4 (the noise floor);
-// with stiffnesses ~ 3e2 sigma0 a perturbation of 1e-5 keeps that noise under a few percent
-// of the tangent, and 1e-5 is also far below the strain ~ f_n / (k_n d) ~ 1e-3 at which
-// contacts open or start sliding (the nonlinearity). epsRelative keeps eps a small fraction
-// of a large increment so that the copies follow the base REV's contact events.
+// Why 1e-5 and 1% (docs/tangents.md, "eps sensitivity", 400-disc REV, kappa = 1000): the
+// stress of a REV stopped by the equilibrium criterion (unbalanced force 1e-4) carries an
+// error of ~2e-5 sigma0 (the noise floor: forward errors grow as 2e-5 sigma0 / (eps |T|)
+// below eps ~ 3e-6, |T| ~ 1.6e3 sigma0); the nonlinearity of the increment (contacts that
+// open or start sliding at eps of order f_n / (k_n a) ~ 1e-3) takes over above ~1e-4.
+// 1e-5 sits in the flat bottom (error ~ 2e-3 on the first step of the biaxial path), and
+// epsRelative keeps eps a small fraction of a large increment, so that the copies go
+// through the same contact events as the base REV.
 struct NumericalTangentOptions {
   Differences differences = Differences::Forward;
   double epsilon = 0;

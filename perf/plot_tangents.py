@@ -22,7 +22,7 @@ a.set_ylabel(r"$q/\sigma_0 = (\sigma_{yy}-\sigma_{xx})/\sigma_0$")
 a.set_title(r"biaxial path, $\sigma_{xx}$ held (servo), $h_{yy} = -10^{-3}$ per step")
 a.grid(alpha=0.3)
 for key, lab, st in [("err_fwd", "numerical, forward (default eps)", "o-"),
-                     ("err_ctr", "numerical, central (default eps)", "x--"),
+                     ("err_ctr", "reference repeated, eps changed by 1e-13 relative (its own noise)", "x--"),
                      ("err_frozen_end", "frozen contacts (trial state)", "s-"),
                      ("err_frozen_start", "frozen contacts (start of step)", "^:"),
                      ("err_initial", "initial elastic", "d-")]:
@@ -74,3 +74,51 @@ b.grid(alpha=0.3)
 fig.tight_layout()
 fig.savefig(f"{d}/moduli.png", dpi=110)
 print("wrote", f"{d}/error_along_path.png", f"{d}/eps_sensitivity.png", f"{d}/moduli.png")
+
+# The table of docs/tangents.md (every step of the path).
+cols = ["step", "eps_yy", "q", "err_fwd", "err_ctr", "err_frozen_start", "err_frozen_end",
+        "err_initial", "lam_ref", "lam_fwd", "lam_frozen_end", "E_path", "E_ref", "E_fwd",
+        "E_frozen_end", "E_initial"]
+print("| " + " | ".join(cols) + " |")
+print("|" + "---|" * len(cols))
+for r in path:
+    cells = []
+    for c in cols:
+        v = r[c]
+        cells.append(f"{int(v)}" if c == "step" else (f"{100 * v:.1f}%" if c == "eps_yy" else
+                     (f"{v:.3g}")))
+    print("| " + " | ".join(cells) + " |")
+print()
+print("cost per tangent, REV-steps (mean over the path): base increment "
+      f"{path['steps_path'].mean():.0f}, forward copies {path['steps_fwd'].mean():.0f}, "
+      f"central copies {path['steps_ctr'].mean():.0f}; frozen CG iterations (largest of 4) "
+      f"{path['cg_iterations'].mean():.0f}")
+print()
+print("| step | eps | err forward | err central |")
+print("|---|---|---|---|")
+for r in eps:
+    print(f"| {int(r['step'])} | {r['eps']:.0e} | {r['err_fwd']:.3g} | {r['err_ctr']:.3g} |")
+
+# Failure counts quoted in docs/tangents.md.
+n = len(path)
+noisy = path["err_ctr"] > 0.1
+print()
+print(f"steps: {n}; reference not reproducible (own noise > 10%): {noisy.sum()}")
+print(f"lambda_min <= 0: reference {np.sum(path['lam_ref'] <= 0)}, forward "
+      f"{np.sum(path['lam_fwd'] <= 0)}, frozen {np.sum(path['lam_frozen_end'] <= 0)}, initial "
+      f"{np.sum(path['lam_initial'] <= 0)}")
+print(f"biaxial modulus of opposite sign, forward vs reference: "
+      f"{np.sum(np.sign(path['E_fwd']) != np.sign(path['E_ref']))}; path slope < 0 on "
+      f"{np.sum(path['E_path'] < 0)} steps, where frozen E > 0 on "
+      f"{np.sum((path['E_path'] < 0) & (path['E_frozen_end'] > 0))}")
+calm = ~noisy
+for k in ["err_fwd", "err_frozen_start", "err_frozen_end", "err_initial"]:
+    print(f"{k}: median on reproducible steps {np.median(path[k][calm]):.3g}, "
+          f"on noisy steps {np.median(path[k][noisy]):.3g}")
+print(f"forward copies / base increment REV-steps: "
+      f"{np.mean(path['steps_fwd'] / path['steps_path']):.2f}; central: "
+      f"{np.mean(path['steps_ctr'] / path['steps_path']):.2f}")
+ok = calm & (path["E_ref"] > 0)
+ratio = path["E_frozen_end"][ok] / path["E_ref"][ok]
+print(f"frozen E / reference E on reproducible steps with E_ref > 0 ({ok.sum()} steps): "
+      f"median {np.median(ratio):.2g}, range {ratio.min():.2g} to {ratio.max():.2g}")
