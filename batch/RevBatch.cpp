@@ -551,9 +551,6 @@ void RevBatch<ExecSpace>::replicate(const std::vector<int>& src, const std::vect
 template <class ExecSpace> auto RevBatch<ExecSpace>::views() const -> const Views& {
   return impl_->cur;
 }
-template <class ExecSpace> double RevBatch<ExecSpace>::friction() const {
-  return impl_->mu;
-}
 template <class ExecSpace> int RevBatch<ExecSpace>::particleCount(int rev) const {
   checkRev(rev);
   return impl_->particleCount[rev];

@@ -118,7 +118,6 @@ public:
   // without advancing them (the frozen-contact tangent).
   using Views = RevBatchViews<typename ExecSpace::memory_space, double>;
   const Views& views() const;
-  double friction() const; // mu now in use (setFriction)
   int particleCount(int rev) const;
 
 private:

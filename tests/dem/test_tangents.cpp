@@ -190,3 +190,23 @@ TEST_CASE("Piola -> Cauchy tangent conversion matches a finite difference of sig
   const auto C = batch::materialTangent(T);
   CHECK(C[0] == -T[0]);
 }
+
+#if defined(KOKKOS_ENABLE_SERIAL) && defined(KOKKOS_ENABLE_OPENMP)
+TEST_CASE("tangents: Serial equals OpenMP (one body, both backends)") {
+  const auto s = preparedRev();
+  const std::array<double, 4> h{1e-4, 0, 0, -1e-4};
+  auto run = [&](auto exec) {
+    using E = decltype(exec);
+    batch::TangentLayout layout;
+    auto b = batchFor<E>(s, layout.numRevs());
+    b.load(layout.base(0), s);
+    const auto num = batch::numericalTangent(b, layout, {h});
+    const auto frozen = batch::frozenTangent(b, {layout.base(0)});
+    return std::pair{num.tangent[0], frozen.tangent[0]};
+  };
+  const auto omp = run(Kokkos::OpenMP()), ser = run(Kokkos::Serial());
+  // A REV is one team of one thread on both backends: the same operations in the same order.
+  CHECK(omp.first == ser.first);
+  CHECK(omp.second == ser.second);
+}
+#endif
