@@ -5,7 +5,7 @@ if(FEMXDEM_ENABLE_TESTS)
            COMMAND femxdem bench rev --batch 3 --particles 40 --steps 50 --repeats 1 --threads 2)
   set_tests_properties("perf smoke: bench rev" PROPERTIES
                        PASS_REGULAR_EXPRESSION "particle_steps_per_s=[0-9.]+e[+-][0-9]+"
-                       ENVIRONMENT "OMP_PROC_BIND=false")
+                       ENVIRONMENT "OMP_PROC_BIND=false;OMP_WAIT_POLICY=passive")
 endif()
 
 # Accuracy and cost of the REV tangents along a biaxial path (docs/tangents.md).

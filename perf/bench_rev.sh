@@ -9,7 +9,7 @@ exe=${1:-build/release/apps/femxdem}
 csv=${2:-perf/data/bench_rev_cpu.csv}
 rev=out/bench/rev400.h5
 mkdir -p out/bench "$(dirname "$csv")"
-export OMP_PROC_BIND=false
+export OMP_PROC_BIND=false OMP_WAIT_POLICY=passive
 [ -f "$rev" ] || "$exe" rev prepare --particles 400 --seed 1 --out "$rev" --threads 1 >/dev/null
 echo "backend,threads,batch,particles,steps,particle_steps_per_s,machine" > "$csv"
 machine="$(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //; s/,/ /g')"

@@ -9,7 +9,7 @@ exe=${1:-build/release/apps/femxdem}
 csv=${2:-perf/data/damping_rate_study.csv}
 rev=out/prep/rev400_s1.h5
 mkdir -p out/prep "$(dirname "$csv")"
-export OMP_PROC_BIND=false
+export OMP_PROC_BIND=false OMP_WAIT_POLICY=passive
 [ -f "$rev" ] || "$exe" rev prepare --particles 400 --seed 1 --out "$rev" --threads 1 >/dev/null
 echo "inertial,damping,steps,seconds,sxx,syy,sxy" > "$csv"
 run() {

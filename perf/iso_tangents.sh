@@ -4,7 +4,7 @@
 set -euo pipefail
 exe=$1 rev=$2
 out=$(mktemp -d)
-run() { OMP_PROC_BIND=false "$exe" rev tangent --rev "$rev" --threads 1 "$@"; }
+run() { OMP_PROC_BIND=false OMP_WAIT_POLICY=passive "$exe" rev tangent --rev "$rev" --threads 1 "$@"; }
 run --method initial | tee "$out/initial"
 run --method frozen | tee "$out/frozen"
 run --method numerical | tee "$out/numerical"

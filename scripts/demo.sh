@@ -7,7 +7,7 @@ bash scripts/build.sh release
 exe=build/release/apps/femxdem
 out=out/demo
 mkdir -p "$out"
-export OMP_PROC_BIND=false
+export OMP_PROC_BIND=false OMP_WAIT_POLICY=passive
 "$exe" rev prepare --particles 400 --seed 1 --out "$out/rev.h5"
 "$exe" rev info --rev "$out/rev.h5"
 "$exe" rev deform --rev "$out/rev.h5" --grad 0,0,0,-1e-3 --out "$out/rev_deformed.h5"

@@ -4,7 +4,7 @@
 # perf/gpu/stage_carry.sh). Checks the Cuda backend against the host and times it.
 set -u
 export LD_LIBRARY_PATH=$PWD/.carry/lib:${LD_LIBRARY_PATH:-}
-export OMP_PROC_BIND=false
+export OMP_PROC_BIND=false OMP_WAIT_POLICY=passive
 B=build/cuda
 OUT=${OUT:-/tmp/out}
 mkdir -p "$OUT"

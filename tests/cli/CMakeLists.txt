@@ -5,7 +5,7 @@ set(data ${CMAKE_CURRENT_SOURCE_DIR}/data)
 set(tmp ${CMAKE_CURRENT_BINARY_DIR})
 function(femxdem_cli_failure name regex)
   add_test(NAME "cli: ${name}" COMMAND ${fail} "${regex}" ${exe} ${ARGN})
-  set_tests_properties("cli: ${name}" PROPERTIES ENVIRONMENT "OMP_PROC_BIND=false")
+  set_tests_properties("cli: ${name}" PROPERTIES ENVIRONMENT "OMP_PROC_BIND=false;OMP_WAIT_POLICY=passive")
 endfunction()
 femxdem_cli_failure("too few particles" "at least 16"
   rev prepare --particles 5 --out ${tmp}/few.h5)
@@ -31,19 +31,19 @@ femxdem_cli_failure("grad with three numbers" "four numbers"
 add_test(NAME "cli: prepare from CSV, info, deform"
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/csv_chain.sh ${exe} ${data}/square_lattice.csv ${tmp})
 set_tests_properties("cli: prepare from CSV, info, deform" PROPERTIES ENVIRONMENT
-                     "OMP_PROC_BIND=false")
+                     "OMP_PROC_BIND=false;OMP_WAIT_POLICY=passive")
 
 # Options from a TOML config file (DESIGN §6: every option also settable there).
 add_test(NAME "cli: options from a TOML config file"
          COMMAND femxdem --config ${data}/prepare.toml rev prepare --threads 1)
 set_tests_properties("cli: options from a TOML config file" PROPERTIES
                      PASS_REGULAR_EXPRESSION "30 discs.*mu 0.40.*wrote from_toml.h5"
-                     ENVIRONMENT "OMP_PROC_BIND=false")
+                     ENVIRONMENT "OMP_PROC_BIND=false;OMP_WAIT_POLICY=passive")
 
 # `rev tangent`: the three methods print the matrix (issue 5).
 add_test(NAME "cli: rev tangent, three methods"
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tangent_chain.sh ${exe} ${data}/square_lattice.csv ${tmp})
 set_tests_properties("cli: rev tangent, three methods" PROPERTIES ENVIRONMENT
-                     "OMP_PROC_BIND=false")
+                     "OMP_PROC_BIND=false;OMP_WAIT_POLICY=passive")
 femxdem_cli_failure("tangent with an unknown method" "method"
   rev tangent --rev ${tmp}/no_such.h5 --method secant)

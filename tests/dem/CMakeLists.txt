@@ -11,8 +11,8 @@ if(FEMXDEM_KOKKOS_BACKEND STREQUAL "CUDA")
   add_test(NAME "dem suite" COMMAND femxdem_dem_tests)
 else()
   doctest_discover_tests(femxdem_dem_tests
-                         PROPERTIES ENVIRONMENT "FEMXDEM_TEST_THREADS=2;OMP_PROC_BIND=false")
+                         PROPERTIES ENVIRONMENT "FEMXDEM_TEST_THREADS=2;OMP_PROC_BIND=false;OMP_WAIT_POLICY=passive")
 endif()
 add_test(NAME "dem suite [threads=1]" COMMAND femxdem_dem_tests)
 set_tests_properties("dem suite [threads=1]" PROPERTIES ENVIRONMENT
-                     "FEMXDEM_TEST_THREADS=1;OMP_PROC_BIND=false")
+                     "FEMXDEM_TEST_THREADS=1;OMP_PROC_BIND=false;OMP_WAIT_POLICY=passive")

@@ -1,0 +1,180 @@
+#include "coupling/DemMaterial.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <sstream>
+
+namespace femxdem::coupling {
+
+std::array<double, 4> femCauchy(const std::array<double, 4>& s) {
+  const double shear = -0.5 * (s[1] + s[2]);
+  return {-s[0], shear, shear, -s[3]};
+}
+
+std::array<double, 16> femTangent(const batch::Tangent& T) {
+  std::array<double, 16> C{};
+  for (int b = 0; b < 4; ++b) {
+    C[0 * 4 + b] = -T[0 * 4 + b];
+    C[3 * 4 + b] = -T[3 * 4 + b];
+    const double shear = -0.5 * (T[1 * 4 + b] + T[2 * 4 + b]);
+    C[1 * 4 + b] = shear;
+    C[2 * 4 + b] = shear;
+  }
+  return C;
+}
+
+template <class ExecSpace>
+DemMaterial<ExecSpace>::DemMaterial(const std::vector<batch::RevState>& revs,
+                                    const DemMaterialOptions& options)
+    : points_(revs.size()), numerical_(options.numericalCopies), options_(options) {
+  if (revs.empty()) throw std::invalid_argument("DemMaterial: no REV given");
+  layout_.points = static_cast<int>(points_);
+  layout_.differences = options.numerical.differences;
+  int cap = 0;
+  for (std::size_t g = 0; g < revs.size(); ++g) {
+    if (!revs[g].prepared) {
+      std::ostringstream m;
+      m << "the REV of Gauss point " << g
+        << " is not a prepared state: make it with `femxdem rev prepare`";
+      throw std::invalid_argument(m.str());
+    }
+    for (int c = 0; c < 4; ++c)
+      if (std::abs(revs[g].F[c] - (c == 0 || c == 3 ? 1.0 : 0.0)) > 1e-12)
+        throw std::invalid_argument("a REV given to the FEM must be at F = I (its prepared "
+                                    "state), as every Gauss point starts undeformed");
+    cap = std::max(cap, revs[g].numParticles());
+  }
+  typename batch::RevBatch<ExecSpace>::Config cfg;
+  cfg.numRevs = numerical_ ? layout_.numRevs() : static_cast<int>(points_);
+  cfg.maxParticles = cap;
+  cfg.params = revs[0].params;
+  cfg.controls = options.controls;
+  batch_ = std::make_unique<batch::RevBatch<ExecSpace>>(cfg);
+  for (std::size_t g = 0; g < points_; ++g) {
+    const int base = baseSlot(static_cast<int>(g));
+    batch_->load(base, revs[g]);
+    if (numerical_)
+      for (int k = 1; k < layout_.stride(); ++k) batch_->load(base + k, revs[g]);
+  }
+  // Loaded states are checked for equilibrium once (a few check intervals each).
+  batch_->advance(options.maxStepsPerRev);
+  batch_->commit();
+  // (b) the elastic tangent of the initial REVs, computed once and kept.
+  std::vector<int> bases(points_);
+  for (std::size_t g = 0; g < points_; ++g) bases[g] = baseSlot(static_cast<int>(g));
+  initialTangents_ = batch::frozenTangent(*batch_, bases, options.frozen).tangent;
+  committedF_.assign(points_, {1, 0, 0, 1});
+  trialF_ = committedF_;
+  std::ostringstream n;
+  const auto& p = cfg.params;
+  n << "DEM REVs (" << cap << " discs, kappa " << p.kappa << ", mu " << p.mu << ", p* "
+    << p.pstar << ")";
+  params_ = n.str();
+}
+
+template <class ExecSpace> DemMaterial<ExecSpace>::~DemMaterial() = default;
+
+template <class ExecSpace> std::string DemMaterial<ExecSpace>::name() const { return params_; }
+
+template <class ExecSpace>
+void DemMaterial<ExecSpace>::evaluate(const std::vector<double>& F, std::vector<double>& cauchy,
+                                      std::vector<double>* dCauchydF, int tangent) {
+  if (F.size() != 4 * points_) throw std::invalid_argument("DemMaterial: F has the wrong size");
+  const auto t0 = std::chrono::steady_clock::now();
+  batch_->restore();
+  std::vector<std::array<double, 4>> h(points_);
+  for (std::size_t g = 0; g < points_; ++g)
+    for (int c = 0; c < 4; ++c) {
+      trialF_[g][c] = F[4 * g + c];
+      h[g][c] = F[4 * g + c] - committedF_[g][c];
+      if (!std::isfinite(h[g][c])) {
+        std::ostringstream m;
+        m << "Gauss point " << g << ": deformation gradient is not finite";
+        throw fem::MaterialFailure(m.str());
+      }
+    }
+  std::vector<std::array<double, 4>> stress;
+  std::vector<batch::Tangent> T;
+  const bool wantNumerical = dCauchydF && tangent == 0;
+  if (wantNumerical && !numerical_)
+    throw std::invalid_argument("the numerical tangent needs the perturbed REV copies");
+  batch::AdvanceReport rep;
+  try {
+    if (wantNumerical) {
+      auto o = options_.numerical;
+      o.maxStepsPerRev = options_.maxStepsPerRev;
+      auto res = batch::numericalTangent(*batch_, layout_, h, o);
+      stress = res.stress;
+      T = res.tangent;
+      rep = res.report;
+    } else {
+      std::vector<std::array<double, 4>> all(batch_->size(), {0, 0, 0, 0});
+      for (std::size_t g = 0; g < points_; ++g) all[baseSlot(static_cast<int>(g))] = h[g];
+      batch_->imposeIncrement(all);
+      rep = batch_->advance(options_.maxStepsPerRev);
+      if (rep.notConverged) {
+        std::ostringstream m;
+        m << rep.notConverged << " REV(s) did not reach equilibrium within "
+          << options_.maxStepsPerRev << " DEM steps";
+        throw fem::MaterialFailure(m.str());
+      }
+      const auto all_stress = batch_->stresses();
+      stress.resize(points_);
+      for (std::size_t g = 0; g < points_; ++g)
+        stress[g] = all_stress[baseSlot(static_cast<int>(g))];
+      if (dCauchydF) {
+        if (tangent == 2) {
+          std::vector<int> bases(points_);
+          for (std::size_t g = 0; g < points_; ++g) bases[g] = baseSlot(static_cast<int>(g));
+          T = batch::frozenTangent(*batch_, bases, options_.frozen).tangent;
+        } else {
+          T = initialTangents_;
+        }
+      }
+    }
+  } catch (const batch::RevBatchError& e) {
+    throw fem::MaterialFailure(std::string("DEM: ") + e.what());
+  }
+  cauchy.resize(4 * points_);
+  for (std::size_t g = 0; g < points_; ++g) {
+    const auto s = femCauchy(stress[g]);
+    for (int c = 0; c < 4; ++c) cauchy[4 * g + c] = s[c];
+  }
+  if (dCauchydF) {
+    dCauchydF->resize(16 * points_);
+    for (std::size_t g = 0; g < points_; ++g) {
+      const auto C = femTangent(T[g]);
+      for (int k = 0; k < 16; ++k) (*dCauchydF)[16 * g + k] = C[k];
+    }
+  }
+  ++stats_.evaluations;
+  stats_.revSteps += rep.revSteps;
+  stats_.particleSteps += rep.particleSteps;
+  std::int64_t active = 0;
+  for (std::size_t g = 0; g < points_; ++g)
+    for (int c = 0; c < 4; ++c)
+      if (h[g][c] != 0) {
+        ++active;
+        break;
+      }
+  stats_.lastActive = active;
+  stats_.seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+template <class ExecSpace> void DemMaterial<ExecSpace>::commit() {
+  batch_->commit();
+  committedF_ = trialF_;
+}
+
+template <class ExecSpace> void DemMaterial<ExecSpace>::restore() {
+  batch_->restore();
+  trialF_ = committedF_;
+}
+
+template <class ExecSpace> batch::RevState DemMaterial<ExecSpace>::revState(int g) const {
+  return batch_->extract(baseSlot(g));
+}
+
+template class DemMaterial<Kokkos::DefaultExecutionSpace>;
+
+} // namespace femxdem::coupling

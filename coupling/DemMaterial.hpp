@@ -1,0 +1,76 @@
+#pragma once
+// The FEM x DEM constitutive law (paper §2, Fig. 1): every Gauss point owns a REV; the
+// FEM's batched material interface (fem/Material.hpp) is served by one RevBatch holding
+// all REVs (and, for the numerical tangent, their 4 perturbed copies, eq. 4-5). Each
+// Newton iteration restores the committed REVs, imposes h = F - F_committed on each,
+// advances the whole batch to equilibrium, and returns Cauchy stresses (tension positive,
+// symmetrised) and tangents d sigma / d F. coupling/ is the only place that sees both the
+// FEM and the particles.
+#include "batch/RevBatch.hpp"
+#include "batch/RevTangent.hpp"
+#include "fem/Material.hpp"
+
+#include <array>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace femxdem::coupling {
+
+struct DemMaterialOptions {
+  batch::DemControls controls;
+  batch::NumericalTangentOptions numerical;
+  batch::FrozenTangentOptions frozen;
+  std::int64_t maxStepsPerRev = 20000000;
+  bool numericalCopies = true; // allocate the perturbed copies (needed by "numerical")
+};
+
+struct DemMaterialStats {
+  std::int64_t evaluations = 0;
+  std::int64_t revSteps = 0;       // DEM steps summed over REVs (base and copies)
+  std::int64_t particleSteps = 0;
+  std::int64_t lastActive = 0;     // base REVs that moved in the last evaluation
+  double seconds = 0;
+};
+
+template <class ExecSpace> class DemMaterial final : public fem::BatchedMaterial {
+public:
+  // One REV state per Gauss point (all prepared, F = I); they may differ.
+  DemMaterial(const std::vector<batch::RevState>& revs, const DemMaterialOptions& options);
+  ~DemMaterial() override;
+
+  std::size_t numPoints() const override { return points_; }
+  std::vector<std::string> tangentNames() const override {
+    return {"numerical", "initial", "frozen"};
+  }
+  void evaluate(const std::vector<double>& F, std::vector<double>& cauchy,
+                std::vector<double>* dCauchydF, int tangent) override;
+  void commit() override;
+  void restore() override;
+  std::string name() const override;
+
+  // The REV of Gauss point g in its last evaluated (trial) state.
+  batch::RevState revState(int g) const;
+  const DemMaterialStats& stats() const { return stats_; }
+  int baseSlot(int g) const { return numerical_ ? layout_.base(g) : g; }
+
+private:
+  std::size_t points_;
+  bool numerical_;
+  DemMaterialOptions options_;
+  batch::TangentLayout layout_;
+  std::unique_ptr<batch::RevBatch<ExecSpace>> batch_;
+  std::vector<batch::Tangent> initialTangents_;
+  std::vector<std::array<double, 4>> committedF_, trialF_;
+  DemMaterialStats stats_;
+  std::string params_;
+};
+
+// Cauchy (tension positive, symmetric) from the REV's Love-Weber stress (compression
+// positive, (1/S) sum f (x) l, not exactly symmetric out of equilibrium).
+std::array<double, 4> femCauchy(const std::array<double, 4>& revStress);
+// d sigma / d F for the FEM from the REV's dsigma/dh (compression positive), with the
+// stress rows symmetrised as femCauchy does.
+std::array<double, 16> femTangent(const batch::Tangent& revTangent);
+
+} // namespace femxdem::coupling
