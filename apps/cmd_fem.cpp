@@ -117,8 +117,8 @@ int runBiaxialCommand(const BiaxialArgs& a) {
     std::printf("femxdem fem biaxial: %s, %d elements, %d Gauss points, material %s (E=%g, "
                 "nu=%g, tangent %s), sigma0=%g, strain=%g in %d steps -> %s\n",
                 mesh.source.c_str(), mesh.numElements(), mesh.numGaussPoints(),
-                material->name().c_str(), a.E, a.nu, a.tangent.c_str(), a.sigma0, a.strain,
-                a.steps, a.out.c_str());
+                material->name().c_str(), a.E, a.nu, a.tangent.c_str(), a.sigma0, a.strain, a.steps,
+                a.out.c_str());
   const auto t0 = std::chrono::steady_clock::now();
   auto onPoint = [&](const fem::Solver& s, const fem::StepReport* r, const fem::BiaxialPoint& p) {
     writer.writeStep(s, p.time,
@@ -131,8 +131,7 @@ int runBiaxialCommand(const BiaxialArgs& a) {
     if (demMaterial) {
       const auto& st = demMaterial->stats();
       extra = "  REVs active " + std::to_string(st.lastActive) + "/" +
-              std::to_string(mesh.numGaussPoints()) + "  REV-steps " +
-              std::to_string(st.revSteps);
+              std::to_string(mesh.numGaussPoints()) + "  REV-steps " + std::to_string(st.revSteps);
       if (p.stage == 1 && p.eps1 > 0) {
         const double eta = el * std::max(0.0, a.strain - p.eps1) / p.eps1;
         extra += "  ETA " + std::to_string(static_cast<long long>(eta)) + "s";
@@ -144,8 +143,8 @@ int runBiaxialCommand(const BiaxialArgs& a) {
     std::printf("[%-9s step %3d  lf %.4f] eps1 %.5f  q/sigma0 %+.6f  newton %d (res %.1e)%s  "
                 "%.2fs%s\n",
                 r->stage.c_str(), r->step, r->loadFactor, p.eps1, p.qOverSigma0, p.iterations,
-                r->residuals.back(), p.cuts ? ("  cuts " + std::to_string(p.cuts)).c_str() : "",
-                el, extra.c_str());
+                r->residuals.back(), p.cuts ? ("  cuts " + std::to_string(p.cuts)).c_str() : "", el,
+                extra.c_str());
     std::fflush(stdout);
   };
   fem::runBiaxial(mesh, *material, o, onPoint);

@@ -54,27 +54,31 @@ DemMaterial<ExecSpace>::DemMaterial(const std::vector<batch::RevState>& revs,
     const int base = baseSlot(static_cast<int>(g));
     batch_->load(base, revs[g]);
     if (numerical_)
-      for (int k = 1; k < layout_.stride(); ++k) batch_->load(base + k, revs[g]);
+      for (int k = 1; k < layout_.stride(); ++k)
+        batch_->load(base + k, revs[g]);
   }
   // Loaded states are checked for equilibrium once (a few check intervals each).
   batch_->advance(options.maxStepsPerRev);
   batch_->commit();
   // (b) the elastic tangent of the initial REVs, computed once and kept.
   std::vector<int> bases(points_);
-  for (std::size_t g = 0; g < points_; ++g) bases[g] = baseSlot(static_cast<int>(g));
+  for (std::size_t g = 0; g < points_; ++g)
+    bases[g] = baseSlot(static_cast<int>(g));
   initialTangents_ = batch::frozenTangent(*batch_, bases, options.frozen).tangent;
   committedF_.assign(points_, {1, 0, 0, 1});
   trialF_ = committedF_;
   std::ostringstream n;
   const auto& p = cfg.params;
-  n << "DEM REVs (" << cap << " discs, kappa " << p.kappa << ", mu " << p.mu << ", p* "
-    << p.pstar << ")";
+  n << "DEM REVs (" << cap << " discs, kappa " << p.kappa << ", mu " << p.mu << ", p* " << p.pstar
+    << ")";
   params_ = n.str();
 }
 
 template <class ExecSpace> DemMaterial<ExecSpace>::~DemMaterial() = default;
 
-template <class ExecSpace> std::string DemMaterial<ExecSpace>::name() const { return params_; }
+template <class ExecSpace> std::string DemMaterial<ExecSpace>::name() const {
+  return params_;
+}
 
 template <class ExecSpace>
 void DemMaterial<ExecSpace>::evaluate(const std::vector<double>& F, std::vector<double>& cauchy,
@@ -109,7 +113,8 @@ void DemMaterial<ExecSpace>::evaluate(const std::vector<double>& F, std::vector<
       rep = res.report;
     } else {
       std::vector<std::array<double, 4>> all(batch_->size(), {0, 0, 0, 0});
-      for (std::size_t g = 0; g < points_; ++g) all[baseSlot(static_cast<int>(g))] = h[g];
+      for (std::size_t g = 0; g < points_; ++g)
+        all[baseSlot(static_cast<int>(g))] = h[g];
       batch_->imposeIncrement(all);
       rep = batch_->advance(options_.maxStepsPerRev);
       if (rep.notConverged) {
@@ -125,7 +130,8 @@ void DemMaterial<ExecSpace>::evaluate(const std::vector<double>& F, std::vector<
       if (dCauchydF) {
         if (tangent == 2) {
           std::vector<int> bases(points_);
-          for (std::size_t g = 0; g < points_; ++g) bases[g] = baseSlot(static_cast<int>(g));
+          for (std::size_t g = 0; g < points_; ++g)
+            bases[g] = baseSlot(static_cast<int>(g));
           T = batch::frozenTangent(*batch_, bases, options_.frozen).tangent;
         } else {
           T = initialTangents_;
@@ -138,13 +144,15 @@ void DemMaterial<ExecSpace>::evaluate(const std::vector<double>& F, std::vector<
   cauchy.resize(4 * points_);
   for (std::size_t g = 0; g < points_; ++g) {
     const auto s = femCauchy(stress[g]);
-    for (int c = 0; c < 4; ++c) cauchy[4 * g + c] = s[c];
+    for (int c = 0; c < 4; ++c)
+      cauchy[4 * g + c] = s[c];
   }
   if (dCauchydF) {
     dCauchydF->resize(16 * points_);
     for (std::size_t g = 0; g < points_; ++g) {
       const auto C = femTangent(T[g]);
-      for (int k = 0; k < 16; ++k) (*dCauchydF)[16 * g + k] = C[k];
+      for (int k = 0; k < 16; ++k)
+        (*dCauchydF)[16 * g + k] = C[k];
     }
   }
   ++stats_.evaluations;

@@ -27,9 +27,9 @@ struct DemMaterialOptions {
 
 struct DemMaterialStats {
   std::int64_t evaluations = 0;
-  std::int64_t revSteps = 0;       // DEM steps summed over REVs (base and copies)
+  std::int64_t revSteps = 0; // DEM steps summed over REVs (base and copies)
   std::int64_t particleSteps = 0;
-  std::int64_t lastActive = 0;     // base REVs that moved in the last evaluation
+  std::int64_t lastActive = 0; // base REVs that moved in the last evaluation
   double seconds = 0;
 };
 

@@ -47,3 +47,11 @@ set_tests_properties("cli: rev tangent, three methods" PROPERTIES ENVIRONMENT
                      "OMP_PROC_BIND=false;OMP_WAIT_POLICY=passive")
 femxdem_cli_failure("tangent with an unknown method" "method"
   rev tangent --rev ${tmp}/no_such.h5 --method secant)
+
+# `femxdem run FILE.toml`: the file's table names the command.
+add_test(NAME "cli: femxdem run a TOML file" COMMAND femxdem run ${data}/prepare.toml)
+set_tests_properties("cli: femxdem run a TOML file" PROPERTIES
+                     PASS_REGULAR_EXPRESSION "30 discs.*mu 0.40.*wrote from_toml.h5"
+                     ENVIRONMENT "OMP_PROC_BIND=false;OMP_WAIT_POLICY=passive")
+femxdem_cli_failure("run: config with two commands" "exactly one command table"
+  run ${data}/two_commands.toml)

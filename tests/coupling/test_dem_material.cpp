@@ -1,0 +1,118 @@
+// The FEM x DEM material (coupling/DemMaterial): the FEM's view of a batch of REVs.
+#define DOCTEST_CONFIG_IMPLEMENT
+#include <doctest/doctest.h>
+
+#include "batch/RevPreparation.hpp"
+#include "coupling/DemMaterial.hpp"
+#include "fem/Biaxial.hpp"
+#include "fem/Mesh.hpp"
+
+#include <Kokkos_Core.hpp>
+
+#include <cmath>
+
+using namespace femxdem;
+using Exec = Kokkos::DefaultExecutionSpace;
+
+namespace {
+batch::RevState preparedRev(int n, std::uint64_t seed) {
+  auto loose = batch::generateLoosePacking(batch::RevParams{}, n, seed, 0.5);
+  typename batch::RevBatch<Exec>::Config cfg;
+  cfg.maxParticles = n;
+  batch::RevBatch<Exec> b(cfg);
+  b.load(0, loose);
+  batch::prepareIsotropic(b, 4000000);
+  auto s = b.extract(0);
+  s.prepared = true;
+  return s;
+}
+const batch::RevState& rev60() {
+  static const batch::RevState s = preparedRev(60, 3);
+  return s;
+}
+} // namespace
+
+TEST_CASE("at F = I the material is the prepared isotropic state, tension positive") {
+  coupling::DemMaterialOptions o;
+  o.numericalCopies = false;
+  coupling::DemMaterial<Exec> m({rev60(), rev60()}, o);
+  std::vector<double> F = {1, 0, 0, 1, 1, 0, 0, 1}, s, C;
+  m.evaluate(F, s, &C, 2);
+  // Preparation leaves sigma = sigma0 I within its stress tolerance 1e-4 sigma0.
+  for (int g = 0; g < 2; ++g) {
+    CHECK(s[4 * g + 0] == doctest::Approx(-1.0).epsilon(2e-4));
+    CHECK(s[4 * g + 3] == doctest::Approx(-1.0).epsilon(2e-4));
+    CHECK(std::abs(s[4 * g + 1]) < 2e-4);
+    CHECK(s[4 * g + 1] == s[4 * g + 2]); // symmetrised
+  }
+  // Compressing (F_yy < 1) must make sigma_yy more negative: d sigma_yy / d F_yy > 0.
+  CHECK(C[3 * 4 + 3] > 100);
+}
+
+TEST_CASE("stress of the material equals the REV advanced by hand; restore replays it") {
+  coupling::DemMaterialOptions o;
+  o.numericalCopies = false;
+  coupling::DemMaterial<Exec> m({rev60()}, o);
+  std::vector<double> F = {1.0002, 0, 0, 0.999}, s1, s2;
+  m.evaluate(F, s1, nullptr, 1);
+  typename batch::RevBatch<Exec>::Config cfg;
+  cfg.maxParticles = 60;
+  batch::RevBatch<Exec> b(cfg);
+  b.load(0, rev60());
+  b.advance(1000000);
+  b.imposeIncrement({{F[0] - 1.0, F[1], F[2], F[3] - 1.0}}); // h = F - F_committed, bit for bit
+  b.advance(20000000);
+  const auto ref = b.stresses()[0];
+  // Same REV, same path, same backend: identical up to the sign convention.
+  CHECK(s1[0] == -ref[0]);
+  CHECK(s1[3] == -ref[3]);
+  m.restore();
+  m.evaluate(F, s2, nullptr, 1);
+  CHECK(s2 == s1);
+}
+
+TEST_CASE("numerical and frozen tangents agree at small strain on an isotropic REV") {
+  coupling::DemMaterialOptions o;
+  coupling::DemMaterial<Exec> m({rev60()}, o);
+  std::vector<double> F = {1, 0, 0, 1 - 1e-5}, s, Cn, Cf;
+  m.evaluate(F, s, &Cn, 0);
+  m.restore();
+  m.evaluate(F, s, &Cf, 2);
+  double num = 0, den = 0;
+  for (int k = 0; k < 16; ++k)
+    num += (Cn[k] - Cf[k]) * (Cn[k] - Cf[k]), den += Cf[k] * Cf[k];
+  MESSAGE("|C_numerical - C_frozen| / |C_frozen| = " << std::sqrt(num / den));
+  // docs/tangents.md: 1.6e-3 on 100 discs at h = 1e-4; a 60-disc REV is noisier: 3%.
+  CHECK(std::sqrt(num / den) < 3e-2);
+}
+
+TEST_CASE("a coupled biaxial test on 2 elements hardens from the isotropic state") {
+  const auto mesh = fem::structuredRectangle(1, 2, 1.0, 2.0);
+  coupling::DemMaterialOptions o;
+  o.numericalCopies = false;
+  o.controls.inertialNumber = 1e-4;
+  std::vector<batch::RevState> revs(mesh.numGaussPoints(), rev60());
+  coupling::DemMaterial<Exec> m(revs, o);
+  fem::BiaxialOptions b;
+  b.sigma0 = 1.0;
+  b.strain = 1e-3;
+  b.steps = 2;
+  b.isotropicSteps = 1;
+  b.solver.tangent = 2; // frozen
+  b.solver.residualTol = 1e-3;
+  b.solver.incrementTol = 1e-7;
+  const auto points = fem::runBiaxial(mesh, m, b);
+  REQUIRE(points.size() >= 3);
+  CHECK(std::abs(points[1].qOverSigma0) < 1e-3); // the isotropic stage is in equilibrium
+  CHECK(points.back().eps1 == doctest::Approx(1e-3).epsilon(1e-6));
+  // 0.1% axial strain on a REV with E ~ 900 sigma0: q/sigma0 of order 0.5-1.5 (elastic).
+  CHECK(points.back().qOverSigma0 > 0.3);
+  CHECK(points.back().qOverSigma0 < 2.0);
+  CHECK(m.stats().revSteps > 0);
+}
+
+int main(int argc, char** argv) {
+  Kokkos::ScopeGuard kokkos(argc, argv);
+  doctest::Context context(argc, argv);
+  return context.run();
+}
