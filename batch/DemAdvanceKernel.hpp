@@ -194,6 +194,7 @@ template <class Exec, class Real> struct DemAdvanceKernel {
     const int n = v.numParticles(rev);
     const Real dt = v.timeStep(rev), servoGain = v.servoGain(rev);
     const int mask = v.stressMask(rev);
+    const bool relax = v.relaxAfter(rev) != 0;
     M2 F = load(v.cellF, rev);
     const M2 H0 = load(v.cellH0, rev), rate = load(v.rateF, rev), Fend = load(v.targetF, rev);
     const M2 target = load(v.targetStress, rev);
@@ -221,7 +222,7 @@ template <class Exec, class Real> struct DemAdvanceKernel {
       if (phase == 1 && --stepsLeft <= 0) {
         for (int c = 0; c < 4; ++c)
           if (!(mask & (1 << c))) F[c] = Fend[c]; // land exactly on the target
-        phase = 2;
+        phase = relax ? 2 : 0; // without relaxation: idle after this step (constant-rate runs)
       }
       const M2 H = F * H0, Hinv = H.inverse(), Hdot = Fdot * H0;
 
@@ -344,6 +345,7 @@ template <class Exec, class Real> struct DemAdvanceKernel {
         errors |= kDiverged;
         break;
       }
+      if (phase == 0) break; // deformation phase ended, no relaxation asked
       if (phase == 2 && taken % checkEvery == 0 && unbalanced < unbalancedTol) {
         bool ok = true;
         for (int c = 0; c < 4; ++c)

@@ -101,6 +101,7 @@ RevBatch<ExecSpace>::RevBatch(const Config& config, ExecSpace space)
   Kokkos::deep_copy(impl_->cur.cellF, H);
   Kokkos::deep_copy(impl_->cur.cellH0, H);
   Kokkos::deep_copy(impl_->cur.cellHBuild, H);
+  Kokkos::deep_copy(impl_->cur.relaxAfter, 1);
 }
 
 template <class ExecSpace> RevBatch<ExecSpace>::~RevBatch() = default;
@@ -214,6 +215,7 @@ template <class ExecSpace> void RevBatch<ExecSpace>::load(int rev, const RevStat
   setScalar(v.rebuildFlag, 1);
   setScalar(v.errorFlags, 0);
   setScalar(v.stressMask, 0);
+  setScalar(v.relaxAfter, 1);
   setScalar(v.unbalanced, -1.0); // unknown until the REV has been advanced
   impl_->particleCount[rev] = n;
   // Each REV steps with its own stable time step and servo, so that a REV in a batch
@@ -312,6 +314,7 @@ template <class ExecSpace> void RevBatch<ExecSpace>::impose(const std::vector<Re
   auto rate = downloadAll(v.rateF), targetF = downloadAll(v.targetF);
   auto targetS = downloadAll(v.targetStress);
   auto mask = downloadAll(v.stressMask);
+  auto relax = downloadAll(v.relaxAfter);
   auto left = downloadAll(v.stepsLeft), taken = downloadAll(v.stepsTaken);
   const double epsDot = strainRate();
   for (int r = 0; r < config_.numRevs; ++r) {
@@ -325,6 +328,7 @@ template <class ExecSpace> void RevBatch<ExecSpace>::impose(const std::vector<Re
     for (int c = 0; c < 4; ++c)
       if (!(l.stressMask & (1u << c))) largest = std::max(largest, std::abs(l.dF[c]));
     mask(r) = static_cast<int>(l.stressMask & 15u);
+    relax(r) = l.relax ? 1 : 0;
     taken(r) = 0;
     if (impl_->particleCount[r] == 0) { // empty slot of the batch
       phase(r) = 0;
@@ -345,6 +349,7 @@ template <class ExecSpace> void RevBatch<ExecSpace>::impose(const std::vector<Re
   Kokkos::deep_copy(v.phase, phase), Kokkos::deep_copy(v.rateF, rate);
   Kokkos::deep_copy(v.targetF, targetF), Kokkos::deep_copy(v.targetStress, targetS);
   Kokkos::deep_copy(v.stressMask, mask), Kokkos::deep_copy(v.stepsLeft, left);
+  Kokkos::deep_copy(v.relaxAfter, relax);
   Kokkos::deep_copy(v.stepsTaken, taken);
 }
 

@@ -26,10 +26,16 @@ public:
 // displacement-gradient increment (row-major xx, xy, yx, yy) either a strain increment
 // dF[c] (applied at the quasi-static rate, then held) or, if bit c of stressMask is set, a
 // target Love-Weber stress (compression positive) held by the servo.
+// relax = false: the REV goes idle as soon as its deformation phase ends, keeping its
+// velocities, instead of relaxing to equilibrium; successive such increments make one
+// continuous constant-rate loading (the biaxial test, batch/BiaxialTest.hpp). An increment
+// without strain-controlled part (dF = 0 off the mask) has no deformation phase and relaxes
+// whatever the flag.
 struct RevLoading {
   std::array<double, 4> dF{0, 0, 0, 0};
   unsigned stressMask = 0;
   std::array<double, 4> stressTarget{0, 0, 0, 0};
+  bool relax = true;
 };
 
 struct RevSummary {
