@@ -7,4 +7,5 @@ namespace femxdem::apps {
 void addRevCommands(CLI::App& root);
 void addFemCommands(CLI::App& root);
 void addBenchCommands(CLI::App& root);
+void addDemCommands(CLI::App& root);
 } // namespace femxdem::apps

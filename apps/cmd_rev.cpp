@@ -1,5 +1,6 @@
 // `femxdem rev ...`: make, load, deform and inspect single REVs.
 #include "apps/Commands.hpp"
+#include "apps/DemOptions.hpp"
 #include "apps/KokkosSession.hpp"
 #include "batch/RevBatch.hpp"
 #include "batch/RevPreparation.hpp"
@@ -18,35 +19,6 @@ namespace {
 
 using Exec = Kokkos::DefaultExecutionSpace;
 using Batch = batch::RevBatch<Exec>;
-
-struct DemOptions {
-  batch::DemControls controls;
-  int threads = 0;
-  long long maxSteps = 20000000;
-};
-
-void addDemOptions(CLI::App* cmd, DemOptions& o) {
-  auto& c = o.controls;
-  cmd->add_option("--dt-factor", c.dtFactor, "time step / sqrt(m_min/k)")->capture_default_str();
-  cmd->add_option("--damping", c.localDamping, "Cundall local damping coefficient in [0,1)")
-      ->capture_default_str();
-  cmd->add_option("--inertial", c.inertialNumber,
-                  "inertial number I = eps_dot a sqrt(rho/sigma0) of imposed increments")
-      ->capture_default_str();
-  cmd->add_option("--tol-unbalanced", c.unbalancedTol, "equilibrium: mean |net force| / mean |f_n|")
-      ->capture_default_str();
-  cmd->add_option("--tol-stress", c.stressTol, "equilibrium: |sigma - target| / sigma0")
-      ->capture_default_str();
-  cmd->add_option("--skin", c.skin, "Verlet skin / mean diameter")->capture_default_str();
-  cmd->add_option("--max-steps", o.maxSteps, "DEM steps allowed per stage and REV")
-      ->capture_default_str();
-  cmd->add_option("--threads", o.threads, "OpenMP threads (0: Kokkos default)");
-}
-
-void checkFinite(const char* name, double v) {
-  if (!std::isfinite(v))
-    throw std::invalid_argument(std::string(name) + " must be a finite number");
-}
 
 void printSummary(const batch::RevSummary& s, const batch::RevParams& p, const char* title) {
   std::printf("%s\n", title);
@@ -211,17 +183,6 @@ void runInfo(const InfoOptions& o) {
   auto s = batch::readRevState(o.rev);
   auto sum = batch::summarize(s);
   printSummary(sum, s.params, (o.rev + ":").c_str());
-}
-
-template <class F> std::function<void()> guarded(F f) {
-  return [f]() {
-    try {
-      f();
-    } catch (const std::exception& e) {
-      std::fprintf(stderr, "femxdem: error: %s\n", e.what());
-      throw CLI::RuntimeError(1);
-    }
-  };
 }
 
 } // namespace

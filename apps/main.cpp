@@ -14,6 +14,7 @@ int main(int argc, char** argv) {
   app.set_config("--config", "", "TOML file with any of the options (sections per subcommand)");
   femxdem::apps::addRevCommands(app);
   femxdem::apps::addFemCommands(app);
+  femxdem::apps::addDemCommands(app);
   femxdem::apps::addBenchCommands(app);
   try {
     app.parse(argc, argv);

@@ -1,0 +1,292 @@
+// `femxdem dem ...`: pure-DEM laboratory tests on one REV (paper §3, Fig. 3, 4):
+// `dem biaxial` runs a biaxial compression or extension, `dem mohr-coulomb` fits the
+// Mohr-Coulomb criterion to a compression and an extension curve.
+#include "apps/Commands.hpp"
+#include "apps/DemOptions.hpp"
+#include "apps/KokkosSession.hpp"
+#include "batch/BiaxialTest.hpp"
+#include "batch/RevStateFile.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <map>
+#include <memory>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <unistd.h>
+#include <vector>
+
+#ifndef FEMXDEM_SCRIPTS_DIR
+#define FEMXDEM_SCRIPTS_DIR "scripts"
+#endif
+
+namespace femxdem::apps {
+namespace {
+
+using Exec = Kokkos::DefaultExecutionSpace;
+
+// The first six columns are those of issue 3, in its order; the others follow.
+constexpr const char* kCsvHeader =
+    "eps1,q_over_sigma0,eps_v,coordination,cohesive_fraction,inertial_number,"
+    "sigma_xx_over_sigma0,sigma_yy_over_sigma0,sigma_xy_over_sigma0,sigma1_over_sigma0,"
+    "sigma2_over_sigma0,contacts,cohesive_contacts,tensile_contacts,steps";
+
+struct BiaxialCliOptions {
+  std::string rev, mode = "compression", csv, out;
+  double strain = 0.05, pointEvery = 1e-4;
+  bool freeShear = false;
+  DemOptions dem;
+};
+
+void runBiaxialCli(const BiaxialCliOptions& o) {
+  checkFinite("--strain", o.strain);
+  checkFinite("--point-every", o.pointEvery);
+  batch::BiaxialOptions b;
+  if (o.mode == "compression")
+    b.mode = batch::BiaxialMode::Compression;
+  else if (o.mode == "extension")
+    b.mode = batch::BiaxialMode::Extension;
+  else
+    throw std::runtime_error("--mode must be compression or extension, not '" + o.mode + "'");
+  b.strain = o.strain;
+  b.pointEvery = o.pointEvery;
+  b.freeShear = o.freeShear;
+  KokkosSession kokkos(o.dem.threads);
+  const auto state = batch::readRevState(o.rev);
+  if (!state.prepared)
+    throw std::runtime_error(o.rev + " is not a prepared REV (attribute prepared = 0); make one "
+                                     "with `femxdem rev prepare`");
+  std::ofstream csv(o.csv);
+  if (!csv) throw std::runtime_error("cannot write --csv file '" + o.csv + "'");
+  csv << kCsvHeader << "\n";
+  std::printf("femxdem dem biaxial: %s of %s (%d discs) to |eps1| = %g, sigma_xx held at "
+              "sigma0 = %g, shear %s, inertial number %.1e, damping %.2f, backend %s\n",
+              o.mode.c_str(), o.rev.c_str(), state.numParticles(), o.strain, state.params.sigma0,
+              o.freeShear ? "free (sigma_xy = 0)" : "fixed (F_xy = F_yx = 0)",
+              o.dem.controls.inertialNumber, o.dem.controls.localDamping, Exec::name());
+  const bool tty = isatty(fileno(stderr));
+  const int every = std::max(1, static_cast<int>(std::lround(0.1 * o.strain / o.pointEvery)));
+  int count = 0;
+  auto onPoint = [&](const batch::BiaxialPoint& p) {
+    char line[512];
+    std::snprintf(line, sizeof line,
+                  "%.8g,%.8g,%.8g,%.6g,%.6g,%.4g,%.8g,%.8g,%.8g,%.8g,%.8g,%d,%d,%d,%lld\n", p.eps1,
+                  p.q, p.epsV, p.coordination, p.cohesiveFraction, p.inertialNumber, p.stress[0],
+                  p.stress[3], 0.5 * (p.stress[1] + p.stress[2]), p.sigma1, p.sigma2, p.contacts,
+                  p.cohesiveContacts, p.tensileContacts, static_cast<long long>(p.steps));
+    csv << line;
+    if (tty || count % every == 0)
+      std::fprintf(stderr,
+                   "%s  eps1 %+.4f  q/sigma0 %.4f  eps_v %+.5f  z %.3f  cohesive %.3f  "
+                   "sigma_xx/sigma0 %.4f  I %.1e%s",
+                   tty ? "\r" : "", p.eps1, p.q, p.epsV, p.coordination, p.cohesiveFraction,
+                   p.stress[0], p.inertialNumber, tty ? "" : "\n");
+    ++count;
+  };
+  const auto res = batch::runBiaxial<Exec>(state, b, o.dem.controls, onPoint);
+  if (tty) std::fprintf(stderr, "\n");
+  csv.close();
+  if (!csv) throw std::runtime_error("writing --csv file '" + o.csv + "' failed");
+  auto final = res.final;
+  batch::writeRevState(o.out, final);
+  std::printf("  %d points, %lld DEM steps, %.1f s (%.3g s per million particle-steps)\n",
+              res.points, static_cast<long long>(res.steps), res.seconds,
+              res.particleSteps > 0 ? 1e6 * res.seconds / res.particleSteps : 0.0);
+  std::printf("  peak q/sigma0 %.4f at eps1 = %.4f\n", res.peakQ, res.peakEps1);
+  std::printf("  lateral stress control: max |sigma_xx - sigma0| / sigma0 = %.2e\n",
+              res.maxLateralError);
+  if (res.tension)
+    std::printf("  TENSION: the minor principal stress went below zero from eps1 = %.4f "
+                "(min sigma2/sigma0 = %.4f, up to %d contacts with f_n < 0)\n",
+                res.tensionEps1, res.minSigma2, res.maxTensileContacts);
+  else
+    std::printf("  no tension: min sigma2/sigma0 = %.4f (up to %d contacts with f_n < 0)\n",
+                res.minSigma2, res.maxTensileContacts);
+  std::printf("wrote %s and %s\n", o.csv.c_str(), o.out.c_str());
+  if (res.end != batch::BiaxialEnd::Completed) {
+    std::ostringstream m;
+    m << res.message << ". The test is incomplete: " << o.csv << " holds the " << res.points
+      << " points up to there and " << o.out << " the last state";
+    throw std::runtime_error(m.str());
+  }
+}
+
+// A curve written by `dem biaxial`: columns by header name.
+struct Curve {
+  std::vector<double> eps1, s1, s2;
+};
+
+Curve readCurve(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error("cannot open curve file '" + path + "'");
+  std::string line;
+  if (!std::getline(in, line)) throw std::runtime_error(path + " is empty");
+  std::map<std::string, int> col;
+  {
+    std::istringstream h(line);
+    std::string name;
+    for (int k = 0; std::getline(h, name, ','); ++k)
+      col[name] = k;
+  }
+  for (const char* need : {"eps1", "sigma1_over_sigma0", "sigma2_over_sigma0"})
+    if (!col.count(need))
+      throw std::runtime_error(path + ": no column '" + need +
+                               "'; expected a curve written by `femxdem dem biaxial`");
+  Curve c;
+  int lineNo = 1;
+  while (std::getline(in, line)) {
+    ++lineNo;
+    if (line.empty()) continue;
+    std::vector<double> v;
+    std::istringstream ls(line);
+    std::string cell;
+    while (std::getline(ls, cell, ',')) {
+      char* end = nullptr;
+      const double x = std::strtod(cell.c_str(), &end);
+      if (end == cell.c_str() || !std::isfinite(x))
+        throw std::runtime_error(path + ":" + std::to_string(lineNo) + ": '" + cell +
+                                 "' is not a finite number");
+      v.push_back(x);
+    }
+    if (v.size() < col.size())
+      throw std::runtime_error(path + ":" + std::to_string(lineNo) + ": too few columns");
+    c.eps1.push_back(v[col["eps1"]]);
+    c.s1.push_back(v[col["sigma1_over_sigma0"]]);
+    c.s2.push_back(v[col["sigma2_over_sigma0"]]);
+  }
+  if (c.eps1.size() < 2) throw std::runtime_error(path + ": fewer than two curve points");
+  return c;
+}
+
+struct Circle {
+  double s1 = 0, s3 = 0, eps1 = 0;
+};
+
+Circle peakCircle(const Curve& c) {
+  std::size_t k = 0;
+  for (std::size_t i = 1; i < c.eps1.size(); ++i)
+    if (c.s1[i] - c.s2[i] > c.s1[k] - c.s2[k]) k = i;
+  return {c.s1[k], c.s2[k], c.eps1[k]};
+}
+
+// Mean principal stresses over the plateau |eps1| > largeStrain.
+Circle plateauCircle(const Curve& c, double largeStrain, const std::string& path) {
+  Circle out;
+  int n = 0;
+  for (std::size_t i = 0; i < c.eps1.size(); ++i)
+    if (std::abs(c.eps1[i]) > largeStrain) out.s1 += c.s1[i], out.s3 += c.s2[i], ++n;
+  if (n < 1) {
+    std::ostringstream m;
+    m << path << " does not reach |eps1| > " << largeStrain
+      << " (the large-strain state of the paper's Fig. 4b); run the test further (--strain)";
+    throw std::runtime_error(m.str());
+  }
+  out.s1 /= n, out.s3 /= n, out.eps1 = largeStrain;
+  return out;
+}
+
+struct MohrCliOptions {
+  std::string compression, extension, circles, png;
+  double largeStrain = 0.04;
+};
+
+void runMohr(const MohrCliOptions& o) {
+  checkFinite("--large-strain", o.largeStrain);
+  const Curve c = readCurve(o.compression), e = readCurve(o.extension);
+  const Circle cp = peakCircle(c), ep = peakCircle(e);
+  const Circle cl = plateauCircle(c, o.largeStrain, o.compression);
+  const Circle el = plateauCircle(e, o.largeStrain, o.extension);
+  const auto peak = batch::mohrCoulombFit(cp.s1, cp.s3, ep.s1, ep.s3);
+  const auto large = batch::mohrCoulombFit(cl.s1, cl.s3, el.s1, el.s3);
+  std::printf("femxdem dem mohr-coulomb: compression %s, extension %s\n", o.compression.c_str(),
+              o.extension.c_str());
+  std::printf("  circle I   (compression peak, eps1 %+.4f): sigma1/sigma0 %.4f sigma3/sigma0 %.4f\n",
+              cp.eps1, cp.s1, cp.s3);
+  std::printf("  circle II  (extension peak,   eps1 %+.4f): sigma1/sigma0 %.4f sigma3/sigma0 %.4f\n",
+              ep.eps1, ep.s1, ep.s3);
+  std::printf("  circle III (compression, mean over |eps1| > %g): sigma1/sigma0 %.4f sigma3/sigma0 "
+              "%.4f\n",
+              o.largeStrain, cl.s1, cl.s3);
+  std::printf("  circle IV  (extension,   mean over |eps1| > %g): sigma1/sigma0 %.4f sigma3/sigma0 "
+              "%.4f\n",
+              o.largeStrain, el.s1, el.s3);
+  auto line = [](const char* what, const batch::MohrCoulomb& m) {
+    if (m.valid)
+      std::printf("  %s phi = %.2f deg  C/sigma0 = %.4f\n", what, m.phiDegrees, m.cohesion);
+    else
+      std::printf("  %s no common tangent (circles nested or concentric)\n", what);
+  };
+  line("peak        (I, II):  ", peak);
+  line("large strain (III, IV):", large);
+  if (!peak.valid || !large.valid)
+    throw std::runtime_error("no Mohr-Coulomb line touches both circles");
+  if (!o.circles.empty() || !o.png.empty()) {
+    const std::string path = o.circles.empty() ? o.png + ".circles.csv" : o.circles;
+    std::ofstream out(path);
+    out << "circle,state,sigma1_over_sigma0,sigma3_over_sigma0,phi_deg,c_over_sigma0\n";
+    out << "I,peak," << cp.s1 << "," << cp.s3 << "," << peak.phiDegrees << "," << peak.cohesion
+        << "\n";
+    out << "II,peak," << ep.s1 << "," << ep.s3 << "," << peak.phiDegrees << "," << peak.cohesion
+        << "\n";
+    out << "III,large," << cl.s1 << "," << cl.s3 << "," << large.phiDegrees << ","
+        << large.cohesion << "\n";
+    out << "IV,large," << el.s1 << "," << el.s3 << "," << large.phiDegrees << ","
+        << large.cohesion << "\n";
+    out.close();
+    if (!out) throw std::runtime_error("writing '" + path + "' failed");
+    std::printf("wrote %s\n", path.c_str());
+    if (!o.png.empty()) {
+      // The figure is drawn by the project's matplotlib script (docs/biaxial.md).
+      const char* py = std::getenv("FEMXDEM_PYTHON");
+      const std::string cmd = std::string(py ? py : "/usr/bin/python3") + " '" +
+                              FEMXDEM_SCRIPTS_DIR + "/plot_mohr.py' '" + path + "' '" + o.png +
+                              "'";
+      if (std::system(cmd.c_str()) != 0)
+        throw std::runtime_error("drawing " + o.png + " failed: `" + cmd +
+                                 "` (needs python3 with matplotlib; set FEMXDEM_PYTHON)");
+      std::printf("wrote %s\n", o.png.c_str());
+    }
+  }
+}
+
+} // namespace
+
+void addDemCommands(CLI::App& root) {
+  auto* dem = root.add_subcommand("dem", "pure-DEM laboratory tests on one REV");
+  dem->require_subcommand(1);
+
+  auto bo = std::make_shared<BiaxialCliOptions>();
+  auto* b = dem->add_subcommand("biaxial",
+                                "biaxial compression/extension at constant lateral stress sigma0 "
+                                "(paper Fig. 3a)");
+  b->add_option("--rev", bo->rev, "prepared REV file (rev prepare)")->required();
+  b->add_option("--mode", bo->mode, "compression or extension")->capture_default_str();
+  b->add_option("--strain", bo->strain, "final |eps1| (nominal, 1 - F_yy)")->capture_default_str();
+  b->add_option("--point-every", bo->pointEvery, "|eps1| between curve points")
+      ->capture_default_str();
+  b->add_flag("--free-shear", bo->freeShear,
+              "hold sigma_xy = 0 through F_xy instead of a rectangular cell");
+  b->add_option("--csv", bo->csv, "curve to write")->required();
+  b->add_option("--out", bo->out, "final REV state to write (HDF5)")->required();
+  addDemOptions(b, bo->dem);
+  b->callback(guarded([bo]() { runBiaxialCli(*bo); }));
+
+  auto mo = std::make_shared<MohrCliOptions>();
+  auto* m = dem->add_subcommand("mohr-coulomb",
+                                "phi and C/sigma0 at peak and at large strain from a compression "
+                                "and an extension curve (paper Fig. 4)");
+  m->add_option("--compression", mo->compression, "curve of dem biaxial --mode compression")
+      ->required();
+  m->add_option("--extension", mo->extension, "curve of dem biaxial --mode extension")->required();
+  m->add_option("--large-strain", mo->largeStrain, "plateau: points with |eps1| above this")
+      ->capture_default_str();
+  m->add_option("--circles", mo->circles, "CSV of the four Mohr circles and the fits");
+  m->add_option("--png", mo->png, "Mohr-circle figure (drawn by scripts/plot_mohr.py)");
+  m->callback(guarded([mo]() { runMohr(*mo); }));
+}
+
+} // namespace femxdem::apps
