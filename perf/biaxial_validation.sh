@@ -1,0 +1,35 @@
+#!/usr/bin/env bash
+# Pure-DEM biaxial validation runs of docs/validation.md ("Pure-DEM biaxial tests"), one at a
+# time (shared cores). Usage: perf/biaxial_validation.sh FEMXDEM OUTDIR [stage...]
+# Stages: seeds (400 discs, seeds 1-5, compression + extension to 6%), rate (seed 1 at 10x
+# slower and 10x faster), size (1600 and 6400 discs), scaling (short runs for time/particle-step).
+set -euo pipefail
+exe=$(realpath "$1"); out=$2; shift 2
+mkdir -p "$out"; cd "$out"
+export OMP_PROC_BIND=false
+run() { echo "+ $*" >&2; /usr/bin/time -f "wall %e s" "$exe" "$@" --threads 1; }
+prep() { [ -f "$2" ] || run rev prepare --particles "$1" --seed "$3" --out "$2" > "${2%.h5}.log" 2>&1; }
+for stage in "${@:-seeds rate size scaling}"; do
+case $stage in
+seeds)
+  for s in 1 2 3 4 5; do
+    prep 400 p400_s$s.h5 $s
+    for m in compression extension; do
+      [ -f c400_s${s}_$m.csv ] || run dem biaxial --rev p400_s$s.h5 --mode $m --strain 0.06 \
+        --csv c400_s${s}_$m.csv --out f400_s${s}_$m.h5 > c400_s${s}_$m.log 2>&1
+    done
+  done ;;
+rate)
+  run dem biaxial --rev p400_s1.h5 --mode compression --strain 0.06 --inertial 1e-4 \
+    --csv rate400_fast.csv --out rate400_fast.h5 > rate400_fast.log 2>&1
+  run dem biaxial --rev p400_s1.h5 --mode compression --strain 0.015 --inertial 1e-6 \
+    --point-every 2e-4 --csv rate400_slow.csv --out rate400_slow.h5 > rate400_slow.log 2>&1 ;;
+size)
+  prep 1600 p1600_s1.h5 1
+  run dem biaxial --rev p1600_s1.h5 --mode compression --strain 0.05 \
+    --csv c1600_s1.csv --out f1600_s1.h5 > c1600_s1.log 2>&1
+  prep 6400 p6400_s1.h5 1
+  run dem biaxial --rev p6400_s1.h5 --mode compression --strain 0.05 --inertial 1e-4 \
+    --csv c6400_s1_I1e-4.csv --out f6400_s1_I1e-4.h5 > c6400_s1.log 2>&1 ;;
+esac
+done
