@@ -55,6 +55,7 @@ void runBiaxialCli(const BiaxialCliOptions& o) {
   b.strain = o.strain;
   b.pointEvery = o.pointEvery;
   b.freeShear = o.freeShear;
+  batch::validateBiaxialOptions(b);
   KokkosSession kokkos(o.dem.threads);
   const auto state = batch::readRevState(o.rev);
   if (!state.prepared)

@@ -72,17 +72,22 @@ MohrCoulomb mohrCoulombFit(double s1a, double s3a, double s1b, double s3b) {
   return mc;
 }
 
-template <class ExecSpace>
-BiaxialResult runBiaxial(const RevState& start, const BiaxialOptions& o, const DemControls& ctl,
-                         const std::function<void(const BiaxialPoint&)>& onPoint,
-                         ExecSpace space) {
+void validateBiaxialOptions(const BiaxialOptions& o) {
   if (!(o.strain > 0 && o.strain < 0.9))
     throw RevBatchError("biaxial: --strain must be in (0, 0.9): |eps1| = 1 - F_yy is the "
                         "nominal axial strain");
   if (!(o.pointEvery > 0 && o.pointEvery <= o.strain))
-    throw RevBatchError("biaxial: the strain between curve points must be in (0, strain]");
+    throw RevBatchError("biaxial: --point-every (strain between curve points) must be in "
+                        "(0, strain]");
   if (!(o.lostControl > 0) || !std::isfinite(o.lostControl))
     throw RevBatchError("biaxial: the lost-control threshold must be a positive fraction");
+}
+
+template <class ExecSpace>
+BiaxialResult runBiaxial(const RevState& start, const BiaxialOptions& o, const DemControls& ctl,
+                         const std::function<void(const BiaxialPoint&)>& onPoint,
+                         ExecSpace space) {
+  validateBiaxialOptions(o);
   if (start.numParticles() < 16) throw RevBatchError("biaxial: the REV has fewer than 16 discs");
   const RevParams& p = start.params;
   typename RevBatch<ExecSpace>::Config cfg;

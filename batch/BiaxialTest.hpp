@@ -68,6 +68,9 @@ struct BiaxialResult {
   RevState final;         // last good state (the one of the last point)
 };
 
+// Throws RevBatchError naming the option when one is out of range.
+void validateBiaxialOptions(const BiaxialOptions& options);
+
 // Runs the test from a prepared REV state. Invalid options throw RevBatchError before any
 // work; a test stopped by the sample (degenerate cell, lost control, DEM error) returns
 // with `end` and `message` set and every reported point finite.

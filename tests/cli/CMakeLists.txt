@@ -32,3 +32,23 @@ add_test(NAME "cli: prepare from CSV, info, deform"
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/csv_chain.sh ${exe} ${data}/square_lattice.csv ${tmp})
 set_tests_properties("cli: prepare from CSV, info, deform" PROPERTIES ENVIRONMENT
                      "OMP_PROC_BIND=false")
+
+# dem biaxial / dem mohr-coulomb (issue 3).
+femxdem_cli_failure("biaxial: unknown mode" "--mode must be compression or extension"
+  dem biaxial --rev ${tmp}/no_such.h5 --mode shear --csv ${tmp}/x.csv --out ${tmp}/x.h5)
+femxdem_cli_failure("biaxial: strain out of range" "--strain must be in \\(0, 0.9\\)"
+  dem biaxial --rev ${tmp}/no_such.h5 --strain 1.5 --csv ${tmp}/x.csv --out ${tmp}/x.h5)
+femxdem_cli_failure("biaxial: NaN strain" "--strain must be a finite number"
+  dem biaxial --rev ${tmp}/no_such.h5 --strain nan --csv ${tmp}/x.csv --out ${tmp}/x.h5)
+femxdem_cli_failure("biaxial: missing REV file" "does not exist"
+  dem biaxial --rev ${tmp}/no_such.h5 --csv ${tmp}/x.csv --out ${tmp}/x.h5)
+femxdem_cli_failure("mohr-coulomb: missing curve" "cannot open curve file"
+  dem mohr-coulomb --compression ${tmp}/no_such.csv --extension ${data}/short_curve.csv)
+femxdem_cli_failure("mohr-coulomb: not a biaxial curve" "no column 'eps1'"
+  dem mohr-coulomb --compression ${data}/overlapping.csv --extension ${data}/short_curve.csv)
+femxdem_cli_failure("mohr-coulomb: no large-strain plateau" "does not reach"
+  dem mohr-coulomb --compression ${data}/short_curve.csv --extension ${data}/short_curve.csv)
+add_test(NAME "cli: dem biaxial chain, beyond capacity, mohr-coulomb refusal"
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/dem_chain.sh ${exe} ${tmp})
+set_tests_properties("cli: dem biaxial chain, beyond capacity, mohr-coulomb refusal"
+                     PROPERTIES ENVIRONMENT "OMP_PROC_BIND=false")

@@ -1,0 +1,26 @@
+#!/usr/bin/env bash
+# dem_chain.sh FEMXDEM TMPDIR: a small REV through `dem biaxial` (CSV columns of issue 3,
+# finite values), a test asked beyond what the sample can do (clear message, exit != 0, the
+# points before the stop finite), and `dem mohr-coulomb` refusing curves without a plateau.
+set -u
+exe=$1; tmp=$2/dem_chain; mkdir -p "$tmp"; cd "$tmp" || exit 1
+fail() { echo "FAIL: $*"; exit 1; }
+"$exe" rev prepare --particles 64 --seed 3 --out rev.h5 --threads 1 > prep.log 2>&1 || fail "prepare: $(cat prep.log)"
+"$exe" dem biaxial --rev rev.h5 --mode compression --strain 0.003 --point-every 5e-4 \
+  --inertial 1e-4 --csv c.csv --out c.h5 --threads 1 > c.log 2>&1 || fail "compression: $(cat c.log)"
+head -1 c.csv | grep -q '^eps1,q_over_sigma0,eps_v,coordination,cohesive_fraction,inertial_number' \
+  || fail "CSV header: $(head -1 c.csv)"
+[ "$(wc -l < c.csv)" -eq 8 ] || fail "expected 7 points in c.csv"
+grep -qi nan c.csv && fail "NaN in c.csv"
+grep -q "peak q/sigma0" c.log || fail "no peak line: $(cat c.log)"
+"$exe" dem biaxial --rev rev.h5 --mode extension --strain 0.003 --point-every 5e-4 \
+  --inertial 1e-4 --csv e.csv --out e.h5 --threads 1 > e.log 2>&1 || fail "extension: $(cat e.log)"
+# Beyond what the sample can do: compressed until the cell would be too thin, or the lateral
+# stress is lost on the way; either way a message, a non-zero exit and finite points.
+"$exe" dem biaxial --rev rev.h5 --mode compression --strain 0.85 --point-every 0.01 \
+  --inertial 1e-3 --csv big.csv --out big.h5 --threads 1 > big.log 2>&1 && fail "expected failure"
+grep -Eq "stopped at eps1 = .*test is incomplete" big.log || fail "message: $(cat big.log)"
+grep -qi nan big.csv && fail "NaN in big.csv"
+out=$("$exe" dem mohr-coulomb --compression c.csv --extension e.csv 2>&1) && fail "mohr-coulomb accepted curves without plateau"
+grep -q "does not reach |eps1| > 0.04" <<<"$out" || fail "mohr-coulomb message: $out"
+echo "ok"
