@@ -2,14 +2,15 @@
 # Pure-DEM biaxial validation runs of docs/validation.md ("Pure-DEM biaxial tests"), one at a
 # time (shared cores). Usage: perf/biaxial_validation.sh FEMXDEM OUTDIR [stage...]
 # Stages: seeds (400 discs, seeds 1-5, compression + extension to 6%), rate (seed 1 at 10x
-# slower and 10x faster), size (1600 and 6400 discs), scaling (short runs for time/particle-step).
+# slower and 10x faster), size (1600 to 5%, 6400 discs to 3%). Each run's log has its
+# time per particle-step (scaling table).
 set -euo pipefail
 exe=$(realpath "$1"); out=$2; shift 2
 mkdir -p "$out"; cd "$out"
 export OMP_PROC_BIND=false
 run() { echo "+ $*" >&2; /usr/bin/time -f "wall %e s" "$exe" "$@" --threads 1; }
 prep() { [ -f "$2" ] || run rev prepare --particles "$1" --seed "$3" --out "$2" > "${2%.h5}.log" 2>&1; }
-for stage in "${@:-seeds rate size scaling}"; do
+for stage in ${@:-seeds size rate}; do
 case $stage in
 seeds)
   for s in 1 2 3 4 5; do
@@ -26,10 +27,10 @@ rate)
     --point-every 2e-4 --csv rate400_slow.csv --out rate400_slow.h5 > rate400_slow.log 2>&1 ;;
 size)
   prep 1600 p1600_s1.h5 1
-  run dem biaxial --rev p1600_s1.h5 --mode compression --strain 0.05 \
+  [ -f c1600_s1.csv ] || run dem biaxial --rev p1600_s1.h5 --mode compression --strain 0.05 \
     --csv c1600_s1.csv --out f1600_s1.h5 > c1600_s1.log 2>&1
   prep 6400 p6400_s1.h5 1
-  run dem biaxial --rev p6400_s1.h5 --mode compression --strain 0.05 --inertial 1e-4 \
-    --csv c6400_s1_I1e-4.csv --out f6400_s1_I1e-4.h5 > c6400_s1.log 2>&1 ;;
+  [ -f c6400_s1.csv ] || run dem biaxial --rev p6400_s1.h5 --mode compression --strain 0.03 \
+    --point-every 2e-4 --csv c6400_s1.csv --out f6400_s1.h5 > c6400_s1.log 2>&1 ;;
 esac
 done
