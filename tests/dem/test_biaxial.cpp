@@ -153,7 +153,7 @@ TEST_CASE("Mohr-Coulomb fit: two circles of a known criterion give it back") {
   CHECK(pr[0] - pr[1] == doctest::Approx(std::sqrt(2.0)));
 }
 
-TEST_CASE("a cohesionless sample (p* = 0) shows no cohesion intercept; p* = 1 does") {
+TEST_CASE("a cohesionless sample (p* = 0) shows no cohesion intercept, p* = 1 does") {
   // Peaks of compression and extension on two small packings each, averaged per test.
   auto intercept = [](double pstar) {
     double s1c = 0, s3c = 0, s1e = 0, s3e = 0;
