@@ -205,10 +205,12 @@ void runMohr(const MohrCliOptions& o) {
   const auto large = batch::mohrCoulombFit(cl.s1, cl.s3, el.s1, el.s3);
   std::printf("femxdem dem mohr-coulomb: compression %s, extension %s\n", o.compression.c_str(),
               o.extension.c_str());
-  std::printf("  circle I   (compression peak, eps1 %+.4f): sigma1/sigma0 %.4f sigma3/sigma0 %.4f\n",
-              cp.eps1, cp.s1, cp.s3);
-  std::printf("  circle II  (extension peak,   eps1 %+.4f): sigma1/sigma0 %.4f sigma3/sigma0 %.4f\n",
-              ep.eps1, ep.s1, ep.s3);
+  std::printf(
+      "  circle I   (compression peak, eps1 %+.4f): sigma1/sigma0 %.4f sigma3/sigma0 %.4f\n",
+      cp.eps1, cp.s1, cp.s3);
+  std::printf(
+      "  circle II  (extension peak,   eps1 %+.4f): sigma1/sigma0 %.4f sigma3/sigma0 %.4f\n",
+      ep.eps1, ep.s1, ep.s3);
   std::printf("  circle III (compression, mean over |eps1| > %g): sigma1/sigma0 %.4f sigma3/sigma0 "
               "%.4f\n",
               o.largeStrain, cl.s1, cl.s3);
@@ -233,10 +235,10 @@ void runMohr(const MohrCliOptions& o) {
         << "\n";
     out << "II,peak," << ep.s1 << "," << ep.s3 << "," << peak.phiDegrees << "," << peak.cohesion
         << "\n";
-    out << "III,large," << cl.s1 << "," << cl.s3 << "," << large.phiDegrees << ","
-        << large.cohesion << "\n";
-    out << "IV,large," << el.s1 << "," << el.s3 << "," << large.phiDegrees << ","
-        << large.cohesion << "\n";
+    out << "III,large," << cl.s1 << "," << cl.s3 << "," << large.phiDegrees << "," << large.cohesion
+        << "\n";
+    out << "IV,large," << el.s1 << "," << el.s3 << "," << large.phiDegrees << "," << large.cohesion
+        << "\n";
     out.close();
     if (!out) throw std::runtime_error("writing '" + path + "' failed");
     std::printf("wrote %s\n", path.c_str());
@@ -244,8 +246,7 @@ void runMohr(const MohrCliOptions& o) {
       // The figure is drawn by the project's matplotlib script (docs/biaxial.md).
       const char* py = std::getenv("FEMXDEM_PYTHON");
       const std::string cmd = std::string(py ? py : "/usr/bin/python3") + " '" +
-                              FEMXDEM_SCRIPTS_DIR + "/plot_mohr.py' '" + path + "' '" + o.png +
-                              "'";
+                              FEMXDEM_SCRIPTS_DIR + "/plot_mohr.py' '" + path + "' '" + o.png + "'";
       if (std::system(cmd.c_str()) != 0)
         throw std::runtime_error("drawing " + o.png + " failed: `" + cmd +
                                  "` (needs python3 with matplotlib; set FEMXDEM_PYTHON)");

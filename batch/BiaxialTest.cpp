@@ -85,8 +85,7 @@ void validateBiaxialOptions(const BiaxialOptions& o) {
 
 template <class ExecSpace>
 BiaxialResult runBiaxial(const RevState& start, const BiaxialOptions& o, const DemControls& ctl,
-                         const std::function<void(const BiaxialPoint&)>& onPoint,
-                         ExecSpace space) {
+                         const std::function<void(const BiaxialPoint&)>& onPoint, ExecSpace space) {
   validateBiaxialOptions(o);
   if (start.numParticles() < 16) throw RevBatchError("biaxial: the REV has fewer than 16 discs");
   const RevParams& p = start.params;
@@ -146,8 +145,8 @@ BiaxialResult runBiaxial(const RevState& start, const BiaxialOptions& o, const D
     if (widthNext < 2.2 * reach) {
       std::ostringstream m;
       m << "the periodic cell would become " << widthNext << " wide, under twice the "
-        << "interaction range 2 (2 R_max + skin) = " << 2 * reach
-        << ": the sample of " << start.numParticles()
+        << "interaction range 2 (2 R_max + skin) = " << 2 * reach << ": the sample of "
+        << start.numParticles()
         << " discs cannot be deformed further; use more discs or a smaller --strain";
       endWith(BiaxialEnd::CellDegenerate, m.str());
       break;
@@ -157,9 +156,9 @@ BiaxialResult runBiaxial(const RevState& start, const BiaxialOptions& o, const D
     AdvanceReport rep;
     try {
       // A deformation phase of ceil(dEps / (eps_dot dt)) steps; it ends the advance.
-      rep = batch.advance(std::int64_t(4) * static_cast<std::int64_t>(
-                                                std::ceil(dEps / (batch.strainRate() * dt))) +
-                          100);
+      rep = batch.advance(
+          std::int64_t(4) * static_cast<std::int64_t>(std::ceil(dEps / (batch.strainRate() * dt))) +
+          100);
     } catch (const RevBatchError& e) {
       endWith(BiaxialEnd::EngineError, std::string("the DEM stopped: ") + e.what());
       break;
@@ -205,8 +204,7 @@ template BiaxialResult runBiaxial(const RevState&, const BiaxialOptions&, const 
                                   Kokkos::DefaultHostExecutionSpace);
 #if defined(KOKKOS_ENABLE_SERIAL) && defined(KOKKOS_ENABLE_OPENMP)
 template BiaxialResult runBiaxial(const RevState&, const BiaxialOptions&, const DemControls&,
-                                  const std::function<void(const BiaxialPoint&)>&,
-                                  Kokkos::Serial);
+                                  const std::function<void(const BiaxialPoint&)>&, Kokkos::Serial);
 #endif
 #ifdef KOKKOS_ENABLE_CUDA
 template BiaxialResult runBiaxial(const RevState&, const BiaxialOptions&, const DemControls&,

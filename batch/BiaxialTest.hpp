@@ -32,9 +32,9 @@ struct BiaxialOptions {
 // positive, negative in extension), eps_v = 1 - det F = -(S - S0)/S0 (compression positive).
 struct BiaxialPoint {
   double eps1 = 0;
-  double q = 0;    // (sigma_1 - sigma_2) / sigma0 >= 0, principal stresses of sym(sigma)
-  double epsV = 0; // volumetric strain, compression positive
-  double coordination = 0;     // 2 contacts / particles, rattlers (< 2 contacts) excluded
+  double q = 0;            // (sigma_1 - sigma_2) / sigma0 >= 0, principal stresses of sym(sigma)
+  double epsV = 0;         // volumetric strain, compression positive
+  double coordination = 0; // 2 contacts / particles, rattlers (< 2 contacts) excluded
   double cohesiveFraction = 0; // cohesive contacts / touching contacts
   double inertialNumber = 0;   // max(|d eps_xx/dt|, |d eps_yy/dt|) a sqrt(rho/sigma0), measured
   std::array<double, 4> stress{0, 0, 0, 0}; // / sigma0, row-major, compression positive
@@ -46,10 +46,10 @@ struct BiaxialPoint {
 };
 
 enum class BiaxialEnd {
-  Completed,       // reached the asked strain
-  CellDegenerate,  // the periodic cell became too thin for its largest discs
-  LostControl,     // the sample cannot carry sigma0 laterally any more (complete failure)
-  EngineError,     // the DEM stopped (divergence, neighbour overflow): message says why
+  Completed,      // reached the asked strain
+  CellDegenerate, // the periodic cell became too thin for its largest discs
+  LostControl,    // the sample cannot carry sigma0 laterally any more (complete failure)
+  EngineError,    // the DEM stopped (divergence, neighbour overflow): message says why
 };
 
 struct BiaxialResult {
@@ -64,8 +64,8 @@ struct BiaxialResult {
   double minSigma2 = 0;   // smallest minor principal stress / sigma0
   int maxTensileContacts = 0;
   std::int64_t steps = 0, particleSteps = 0;
-  double seconds = 0;     // DEM advance time
-  RevState final;         // last good state (the one of the last point)
+  double seconds = 0; // DEM advance time
+  RevState final;     // last good state (the one of the last point)
 };
 
 // Throws RevBatchError naming the option when one is out of range.
@@ -75,10 +75,9 @@ void validateBiaxialOptions(const BiaxialOptions& options);
 // work; a test stopped by the sample (degenerate cell, lost control, DEM error) returns
 // with `end` and `message` set and every reported point finite.
 template <class ExecSpace>
-BiaxialResult runBiaxial(const RevState& start, const BiaxialOptions& options,
-                         const DemControls& controls,
-                         const std::function<void(const BiaxialPoint&)>& onPoint,
-                         ExecSpace space = ExecSpace());
+BiaxialResult
+runBiaxial(const RevState& start, const BiaxialOptions& options, const DemControls& controls,
+           const std::function<void(const BiaxialPoint&)>& onPoint, ExecSpace space = ExecSpace());
 
 // Principal stresses of the symmetric part of a row-major 2x2 tensor: {major, minor}.
 std::array<double, 2> principalStresses(const std::array<double, 4>& s);

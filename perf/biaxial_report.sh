@@ -68,3 +68,28 @@ $py "$here/scripts/biaxial_figures.py" curve "$figs/fig7_size.png" "${size[@]}"
 rate=(c400_s1_compression.csv); for f in rate400_fast.csv rate400_slow.csv; do [ -f $f ] && rate+=($f); done
 $py "$here/scripts/biaxial_figures.py" curve "$figs/rate_400.png" "${rate[@]}"
 echo "figures in $figs"
+echo "## scaling: preparation and test cost per particle-step (logs of the runs above)"
+$py - <<'PY'
+import glob, re
+print("| N | prep steps | prep s | prep us/(particle step) | test | test steps | test s | test us/(particle step) |")
+print("|---|---|---|---|---|---|---|---|")
+preps = {}
+for f in ["p400_s2.log", "prep1600.log", "p1600_s1.log", "p6400_s1.log"]:
+    try: t = open(f).read()
+    except OSError: continue
+    m = re.search(r"prepare: (\d+) discs", t)
+    if not m or "stage 2" not in t: continue
+    n = int(m.group(1))
+    st = [(int(a), float(b)) for a, b in re.findall(r"stage \d .*?: (\d+) steps, ([\d.]+) s", t)]
+    preps[n] = (sum(a for a, _ in st), sum(b for _, b in st))
+for f in ["c400_s1_compression.log", "c1600_s1.log", "c6400_s1.log"]:
+    try: t = open(f).read()
+    except OSError: continue
+    m = re.search(r"\((\d+) discs\)", t)
+    if not m: continue
+    n = int(m.group(1))
+    m = re.search(r"(\d+) points, (\d+) DEM steps, ([\d.]+) s \(([\d.]+) s per million", t)
+    if not m: continue
+    ps, pt = preps.get(n, (0, 0))
+    print("| %d | %d | %.1f | %.3f | %s | %s | %s | %.3f |" % (n, ps, pt, 1e6 * pt / max(1, ps * n), f, m.group(2), m.group(3), float(m.group(4))))
+PY

@@ -70,6 +70,7 @@ def fig_rev(png, path):
         for dy in (-1, 0, 1):
             sh = H @ np.array([dx, dy])
             discs += [Circle((X[0, i] + sh[0], X[1, i] + sh[1]), r[i]) for i in range(len(r))]
+    ax.add_patch(cell)  # first, so that its data transform is set for the clip path
     pc = PatchCollection(discs, fc="0.85", ec="0.55", lw=0.3)
     ax.add_collection(pc)
     pc.set_clip_path(cell)
@@ -81,7 +82,6 @@ def fig_rev(png, path):
     colors = np.where(coh[:] != 0, "red", "green")
     lc = LineCollection(seg, linewidths=width, colors=colors)
     ax.add_collection(lc)
-    ax.add_patch(cell)
     ax.set_aspect("equal")
     pad = 0.03 * np.ptp(corners[0])
     ax.set_xlim(corners[0].min() - pad, corners[0].max() + pad)

@@ -60,9 +60,8 @@ Curve run(const batch::RevState& s, batch::BiaxialMode mode, double strain,
   o.strain = strain;
   o.pointEvery = every;
   Curve out;
-  out.result = batch::runBiaxial<Host>(s, o, c, [&](const batch::BiaxialPoint& p) {
-    out.points.push_back(p);
-  });
+  out.result = batch::runBiaxial<Host>(
+      s, o, c, [&](const batch::BiaxialPoint& p) { out.points.push_back(p); });
   return out;
 }
 
@@ -141,7 +140,7 @@ TEST_CASE("Mohr-Coulomb fit: two circles of a known criterion give it back") {
   // phi = 25 deg, C = 0.3 (paper Fig. 4a): s1 = s3 Kp + 2 C sqrt(Kp).
   const double phi = 25 * test::kPi / 180, C = 0.3;
   const double Kp = (1 + std::sin(phi)) / (1 - std::sin(phi));
-  const double s1c = 1 * Kp + 2 * C * std::sqrt(Kp);  // compression, s3 = 1
+  const double s1c = 1 * Kp + 2 * C * std::sqrt(Kp);   // compression, s3 = 1
   const double s3e = (1 - 2 * C * std::sqrt(Kp)) / Kp; // extension, s1 = 1
   const auto mc = batch::mohrCoulombFit(s1c, 1.0, 1.0, s3e);
   REQUIRE(mc.valid);
@@ -163,7 +162,7 @@ TEST_CASE("a cohesionless sample (p* = 0) shows no cohesion intercept, p* = 1 do
       const auto e = run(s, batch::BiaxialMode::Extension, 0.015);
       REQUIRE(c.result.end == batch::BiaxialEnd::Completed);
       REQUIRE(e.result.end == batch::BiaxialEnd::Completed);
-      const auto& pc = peak(c), &pe = peak(e);
+      const auto &pc = peak(c), &pe = peak(e);
       s1c += pc.sigma1, s3c += pc.sigma2, s1e += pe.sigma1, s3e += pe.sigma2;
     }
     return batch::mohrCoulombFit(s1c / 2, s3c / 2, s1e / 2, s3e / 2);
@@ -227,10 +226,8 @@ TEST_CASE("a test asked beyond what the sample can do ends with a clear message,
   SUBCASE("options outside their range are refused up front") {
     batch::BiaxialOptions o;
     o.strain = 1.0;
-    CHECK_THROWS_AS(batch::runBiaxial<Host>(s, o, fastControls(), nullptr),
-                    batch::RevBatchError);
+    CHECK_THROWS_AS(batch::runBiaxial<Host>(s, o, fastControls(), nullptr), batch::RevBatchError);
     o.strain = std::nan("");
-    CHECK_THROWS_AS(batch::runBiaxial<Host>(s, o, fastControls(), nullptr),
-                    batch::RevBatchError);
+    CHECK_THROWS_AS(batch::runBiaxial<Host>(s, o, fastControls(), nullptr), batch::RevBatchError);
   }
 }
