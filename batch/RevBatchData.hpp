@@ -38,8 +38,8 @@ template <class MemSpace, class Real> struct RevBatchViews {
   PerItem<Real> targetF;                   // F at the end of the deformation phase
   PerItem<Real> targetStress;              // for stress-controlled components
   PerRev<int> stressMask;                  // bit c: component c is stress-controlled
-  PerRev<int> relaxAfter; // 1: relax to equilibrium after the deformation phase; 0: go idle
-  PerRev<int> phase;      // 0 at equilibrium, 1 deforming, 2 relaxing, -1 halted (step limit)
+  PerRev<int> relaxAfter;                  // 0: idle when the deformation phase ends
+  PerRev<int> phase; // 0 at equilibrium, 1 deforming, 2 relaxing, -1 halted (step limit)
   PerRev<std::int64_t> stepsLeft;  // deformation steps still to do
   PerRev<std::int64_t> stepsTaken; // DEM steps since the last imposeIncrement
   PerItem<Real> stress;            // (rev, 4) Love-Weber, compression positive
@@ -80,10 +80,10 @@ void RevBatchViews<MemSpace, Real>::allocate(int numRevs, int maxParticles, int 
   rev(timeStep, "timeStep"), rev(servoGain, "servoGain");
   item(cellF, "cellF", 4), item(cellH0, "cellH0", 4), item(cellHBuild, "cellHBuild", 4);
   item(rateF, "rateF", 4), item(targetF, "targetF", 4), item(targetStress, "targetStress", 4);
-  rev(stressMask, "stressMask"), rev(relaxAfter, "relaxAfter"), rev(phase, "phase"),
-      rev(stepsLeft, "stepsLeft");
+  rev(stressMask, "stressMask"), rev(phase, "phase"), rev(stepsLeft, "stepsLeft");
   rev(stepsTaken, "stepsTaken"), item(stress, "stress", 4), rev(unbalanced, "unbalanced");
   rev(rebuildFlag, "rebuildFlag"), rev(errorFlags, "errorFlags");
+  rev(relaxAfter, "relaxAfter");
 }
 
 template <class MemSpace, class Real>
