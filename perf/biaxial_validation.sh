@@ -1,16 +1,16 @@
 #!/usr/bin/env bash
 # Pure-DEM biaxial validation runs of docs/validation.md ("Pure-DEM biaxial tests"), one at a
 # time (shared cores). Usage: perf/biaxial_validation.sh FEMXDEM OUTDIR [stage...]
-# Stages: seeds (400 discs, seeds 1-5, compression + extension to 6%), rate (seed 1 at 10x
+# Stages (default: seeds size rate damping scaling): seeds (400 discs, seeds 1-5, compression + extension to 6%), rate (seed 1 at 10x
 # slower and 10x faster), size (1600 to 5%, 6400 discs to 3%). Each run's log has its
-# time per particle-step (scaling table).
+# time per particle-step; damping: 0.1 and 0.7 against the default 0.3; scaling: short tests at 400, 1600, 6400 back to back.
 set -euo pipefail
 exe=$(realpath "$1"); out=$2; shift 2
 mkdir -p "$out"; cd "$out"
 export OMP_PROC_BIND=false
 run() { echo "+ $*" >&2; /usr/bin/time -f "wall %e s" "$exe" "$@" --threads 1; }
 prep() { [ -f "$2" ] || run rev prepare --particles "$1" --seed "$3" --out "$2" > "${2%.h5}.log" 2>&1; }
-for stage in ${@:-seeds size rate}; do
+for stage in ${@:-seeds size rate damping scaling}; do
 case $stage in
 seeds)
   for s in 1 2 3 4 5; do
@@ -32,5 +32,17 @@ size)
   prep 6400 p6400_s1.h5 1
   [ -f c6400_s1.csv ] || run dem biaxial --rev p6400_s1.h5 --mode compression --strain 0.03 \
     --point-every 2e-4 --csv c6400_s1.csv --out f6400_s1.h5 > c6400_s1.log 2>&1 ;;
+damping)
+  # Effect of the Cundall local damping (default 0.3) on the curve up to past the peak.
+  for d in 0.1 0.7; do
+    run dem biaxial --rev p400_s1.h5 --mode compression --strain 0.015 --damping $d \
+      --csv damp400_$d.csv --out damp400_$d.h5 > damp400_$d.log 2>&1
+  done ;;
+scaling)
+  # Cost per particle-step of the test against N, the three sizes back to back (same load).
+  for n in 400 1600 6400; do
+    run dem biaxial --rev p${n}_s1.h5 --mode compression --strain 0.002 --point-every 2e-4 \
+      --csv scale$n.csv --out scale$n.h5 > scale$n.log 2>&1
+  done ;;
 esac
 done
