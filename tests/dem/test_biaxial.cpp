@@ -136,6 +136,23 @@ TEST_CASE("biaxial compression: sigma_xx stays at sigma0 along the whole test, q
     CHECK(p.inertialNumber <= 5e-5);
 }
 
+TEST_CASE("--free-shear: sigma_xy held at zero through F_xy, F_yx untouched") {
+  const auto& s = prepared(100, 2, 1.0);
+  batch::BiaxialOptions o;
+  o.strain = 0.003;
+  o.pointEvery = 5e-4;
+  o.freeShear = true;
+  std::vector<batch::BiaxialPoint> pts;
+  const auto r =
+      batch::runBiaxial<Host>(s, o, batch::DemControls{}, [&](const auto& p) { pts.push_back(p); });
+  REQUIRE(r.end == batch::BiaxialEnd::Completed);
+  // The same servo as sigma_xx, so the same 2% bound (see the compression case).
+  for (const auto& p : pts) {
+    CHECK(std::abs(0.5 * (p.stress[1] + p.stress[2])) < 0.02);
+    CHECK(p.F[2] == 0.0); // F_yx fixed: no rigid rotation of the cell
+  }
+}
+
 TEST_CASE("Mohr-Coulomb fit: two circles of a known criterion give it back") {
   // phi = 25 deg, C = 0.3 (paper Fig. 4a): s1 = s3 Kp + 2 C sqrt(Kp).
   const double phi = 25 * test::kPi / 180, C = 0.3;
