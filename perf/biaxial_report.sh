@@ -93,3 +93,16 @@ for f in ["c400_s1_compression.log", "c1600_s1.log", "c6400_s1.log", "scale400.l
     ps, pt = preps.get(n, (0, 0))
     print("| %d | %d | %.1f | %.3f | %s | %s | %s | %.3f |" % (n, ps, pt, 1e6 * pt / max(1, ps * n), f, m.group(2), m.group(3), float(m.group(4))))
 PY
+echo "## rate and damping (seed 1, 400 discs): peak q/sigma0 and its strain, within |eps1| <= 1.5 %"
+$py - <<'PY'
+import numpy as np, os
+for f, what in (("c400_s1_compression.csv", "default I = 1e-5, damping 0.3"), ("rate400_fast.csv", "I = 1e-4 (10x faster)"),
+                ("rate400_slow.csv", "I = 1e-6 (10x slower)"), ("damp400_0.1.csv", "damping 0.1"), ("damp400_0.7.csv", "damping 0.7")):
+    if not os.path.exists(f): continue
+    c = np.genfromtxt(f, delimiter=",", names=True); m = c["eps1"] <= 0.015 + 1e-12
+    k = c["q_over_sigma0"][m].argmax()
+    print("%-32s q_peak %.3f at eps1 %.2f%%, q(1.5%%) %.3f, max|sxx-1| %.4f" % (what, c["q_over_sigma0"][m][k], 100 * c["eps1"][m][k],
+          np.interp(0.015, c["eps1"], c["q_over_sigma0"]), np.abs(c["sigma_xx_over_sigma0"][m] - 1).max()))
+PY
+damp=(c400_s1_compression.csv); for f in damp400_0.1.csv damp400_0.7.csv; do [ -f $f ] && damp+=($f); done
+$py "$here/scripts/biaxial_figures.py" curve "$figs/damping_400.png" "${damp[@]}"

@@ -2,7 +2,7 @@
 # Pure-DEM biaxial validation runs of docs/validation.md ("Pure-DEM biaxial tests"), one at a
 # time (shared cores). Usage: perf/biaxial_validation.sh FEMXDEM OUTDIR [stage...]
 # Stages (default: seeds size rate damping scaling): seeds (400 discs, seeds 1-5, compression + extension to 6%), rate (seed 1 at 10x
-# slower and 10x faster), size (1600 to 5%, 6400 discs to 3%). Each run's log has its
+# slower and 10x faster), size (1600 to 5%, 6400 discs to 5%). Each run's log has its
 # time per particle-step; damping: 0.1 and 0.7 against the default 0.3; scaling: short tests at 400, 1600, 6400 back to back.
 set -euo pipefail
 exe=$(realpath "$1"); out=$2; shift 2
@@ -30,7 +30,7 @@ size)
   [ -f c1600_s1.csv ] || run dem biaxial --rev p1600_s1.h5 --mode compression --strain 0.05 \
     --csv c1600_s1.csv --out f1600_s1.h5 > c1600_s1.log 2>&1
   prep 6400 p6400_s1.h5 1
-  [ -f c6400_s1.csv ] || run dem biaxial --rev p6400_s1.h5 --mode compression --strain 0.03 \
+  [ -f c6400_s1.csv ] || run dem biaxial --rev p6400_s1.h5 --mode compression --strain 0.05 \
     --point-every 2e-4 --csv c6400_s1.csv --out f6400_s1.h5 > c6400_s1.log 2>&1 ;;
 damping)
   # Effect of the Cundall local damping (default 0.3) on the curve up to past the peak.
