@@ -8,4 +8,5 @@ void addRevCommands(CLI::App& root);
 void addFemCommands(CLI::App& root);
 void addBenchCommands(CLI::App& root);
 void addTangentCommands(CLI::App& root); // attaches `tangent` to `rev`: after addRevCommands
+void addDemCommands(CLI::App& root);
 } // namespace femxdem::apps

@@ -1,13 +1,15 @@
 #pragma once
-// Options shared by the subcommands that run REVs (`rev prepare|deform|tangent`): the DEM
-// controls, thread count and step limit, and the error guard of subcommand callbacks.
+// Options and error handling shared by the subcommands that run the DEM (`rev`, `dem`).
 #include "batch/RevParams.hpp"
 
 #include <CLI/CLI.hpp>
 
+#include <cmath>
 #include <cstdio>
 #include <exception>
 #include <functional>
+#include <stdexcept>
+#include <string>
 
 namespace femxdem::apps {
 
@@ -35,7 +37,12 @@ inline void addDemOptions(CLI::App* cmd, DemOptions& o) {
   cmd->add_option("--threads", o.threads, "OpenMP threads (0: Kokkos default)");
 }
 
-// A subcommand callback that reports exceptions as "femxdem: error: ..." and exit code 1.
+inline void checkFinite(const char* name, double v) {
+  if (!std::isfinite(v))
+    throw std::invalid_argument(std::string(name) + " must be a finite number");
+}
+
+// A subcommand body whose exceptions become one "femxdem: error: ..." line and exit 1.
 template <class F> std::function<void()> guarded(F f) {
   return [f]() {
     try {

@@ -20,11 +20,6 @@ namespace {
 using Exec = Kokkos::DefaultExecutionSpace;
 using Batch = batch::RevBatch<Exec>;
 
-void checkFinite(const char* name, double v) {
-  if (!std::isfinite(v))
-    throw std::invalid_argument(std::string(name) + " must be a finite number");
-}
-
 void printSummary(const batch::RevSummary& s, const batch::RevParams& p, const char* title) {
   std::printf("%s\n", title);
   std::printf("  particles          %d\n", s.particles);

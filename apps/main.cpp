@@ -56,6 +56,7 @@ int main(int argc, char** argv) {
   femxdem::apps::addRevCommands(app);
   femxdem::apps::addTangentCommands(app);
   femxdem::apps::addFemCommands(app);
+  femxdem::apps::addDemCommands(app);
   femxdem::apps::addBenchCommands(app);
   app.add_subcommand("run", "run the command a TOML file describes: femxdem run FILE.toml")
       ->allow_extras();

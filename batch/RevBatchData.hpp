@@ -47,6 +47,7 @@ template <class MemSpace, class Real> struct RevBatchViews {
   PerItem<Real> targetF;                   // F at the end of the deformation phase
   PerItem<Real> targetStress;              // for stress-controlled components
   PerRev<int> stressMask;                  // bit c: component c is stress-controlled
+  PerRev<int> relaxAfter;                  // 0: idle when the deformation phase ends
   PerRev<int> phase; // 0 at equilibrium, 1 deforming, 2 relaxing, -1 halted (step limit)
   PerRev<std::int64_t> stepsLeft;  // deformation steps still to do
   PerRev<std::int64_t> stepsTaken; // DEM steps since the last imposeIncrement
@@ -91,6 +92,7 @@ void RevBatchViews<MemSpace, Real>::allocate(int numRevs, int maxParticles, int 
   rev(stressMask, "stressMask"), rev(phase, "phase"), rev(stepsLeft, "stepsLeft");
   rev(stepsTaken, "stepsTaken"), item(stress, "stress", 4), rev(unbalanced, "unbalanced");
   rev(rebuildFlag, "rebuildFlag"), rev(errorFlags, "errorFlags");
+  rev(relaxAfter, "relaxAfter");
 }
 
 template <class MemSpace, class Real>
