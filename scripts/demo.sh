@@ -1,6 +1,9 @@
 #!/usr/bin/env bash
-# The demo: builds femxdem, prepares a 400-disc cohesive REV at sigma0 (paper Table 1,
-# Fig. 5), loads it back, and deforms it by 0.1% vertical shortening.
+# The demo: builds femxdem, prepares a small cohesive REV at sigma0 (paper Table 1,
+# Fig. 5), runs the pure-DEM biaxial test of that REV, then the coupled FEM x DEM biaxial
+# test of the paper's Fig. 6 on a 2x4 Q8 mesh with that REV at each of its 32 Gauss
+# points, past the peak, and draws Fig. 7 (both curves) and Fig. 8 (eps_D on the mesh).
+# About 5 minutes on 2 cores; results in out/demo/.
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 bash scripts/build.sh release
@@ -8,7 +11,13 @@ exe=build/release/apps/femxdem
 out=out/demo
 mkdir -p "$out"
 export OMP_PROC_BIND=false OMP_WAIT_POLICY=passive
-"$exe" rev prepare --particles 400 --seed 1 --out "$out/rev.h5"
+# A 100-disc REV and a 10x faster loading than the default (I = 1e-4, still the paper's
+# quasi-static bound) keep the demo short; docs/validation.md uses 400 discs.
+"$exe" rev prepare --particles 100 --seed 1 --out "$out/rev.h5"
 "$exe" rev info --rev "$out/rev.h5"
-"$exe" rev deform --rev "$out/rev.h5" --grad 0,0,0,-1e-3 --out "$out/rev_deformed.h5"
-echo "demo results in $out/"
+"$exe" dem biaxial --rev "$out/rev.h5" --mode compression --strain 0.01 --inertial 1e-4 \
+  --csv "$out/dem_curve.csv" --out "$out/dem_final.h5"
+"$exe" fem biaxial --mesh 2x4 --rev "$out/rev.h5" --tangent frozen --strain 0.006 --steps 6 \
+  --inertial 1e-4 --save-revs 0,28 --out "$out/fem" --overwrite --threads 2
+/usr/bin/python3 scripts/fem_dem_figures.py "$out/fem" --dem "$out/dem_curve.csv"
+echo "demo results in $out/ (fem/curve.csv, fem/results.xdmf for ParaView, fem/*.png)"
