@@ -25,7 +25,7 @@ message(STATUS "femxdem: Kokkos ${Kokkos_VERSION} from ${Kokkos_DIR}, devices: $
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(HDF5 REQUIRED COMPONENTS C)
 find_package(CLI11 QUIET CONFIG)
-find_package(tomlplusplus REQUIRED CONFIG)
+find_package(tomlplusplus QUIET CONFIG)
 find_package(doctest QUIET CONFIG)
 
 add_library(femxdem_warnings INTERFACE)

@@ -38,6 +38,7 @@ struct BiaxialArgs {
   std::string out;
   bool overwrite = false;
   int maxCuts = 8;
+  int maxIterations = 25;
   // FEM x DEM: a REV at every Gauss point (paper §4).
   std::string rev;
   std::vector<int> saveRevs; // Gauss points whose REV states are written
@@ -89,8 +90,11 @@ int runBiaxialCommand(const BiaxialArgs& a) {
     material = std::move(m);
     // The REVs hold sigma0 at F = I: the pressure is applied at once, in equilibrium.
     o.isotropicSteps = 1;
+    // Newton cannot converge below the REVs' equilibrium noise (~1e-4 sigma0 in stress,
+    // ~1e-7 in strain): residual 1e-3 of the internal forces, increments 1e-5 of the sample
+    // diagonal (1% of a 1e-3 axial strain step).
     o.solver.residualTol = a.newtonTol > 0 ? a.newtonTol : 1e-3;
-    o.solver.incrementTol = 1e-7;
+    o.solver.incrementTol = 1e-5;
   } else {
     fem::ElasticConstants c{a.E, a.nu};
     material = fem::makeAnalyticMaterial(a.material, mesh.numGaussPoints(), c);
@@ -102,6 +106,7 @@ int runBiaxialCommand(const BiaxialArgs& a) {
   o.steps = a.steps;
   o.solver.tangent = fem::tangentIndex(*material, a.tangent);
   o.solver.maxCuts = a.maxCuts;
+  o.solver.maxIterations = a.maxIterations;
   fem::checkBiaxial(mesh, o);
   fem::ResultWriter writer(a.out, mesh,
                            {"eps1", "q_over_sigma0", "sigma1", "sigma2", "eps_v", "time", "stage",
@@ -184,6 +189,8 @@ void addFemCommands(CLI::App& root) {
                 "exact | initial (analytic); numerical | initial | frozen (with --rev)")
       ->capture_default_str();
   b->add_option("--max-cuts", args->maxCuts, "step halvings allowed per step")
+      ->capture_default_str();
+  b->add_option("--max-iterations", args->maxIterations, "Newton iterations before a step is cut")
       ->capture_default_str();
   b->add_option("--out", args->out, "output directory")->required();
   b->add_flag("--overwrite", args->overwrite, "replace results of an earlier run in --out");

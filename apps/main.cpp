@@ -2,10 +2,12 @@
 #include "apps/Commands.hpp"
 
 #include <Kokkos_Core.hpp>
-#include <toml++/toml.h>
 
 #include <cstdio>
 #include <exception>
+#include <fstream>
+#include <regex>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -13,33 +15,33 @@ namespace {
 
 // `femxdem run FILE.toml`: the file names the command by its table, e.g. [fem.biaxial]
 // or [rev.prepare], and holds its options; this becomes `femxdem --config FILE fem
-// biaxial`. Exactly one command table is allowed.
-std::vector<std::string> runArguments(const std::string& file, const CLI::App& app) {
-  toml::table t;
-  try {
-    t = toml::parse_file(file);
-  } catch (const toml::parse_error& e) {
-    throw std::runtime_error("config '" + file + "': " + std::string(e.description()) +
-                             " at line " + std::to_string(e.source().begin.line));
-  }
+// biaxial`, so CLI11's own TOML reader checks every option. Exactly one command table is
+// allowed. (toml++ would parse the file, but it does not compile under nvcc, which builds
+// every file of the Cuda build.)
+std::vector<std::string> runArguments(const std::string& file, CLI::App& app) {
+  std::ifstream in(file);
+  if (!in) throw std::runtime_error("cannot open config file '" + file + "'");
+  const std::regex header(R"(^\s*\[\s*([A-Za-z0-9_-]+)\.([A-Za-z0-9_-]+)\s*\]\s*(#.*)?$)");
   std::vector<std::vector<std::string>> commands;
-  for (const auto& [group, node] : t) {
-    const auto* sub = node.as_table();
-    if (!sub) continue;
-    const CLI::App* g = nullptr;
+  std::string line;
+  int lineNo = 0;
+  while (std::getline(in, line)) {
+    ++lineNo;
+    std::smatch m;
+    if (!std::regex_match(line, m, header)) continue;
+    CLI::App* group = nullptr;
     try {
-      g = const_cast<CLI::App&>(app).get_subcommand(std::string(group.str()));
+      group = app.get_subcommand(m[1].str());
+      group->get_subcommand(m[2].str());
     } catch (const CLI::OptionNotFound&) {
-      throw std::runtime_error("config '" + file + "': [" + std::string(group.str()) +
+      throw std::runtime_error("config '" + file + "' line " + std::to_string(lineNo) + ": [" +
+                               m[1].str() + "." + m[2].str() +
                                "] is not a femxdem command (see femxdem --help)");
     }
-    for (const auto& [name, value] : *sub)
-      if (value.is_table()) commands.push_back({std::string(group.str()), std::string(name.str())});
-    (void)g;
+    commands.push_back({m[1].str(), m[2].str()});
   }
   if (commands.size() != 1)
-    throw std::runtime_error("config '" + file +
-                             "' must hold exactly one command table such as "
+    throw std::runtime_error("config '" + file + "' must hold exactly one command table such as "
                              "[fem.biaxial] or [rev.prepare]; it holds " +
                              std::to_string(commands.size()));
   return {"femxdem", "--config", file, commands[0][0], commands[0][1]};
