@@ -41,7 +41,8 @@ std::vector<std::string> runArguments(const std::string& file, CLI::App& app) {
     commands.push_back({m[1].str(), m[2].str()});
   }
   if (commands.size() != 1)
-    throw std::runtime_error("config '" + file + "' must hold exactly one command table such as "
+    throw std::runtime_error("config '" + file +
+                             "' must hold exactly one command table such as "
                              "[fem.biaxial] or [rev.prepare]; it holds " +
                              std::to_string(commands.size()));
   return {"femxdem", "--config", file, commands[0][0], commands[0][1]};

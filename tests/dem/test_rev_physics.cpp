@@ -209,7 +209,8 @@ TEST_CASE("Cuda and the host agree on the same REVs and increments") {
   auto run = [&](auto tag) {
     using Exec = decltype(tag);
     auto b = test::makeBatch<Exec>(4, 100, test::tableOne(), batch::DemControls{});
-    for (int r = 0; r < 4; ++r) b.load(r, base);
+    for (int r = 0; r < 4; ++r)
+      b.load(r, base);
     b.imposeIncrement(inc);
     b.advance(4000000);
     return b.stresses();
@@ -218,7 +219,8 @@ TEST_CASE("Cuda and the host agree on the same REVs and increments") {
   const auto cpu = run(Host{});
   double worst = 0;
   for (int r = 0; r < 4; ++r)
-    for (int c = 0; c < 4; ++c) worst = std::max(worst, std::abs(gpu[r][c] - cpu[r][c]));
+    for (int c = 0; c < 4; ++c)
+      worst = std::max(worst, std::abs(gpu[r][c] - cpu[r][c]));
   MESSAGE("largest |sigma_cuda - sigma_host| / sigma0 = " << worst);
   CHECK(worst < 2e-3);
 }
