@@ -1,5 +1,6 @@
 // `femxdem bench rev`: particle-steps per second of the batched DEM (perf/ benchmark 1).
 #include "apps/Commands.hpp"
+#include "apps/DemOptions.hpp"
 #include "apps/KokkosSession.hpp"
 #include "batch/RevBatch.hpp"
 #include "batch/RevPreparation.hpp"
@@ -112,14 +113,7 @@ void addBenchCommands(CLI::App& root) {
   r->add_option("--rev", o->rev, "prepared REV file to replicate (else one is prepared)");
   r->add_option("--state", o->state, "isotropic")->capture_default_str();
   r->add_option("--seed", o->seed, "seed of the prepared REV")->capture_default_str();
-  r->callback([o]() {
-    try {
-      bench(*o);
-    } catch (const std::exception& e) {
-      std::fprintf(stderr, "femxdem: error: %s\n", e.what());
-      throw CLI::RuntimeError(1);
-    }
-  });
+  r->callback(guarded([o]() { bench(*o); }));
 }
 
 } // namespace femxdem::apps
