@@ -35,6 +35,15 @@ if(NOT FEMXDEM_KOKKOS_BACKEND STREQUAL "CUDA")
 else()
   target_compile_options(femxdem_warnings INTERFACE -Wall -Wextra)
 endif()
+# Targets that compile the DEM kernels for the device. A host function called from device
+# code compiles with only a warning under nvcc, and the kernel then does nothing at run
+# time (seen on the H100: the DEM kernel took no step). There those warnings (20011, 20014)
+# are errors. Not on every target: Eigen's host-device annotations trip them harmlessly.
+add_library(femxdem_device_code INTERFACE)
+if(FEMXDEM_KOKKOS_BACKEND STREQUAL "CUDA")
+  target_compile_options(femxdem_device_code INTERFACE "SHELL:-Xcudafe --diag_error=20011"
+                                                       "SHELL:-Xcudafe --diag_error=20014")
+endif()
 if(FEMXDEM_ENABLE_SANITIZERS)
   target_compile_options(femxdem_warnings INTERFACE -fsanitize=address,undefined
                                                     -fno-omit-frame-pointer)

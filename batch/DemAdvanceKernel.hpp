@@ -67,7 +67,7 @@ template <class Exec, class Real> struct DemAdvanceKernel {
     Real *sx, *sy, *vx, *vy, *omega, *fx, *fy, *torque, *radius, *invMass, *invInertia;
   };
   static constexpr int kLocalArrays = 11;
-  static std::size_t scratchBytes(int maxParticles) {
+  KOKKOS_INLINE_FUNCTION static std::size_t scratchBytes(int maxParticles) {
     return kLocalArrays * static_cast<std::size_t>(maxParticles) * sizeof(Real) + 64;
   }
   KOKKOS_INLINE_FUNCTION int slot(int i, int k) const {

@@ -1,6 +1,7 @@
 #include "batch/RevBatch.hpp"
 
 #include "batch/DemAdvanceKernel.hpp"
+#include "batch/LaunchCheck.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -445,11 +446,39 @@ template <class ExecSpace> AdvanceReport RevBatch<ExecSpace>::advance(std::int64
           bytes <= static_cast<std::size_t>(decltype(policy)::scratch_size_max(0)) ? 0 : 1;
       policy = policy.set_scratch_size(k.scratchLevel, Kokkos::PerTeam(bytes));
     }
+    // Host copies: on the host backends the mirrors alias the batch's own Views.
+    std::vector<std::int64_t> takenPrev(taken.data(), taken.data() + n);
+    std::vector<int> phasePrev(phase.data(), phase.data() + n);
     Kokkos::parallel_for("femxdem::RevBatch::advance::dem_steps", policy, k);
     space_.fence();
+    try {
+      checkKernelLaunch("advance");
+    } catch (...) {
+      Kokkos::Profiling::popRegion();
+      throw;
+    }
     ++report.launches;
     Kokkos::deep_copy(errors, impl_->cur.errorFlags);
     Kokkos::deep_copy(taken, impl_->cur.stepsTaken);
+    // Every REV that was active takes at least one step per launch; if none did, the kernel
+    // did not run and looping again would never end.
+    bool progressed = false;
+    for (int r = 0; r < n; ++r)
+      progressed = progressed || (phasePrev[r] > 0 && taken(r) > takenPrev[r]);
+    if (!progressed && std::none_of(errors.data(), errors.data() + n, [](int e) { return e; })) {
+      Kokkos::Profiling::popRegion();
+      auto left = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), impl_->cur.stepsLeft);
+      auto st = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), impl_->cur.stress);
+      auto ph = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), impl_->cur.phase);
+      std::ostringstream m;
+      m << "advance: a kernel launch advanced no REV (the backend did not run the DEM kernel); "
+           "nothing can converge. REV 0 after the launch: phase "
+        << ph(0) << " (before " << phasePrev[0] << "), steps taken " << taken(0) << ", steps left "
+        << left(0) << ", stress " << st(0, 0) << " " << st(0, 3) << ", team size " << teamSize
+        << ", scratch level " << k.scratchLevel << " ("
+        << Kernel::scratchBytes(config_.maxParticles) << " bytes)";
+      throw RevBatchError(m.str());
+    }
     for (int r = 0; r < n; ++r) {
       if (errors(r) == 0) continue;
       std::ostringstream m;
@@ -565,6 +594,7 @@ void RevBatch<ExecSpace>::replicate(const std::vector<int>& src, const std::vect
   Kokkos::parallel_for("femxdem::RevBatch::replicate::copy_rows",
                        Kokkos::TeamPolicy<ExecSpace>(space_, m, teamSize), k);
   space_.fence();
+  checkKernelLaunch("replicate");
   for (int k2 = 0; k2 < m; ++k2) {
     impl_->particleCount[dst[k2]] = impl_->particleCount[src[k2]];
     impl_->timeStep[dst[k2]] = impl_->timeStep[src[k2]];

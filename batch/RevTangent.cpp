@@ -1,5 +1,7 @@
 #include "batch/RevTangent.hpp"
 
+#include "batch/LaunchCheck.hpp"
+
 #include "batch/FrozenTangentKernel.hpp"
 
 #include <algorithm>
@@ -128,6 +130,7 @@ FrozenTangentResult frozenTangent(const RevBatch<ExecSpace>& batch, const std::v
   Kokkos::parallel_for("femxdem::frozenTangent::cg",
                        Kokkos::TeamPolicy<ExecSpace>(space, m, teamSize), k);
   space.fence();
+  checkKernelLaunch("frozen tangent");
   auto A = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), k.dPdF);
   auto info = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), k.info);
   auto res = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), k.residual);

@@ -2,7 +2,7 @@ add_executable(femxdem_dem_tests test_main.cpp test_contact_law.cpp test_rev_bat
                                  test_rev_physics.cpp test_preparation.cpp test_tangents.cpp
                                  test_biaxial.cpp)
 target_link_libraries(femxdem_dem_tests PRIVATE femxdem::batch femxdem::kernels doctest::doctest
-                                                femxdem_warnings)
+                                                femxdem_warnings femxdem_device_code)
 target_include_directories(femxdem_dem_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 # Each case on its own at 2 OpenMP threads; the whole suite once more at 1 thread (STYLE:
 # OpenMP tests also at 1 and 2 threads).
