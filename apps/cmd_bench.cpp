@@ -2,6 +2,7 @@
 #include "apps/Commands.hpp"
 #include "apps/DemOptions.hpp"
 #include "apps/KokkosSession.hpp"
+#include "batch/BiaxialTest.hpp"
 #include "batch/RevBatch.hpp"
 #include "batch/RevPreparation.hpp"
 #include "batch/RevStateFile.hpp"
@@ -25,8 +26,26 @@ struct BenchOptions {
   std::string backend = "default";
   std::string rev;
   std::string state = "isotropic";
+  double shearStrain = 0.02;
   unsigned long long seed = 1;
 };
+
+// The sheared, cohesive state of a biaxial test (issue 7): the REV compressed vertically at
+// sigma_xx = sigma0 to eps1 = strain (default 2 %, past the peak near 0.8 %, where contacts
+// slide and part of the cohesive bonds are broken). Driven at I = 1e-4, ten times the
+// default rate, since only the state's structure matters here, not its exact curve.
+batch::RevState shear(const batch::RevState& isotropic, double strain) {
+  batch::BiaxialOptions bo;
+  bo.strain = strain;
+  bo.pointEvery = strain / 4;
+  batch::DemControls dc;
+  dc.inertialNumber = 1e-4;
+  const auto res = batch::runBiaxial<Kokkos::DefaultHostExecutionSpace>(
+      isotropic, bo, dc, [](const batch::BiaxialPoint&) {});
+  if (res.end != batch::BiaxialEnd::Completed)
+    throw std::runtime_error("--state sheared: the biaxial test stopped: " + res.message);
+  return res.final;
+}
 
 template <class Exec> void runBench(const BenchOptions& o, const batch::RevState& base) {
   typename batch::RevBatch<Exec>::Config cfg;
@@ -65,8 +84,10 @@ template <class Exec> void runBench(const BenchOptions& o, const batch::RevState
 void bench(const BenchOptions& o) {
   if (o.batchSize < 1 || o.steps < 1 || o.repeats < 1)
     throw std::invalid_argument("--batch, --steps and --repeats must be positive");
-  if (o.state != "isotropic")
-    throw std::invalid_argument("--state: only 'isotropic' exists so far (sheared: issue 7)");
+  if (o.state != "isotropic" && o.state != "sheared")
+    throw std::invalid_argument("--state must be 'isotropic' or 'sheared'");
+  if (!(o.shearStrain > 0 && o.shearStrain < 0.5))
+    throw std::invalid_argument("--shear-strain must be in (0, 0.5)");
   KokkosSession kokkos(o.threads);
   batch::RevState base;
   if (!o.rev.empty()) {
@@ -81,6 +102,7 @@ void bench(const BenchOptions& o) {
     batch::prepareIsotropic(prep, 20000000);
     base = prep.extract(0);
   }
+  if (o.state == "sheared") base = shear(base, o.shearStrain);
   if (o.backend == "default") {
     runBench<Kokkos::DefaultExecutionSpace>(o, base);
   } else if (o.backend == "serial") {
@@ -111,7 +133,12 @@ void addBenchCommands(CLI::App& root) {
   r->add_option("--threads", o->threads, "OpenMP threads");
   r->add_option("--backend", o->backend, "default | serial")->capture_default_str();
   r->add_option("--rev", o->rev, "prepared REV file to replicate (else one is prepared)");
-  r->add_option("--state", o->state, "isotropic")->capture_default_str();
+  r->add_option("--state", o->state,
+                "isotropic (as prepared) | sheared (after a biaxial compression to "
+                "--shear-strain)")
+      ->capture_default_str();
+  r->add_option("--shear-strain", o->shearStrain, "axial strain of the sheared state")
+      ->capture_default_str();
   r->add_option("--seed", o->seed, "seed of the prepared REV")->capture_default_str();
   r->callback(guarded([o]() { bench(*o); }));
 }

@@ -19,17 +19,16 @@ template <class Real> struct StepSums {
   Real sumFn = 0;           // sum |f_n| over touching contacts
   Real contacts = 0;
   Real netForce = 0; // sum |net force| + |torque| / r over particles
-  Real runaway = 0;  // particles that moved more than a tenth of their radius
   KOKKOS_INLINE_FUNCTION StepSums& operator+=(const StepSums& o) {
     for (int c = 0; c < 4; ++c)
       s[c] += o.s[c];
-    sumFn += o.sumFn, contacts += o.contacts, netForce += o.netForce, runaway += o.runaway;
+    sumFn += o.sumFn, contacts += o.contacts, netForce += o.netForce;
     return *this;
   }
   KOKKOS_INLINE_FUNCTION void operator+=(const volatile StepSums& o) volatile {
     for (int c = 0; c < 4; ++c)
       s[c] += o.s[c];
-    sumFn += o.sumFn, contacts += o.contacts, netForce += o.netForce, runaway += o.runaway;
+    sumFn += o.sumFn, contacts += o.contacts, netForce += o.netForce;
   }
 };
 
@@ -67,9 +66,13 @@ template <class Exec, class Real> struct DemAdvanceKernel {
     Real *sx, *sy, *vx, *vy, *omega, *fx, *fy, *torque, *radius, *invMass, *invInertia;
   };
   static constexpr int kLocalArrays = 11;
+  // The particle arrays, then the team's step flags (see TeamFlags), then alignment slack.
   KOKKOS_INLINE_FUNCTION static std::size_t scratchBytes(int maxParticles) {
     return kLocalArrays * static_cast<std::size_t>(maxParticles) * sizeof(Real) + 64;
   }
+  // Written by any thread during the motion update, read by all after the next barrier:
+  // [0] the neighbour list must be rebuilt, [1] a disc ran away (the run stops).
+  static constexpr int kFlagRebuild = 0, kFlagRunaway = 1;
   KOKKOS_INLINE_FUNCTION int slot(int i, int k) const {
     return Views::slotIndex(i, k, maxParticles, maxNeighbours);
   }
@@ -101,6 +104,7 @@ template <class Exec, class Real> struct DemAdvanceKernel {
     const Real rc = 2 * v.maxRadius(rev) + skin;
     if (rc > Real(0.5) * (w1 < w2 ? w1 : w2)) {
       Kokkos::single(Kokkos::PerTeam(team), [&]() { v.errorFlags(rev) |= kCellTooSmall; });
+      team.team_barrier(); // every thread has read the rebuild flag before it is reset
       return;
     }
     int nb1 = static_cast<int>(w1 / rc), nb2 = static_cast<int>(w2 / rc);
@@ -222,6 +226,8 @@ template <class Exec, class Real> struct DemAdvanceKernel {
     int errors = 0;
 
     Local p;
+    int hostFlags[2] = {0, 0};
+    int* flags = hostFlags;
     if constexpr (kSerialTeam) {
       p = {&v.sx(rev, 0),     &v.sy(rev, 0),      &v.vx(rev, 0),        &v.vy(rev, 0),
            &v.omega(rev, 0),  &v.fx(rev, 0),      &v.fy(rev, 0),        &v.torque(rev, 0),
@@ -233,14 +239,23 @@ template <class Exec, class Real> struct DemAdvanceKernel {
       for (int k = 0; k < kLocalArrays; ++k)
         a[k] = base + k * maxParticles;
       p = {a[0], a[1], a[2], a[3], a[4], a[5], a[6], a[7], a[8], a[9], a[10]};
+      flags = reinterpret_cast<int*>(base + kLocalArrays * maxParticles);
       Kokkos::parallel_for(Kokkos::TeamThreadRange(team, n), [&](int i) {
         p.sx[i] = v.sx(rev, i), p.sy[i] = v.sy(rev, i);
         p.vx[i] = v.vx(rev, i), p.vy[i] = v.vy(rev, i), p.omega[i] = v.omega(rev, i);
         p.radius[i] = v.radius(rev, i), p.invMass[i] = v.invMass(rev, i);
         p.invInertia[i] = v.invInertia(rev, i);
       });
-      team.team_barrier();
     }
+    // Forces start at zero; from then on the motion update zeroes each disc's force once it
+    // has used it, which saves a pass and a barrier per step.
+    Kokkos::parallel_for(Kokkos::TeamThreadRange(team, n),
+                         [&](int i) { p.fx[i] = 0, p.fy[i] = 0, p.torque[i] = 0; });
+    Kokkos::single(Kokkos::PerTeam(team), [&]() {
+      flags[kFlagRebuild] = v.rebuildFlag(rev);
+      flags[kFlagRunaway] = 0;
+    });
+    team.team_barrier();
 
     for (int step = 0; step < stepsPerLaunch; ++step) {
       // Cell: imposed rate on strain-controlled components while deforming, a first-order
@@ -268,12 +283,10 @@ template <class Exec, class Real> struct DemAdvanceKernel {
       // the cell deformed enough to change pair distances by that much.
       const M2 relCell = H * HBuild.inverse() - M2::identity();
       const Real cellShift = relCell.frobenius() * (2 * v.maxRadius(rev) + skin);
-      team.team_barrier();
-      if (v.rebuildFlag(rev) || cellShift > Real(0.5) * skin) {
-        team.team_barrier();
+      if (flags[kFlagRebuild] || cellShift > Real(0.5) * skin) {
         rebuild(team, rev, n, H, p);
         HBuild = H;
-        Kokkos::single(Kokkos::PerTeam(team), [&]() { v.rebuildFlag(rev) = 0; });
+        Kokkos::single(Kokkos::PerTeam(team), [&]() { flags[kFlagRebuild] = 0; });
         team.team_barrier();
         if (v.errorFlags(rev) != 0) break;
       }
@@ -282,68 +295,71 @@ template <class Exec, class Real> struct DemAdvanceKernel {
       const Real dispLimit2 = (Real(0.45) * skin - Real(0.5) * cellShiftNow) *
                               (Real(0.45) * skin - Real(0.5) * cellShiftNow);
 
-      Kokkos::parallel_for(Kokkos::TeamThreadRange(team, n),
-                           [&](int i) { p.fx[i] = 0, p.fy[i] = 0, p.torque[i] = 0; });
-      team.team_barrier();
-
       // The stress is needed every step only by the servo; otherwise at equilibrium checks
       // and when the launch ends (it is what the REV reports).
       const bool atCheck = (taken + 1) % checkEvery == 0;
       const bool measure = mask != 0 || atCheck || step == stepsPerLaunch - 1;
       StepSums<Real> sums;
-      Kokkos::parallel_reduce(
-          Kokkos::TeamThreadRange(team, n),
-          [&](int i, StepSums<Real>& acc) {
-            const int count = v.nbCount(rev, i);
-            const Real si = p.sx[i], ti = p.sy[i], ri = p.radius[i];
-            const Real vxi = p.vx[i], vyi = p.vy[i], wi = p.omega[i];
-            Real fxi = 0, fyi = 0, tqi = 0;
-            for (int k = 0; k < count; ++k) {
-              const int sk = slot(i, k);
-              const int j = v.nbJ(rev, sk);
-              const Real dsx = kernels::minimumImage(p.sx[j] - si);
-              const Real dsy = kernels::minimumImage(p.sy[j] - ti);
-              Real lx, ly;
-              H.apply(dsx, dsy, lx, ly);
-              const Real rj = p.radius[j];
-              const Real d2 = lx * lx + ly * ly, reach = ri + rj;
-              if (d2 > reach * reach) { // open: history and cohesion lost for good
-                if (v.nbFlag(rev, sk) != 0 || v.nbFt(rev, sk) != Real(0)) {
-                  v.nbFt(rev, sk) = 0;
-                  v.nbFlag(rev, sk) = 0;
-                }
-                continue;
-              }
-              const Real d = sqrt(d2);
-              const Real delta = d - reach;
-              const Real nx = lx / d, ny = ly / d, tx = -ny, ty = nx;
-              // Relative velocity of j's contact point w.r.t. i's: fluctuations, the affine
-              // field Hdot ds across the branch, and the spins (omega x r).
-              Real ax, ay;
-              Hdot.apply(dsx, dsy, ax, ay);
-              const Real rvx = p.vx[j] - vxi + ax, rvy = p.vy[j] - vyi + ay;
-              const Real vt = rvx * tx + rvy * ty - wi * ri - p.omega[j] * rj;
-              const auto res = law(delta, vt * dt, v.nbFt(rev, sk), (v.nbFlag(rev, sk) & 1) != 0);
-              v.nbFt(rev, sk) = res.ft;
-              v.nbFlag(rev, sk) = res.cohesive ? 1 : 0;
-              // Force on j: +fn n - ft t; on i the opposite. Torque on both: +r ft.
-              const Real fjx = res.fn * nx - res.ft * tx, fjy = res.fn * ny - res.ft * ty;
-              fxi -= fjx, fyi -= fjy, tqi += ri * res.ft;
-              add(p.fx[j], fjx);
-              add(p.fy[j], fjy);
-              add(p.torque[j], rj * res.ft);
-              if (measure) {
-                acc.s[0] += fjx * lx, acc.s[1] += fjx * ly;
-                acc.s[2] += fjy * lx, acc.s[3] += fjy * ly;
-                acc.sumFn += fabs(res.fn);
-                acc.contacts += 1;
-              }
+      const auto contactForces = [&](int i, StepSums<Real>& acc) {
+        const int count = v.nbCount(rev, i);
+        const Real si = p.sx[i], ti = p.sy[i], ri = p.radius[i];
+        const Real vxi = p.vx[i], vyi = p.vy[i], wi = p.omega[i];
+        Real fxi = 0, fyi = 0, tqi = 0;
+        for (int k = 0; k < count; ++k) {
+          const int sk = slot(i, k);
+          const int j = v.nbJ(rev, sk);
+          const Real dsx = kernels::minimumImage(p.sx[j] - si);
+          const Real dsy = kernels::minimumImage(p.sy[j] - ti);
+          Real lx, ly;
+          H.apply(dsx, dsy, lx, ly);
+          const Real rj = p.radius[j];
+          const Real d2 = lx * lx + ly * ly, reach = ri + rj;
+          if (d2 > reach * reach) { // open: history and cohesion lost for good
+            if (v.nbFlag(rev, sk) != 0 || v.nbFt(rev, sk) != Real(0)) {
+              v.nbFt(rev, sk) = 0;
+              v.nbFlag(rev, sk) = 0;
             }
-            add(p.fx[i], fxi);
-            add(p.fy[i], fyi);
-            add(p.torque[i], tqi);
-          },
-          Kokkos::Sum<StepSums<Real>>(sums));
+            continue;
+          }
+          const Real d = sqrt(d2);
+          const Real delta = d - reach;
+          const Real nx = lx / d, ny = ly / d, tx = -ny, ty = nx;
+          // Relative velocity of j's contact point w.r.t. i's: fluctuations, the affine
+          // field Hdot ds across the branch, and the spins (omega x r).
+          Real ax, ay;
+          Hdot.apply(dsx, dsy, ax, ay);
+          const Real rvx = p.vx[j] - vxi + ax, rvy = p.vy[j] - vyi + ay;
+          const Real vt = rvx * tx + rvy * ty - wi * ri - p.omega[j] * rj;
+          const auto res = law(delta, vt * dt, v.nbFt(rev, sk), (v.nbFlag(rev, sk) & 1) != 0);
+          v.nbFt(rev, sk) = res.ft;
+          v.nbFlag(rev, sk) = res.cohesive ? 1 : 0;
+          // Force on j: +fn n - ft t; on i the opposite. Torque on both: +r ft.
+          const Real fjx = res.fn * nx - res.ft * tx, fjy = res.fn * ny - res.ft * ty;
+          fxi -= fjx, fyi -= fjy, tqi += ri * res.ft;
+          add(p.fx[j], fjx);
+          add(p.fy[j], fjy);
+          add(p.torque[j], rj * res.ft);
+          if (measure) {
+            acc.s[0] += fjx * lx, acc.s[1] += fjx * ly;
+            acc.s[2] += fjy * lx, acc.s[3] += fjy * ly;
+            acc.sumFn += fabs(res.fn);
+            acc.contacts += 1;
+          }
+        }
+        add(p.fx[i], fxi);
+        add(p.fy[i], fyi);
+        add(p.torque[i], tqi);
+      };
+      // A team reduction costs shuffles and barriers: only on the steps that use the sums.
+      if (measure) {
+        Kokkos::parallel_reduce(Kokkos::TeamThreadRange(team, n), contactForces,
+                                Kokkos::Sum<StepSums<Real>>(sums));
+      } else {
+        Kokkos::parallel_for(Kokkos::TeamThreadRange(team, n), [&](int i) {
+          StepSums<Real> unused;
+          contactForces(i, unused);
+        });
+      }
       team.team_barrier();
       const Real area = fabs(H.det());
       if (measure)
@@ -351,47 +367,56 @@ template <class Exec, class Real> struct DemAdvanceKernel {
           sigma[c] = sums.s[c] / area; // eq. (2)
 
       StepSums<Real> motion;
-      Kokkos::parallel_reduce(
-          Kokkos::TeamThreadRange(team, n),
-          [&](int i, StepSums<Real>& acc) {
-            Real Fx = p.fx[i], Fy = p.fy[i], T = p.torque[i];
-            const Real ri = p.radius[i];
-            if (atCheck) acc.netForce += sqrt(Fx * Fx + Fy * Fy) + fabs(T) / ri;
-            Real vxi = p.vx[i], vyi = p.vy[i], wi = p.omega[i];
-            // Cundall local damping: each generalised force loses the fraction `damping` of
-            // its magnitude against the current velocity (no effect on static states).
-            Fx -= damping * fabs(Fx) * (vxi > 0 ? Real(1) : (vxi < 0 ? Real(-1) : Real(0)));
-            Fy -= damping * fabs(Fy) * (vyi > 0 ? Real(1) : (vyi < 0 ? Real(-1) : Real(0)));
-            T -= damping * fabs(T) * (wi > 0 ? Real(1) : (wi < 0 ? Real(-1) : Real(0)));
-            vxi += Fx * p.invMass[i] * dt;
-            vyi += Fy * p.invMass[i] * dt;
-            wi += T * p.invInertia[i] * dt;
-            p.vx[i] = vxi, p.vy[i] = vyi, p.omega[i] = wi;
-            // A quasi-static disc never moves a tenth of its radius in one step: if it does,
-            // the explicit scheme is unstable (time step) or the loading is far too fast.
-            const Real step2 = (vxi * vxi + vyi * vyi) * dt * dt;
-            if (!(step2 < Real(0.01) * ri * ri)) {
-              acc.runaway += 1; // position left as it was: the run stops with an error
-              return;
-            }
-            Real dsx, dsy;
-            Hinv.apply(vxi * dt, vyi * dt, dsx, dsy);
-            const Real sxi = kernels::wrapUnit(p.sx[i] + dsx);
-            const Real syi = kernels::wrapUnit(p.sy[i] + dsy);
-            p.sx[i] = sxi, p.sy[i] = syi;
-            Real mx, my;
-            H.apply(kernels::minimumImage(sxi - v.sxBuild(rev, i)),
-                    kernels::minimumImage(syi - v.syBuild(rev, i)), mx, my);
-            if (mx * mx + my * my > dispLimit2) v.rebuildFlag(rev) = 1;
-          },
-          Kokkos::Sum<StepSums<Real>>(motion));
+      const auto integrate = [&](int i, StepSums<Real>& acc) {
+        Real Fx = p.fx[i], Fy = p.fy[i], T = p.torque[i];
+        p.fx[i] = 0, p.fy[i] = 0, p.torque[i] = 0; // ready for the next step's sums
+        const Real ri = p.radius[i];
+        if (atCheck) acc.netForce += sqrt(Fx * Fx + Fy * Fy) + fabs(T) / ri;
+        Real vxi = p.vx[i], vyi = p.vy[i], wi = p.omega[i];
+        // Cundall local damping: each generalised force loses the fraction `damping` of
+        // its magnitude against the current velocity (no effect on static states).
+        Fx -= damping * fabs(Fx) * (vxi > 0 ? Real(1) : (vxi < 0 ? Real(-1) : Real(0)));
+        Fy -= damping * fabs(Fy) * (vyi > 0 ? Real(1) : (vyi < 0 ? Real(-1) : Real(0)));
+        T -= damping * fabs(T) * (wi > 0 ? Real(1) : (wi < 0 ? Real(-1) : Real(0)));
+        vxi += Fx * p.invMass[i] * dt;
+        vyi += Fy * p.invMass[i] * dt;
+        wi += T * p.invInertia[i] * dt;
+        p.vx[i] = vxi, p.vy[i] = vyi, p.omega[i] = wi;
+        // A quasi-static disc never moves a tenth of its radius in one step: if it does,
+        // the explicit scheme is unstable (time step) or the loading is far too fast.
+        const Real step2 = (vxi * vxi + vyi * vyi) * dt * dt;
+        if (!(step2 < Real(0.01) * ri * ri)) {
+          flags[kFlagRunaway] = 1; // position left as it was: the run stops with an error
+          return;
+        }
+        Real dsx, dsy;
+        Hinv.apply(vxi * dt, vyi * dt, dsx, dsy);
+        const Real sxi = kernels::wrapUnit(p.sx[i] + dsx);
+        const Real syi = kernels::wrapUnit(p.sy[i] + dsy);
+        p.sx[i] = sxi, p.sy[i] = syi;
+        Real mx, my;
+        H.apply(kernels::minimumImage(sxi - v.sxBuild(rev, i)),
+                kernels::minimumImage(syi - v.syBuild(rev, i)), mx, my);
+        if (mx * mx + my * my > dispLimit2) flags[kFlagRebuild] = 1;
+      };
+      if (atCheck) {
+        Kokkos::parallel_reduce(Kokkos::TeamThreadRange(team, n), integrate,
+                                Kokkos::Sum<StepSums<Real>>(motion));
+      } else {
+        Kokkos::parallel_for(Kokkos::TeamThreadRange(team, n), [&](int i) {
+          StepSums<Real> unused;
+          integrate(i, unused);
+        });
+      }
+      // Every thread's flag writes and positions are visible after this barrier.
+      team.team_barrier();
       ++taken;
       if (atCheck) {
         const Real meanFn = sums.contacts > 0 ? sums.sumFn / sums.contacts : Real(0);
         unbalanced = meanFn > 0 ? (motion.netForce / n) / meanFn : Real(1e30);
       }
       // NaN velocities count as runaway (the comparison fails), so they stop every step.
-      if (motion.runaway > 0 || !(unbalanced == unbalanced) || !(sigma.xx == sigma.xx)) {
+      if (flags[kFlagRunaway] || !(unbalanced == unbalanced) || !(sigma.xx == sigma.xx)) {
         errors |= kDiverged;
         break;
       }
@@ -422,6 +447,7 @@ template <class Exec, class Real> struct DemAdvanceKernel {
       v.stepsLeft(rev) = stepsLeft;
       v.stepsTaken(rev) = taken;
       v.unbalanced(rev) = unbalanced;
+      v.rebuildFlag(rev) = flags[kFlagRebuild];
       v.errorFlags(rev) |= errors;
     });
   }

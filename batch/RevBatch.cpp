@@ -426,6 +426,17 @@ template <class ExecSpace> AdvanceReport RevBatch<ExecSpace>::advance(std::int64
     if (teamSize < 32 || teamSize > 1024 || teamSize % 32 != 0)
       throw RevBatchError("FEMXDEM_CUDA_TEAM_SIZE must be a multiple of 32 in [32, 1024]");
   }
+  // Cuda register budget (a tuning knob, like the team size): FEMXDEM_CUDA_MIN_BLOCKS = b
+  // asks the compiler for at least b resident blocks of 128 threads per SM (launch bounds),
+  // i.e. at most 65536 / (128 b) registers per thread; 0 leaves it free.
+  int minBlocks = 0;
+  if (!Kernel::kSerialTeam) {
+    if (const char* t = std::getenv("FEMXDEM_CUDA_MIN_BLOCKS")) minBlocks = std::atoi(t);
+    if (minBlocks != 0 && minBlocks != 3 && minBlocks != 4 && minBlocks != 6)
+      throw RevBatchError("FEMXDEM_CUDA_MIN_BLOCKS must be 0, 3, 4 or 6");
+    if (minBlocks != 0 && teamSize > 128)
+      throw RevBatchError("FEMXDEM_CUDA_MIN_BLOCKS needs FEMXDEM_CUDA_TEAM_SIZE <= 128");
+  }
   AdvanceReport report;
   const int n = config_.numRevs;
   auto phase = Kokkos::create_mirror_view(impl_->cur.phase);
@@ -439,17 +450,36 @@ template <class ExecSpace> AdvanceReport RevBatch<ExecSpace>::advance(std::int64
     for (int r = 0; r < n; ++r)
       active += phase(r) > 0;
     if (active == 0) break;
-    Kokkos::TeamPolicy<ExecSpace> policy(space_, n, teamSize);
-    if (!Kernel::kSerialTeam) {
-      const std::size_t bytes = Kernel::scratchBytes(config_.maxParticles);
-      k.scratchLevel =
-          bytes <= static_cast<std::size_t>(decltype(policy)::scratch_size_max(0)) ? 0 : 1;
-      policy = policy.set_scratch_size(k.scratchLevel, Kokkos::PerTeam(bytes));
-    }
+    const auto launch = [&](auto bounds) {
+      Kokkos::TeamPolicy<ExecSpace, decltype(bounds)> policy(space_, n, teamSize);
+      if (!Kernel::kSerialTeam) {
+        const std::size_t bytes = Kernel::scratchBytes(config_.maxParticles);
+        k.scratchLevel =
+            bytes <= static_cast<std::size_t>(decltype(policy)::scratch_size_max(0)) ? 0 : 1;
+        policy = policy.set_scratch_size(k.scratchLevel, Kokkos::PerTeam(bytes));
+      }
+      Kokkos::parallel_for("femxdem::RevBatch::advance::dem_steps", policy, k);
+    };
     // Host copies: on the host backends the mirrors alias the batch's own Views.
     std::vector<std::int64_t> takenPrev(taken.data(), taken.data() + n);
     std::vector<int> phasePrev(phase.data(), phase.data() + n);
-    Kokkos::parallel_for("femxdem::RevBatch::advance::dem_steps", policy, k);
+    if constexpr (Kernel::kSerialTeam) {
+      launch(Kokkos::LaunchBounds<>{});
+    } else {
+      switch (minBlocks) {
+      case 3:
+        launch(Kokkos::LaunchBounds<128, 3>{});
+        break;
+      case 4:
+        launch(Kokkos::LaunchBounds<128, 4>{});
+        break;
+      case 6:
+        launch(Kokkos::LaunchBounds<128, 6>{});
+        break;
+      default:
+        launch(Kokkos::LaunchBounds<>{});
+      }
+    }
     space_.fence();
     try {
       checkKernelLaunch("advance");

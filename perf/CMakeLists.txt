@@ -6,6 +6,13 @@ if(FEMXDEM_ENABLE_TESTS)
   set_tests_properties("perf smoke: bench rev" PROPERTIES
                        PASS_REGULAR_EXPRESSION "particle_steps_per_s=[0-9.]+e[+-][0-9]+"
                        ENVIRONMENT "OMP_PROC_BIND=false;OMP_WAIT_POLICY=passive")
+  # The sheared state of issue 7: a biaxial compression to 2 % before the timed steps.
+  add_test(NAME "perf smoke: bench rev --state sheared"
+           COMMAND femxdem bench rev --batch 2 --particles 100 --steps 50 --repeats 1
+                   --threads 2 --state sheared)
+  set_tests_properties("perf smoke: bench rev --state sheared" PROPERTIES
+                       PASS_REGULAR_EXPRESSION "state sheared.*particle_steps_per_s=[0-9.]+e[+-][0-9]+"
+                       ENVIRONMENT "OMP_PROC_BIND=false;OMP_WAIT_POLICY=passive")
 endif()
 
 # Accuracy and cost of the REV tangents along a biaxial path (docs/tangents.md).

@@ -9,19 +9,22 @@ bin=${BIN:-.carry/bin}
 OUT=${OUT:-/tmp/out}
 mkdir -p "$OUT"
 nvidia-smi --query-gpu=name,driver_version,memory.total,clocks.max.sm --format=csv,noheader
-echo "== dem tests on Cuda: Cuda vs host, replication and tangents on the device =="
-timeout 120 $bin/femxdem_dem_tests -tc="*Cuda*,*replicat*,*tangent*,*two discs*,*periodic*,*lattice*" 2>&1 |
-  tee "$OUT/dem_tests.log" | grep -E "MESSAGE|ERROR|test cases|Status"
-echo "== coupling tests on Cuda =="
-timeout 90 $bin/femxdem_coupling_tests 2>&1 | tee "$OUT/coupling_tests.log" | grep -E "MESSAGE|ERROR|test cases|Status"
 echo "== rev deform on Cuda: 400 discs, seed 1, dh = (2e-4, 1e-4, 0, -1e-3) =="
 timeout 60 $bin/femxdem rev deform --rev .carry/rev400_s1.h5 --grad 0.0002,0.0001,0,-0.001 \
-  --out "$OUT/gpu_def.h5" 2>&1 | tee "$OUT/deform.log" | grep -E "increment|stress|contacts"
+  --out "$OUT/gpu_def.h5" > "$OUT/deform.log" 2>&1
+echo "rc=$?"; cat "$OUT/deform.log"
+echo "== dem tests on Cuda: Cuda vs host, replication and tangents on the device =="
+timeout 180 $bin/femxdem_dem_tests -tc="*Cuda*,*replicat*,*tangent*,*two discs*,*periodic*,*lattice*" \
+  -s --duration=true > "$OUT/dem_tests.log" 2>&1
+echo "rc=$?"; grep -E "MESSAGE|ERROR|largest|test cases|Status|s: " "$OUT/dem_tests.log" | head -40
+echo "== coupling tests on Cuda =="
+timeout 120 $bin/femxdem_coupling_tests --duration=true > "$OUT/coupling_tests.log" 2>&1
+echo "rc=$?"; grep -E "MESSAGE|ERROR|test cases|Status|s: " "$OUT/coupling_tests.log" | head -30
 echo "== bench rev on Cuda (median of 3) =="
-for cfg in ${CONFIGS:-"1 128" "256 128" "4096 128" "4096 64" "4096 256"}; do
+# CONFIGS: "batch team state" triples.
+for cfg in ${CONFIGS:-"1 128 isotropic" "256 128 isotropic" "4096 128 isotropic" "4096 64 isotropic" "4096 256 isotropic" "4096 128 sheared"}; do
   set -- $cfg
-  FEMXDEM_CUDA_TEAM_SIZE=$2 timeout 60 $bin/femxdem bench rev --rev .carry/rev400_s1.h5 \
-    --batch "$1" --steps "${STEPS:-500}" --repeats 3 2>&1 | tee -a "$OUT/bench.log" |
-    grep -E "particle_steps" | tr '\n' ' '
-  echo " batch $1 team $2"
+  FEMXDEM_CUDA_TEAM_SIZE=$2 timeout 120 $bin/femxdem bench rev --rev .carry/rev400_s1.h5 \
+    --batch "$1" --steps "${STEPS:-500}" --repeats 3 --state "$3" > "$OUT/bench_$1_$2_$3.log" 2>&1
+  echo "batch $1 team $2 $3: $(grep -E 'per run|particle_steps|error' "$OUT/bench_$1_$2_$3.log" | tr '\n' ' ')"
 done

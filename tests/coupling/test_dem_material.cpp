@@ -2,6 +2,7 @@
 #define DOCTEST_CONFIG_IMPLEMENT
 #include <doctest/doctest.h>
 
+#include "batch/DemAdvanceKernel.hpp"
 #include "batch/RevPreparation.hpp"
 #include "coupling/DemMaterial.hpp"
 #include "fem/Biaxial.hpp"
@@ -25,6 +26,16 @@ batch::RevState preparedRev(int n, std::uint64_t seed) {
   auto s = b.extract(0);
   s.prepared = true;
   return s;
+}
+// The host backends run a REV on one thread in a fixed order: the same path gives the same
+// bits. A Cuda team sums contact forces with atomics in a varying order, so two runs of the
+// same path differ by round-off that the DEM's chaotic dynamics amplifies; both still end at
+// equilibrium within the unbalanced-force tolerance (1e-4), which on an elastic increment
+// moves the stress by well under 1e-3 of its value (the Cuda-vs-host test measured 2.6e-6
+// sigma0 on the H100).
+constexpr bool kBitwiseRepeatable = batch::DemAdvanceKernel<Exec, double>::kSerialTeam;
+bool sameRun(double a, double b) {
+  return kBitwiseRepeatable ? a == b : std::abs(a - b) <= 1e-3 * std::abs(b);
 }
 const batch::RevState& rev60() {
   static const batch::RevState s = preparedRev(60, 3);
@@ -64,11 +75,13 @@ TEST_CASE("stress of the material equals the REV advanced by hand; restore repla
   b.advance(20000000);
   const auto ref = b.stresses()[0];
   // Same REV, same path, same backend: identical up to the sign convention.
-  CHECK(s1[0] == -ref[0]);
-  CHECK(s1[3] == -ref[3]);
+  CHECK(sameRun(s1[0], -ref[0]));
+  CHECK(sameRun(s1[3], -ref[3]));
   m.restore();
   m.evaluate(F, s2, nullptr, 1);
-  CHECK(s2 == s1);
+  REQUIRE(s2.size() == s1.size());
+  for (std::size_t c = 0; c < s1.size(); ++c)
+    CHECK(sameRun(s2[c], s1[c]));
 }
 
 TEST_CASE("numerical and frozen tangents agree at small strain on an isotropic REV") {

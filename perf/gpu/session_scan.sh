@@ -1,0 +1,22 @@
+#!/usr/bin/env bash
+# Device machine: correctness of the current Cuda build, then a scan of the kernel's tuning
+# knobs (team size, register budget) against the previous binary (.carry/bin/femxdem_v0).
+export LD_LIBRARY_PATH=$PWD/.carry/lib OMP_WAIT_POLICY=passive
+b=.carry/bin
+OUT=${OUT:-/tmp/out}
+ls /usr/local/cuda/bin | tr '\n' ' '; echo
+timeout 100 $b/femxdem_dem_tests -tc="*Cuda*,*replicat*,*tangent*" > $OUT/dem.log 2>&1
+echo "dem rc=$?"; grep -E "MESSAGE|ERROR|test cases" $OUT/dem.log
+timeout 60 $b/femxdem_coupling_tests > $OUT/coup.log 2>&1
+echo "coupling rc=$?"; grep -E "ERROR|test cases" $OUT/coup.log
+$b/femxdem rev deform --rev .carry/rev400_s1.h5 --grad 0.0002,0.0001,0,-0.001 --out $OUT/d.h5 | grep -E "DEM steps|stress|unbal"
+bench() { # exe team minblocks revfile
+  FEMXDEM_CUDA_TEAM_SIZE=$2 FEMXDEM_CUDA_MIN_BLOCKS=$3 timeout 60 $b/$1 bench rev --rev $4 \
+    --batch ${BATCH:-4096} --steps 500 --repeats 3 2>&1 | grep -E "particle_steps|error" | tr '\n' ' '
+}
+for rev in .carry/rev400_s1.h5 .carry/sheared400.h5; do
+  echo "v0 team 64: $(bench femxdem_v0 64 0 $rev) $rev"
+  for t in 64 128; do for mb in 0 3 4 6; do
+    echo "v1 team $t min blocks $mb: $(bench femxdem $t $mb $rev) $rev"
+  done; done
+done
