@@ -217,8 +217,6 @@ template <class Exec, class Real> struct DemAdvanceKernel {
     const int mask = v.stressMask(rev);
     const bool relax = v.relaxAfter(rev) != 0;
     M2 F = load(v.cellF, rev);
-    const M2 H0 = load(v.cellH0, rev), rate = load(v.rateF, rev), Fend = load(v.targetF, rev);
-    const M2 target = load(v.targetStress, rev);
     M2 HBuild = load(v.cellHBuild, rev);
     M2 sigma = load(v.stress, rev);
     std::int64_t stepsLeft = v.stepsLeft(rev), taken = v.stepsTaken(rev);
@@ -261,6 +259,10 @@ template <class Exec, class Real> struct DemAdvanceKernel {
       // Cell: imposed rate on strain-controlled components while deforming, a first-order
       // servo on stress-controlled ones (compression positive: too little compression,
       // sigma < target, shrinks the cell).
+      // The REV's loading is read from memory every step (a few cached loads) rather than
+      // kept in registers across the loop: on Cuda registers limit the resident blocks.
+      const M2 H0 = load(v.cellH0, rev), rate = load(v.rateF, rev);
+      const M2 target = load(v.targetStress, rev);
       M2 Fdot;
       for (int c = 0; c < 4; ++c) {
         if (mask & (1 << c)) {
@@ -274,7 +276,7 @@ template <class Exec, class Real> struct DemAdvanceKernel {
       F = F + Fdot * dt;
       if (phase == 1 && --stepsLeft <= 0) {
         for (int c = 0; c < 4; ++c)
-          if (!(mask & (1 << c))) F[c] = Fend[c]; // land exactly on the target
+          if (!(mask & (1 << c))) F[c] = v.targetF(rev, c); // land exactly on the target
         phase = relax ? 2 : 0; // without relaxation: idle after this step (constant-rate runs)
       }
       const M2 H = F * H0, Hinv = H.inverse(), Hdot = Fdot * H0;
@@ -424,7 +426,8 @@ template <class Exec, class Real> struct DemAdvanceKernel {
       if (phase == 2 && atCheck && unbalanced < unbalancedTol) {
         bool ok = true;
         for (int c = 0; c < 4; ++c)
-          if ((mask & (1 << c)) && fabs(sigma[c] - target[c]) > stressTolAbs) ok = false;
+          if ((mask & (1 << c)) && fabs(sigma[c] - v.targetStress(rev, c)) > stressTolAbs)
+            ok = false;
         if (ok) {
           phase = 0;
           break;

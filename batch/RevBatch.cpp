@@ -428,14 +428,17 @@ template <class ExecSpace> AdvanceReport RevBatch<ExecSpace>::advance(std::int64
   }
   // Cuda register budget (a tuning knob, like the team size): FEMXDEM_CUDA_MIN_BLOCKS = b
   // asks the compiler for at least b resident blocks of 128 threads per SM (launch bounds),
-  // i.e. at most 65536 / (128 b) registers per thread; 0 leaves it free.
-  int minBlocks = 0;
+  // i.e. at most 65536 / (128 b) registers per thread (b = 2: blocks of up to 256 threads,
+  // 128 registers); 0 leaves it free. Default 4 (128 registers): left free the kernel takes
+  // 218 registers, 2 blocks per SM, and runs 1.7x slower (docs/performance.md).
+  int minBlocks = 4;
   if (!Kernel::kSerialTeam) {
     if (const char* t = std::getenv("FEMXDEM_CUDA_MIN_BLOCKS")) minBlocks = std::atoi(t);
-    if (minBlocks != 0 && minBlocks != 3 && minBlocks != 4 && minBlocks != 6)
-      throw RevBatchError("FEMXDEM_CUDA_MIN_BLOCKS must be 0, 3, 4 or 6");
-    if (minBlocks != 0 && teamSize > 128)
-      throw RevBatchError("FEMXDEM_CUDA_MIN_BLOCKS needs FEMXDEM_CUDA_TEAM_SIZE <= 128");
+    if (minBlocks != 0 && (minBlocks < 2 || minBlocks > 6))
+      throw RevBatchError("FEMXDEM_CUDA_MIN_BLOCKS must be 0 or in [2, 6]");
+    if (minBlocks != 0 && teamSize > (minBlocks == 2 ? 256 : 128))
+      throw RevBatchError("FEMXDEM_CUDA_MIN_BLOCKS needs FEMXDEM_CUDA_TEAM_SIZE <= 128 "
+                          "(<= 256 with 2)");
   }
   AdvanceReport report;
   const int n = config_.numRevs;
@@ -467,11 +470,17 @@ template <class ExecSpace> AdvanceReport RevBatch<ExecSpace>::advance(std::int64
       launch(Kokkos::LaunchBounds<>{});
     } else {
       switch (minBlocks) {
+      case 2:
+        launch(Kokkos::LaunchBounds<256, 2>{});
+        break;
       case 3:
         launch(Kokkos::LaunchBounds<128, 3>{});
         break;
       case 4:
         launch(Kokkos::LaunchBounds<128, 4>{});
+        break;
+      case 5:
+        launch(Kokkos::LaunchBounds<128, 5>{});
         break;
       case 6:
         launch(Kokkos::LaunchBounds<128, 6>{});

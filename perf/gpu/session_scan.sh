@@ -14,9 +14,10 @@ bench() { # exe team minblocks revfile
   FEMXDEM_CUDA_TEAM_SIZE=$2 FEMXDEM_CUDA_MIN_BLOCKS=$3 timeout 60 $b/$1 bench rev --rev $4 \
     --batch ${BATCH:-4096} --steps 500 --repeats 3 2>&1 | grep -E "particle_steps|error" | tr '\n' ' '
 }
-for rev in .carry/rev400_s1.h5 .carry/sheared400.h5; do
-  echo "v0 team 64: $(bench femxdem_v0 64 0 $rev) $rev"
-  for t in 64 128; do for mb in 0 3 4 6; do
-    echo "v1 team $t min blocks $mb: $(bench femxdem $t $mb $rev) $rev"
-  done; done
+rev=.carry/sheared400.h5
+echo "v1 team 128 min blocks 4: $(bench femxdem_v1 128 4 $rev)"
+for cfg in "128 4" "128 5" "128 6" "128 3" "96 4" "160 2" "192 2" "256 2" "64 6"; do
+  set -- $cfg
+  echo "v2 team $1 min blocks $2: $(bench femxdem $1 $2 $rev)"
 done
+echo "v2 default isotropic: $(bench femxdem 128 4 .carry/rev400_s1.h5)"
