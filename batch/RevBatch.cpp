@@ -2,6 +2,7 @@
 
 #include "batch/DemAdvanceKernel.hpp"
 #include "batch/LaunchCheck.hpp"
+#include "io/Hdf5File.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -650,6 +651,177 @@ template class RevBatch<Kokkos::Serial>;
 #endif
 #ifdef KOKKOS_ENABLE_CUDA
 template class RevBatch<Kokkos::Cuda>;
+#endif
+
+} // namespace femxdem::batch
+
+// ---- Raw batch checkpoint (restart of a FEM x DEM run bit for bit) ----------------------
+
+namespace femxdem::batch {
+namespace {
+
+constexpr std::int64_t kCheckpointVersion = 1;
+
+template <class V> auto flat(const V& v) {
+  auto h = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), v);
+  using T = typename V::non_const_value_type;
+  return std::vector<T>(h.data(), h.data() + h.size()); // LayoutRight: (rev, item) row-major
+}
+
+// Dimensions of a View as HDF5 dims.
+template <class V> std::vector<std::uint64_t> dimsOf(const V& v) {
+  std::vector<std::uint64_t> d{static_cast<std::uint64_t>(v.extent(0))};
+  if (V::rank > 1) d.push_back(static_cast<std::uint64_t>(v.extent(1)));
+  return d;
+}
+
+template <class V, class T> void fill(const V& v, const std::vector<T>& data) {
+  auto h = Kokkos::create_mirror_view(v);
+  std::copy(data.begin(), data.end(), h.data());
+  Kokkos::deep_copy(v, h);
+}
+
+} // namespace
+
+template <class ExecSpace>
+void RevBatch<ExecSpace>::writeCheckpoint(io::Hdf5File& f, const std::string& group) const {
+  const auto& v = impl_->cur;
+  const std::string g = group + "/";
+  f.createGroup(group);
+  f.writeAttribute(group, "format_version", kCheckpointVersion);
+  f.writeAttribute(group, "num_revs", static_cast<std::int64_t>(config_.numRevs));
+  f.writeAttribute(group, "max_particles", static_cast<std::int64_t>(config_.maxParticles));
+  f.writeAttribute(group, "max_neighbours", static_cast<std::int64_t>(config_.maxNeighbours));
+  f.writeAttribute(group, "kn", config_.params.kn());
+  f.writeAttribute(group, "kt", config_.params.kt());
+  f.writeAttribute(group, "fc", config_.params.fc());
+  f.writeAttribute(group, "sigma0", config_.params.sigma0);
+  f.writeAttribute(group, "mu", impl_->mu);
+  f.writeAttribute(group, "cohesion_on_new", static_cast<std::int64_t>(impl_->cohesionOnNew));
+  f.writeAttribute(group, "servo_inertial_cap", impl_->servoInertialCap);
+  auto put = [&](const char* name, const auto& view) {
+    f.write(g + name, flat(view), dimsOf(view));
+  };
+  put("sx", v.sx), put("sy", v.sy), put("vx", v.vx), put("vy", v.vy), put("omega", v.omega);
+  put("radius", v.radius), put("inv_mass", v.invMass), put("inv_inertia", v.invInertia);
+  put("sx_build", v.sxBuild), put("sy_build", v.syBuild), put("nb_count", v.nbCount);
+  put("num_particles", v.numParticles), put("max_radius", v.maxRadius);
+  put("time_step", v.timeStep), put("servo_gain", v.servoGain);
+  put("cell_F", v.cellF), put("cell_H0", v.cellH0), put("cell_H_build", v.cellHBuild);
+  put("stress", v.stress), put("unbalanced", v.unbalanced), put("rebuild_flag", v.rebuildFlag);
+  put("phase", v.phase), put("error_flags", v.errorFlags);
+  // Neighbour slots packed in their slot order (REV, particle, k < nbCount): the entries past
+  // nbCount are never read (a rebuild looks only at k < nbCount), so they are not stored.
+  const auto count = flat(v.nbCount), nbJ = flat(v.nbJ);
+  const auto nbFt = flat(v.nbFt);
+  const auto nbFlag = flat(v.nbFlag);
+  const auto np = flat(v.numParticles);
+  const int P = config_.maxParticles, cap = config_.maxNeighbours;
+  const std::size_t slots = static_cast<std::size_t>(P) * cap;
+  std::vector<std::int32_t> j;
+  std::vector<double> ft;
+  std::vector<std::uint8_t> flag;
+  for (int r = 0; r < config_.numRevs; ++r)
+    for (int i = 0; i < np[r]; ++i)
+      for (int k = 0; k < count[static_cast<std::size_t>(r) * P + i]; ++k) {
+        const std::size_t s = r * slots + Impl::Views::slotIndex(i, k, P, cap);
+        j.push_back(nbJ[s]), ft.push_back(nbFt[s]), flag.push_back(nbFlag[s]);
+      }
+  f.write(g + "nb_j", j), f.write(g + "nb_ft", ft), f.write(g + "nb_flag", flag);
+}
+
+template <class ExecSpace>
+void RevBatch<ExecSpace>::readCheckpoint(const io::Hdf5File& f, const std::string& group) {
+  const std::string g = group + "/";
+  auto bad = [&](const std::string& what) {
+    throw RevBatchError(f.path() + ": batch checkpoint " + group + ": " + what);
+  };
+  if (f.readAttributeInt(group, "format_version") != kCheckpointVersion)
+    bad("format version " + std::to_string(f.readAttributeInt(group, "format_version")) +
+        " is not " + std::to_string(kCheckpointVersion));
+  auto sameInt = [&](const char* name, int mine) {
+    const auto theirs = f.readAttributeInt(group, name);
+    if (theirs != mine)
+      bad(std::string(name) + " = " + std::to_string(theirs) + " but this batch has " +
+          std::to_string(mine));
+  };
+  sameInt("num_revs", config_.numRevs);
+  sameInt("max_particles", config_.maxParticles);
+  sameInt("max_neighbours", config_.maxNeighbours);
+  for (auto [name, mine] : {std::pair<const char*, double>{"kn", config_.params.kn()},
+                            {"kt", config_.params.kt()},
+                            {"fc", config_.params.fc()},
+                            {"sigma0", config_.params.sigma0}})
+    if (f.readAttributeDouble(group, name) != mine)
+      bad(std::string("contact parameter ") + name + " differs from this batch's");
+  auto& v = impl_->cur;
+  auto get = [&](const char* name, const auto& view) {
+    using T = typename std::decay_t<decltype(view)>::non_const_value_type;
+    std::vector<std::uint64_t> d;
+    std::vector<T> data;
+    if constexpr (std::is_same<T, double>::value)
+      data = f.readDoubles(g + name, &d);
+    else
+      data = f.readInts(g + name, &d);
+    if (d != dimsOf(view)) bad(std::string(name) + " has the wrong dimensions");
+    fill(view, data);
+  };
+  get("sx", v.sx), get("sy", v.sy), get("vx", v.vx), get("vy", v.vy), get("omega", v.omega);
+  get("radius", v.radius), get("inv_mass", v.invMass), get("inv_inertia", v.invInertia);
+  get("sx_build", v.sxBuild), get("sy_build", v.syBuild), get("nb_count", v.nbCount);
+  get("num_particles", v.numParticles), get("max_radius", v.maxRadius);
+  get("time_step", v.timeStep), get("servo_gain", v.servoGain);
+  get("cell_F", v.cellF), get("cell_H0", v.cellH0), get("cell_H_build", v.cellHBuild);
+  get("stress", v.stress), get("unbalanced", v.unbalanced), get("rebuild_flag", v.rebuildFlag);
+  get("phase", v.phase), get("error_flags", v.errorFlags);
+  const auto count = flat(v.nbCount);
+  const auto np = flat(v.numParticles);
+  const auto j = f.readInts(g + "nb_j");
+  const auto ft = f.readDoubles(g + "nb_ft");
+  const auto flag = f.readBytes(g + "nb_flag");
+  const int P = config_.maxParticles, cap = config_.maxNeighbours;
+  const std::size_t slots = static_cast<std::size_t>(P) * cap;
+  std::vector<std::int32_t> nbJ(config_.numRevs * slots, 0);
+  std::vector<double> nbFt(nbJ.size(), 0.0);
+  std::vector<std::uint8_t> nbFlag(nbJ.size(), 0);
+  std::size_t e = 0;
+  for (int r = 0; r < config_.numRevs; ++r) {
+    if (np[r] < 0 || np[r] > P) bad("a REV has more particles than the capacity");
+    for (int i = 0; i < np[r]; ++i) {
+      const int c = count[static_cast<std::size_t>(r) * P + i];
+      if (c < 0 || c > cap) bad("a neighbour count is outside [0, max_neighbours]");
+      for (int k = 0; k < c; ++k, ++e) {
+        if (e >= j.size() || ft.size() != j.size() || flag.size() != j.size())
+          bad("the packed neighbour lists are shorter than the counts say");
+        if (j[e] <= i || j[e] >= np[r]) bad("a neighbour index is outside (i, numParticles)");
+        const std::size_t s = r * slots + Impl::Views::slotIndex(i, k, P, cap);
+        nbJ[s] = j[e], nbFt[s] = ft[e], nbFlag[s] = flag[e];
+      }
+    }
+  }
+  if (e != j.size()) bad("the packed neighbour lists are longer than the counts say");
+  fill(v.nbJ, nbJ), fill(v.nbFt, nbFt), fill(v.nbFlag, nbFlag);
+  impl_->mu = f.readAttributeDouble(group, "mu");
+  impl_->cohesionOnNew = f.readAttributeInt(group, "cohesion_on_new") != 0;
+  impl_->servoInertialCap = f.readAttributeDouble(group, "servo_inertial_cap");
+  const auto dt = flat(v.timeStep);
+  for (int r = 0; r < config_.numRevs; ++r)
+    impl_->particleCount[r] = np[r], impl_->timeStep[r] = dt[r];
+  commit();
+}
+
+template void
+RevBatch<Kokkos::DefaultHostExecutionSpace>::writeCheckpoint(io::Hdf5File&,
+                                                             const std::string&) const;
+template void RevBatch<Kokkos::DefaultHostExecutionSpace>::readCheckpoint(const io::Hdf5File&,
+                                                                          const std::string&);
+#if defined(KOKKOS_ENABLE_SERIAL) && defined(KOKKOS_ENABLE_OPENMP)
+template void RevBatch<Kokkos::Serial>::writeCheckpoint(io::Hdf5File&, const std::string&) const;
+template void RevBatch<Kokkos::Serial>::readCheckpoint(const io::Hdf5File&, const std::string&);
+#endif
+#ifdef KOKKOS_ENABLE_CUDA
+template void RevBatch<Kokkos::Cuda>::writeCheckpoint(io::Hdf5File&, const std::string&) const;
+template void RevBatch<Kokkos::Cuda>::readCheckpoint(const io::Hdf5File&, const std::string&);
 #endif
 
 } // namespace femxdem::batch

@@ -16,6 +16,10 @@
 #include <string>
 #include <vector>
 
+namespace femxdem::io {
+class Hdf5File;
+}
+
 namespace femxdem::batch {
 
 class RevBatchError : public std::runtime_error {
@@ -125,6 +129,19 @@ public:
   using Views = RevBatchViews<typename ExecSpace::memory_space, double>;
   const Views& views() const;
   int particleCount(int rev) const;
+
+  // Raw checkpoint of the whole batch for restarting a run bit for bit: every View row that
+  // commit()/restore() keep (positions, velocities, spins, the neighbour lists in their
+  // slot order with tangential history and cohesion flags, the positions at the last
+  // rebuild, cells F/H0/HBuild, stresses, phases), plus friction and cohesion mode, under
+  // `group` of an open file. Unlike extract()/load(), which keep touching contacts only and
+  // re-sort them, reading it back gives the very state that was written. It is written
+  // from the current state; read, it becomes the current and the committed state (the
+  // next impose() sets the loading again, so the loading Views are not stored). Reading
+  // refuses a file whose batch shape (REVs, capacity, neighbours) or contact parameters
+  // differ from this batch's.
+  void writeCheckpoint(io::Hdf5File& file, const std::string& group) const;
+  void readCheckpoint(const io::Hdf5File& file, const std::string& group);
 
 private:
   struct Impl;

@@ -92,6 +92,21 @@ Hdf5File Hdf5File::openRead(const std::string& path) {
   return Hdf5File(path, path, id, Mode::Read);
 }
 
+Hdf5File Hdf5File::openAppend(const std::string& path) {
+  const std::string part = path + ".part";
+  if (!std::filesystem::exists(part)) throw Hdf5Error("HDF5 file '" + part + "' does not exist");
+  if (H5Fis_hdf5(part.c_str()) <= 0)
+    throw Hdf5Error("'" + part + "' is not an HDF5 file to go on writing");
+  hid_t id = H5Fopen(part.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+  if (id < 0) throw Hdf5Error("cannot open HDF5 file '" + part + "' for writing");
+  return Hdf5File(path, part, id, Mode::Write);
+}
+
+void Hdf5File::flush() {
+  if (mode_ != Mode::Write || id_ < 0) fail("flush on a file not open for writing", "/");
+  if (H5Fflush(static_cast<hid_t>(id_), H5F_SCOPE_GLOBAL) < 0) fail("cannot flush", "/");
+}
+
 void Hdf5File::fail(const std::string& what, const std::string& object) const {
   throw Hdf5Error("HDF5 file '" + path_ + "': " + what + " '" + object + "'");
 }

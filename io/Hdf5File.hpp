@@ -23,6 +23,9 @@ public:
   static Hdf5File create(const std::string& path);
   // Read: opens an existing, complete file read-only.
   static Hdf5File openRead(const std::string& path);
+  // Write, going on with "<path>.part" as it is (a file create() began, e.g. copied back
+  // from a checkpoint); commit() publishes it as <path>.
+  static Hdf5File openAppend(const std::string& path);
 
   Hdf5File(Hdf5File&& other) noexcept;
   Hdf5File& operator=(Hdf5File&& other) noexcept;
@@ -69,6 +72,10 @@ public:
   std::int64_t readAttributeInt(const std::string& object, const std::string& name) const;
   std::string readAttributeString(const std::string& object, const std::string& name) const;
   bool hasAttribute(const std::string& object, const std::string& name) const;
+
+  // Writes every buffer to the file, so that a copy of it made now is a complete HDF5 file.
+  void flush();
+  const std::string& openedPath() const { return openedPath_; }
 
   // Flushes, closes and renames "<path>.part" to <path>. Write mode only.
   void commit();
