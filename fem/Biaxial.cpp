@@ -51,9 +51,15 @@ Measures measure(const Solver& s, const std::vector<int>& top) {
 } // namespace
 
 std::vector<BiaxialPoint> runBiaxial(const Mesh& mesh, BatchedMaterial& material,
-                                     const BiaxialOptions& o, const BiaxialObserver& onPoint) {
+                                     const BiaxialOptions& o, const BiaxialObserver& onPoint,
+                                     const BiaxialResume* resume,
+                                     const std::function<void(const BiaxialState&)>& onState) {
   checkBiaxial(mesh, o);
   Solver solver(mesh, material, o.solver);
+  if (resume) {
+    solver.setState(resume->state.solver);
+    if (resume->restoreMaterial) resume->restoreMaterial();
+  }
   const auto top = groupNodes(mesh, "top");
   std::vector<int> supports = solver.groupDofs("bottom", 1);
   for (int d : solver.groupDofs("left", 0))
@@ -79,8 +85,22 @@ std::vector<BiaxialPoint> runBiaxial(const Mesh& mesh, BatchedMaterial& material
     p.cuts = r ? r->cuts : 0;
     points.push_back(p);
     if (onPoint) onPoint(solver, r, p);
+    if (r && onState) {
+      BiaxialState st;
+      st.solver = solver.state();
+      st.height = H, st.topStart = topStart, st.areaStart = areaStart;
+      st.points = points;
+      onState(st);
+    }
   };
-  record(nullptr, 0, 0.0);
+  const int resumeStage = resume ? resume->state.solver.stage : 0;
+  if (resume) {
+    points = resume->state.points;
+    H = resume->state.height, topStart = resume->state.topStart;
+    areaStart = resume->state.areaStart;
+  } else {
+    record(nullptr, 0, 0.0);
+  }
 
   Stage iso;
   iso.name = "isotropic";
@@ -88,16 +108,17 @@ std::vector<BiaxialPoint> runBiaxial(const Mesh& mesh, BatchedMaterial& material
   iso.dofs = supports;
   iso.increments.assign(supports.size(), 0.0);
   iso.pressures = {{"right", 0.0, o.sigma0}, {"top", 0.0, o.sigma0}};
-  solver.runStage(iso, [&](const StepReport& r) { record(&r, 0, r.loadFactor); });
-
-  const Measures start = measure(solver, top);
-  topStart = start.topY;
-  areaStart = start.area;
-  double bottomY = 0.0;
-  for (int n : groupNodes(mesh, "bottom"))
-    bottomY += mesh.x[2 * n + 1];
-  bottomY /= static_cast<double>(groupNodes(mesh, "bottom").size());
-  H = topStart - bottomY;
+  if (resumeStage == 0) {
+    solver.runStage(iso, [&](const StepReport& r) { record(&r, 0, r.loadFactor); });
+    const Measures start = measure(solver, top);
+    topStart = start.topY;
+    areaStart = start.area;
+    double bottomY = 0.0;
+    for (int n : groupNodes(mesh, "bottom"))
+      bottomY += mesh.x[2 * n + 1];
+    bottomY /= static_cast<double>(groupNodes(mesh, "bottom").size());
+    H = topStart - bottomY;
+  }
 
   Stage axial;
   axial.name = "axial";

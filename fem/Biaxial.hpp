@@ -51,10 +51,28 @@ void checkBiaxial(const Mesh& mesh, const BiaxialOptions& options);
 
 using BiaxialObserver = std::function<void(const Solver&, const StepReport*, const BiaxialPoint&)>;
 
+// Where a biaxial run stands after a converged step: enough to go on from there (--resume).
+struct BiaxialState {
+  SolverState solver;
+  double height = 0.0, topStart = 0.0, areaStart = 0.0; // of the axial stage (0 before it)
+  std::vector<BiaxialPoint> points;                     // the curve so far
+};
+
+// A run to continue: the state, and how to put the material back into the committed state
+// it had then (called once the solver exists, before the first step).
+struct BiaxialResume {
+  BiaxialState state;
+  std::function<void()> restoreMaterial;
+};
+
 // Runs both stages; onPoint is called for the initial state (StepReport null) and after
-// every converged step. Returns all points.
+// every converged step, then onState with the state after that step. With resume, the
+// run goes on from resume->state (onPoint is not called again for its points). Returns all
+// points.
 std::vector<BiaxialPoint> runBiaxial(const Mesh& mesh, BatchedMaterial& material,
                                      const BiaxialOptions& options,
-                                     const BiaxialObserver& onPoint = {});
+                                     const BiaxialObserver& onPoint = {},
+                                     const BiaxialResume* resume = nullptr,
+                                     const std::function<void(const BiaxialState&)>& onState = {});
 
 } // namespace femxdem::fem

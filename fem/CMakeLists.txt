@@ -7,7 +7,8 @@ add_library(femxdem_fem
   Gmsh.cpp
   Solver.cpp
   Biaxial.cpp
-  Output.cpp)
+  Output.cpp
+  Checkpoint.cpp)
 add_library(femxdem::fem ALIAS femxdem_fem)
 target_include_directories(femxdem_fem PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(femxdem_fem PUBLIC Eigen3::Eigen PRIVATE femxdem::io femxdem_warnings)

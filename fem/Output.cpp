@@ -22,9 +22,10 @@ struct ResultWriter::Impl {
   std::ostringstream csv, grids;
   int steps = 0;
   bool finished = false;
-  Impl(fs::path d, const Mesh& m, std::vector<std::string> c)
-      : dir(std::move(d)), mesh(m), columns(std::move(c)),
-        h5(io::Hdf5File::create((dir / kH5).string())) {}
+  Impl(fs::path d, const Mesh& m, std::vector<std::string> c, io::Hdf5File file)
+      : dir(std::move(d)), mesh(m), columns(std::move(c)), h5(std::move(file)) {}
+  std::string xdmf() const;
+  std::string gridXml(const std::string& g, double time) const;
 };
 
 namespace {
@@ -36,7 +37,97 @@ std::string dataItem(const std::string& path, std::size_t rows, int cols, bool i
     << "\" Format=\"HDF\">" << ResultWriter::kH5 << ":" << path << "</DataItem>";
   return s.str();
 }
+const char* const kCellFields[] = {"sigma_xx", "sigma_yy", "sigma_xy", "sigma_I",
+                                   "sigma_II", "eps_xx",   "eps_yy",   "eps_xy",
+                                   "eps_I",    "eps_II",   "eps_D"};
 } // namespace
+
+std::string ResultWriter::Impl::gridXml(const std::string& g, double time) const {
+  const auto nn = static_cast<std::size_t>(mesh.numNodes());
+  const auto ne = static_cast<std::size_t>(mesh.numElements());
+  std::ostringstream x;
+  x << "   <Grid Name=\"" << g.substr(1) << "\" GridType=\"Uniform\">\n"
+    << "    <Time Value=\"" << std::setprecision(12) << time << "\"/>\n"
+    << "    <Topology TopologyType=\"Quadrilateral_8\" NumberOfElements=\"" << ne << "\">\n     "
+    << dataItem("/mesh/topology", ne, 8, true) << "\n    </Topology>\n"
+    << "    <Geometry GeometryType=\"XY\">\n     " << dataItem("/mesh/geometry", nn, 2, false)
+    << "\n    </Geometry>\n"
+    << "    <Attribute Name=\"displacement\" AttributeType=\"Vector\" Center=\"Node\">\n     "
+    << dataItem(g + "/displacement", nn, 3, false) << "\n    </Attribute>\n";
+  for (const char* n : kCellFields)
+    x << "    <Attribute Name=\"" << n << "\" AttributeType=\"Scalar\" Center=\"Cell\">\n     "
+      << dataItem(g + "/cell/" + n, ne, 1, false) << "\n    </Attribute>\n";
+  x << "    <Attribute Name=\"sigma_I_direction\" AttributeType=\"Vector\" Center=\"Cell\">\n     "
+    << dataItem(g + "/cell/sigma_I_direction", ne, 3, false) << "\n    </Attribute>\n"
+    << "   </Grid>\n";
+  return x.str();
+}
+
+std::string ResultWriter::Impl::xdmf() const {
+  std::ostringstream x;
+  x << "<?xml version=\"1.0\" ?>\n<Xdmf Version=\"3.0\">\n <Domain>\n"
+    << "  <Grid Name=\"steps\" GridType=\"Collection\" CollectionType=\"Temporal\">\n"
+    << grids.str() << "  </Grid>\n </Domain>\n</Xdmf>\n";
+  return x.str();
+}
+
+namespace {
+void writeTextFile(const fs::path& path, const std::string& text) {
+  std::ofstream out(path);
+  out << text;
+  out.close();
+  if (!out) throw std::runtime_error("cannot write " + path.string());
+}
+} // namespace
+
+ResultWriter::ResultWriter(const std::string& dir, const Mesh& mesh,
+                           std::vector<std::string> curveColumns, const ResumeFrom& from) {
+  const fs::path d(dir), src(from.dir);
+  for (const char* f : {kH5, kCurve})
+    if (!fs::is_regular_file(src / f))
+      throw std::runtime_error("checkpoint '" + from.dir + "' has no " + f + " to go on from");
+  if (fs::exists(d / kXdmf))
+    throw std::runtime_error("output directory '" + dir + "' holds a finished run (" + kXdmf +
+                             "); there is nothing to resume");
+  const fs::path part = d / (std::string(kH5) + ".part");
+  fs::copy_file(src / kH5, part, fs::copy_options::overwrite_existing);
+  impl_ = std::make_unique<Impl>(d, mesh, std::move(curveColumns),
+                                 io::Hdf5File::openAppend((d / kH5).string()));
+  Impl& im = *impl_;
+  std::ifstream in(src / kCurve);
+  std::string line;
+  if (!std::getline(in, line)) throw std::runtime_error(from.dir + "/" + kCurve + " is empty");
+  std::string header;
+  for (std::size_t i = 0; i < im.columns.size(); ++i)
+    header += (i ? "," : "") + im.columns[i];
+  if (line != header)
+    throw std::runtime_error(from.dir + "/" + kCurve + " has the columns '" + line + "', not '" +
+                             header + "'");
+  im.csv << line << "\n";
+  while (std::getline(in, line)) {
+    char name[32];
+    std::snprintf(name, sizeof name, "/step_%05d", im.steps);
+    if (!im.h5.exists(name))
+      throw std::runtime_error(from.dir + "/" + kH5 + " lacks " + name + " of its curve row " +
+                               std::to_string(im.steps + 1));
+    im.csv << line << "\n";
+    im.grids << im.gridXml(name, im.h5.readAttributeDouble(name, "time"));
+    ++im.steps;
+  }
+}
+
+int ResultWriter::steps() const {
+  return impl_->steps;
+}
+
+void ResultWriter::snapshot(const std::string& dir) {
+  Impl& im = *impl_;
+  const fs::path d(dir);
+  im.h5.flush();
+  fs::copy_file(im.h5.openedPath(), d / kH5, fs::copy_options::overwrite_existing);
+  writeTextFile(d / kCurve, im.csv.str());
+  writeTextFile(d / kXdmf, im.xdmf());
+}
 
 ResultWriter::ResultWriter(const std::string& dir, const Mesh& mesh,
                            std::vector<std::string> curveColumns, bool overwrite) {
@@ -53,7 +144,8 @@ ResultWriter::ResultWriter(const std::string& dir, const Mesh& mesh,
                                  "overwriting");
       fs::remove(d / f);
     }
-  impl_ = std::make_unique<Impl>(d, mesh, std::move(curveColumns));
+  impl_ = std::make_unique<Impl>(d, mesh, std::move(curveColumns),
+                                 io::Hdf5File::create((d / kH5).string()));
   auto& h5 = impl_->h5;
   const auto nn = static_cast<std::uint64_t>(mesh.numNodes());
   const auto ne = static_cast<std::uint64_t>(mesh.numElements());
@@ -111,10 +203,9 @@ void ResultWriter::writeStep(const Solver& s, double time, const std::vector<dou
   im.h5.write(g + "/gauss/principal_strain", pe, {np64, 3});
   im.h5.write(g + "/gauss/eps_D", epsD);
   // Element averages.
-  std::vector<std::pair<std::string, std::vector<double>>> cell = {
-      {"sigma_xx", {}}, {"sigma_yy", {}}, {"sigma_xy", {}}, {"sigma_I", {}},
-      {"sigma_II", {}}, {"eps_xx", {}},   {"eps_yy", {}},   {"eps_xy", {}},
-      {"eps_I", {}},    {"eps_II", {}},   {"eps_D", {}}};
+  std::vector<std::pair<std::string, std::vector<double>>> cell; // kCellFields' order
+  for (const char* n : kCellFields)
+    cell.push_back({n, {}});
   std::vector<double> dirI(3 * ne, 0.0);
   for (std::size_t e = 0; e < ne; ++e) {
     double sa[4] = {0, 0, 0, 0}, ea[4] = {0, 0, 0, 0};
@@ -130,25 +221,10 @@ void ResultWriter::writeStep(const Solver& s, double time, const std::vector<dou
       cell[static_cast<std::size_t>(k)].second.push_back(v[k]);
     dirI[3 * e] = std::cos(a1), dirI[3 * e + 1] = std::sin(a1);
   }
-  std::ostringstream x;
-  x << "   <Grid Name=\"" << g.substr(1) << "\" GridType=\"Uniform\">\n"
-    << "    <Time Value=\"" << std::setprecision(12) << time << "\"/>\n"
-    << "    <Topology TopologyType=\"Quadrilateral_8\" NumberOfElements=\"" << ne << "\">\n     "
-    << dataItem("/mesh/topology", ne, 8, true) << "\n    </Topology>\n"
-    << "    <Geometry GeometryType=\"XY\">\n     " << dataItem("/mesh/geometry", nn, 2, false)
-    << "\n    </Geometry>\n"
-    << "    <Attribute Name=\"displacement\" AttributeType=\"Vector\" Center=\"Node\">\n     "
-    << dataItem(g + "/displacement", nn, 3, false) << "\n    </Attribute>\n";
-  for (const auto& [n, v] : cell) {
+  for (const auto& [n, v] : cell)
     im.h5.write(g + "/cell/" + n, v);
-    x << "    <Attribute Name=\"" << n << "\" AttributeType=\"Scalar\" Center=\"Cell\">\n     "
-      << dataItem(g + "/cell/" + n, ne, 1, false) << "\n    </Attribute>\n";
-  }
   im.h5.write(g + "/cell/sigma_I_direction", dirI, {ne, 3});
-  x << "    <Attribute Name=\"sigma_I_direction\" AttributeType=\"Vector\" Center=\"Cell\">\n     "
-    << dataItem(g + "/cell/sigma_I_direction", ne, 3, false) << "\n    </Attribute>\n"
-    << "   </Grid>\n";
-  im.grids << x.str();
+  im.grids << im.gridXml(g, time);
   im.h5.writeAttribute(g, "time", time);
   for (std::size_t i = 0; i < values.size(); ++i) {
     im.h5.writeAttribute(g, im.columns[i], values[i]);
@@ -161,19 +237,8 @@ void ResultWriter::writeStep(const Solver& s, double time, const std::vector<dou
 void ResultWriter::finish() {
   Impl& im = *impl_;
   im.h5.writeAttribute("/", "num_steps", static_cast<std::int64_t>(im.steps));
-  auto writeText = [&](const char* file, const std::string& text) {
-    const fs::path part = im.dir / (std::string(file) + ".part");
-    std::ofstream out(part);
-    out << text;
-    out.close();
-    if (!out) throw std::runtime_error("cannot write " + part.string());
-  };
-  std::ostringstream x;
-  x << "<?xml version=\"1.0\" ?>\n<Xdmf Version=\"3.0\">\n <Domain>\n"
-    << "  <Grid Name=\"steps\" GridType=\"Collection\" CollectionType=\"Temporal\">\n"
-    << im.grids.str() << "  </Grid>\n </Domain>\n</Xdmf>\n";
-  writeText(kXdmf, x.str());
-  writeText(kCurve, im.csv.str());
+  writeTextFile(im.dir / (std::string(kXdmf) + ".part"), im.xdmf());
+  writeTextFile(im.dir / (std::string(kCurve) + ".part"), im.csv.str());
   im.h5.commit();
   fs::rename(im.dir / (std::string(kCurve) + ".part"), im.dir / kCurve);
   // results.xdmf last: its presence marks a finished run.

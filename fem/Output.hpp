@@ -27,6 +27,13 @@ public:
   // (a finished run) unless overwrite is set.
   ResultWriter(const std::string& dir, const Mesh& mesh, std::vector<std::string> curveColumns,
                bool overwrite = false);
+  // Goes on from the results a snapshot() wrote into `from.dir` (a checkpoint): the steps
+  // there are the first steps of this writer. Throws if that directory lacks them.
+  struct ResumeFrom {
+    std::string dir;
+  };
+  ResultWriter(const std::string& dir, const Mesh& mesh, std::vector<std::string> curveColumns,
+               const ResumeFrom& from);
   ~ResultWriter();
   ResultWriter(const ResultWriter&) = delete;
   ResultWriter& operator=(const ResultWriter&) = delete;
@@ -35,6 +42,10 @@ public:
   void writeStep(const Solver& solver, double time, const std::vector<double>& curveValues);
   // Publishes the three files (renames them); nothing is visible before.
   void finish();
+  // Complete copies of the three files as they stand (the steps written so far) in
+  // `dir`, which must exist: the results of a run that has not finished (a checkpoint).
+  void snapshot(const std::string& dir);
+  int steps() const;
 
   static constexpr const char* kH5 = "results.h5";
   static constexpr const char* kXdmf = "results.xdmf";

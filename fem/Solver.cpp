@@ -87,6 +87,32 @@ std::vector<double> Solver::gaussPoints() const {
   return out;
 }
 
+SolverState Solver::state() const {
+  SolverState s = progress_;
+  s.u = u_, s.F = F_, s.sigma = sigma_, s.fint = fint_;
+  s.totalSteps = totalSteps_;
+  return s;
+}
+
+void Solver::setState(const SolverState& s) {
+  const std::size_t nd = u_.size(), np4 = F_.size();
+  if (s.u.size() != nd || s.fint.size() != nd || s.stageStart.size() != nd || s.F.size() != np4 ||
+      s.sigma.size() != np4)
+    throw SolverError("solver state of " + std::to_string(s.u.size() / 2) + " nodes and " +
+                      std::to_string(s.F.size() / 4) + " Gauss points does not fit the mesh " +
+                      mesh_.source + " (" + std::to_string(nd / 2) + " nodes, " +
+                      std::to_string(np4 / 4) + " Gauss points)");
+  if (s.stage < 0 || s.step < 0 || s.totalSteps < 0 || !(s.loadFactor >= 0.0) ||
+      !(s.loadFactor <= 1.0) || !(s.nextIncrement > 0.0) || !(s.nextIncrement <= 1.0))
+    throw SolverError("solver state: stage, step or load factor out of range");
+  u_ = s.u, F_ = s.F, sigma_ = s.sigma, fint_ = s.fint;
+  totalSteps_ = s.totalSteps;
+  stageCount_ = s.stage;
+  progress_ = s;
+  progress_.u.clear(), progress_.F.clear(), progress_.sigma.clear(), progress_.fint.clear();
+  resumePending_ = true;
+}
+
 std::vector<int> Solver::groupDofs(const std::string& group, int component) const {
   std::vector<int> d;
   for (int n : groupNodes(mesh_, group))
@@ -310,17 +336,28 @@ void Solver::runStage(const Stage& stage, const std::function<void(const StepRep
   im.patternAnalysed = false;
   for (const auto& p : stage.pressures)
     orientedEdges(mesh_, p.group); // fails early
-  const std::vector<double> stageStart = u_;
   const double nominal = 1.0 / stage.steps;
+  std::vector<double> stageStart = u_;
   double lam = 0.0, dlam = nominal;
   int cuts = 0, step = 0;
+  if (resumePending_ && progress_.stage == stageCount_) { // go on where the state left off
+    stageStart = progress_.stageStart;
+    lam = progress_.loadFactor;
+    dlam = progress_.nextIncrement;
+    step = progress_.step;
+    resumePending_ = false;
+  }
+  progress_.stage = stageCount_;
+  progress_.stageStart = stageStart;
   std::string lastFailure;
+  std::vector<StepReport::FailedAttempt> failed;
   while (lam < 1.0 - 1e-14) {
     const double target = std::min(1.0, lam + dlam);
     Attempt a = attempt(stage, stageStart, target);
     if (!a.converged) {
       material_.restore();
       lastFailure = a.failure;
+      failed.push_back({lam, target, a.residuals, a.failure});
       if (++cuts > opt_.maxCuts) {
         std::ostringstream msg;
         msg << "stage '" << stage.name << "': Newton failed from load factor " << lam << " to "
@@ -333,9 +370,14 @@ void Solver::runStage(const Stage& stage, const std::function<void(const StepRep
     }
     // Converged: u_, F_, sigma_ and fint_ hold the final state of the step.
     material_.commit();
+    const double from = lam;
     lam = target;
     ++step;
     ++totalSteps_;
+    dlam = std::min(nominal, 2.0 * dlam); // recover the nominal step after a cut
+    progress_.step = step;
+    progress_.loadFactor = lam;
+    progress_.nextIncrement = dlam;
     if (onStep) {
       StepReport r;
       r.stage = stage.name;
@@ -346,11 +388,13 @@ void Solver::runStage(const Stage& stage, const std::function<void(const StepRep
       r.cuts = cuts;
       r.residuals = a.residuals;
       r.lastFailure = lastFailure;
+      r.loadFactorFrom = from;
+      r.failedAttempts = std::move(failed);
       onStep(r);
     }
     cuts = 0;
     lastFailure.clear();
-    dlam = std::min(nominal, 2.0 * dlam); // recover the nominal step after a cut
+    failed.clear();
   }
   ++stageCount_;
 }

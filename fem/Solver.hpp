@@ -55,6 +55,27 @@ struct StepReport {
   int cuts = 0;                  // step halvings before this step converged
   std::vector<double> residuals; // relative residual at each Newton iteration
   std::string lastFailure;       // why the last cut attempt failed (empty if none)
+  double loadFactorFrom = 0.0;   // the step went from this load factor to loadFactor
+  struct FailedAttempt {         // the attempts of this step that were cut, in order
+    double from = 0.0, to = 0.0; // load-factor interval tried
+    std::vector<double> residuals;
+    std::string failure;
+  };
+  std::vector<FailedAttempt> failedAttempts;
+};
+
+// Everything the solver needs to go on from a converged step as if it had never stopped:
+// the converged fields and where the load stepping stands. A run restarted from it (with
+// the material restored to the same committed state) repeats the uninterrupted run bit for
+// bit: the next step starts from the same u, load factor and increment.
+struct SolverState {
+  std::vector<double> u, F, sigma, fint; // as the accessors below
+  int stage = 0;                         // index of the stage in progress (runStage calls)
+  int totalSteps = 0;                    // converged steps over all stages
+  int step = 0;                          // converged steps of that stage
+  double loadFactor = 0.0;               // reached in that stage (1: stage finished)
+  double nextIncrement = 0.0;            // the next step's load-factor increment
+  std::vector<double> stageStart;        // u at the start of that stage
 };
 
 class Solver {
@@ -77,6 +98,13 @@ public:
   // Reference coordinates of the Gauss points (2 per point) and their weight*detJ0.
   std::vector<double> gaussPoints() const;
   const std::vector<double>& gaussWeights() const { return wdet_; }
+
+  // The state after the last converged step (call from runStage's onStep), and the way
+  // back to it: after setState(s), the runStage call that makes stage s.stage goes on from
+  // s.loadFactor with s.nextIncrement instead of starting the stage; the stages before it
+  // are the caller's to skip. Throws SolverError when the sizes do not fit this mesh.
+  SolverState state() const;
+  void setState(const SolverState& s);
 
   // DOFs of a group's nodes, component 0 (x) or 1 (y).
   std::vector<int> groupDofs(const std::string& group, int component) const;
@@ -105,6 +133,8 @@ private:
   std::shared_ptr<Impl> impl_;
   int stageCount_ = 0;
   int totalSteps_ = 0;
+  SolverState progress_; // stage, step, load factor, next increment, stage start
+  bool resumePending_ = false;
 };
 
 } // namespace femxdem::fem
