@@ -365,7 +365,7 @@ void Solver::runStage(const Stage& stage, const std::function<void(const StepRep
             << "); use more steps, a smaller load, or allow more cuts";
         throw SolverError(msg.str());
       }
-      dlam *= 0.5;
+      dlam = 0.5 * (target - lam); // of the increment tried (clipped at the stage end)
       continue;
     }
     // Converged: u_, F_, sigma_ and fint_ hold the final state of the step.
