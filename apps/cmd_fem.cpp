@@ -9,14 +9,23 @@
 
 #include "fem/AnalyticMaterials.hpp"
 #include "fem/Biaxial.hpp"
+#include "fem/Checkpoint.hpp"
 #include "fem/Gmsh.hpp"
 #include "fem/Output.hpp"
+#include "io/Hdf5File.hpp"
 
 #include <algorithm>
 #include <chrono>
+#include <csignal>
+#include <cstdint>
 #include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
 #include <memory>
 #include <regex>
+#include <sstream>
 #include <stdexcept>
 #include <string>
 
@@ -44,7 +53,157 @@ struct BiaxialArgs {
   std::vector<int> saveRevs; // Gauss points whose REV states are written
   double newtonTol = 0;      // 0: the solver's default (analytic) or 1e-3 (DEM)
   DemOptions dem;
+  std::string resume; // go on with the run in this directory from its last checkpoint
+  // Test hooks (hidden options): SIGKILL this process after the checkpoint of this
+  // converged step is published, or (killDuring) once its files are written but before it
+  // is published.
+  int testKillAfterStep = -1;
+  bool testKillDuringCheckpoint = false;
 };
+
+// Every setting that decides the result of a run, by option name (or, for DEM controls
+// without an option, by field name): what a checkpoint records and a resume must match.
+// --threads, --out, --overwrite and --resume are not among them: the threads advance whole
+// REVs each (one REV is never split between threads), so their number does not change a
+// result.
+template <class Visit> void visitRunSettings(BiaxialArgs& a, Visit&& v) {
+  v("--material", a.material), v("--E", a.E), v("--nu", a.nu), v("--sigma0", a.sigma0);
+  v("--mesh", a.mesh), v("--msh", a.msh), v("--strain", a.strain), v("--steps", a.steps);
+  v("--iso-steps", a.isotropicSteps), v("--tangent", a.tangent), v("--max-cuts", a.maxCuts);
+  v("--max-iterations", a.maxIterations), v("--rev", a.rev), v("--save-revs", a.saveRevs);
+  v("--newton-tol", a.newtonTol);
+  auto& c = a.dem.controls;
+  v("--dt-factor", c.dtFactor), v("--damping", c.localDamping), v("--inertial", c.inertialNumber);
+  v("--tol-unbalanced", c.unbalancedTol), v("--tol-stress", c.stressTol), v("--skin", c.skin);
+  v("--max-steps", a.dem.maxSteps);
+  v("checkEvery", c.checkEvery), v("stepsPerLaunch", c.stepsPerLaunch);
+  v("servoTransits", c.servoTransits), v("maxServoInertial", c.maxServoInertial);
+}
+
+std::string settingText(const std::string& x) {
+  return x;
+}
+std::string settingText(double x) {
+  char b[40];
+  std::snprintf(b, sizeof b, "%.17g", x); // round-trips exactly
+  return b;
+}
+std::string settingText(int x) {
+  return std::to_string(x);
+}
+std::string settingText(long long x) {
+  return std::to_string(x);
+}
+std::string settingText(const std::vector<int>& x) {
+  std::string out;
+  for (std::size_t i = 0; i < x.size(); ++i)
+    out += (i ? "," : "") + std::to_string(x[i]);
+  return out;
+}
+void parseSetting(const std::string& t, std::string& x) {
+  x = t;
+}
+void parseSetting(const std::string& t, double& x) {
+  x = std::stod(t);
+}
+void parseSetting(const std::string& t, int& x) {
+  x = std::stoi(t);
+}
+void parseSetting(const std::string& t, long long& x) {
+  x = std::stoll(t);
+}
+void parseSetting(const std::string& t, std::vector<int>& x) {
+  x.clear();
+  std::stringstream in(t);
+  std::string item;
+  while (std::getline(in, item, ','))
+    x.push_back(std::stoi(item));
+}
+
+// FNV-1a over the bytes of what decides a result: a checkpoint remembers the mesh and the
+// REV it was computed with, and a resume refuses others.
+struct Fingerprint {
+  std::uint64_t h = 1469598103934665603ull;
+  void bytes(const void* p, std::size_t n) {
+    const auto* c = static_cast<const unsigned char*>(p);
+    for (std::size_t i = 0; i < n; ++i)
+      h = (h ^ c[i]) * 1099511628211ull;
+  }
+  template <class T> void add(const std::vector<T>& v) {
+    const std::uint64_t n = v.size();
+    bytes(&n, sizeof n);
+    if (!v.empty()) bytes(v.data(), v.size() * sizeof(T));
+  }
+  template <class T, std::size_t N> void add(const std::array<T, N>& v) {
+    bytes(v.data(), N * sizeof(T));
+  }
+  std::string hex() const {
+    char b[20];
+    std::snprintf(b, sizeof b, "%016llx", static_cast<unsigned long long>(h));
+    return b;
+  }
+};
+std::string fingerprint(const fem::Mesh& m) {
+  Fingerprint f;
+  f.add(m.x), f.add(m.conn);
+  for (const auto& [name, edges] : m.boundaries) {
+    f.bytes(name.data(), name.size());
+    f.add(edges);
+  }
+  return f.hex();
+}
+std::string fingerprint(const batch::RevState& r) {
+  Fingerprint f;
+  const auto& p = r.params;
+  const double q[] = {p.sigma0, p.kn(), p.kt(), p.mu, p.fc(), p.density, p.meanDiameter};
+  f.bytes(q, sizeof q);
+  f.add(r.H), f.add(r.H0), f.add(r.F), f.add(r.x), f.add(r.y), f.add(r.r), f.add(r.vx);
+  f.add(r.vy), f.add(r.omega), f.add(r.ci), f.add(r.cj), f.add(r.ft), f.add(r.cohesive);
+  return f.hex();
+}
+
+constexpr const char* kStateFile = "state.h5";
+constexpr const char* kNewtonLog = "newton.csv";
+
+// --resume DIR: the settings of the run in DIR replace the defaults; an option given again
+// on this command line must have the value the run had.
+std::string resumeSettings(BiaxialArgs& a, const CLI::App& cmd) {
+  namespace fs = std::filesystem;
+  const std::string dir = a.resume;
+  if (fs::exists(fs::path(dir) / fem::ResultWriter::kXdmf))
+    throw std::invalid_argument("--resume " + dir + ": the run there has finished (" +
+                                fem::ResultWriter::kXdmf + " exists); nothing to resume");
+  const std::string cp = fem::CheckpointDir(dir).latest();
+  if (cp.empty())
+    throw std::invalid_argument("--resume " + dir + ": no checkpoint in " + dir +
+                                "/checkpoint (the run stopped before its first step converged, or "
+                                "the directory is not a femxdem fem biaxial run); start it again "
+                                "without --resume");
+  auto f = io::Hdf5File::openRead((fs::path(cp) / kStateFile).string());
+  std::string mismatches;
+  visitRunSettings(a, [&](const char* key, auto& field) {
+    const std::string name = key[0] == '-' ? key + 2 : key;
+    if (!f.hasAttribute("/options", name))
+      throw std::invalid_argument(f.path() + " does not record the setting " + key +
+                                  "; it was written by another femxdem version");
+    const std::string stored = f.readAttributeString("/options", name);
+    const bool given = key[0] == '-' && cmd.get_option(key)->count() > 0;
+    if ((given || key[0] != '-') && settingText(field) != stored)
+      mismatches +=
+          std::string("\n  ") + key + " " + settingText(field) + " (the run has " + stored + ")";
+    parseSetting(stored, field);
+  });
+  if (!mismatches.empty())
+    throw std::invalid_argument("--resume " + dir +
+                                ": these settings differ from the run's:" + mismatches +
+                                "\n  leave them out to go on with the run's own settings, or "
+                                "start a new run in another directory");
+  if (cmd.get_option("--out")->count() > 0 && a.out != dir)
+    throw std::invalid_argument("--resume " + dir + " goes on writing into " + dir +
+                                "; leave out --out " + a.out);
+  a.out = dir;
+  return cp;
+}
 
 fem::Mesh loadMesh(const BiaxialArgs& a) {
   if (!a.msh.empty()) return fem::readGmsh(a.msh);
@@ -57,8 +216,15 @@ fem::Mesh loadMesh(const BiaxialArgs& a) {
 
 using DemMaterial = coupling::DemMaterial<Kokkos::DefaultExecutionSpace>;
 
-int runBiaxialCommand(const BiaxialArgs& a) {
+int runBiaxialCommand(BiaxialArgs& a, const CLI::App& cmd) {
   // Everything that can be refused is checked before the first Newton iteration.
+  const std::string checkpoint = a.resume.empty() ? "" : resumeSettings(a, cmd);
+  if (a.out.empty()) throw std::invalid_argument("--out DIR (or --resume DIR) is required");
+  if (checkpoint.empty() && !a.overwrite && !fem::CheckpointDir(a.out).latest().empty())
+    throw std::invalid_argument("--out " + a.out +
+                                " holds the checkpoint of an unfinished run: go on with it with "
+                                "--resume " +
+                                a.out + ", or pass --overwrite to start again");
   fem::Mesh mesh = loadMesh(a);
   const bool dem = !a.rev.empty();
   std::unique_ptr<KokkosSession> kokkos;
@@ -66,8 +232,9 @@ int runBiaxialCommand(const BiaxialArgs& a) {
   DemMaterial* demMaterial = nullptr;
   double sigma0 = a.sigma0;
   fem::BiaxialOptions o;
+  batch::RevState rev;
   if (dem) {
-    const auto rev = batch::readRevState(a.rev);
+    rev = batch::readRevState(a.rev);
     if (!rev.prepared)
       throw std::invalid_argument("--rev " + a.rev + " is not a prepared REV (rev prepare)");
     for (int g : a.saveRevs)
@@ -108,10 +275,69 @@ int runBiaxialCommand(const BiaxialArgs& a) {
   o.solver.maxCuts = a.maxCuts;
   o.solver.maxIterations = a.maxIterations;
   fem::checkBiaxial(mesh, o);
-  fem::ResultWriter writer(a.out, mesh,
-                           {"eps1", "q_over_sigma0", "sigma1", "sigma2", "eps_v", "time", "stage",
-                            "step", "iterations", "cuts"},
-                           a.overwrite);
+  const std::string meshPrint = fingerprint(mesh), revPrint = dem ? fingerprint(rev) : "";
+  std::unique_ptr<io::Hdf5File> resumeFile;
+  fem::BiaxialResume resume;
+  std::string newtonLog = "stage,step,attempt,load_factor_from,load_factor_to,converged,"
+                          "iterations,residuals,revs_active,rev_steps,seconds,failure\n";
+  if (!checkpoint.empty()) {
+    resumeFile =
+        std::make_unique<io::Hdf5File>(io::Hdf5File::openRead(checkpoint + "/" + kStateFile));
+    auto& f = *resumeFile;
+    if (f.readAttributeString("/options", "mesh_fingerprint") != meshPrint)
+      throw std::invalid_argument("--resume " + a.resume + ": the mesh " + mesh.source +
+                                  " is not the one the run started with (its nodes, elements or "
+                                  "groups differ)");
+    if (f.readAttributeString("/options", "rev_fingerprint") != revPrint)
+      throw std::invalid_argument("--resume " + a.resume + ": the REV file " + a.rev +
+                                  " no longer holds the REV the run started with; restore it "
+                                  "or start a new run");
+    resume.state = fem::readBiaxialState(f, "/fem");
+    if (demMaterial)
+      resume.restoreMaterial = [&f, demMaterial]() { demMaterial->readCheckpoint(f, "/material"); };
+    std::ifstream log(checkpoint + "/" + kNewtonLog);
+    std::ostringstream text;
+    text << log.rdbuf();
+    newtonLog = text.str();
+  }
+  const std::vector<std::string> columns{"eps1", "q_over_sigma0", "sigma1", "sigma2",     "eps_v",
+                                         "time", "stage",         "step",   "iterations", "cuts"};
+  std::unique_ptr<fem::ResultWriter> writerPtr =
+      checkpoint.empty() ? std::make_unique<fem::ResultWriter>(a.out, mesh, columns, a.overwrite)
+                         : std::make_unique<fem::ResultWriter>(
+                               a.out, mesh, columns, fem::ResultWriter::ResumeFrom{checkpoint});
+  fem::ResultWriter& writer = *writerPtr;
+  fem::CheckpointDir checkpoints(a.out);
+  if (checkpoint.empty()) std::filesystem::remove_all(checkpoints.root());
+  // The settings as recorded (a copy: visitRunSettings takes fields by reference).
+  BiaxialArgs recorded = a;
+  auto writeCheckpoint = [&](const fem::BiaxialState& st) {
+    checkpoints.write(
+        st.solver.totalSteps,
+        [&](const std::string& dir) {
+          auto f = io::Hdf5File::create(dir + "/" + kStateFile);
+          f.createGroup("/options");
+          visitRunSettings(recorded, [&](const char* key, auto& field) {
+            f.writeAttribute("/options", key[0] == '-' ? key + 2 : key, settingText(field));
+          });
+          f.writeAttribute("/options", "mesh_fingerprint", meshPrint);
+          f.writeAttribute("/options", "rev_fingerprint", revPrint);
+          fem::writeBiaxialState(f, "/fem", st);
+          if (demMaterial) demMaterial->writeCheckpoint(f, "/material");
+          f.commit();
+          writer.snapshot(dir);
+          std::ofstream log(dir + "/" + kNewtonLog);
+          log << newtonLog;
+          log.close();
+          if (!log) throw std::runtime_error("cannot write " + dir + "/" + kNewtonLog);
+        },
+        [&]() {
+          if (a.testKillDuringCheckpoint && st.solver.totalSteps == a.testKillAfterStep)
+            std::raise(SIGKILL);
+        });
+    if (!a.testKillDuringCheckpoint && st.solver.totalSteps == a.testKillAfterStep)
+      std::raise(SIGKILL);
+  };
   if (dem)
     std::printf("femxdem fem biaxial: %s, %d elements, %d Gauss points, material %s, tangent "
                 "%s, sigma0=%g, strain=%g in %d steps, inertial number %.1e -> %s\n",
@@ -132,6 +358,31 @@ int runBiaxialCommand(const BiaxialArgs& a) {
                       static_cast<double>(p.iterations), static_cast<double>(p.cuts)});
     if (!r) return;
     const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    {
+      const long long active = demMaterial ? demMaterial->stats().lastActive : -1;
+      const long long revSteps = demMaterial ? demMaterial->stats().revSteps : -1;
+      auto row = [&](int attempt, double from, double to, bool ok, const std::vector<double>& res,
+                     const std::string& failure) {
+        std::ostringstream line;
+        line << r->stage << "," << r->step << "," << attempt << "," << std::setprecision(12) << from
+             << "," << to << "," << (ok ? 1 : 0) << "," << (res.empty() ? 0 : res.size() - 1)
+             << ",";
+        for (std::size_t i = 0; i < res.size(); ++i)
+          line << (i ? ";" : "") << std::setprecision(3) << res[i];
+        std::string why = failure;
+        std::replace(why.begin(), why.end(), ',', ';');
+        std::replace(why.begin(), why.end(), '\n', ' ');
+        line << "," << (ok ? active : -1) << "," << (ok ? revSteps : -1) << ","
+             << std::setprecision(4) << el << "," << why << "\n";
+        newtonLog += line.str();
+      };
+      for (std::size_t k = 0; k < r->failedAttempts.size(); ++k) {
+        const auto& fa = r->failedAttempts[k];
+        row(static_cast<int>(k), fa.from, fa.to, false, fa.residuals, fa.failure);
+      }
+      row(static_cast<int>(r->failedAttempts.size()), r->loadFactorFrom, r->loadFactor, true,
+          r->residuals, "");
+    }
     std::string extra;
     if (demMaterial) {
       const auto& st = demMaterial->stats();
@@ -152,8 +403,25 @@ int runBiaxialCommand(const BiaxialArgs& a) {
                 extra.c_str());
     std::fflush(stdout);
   };
-  fem::runBiaxial(mesh, *material, o, onPoint);
+  try {
+    fem::runBiaxial(mesh, *material, o, onPoint, checkpoint.empty() ? nullptr : &resume,
+                    writeCheckpoint);
+  } catch (const fem::SolverError& e) {
+    const std::string last = checkpoints.latest();
+    throw fem::SolverError(
+        std::string(e.what()) +
+        (last.empty() ? "" : "\n  the results up to the last converged step are in " + last));
+  }
+  {
+    const std::filesystem::path log = std::filesystem::path(a.out) / kNewtonLog;
+    std::ofstream out(log.string() + ".part");
+    out << newtonLog;
+    out.close();
+    if (!out) throw std::runtime_error("cannot write " + log.string());
+    std::filesystem::rename(log.string() + ".part", log);
+  }
   writer.finish();
+  std::filesystem::remove_all(checkpoints.root()); // the finished results replace it
   std::printf("done: %s/%s, %s, %s\n", a.out.c_str(), fem::ResultWriter::kCurve,
               fem::ResultWriter::kH5, fem::ResultWriter::kXdmf);
   return 0;
@@ -192,7 +460,16 @@ void addFemCommands(CLI::App& root) {
       ->capture_default_str();
   b->add_option("--max-iterations", args->maxIterations, "Newton iterations before a step is cut")
       ->capture_default_str();
-  b->add_option("--out", args->out, "output directory")->required();
+  b->add_option("--out", args->out, "output directory");
+  b->add_option("--resume", args->resume,
+                "go on with the run in DIR from its last checkpoint (written after every "
+                "converged step to DIR/checkpoint/step_NNNNN), with that run's settings");
+  b->add_option("--test-kill-after-step", args->testKillAfterStep,
+                "test only: SIGKILL after the checkpoint of this step")
+      ->group("");
+  b->add_flag("--test-kill-during-checkpoint", args->testKillDuringCheckpoint,
+              "test only: with --test-kill-after-step, die before that checkpoint is published")
+      ->group("");
   b->add_flag("--overwrite", args->overwrite, "replace results of an earlier run in --out");
   b->add_option("--rev", args->rev,
                 "FEM x DEM: a prepared REV file; every Gauss point starts from it");
@@ -203,9 +480,9 @@ void addFemCommands(CLI::App& root) {
                 "relative residual of Newton (default 1e-9 analytic, 1e-3 with --rev: the "
                 "REV stresses carry ~1e-4 sigma0 of equilibrium noise)");
   addDemOptions(b, args->dem);
-  b->callback([args]() {
+  b->callback([args, b]() {
     try {
-      runBiaxialCommand(*args);
+      runBiaxialCommand(*args, *b);
     } catch (const std::exception& e) {
       std::fprintf(stderr, "femxdem fem biaxial: error: %s\n", e.what());
       throw CLI::RuntimeError(1);

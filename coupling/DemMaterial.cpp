@@ -1,5 +1,7 @@
 #include "coupling/DemMaterial.hpp"
 
+#include "io/Hdf5File.hpp"
+
 #include <chrono>
 #include <cmath>
 #include <sstream>
@@ -177,6 +179,46 @@ template <class ExecSpace> void DemMaterial<ExecSpace>::commit() {
 template <class ExecSpace> void DemMaterial<ExecSpace>::restore() {
   batch_->restore();
   trialF_ = committedF_;
+}
+
+template <class ExecSpace>
+void DemMaterial<ExecSpace>::writeCheckpoint(io::Hdf5File& f, const std::string& group) const {
+  // The batch's committed state equals its current one after commit(); restore() first would
+  // change the object, so the committed F tells which one is asked for.
+  if (trialF_ != committedF_)
+    throw std::logic_error("DemMaterial::writeCheckpoint: call it after commit()");
+  batch_->writeCheckpoint(f, group + "/batch");
+  std::vector<double> F;
+  for (const auto& a : committedF_)
+    F.insert(F.end(), a.begin(), a.end());
+  f.write(group + "/committed_F", F, {points_, 4});
+  f.writeAttribute(group, "numerical_copies", static_cast<std::int64_t>(numerical_));
+  f.writeAttribute(group, "evaluations", stats_.evaluations);
+  f.writeAttribute(group, "rev_steps", stats_.revSteps);
+  f.writeAttribute(group, "particle_steps", stats_.particleSteps);
+  f.writeAttribute(group, "seconds", stats_.seconds);
+}
+
+template <class ExecSpace>
+void DemMaterial<ExecSpace>::readCheckpoint(const io::Hdf5File& f, const std::string& group) {
+  if ((f.readAttributeInt(group, "numerical_copies") != 0) != numerical_)
+    throw std::invalid_argument(f.path() + ": the checkpoint was written " +
+                                (numerical_ ? "without" : "with") +
+                                " the perturbed REV copies of the numerical tangent");
+  std::vector<std::uint64_t> d;
+  const auto F = f.readDoubles(group + "/committed_F", &d);
+  if (d.size() != 2 || d[0] != points_ || d[1] != 4)
+    throw std::invalid_argument(f.path() + ": the checkpoint holds " + std::to_string(d[0]) +
+                                " Gauss points, this material " + std::to_string(points_));
+  batch_->readCheckpoint(f, group + "/batch");
+  for (std::size_t g = 0; g < points_; ++g)
+    for (int c = 0; c < 4; ++c)
+      committedF_[g][c] = F[4 * g + c];
+  trialF_ = committedF_;
+  stats_.evaluations = f.readAttributeInt(group, "evaluations");
+  stats_.revSteps = f.readAttributeInt(group, "rev_steps");
+  stats_.particleSteps = f.readAttributeInt(group, "particle_steps");
+  stats_.seconds = f.readAttributeDouble(group, "seconds");
 }
 
 template <class ExecSpace> batch::RevState DemMaterial<ExecSpace>::revState(int g) const {

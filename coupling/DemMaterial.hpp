@@ -49,6 +49,12 @@ public:
   void restore() override;
   std::string name() const override;
 
+  // The committed state (every REV of the batch, raw, and the committed F of every point)
+  // under `group` of an open file, and back: a run restarted from it continues bit for bit
+  // (--resume). Reading refuses a checkpoint of another batch shape or point count.
+  void writeCheckpoint(io::Hdf5File& file, const std::string& group) const;
+  void readCheckpoint(const io::Hdf5File& file, const std::string& group);
+
   // The REV of Gauss point g in its last evaluated (trial) state.
   batch::RevState revState(int g) const;
   const DemMaterialStats& stats() const { return stats_; }

@@ -75,3 +75,22 @@ add_test(NAME "cli: dem biaxial chain, beyond capacity, mohr-coulomb refusal"
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/dem_chain.sh ${exe} ${tmp})
 set_tests_properties("cli: dem biaxial chain, beyond capacity, mohr-coulomb refusal"
                      PROPERTIES ENVIRONMENT "OMP_PROC_BIND=false;OMP_WAIT_POLICY=passive")
+
+# FEM x DEM --resume (issue 6, Reliability): kill -9 at chosen points, resume, same result.
+# results.h5 is compared dataset by dataset with h5py when some Python has it (the first
+# Python found, else the system's); without one only curve.csv is compared, and it says so.
+find_package(Python3 COMPONENTS Interpreter QUIET)
+set(resume_python "")
+foreach(candidate ${Python3_EXECUTABLE} /usr/bin/python3)
+  if(resume_python STREQUAL "" AND EXISTS ${candidate})
+    execute_process(COMMAND ${candidate} -c "import h5py, numpy" RESULT_VARIABLE h5py_missing
+                    OUTPUT_QUIET ERROR_QUIET)
+    if(NOT h5py_missing)
+      set(resume_python ${candidate})
+    endif()
+  endif()
+endforeach()
+add_test(NAME "cli: fem biaxial killed and resumed gives the uninterrupted result"
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/fem_resume.sh ${exe} ${tmp} ${resume_python})
+set_tests_properties("cli: fem biaxial killed and resumed gives the uninterrupted result"
+                     PROPERTIES ENVIRONMENT "OMP_PROC_BIND=false;OMP_WAIT_POLICY=passive")
