@@ -56,6 +56,8 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   app.set_version_flag("--version", "femxdem 0.1.0");
   app.set_config("--config", "", "TOML file with any of the options (sections per subcommand)");
+  // A misspelt key in a config file is an error, not a silently ignored setting.
+  app.allow_config_extras(CLI::config_extras_mode::error);
   femxdem::apps::addRevCommands(app);
   femxdem::apps::addTangentCommands(app);
   femxdem::apps::addFemCommands(app);
@@ -81,6 +83,12 @@ int main(int argc, char** argv) {
     cargs.push_back(a.data());
   try {
     app.parse(static_cast<int>(cargs.size()), cargs.data());
+  } catch (const CLI::ConfigError& e) {
+    std::fprintf(stderr,
+                 "femxdem: error: config file: %s (an unknown or misspelt key; the keys are the "
+                 "command's option names without '--', see its --help)\n",
+                 e.what());
+    return e.get_exit_code();
   } catch (const CLI::ParseError& e) {
     return app.exit(e);
   }

@@ -94,3 +94,5 @@ add_test(NAME "cli: fem biaxial killed and resumed gives the uninterrupted resul
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/fem_resume.sh ${exe} ${tmp} ${resume_python})
 set_tests_properties("cli: fem biaxial killed and resumed gives the uninterrupted result"
                      PROPERTIES ENVIRONMENT "OMP_PROC_BIND=false;OMP_WAIT_POLICY=passive")
+femxdem_cli_failure("run: misspelt key in a config file" "config file: .*fem.biaxial.strian.*unknown or misspelt"
+  run ${data}/misspelt.toml)
