@@ -242,15 +242,15 @@ int runBiaxialCommand(BiaxialArgs& a, const CLI::App& cmd) {
         throw std::invalid_argument("--save-revs: Gauss point " + std::to_string(g) +
                                     " outside [0, " + std::to_string(mesh.numGaussPoints()) + ")");
     sigma0 = rev.params.sigma0; // the REVs are at sigma0: the isotropic state is theirs
-    const std::vector<std::string> names{"numerical", "initial", "frozen"};
+    const std::vector<std::string> names{"numerical", "initial", "frozen", "auto"};
     if (std::find(names.begin(), names.end(), a.tangent) == names.end())
       throw std::invalid_argument("--tangent '" + a.tangent +
-                                  "' with --rev: use numerical, initial or frozen");
+                                  "' with --rev: use numerical, initial, frozen or auto");
     kokkos = std::make_unique<KokkosSession>(a.dem.threads);
     coupling::DemMaterialOptions mo;
     mo.controls = a.dem.controls;
     mo.maxStepsPerRev = a.dem.maxSteps;
-    mo.numericalCopies = a.tangent == "numerical";
+    mo.numericalCopies = a.tangent == "numerical" || a.tangent == "auto";
     std::vector<batch::RevState> revs(mesh.numGaussPoints(), rev);
     auto m = std::make_unique<DemMaterial>(revs, mo);
     demMaterial = m.get();
@@ -278,8 +278,9 @@ int runBiaxialCommand(BiaxialArgs& a, const CLI::App& cmd) {
   const std::string meshPrint = fingerprint(mesh), revPrint = dem ? fingerprint(rev) : "";
   std::unique_ptr<io::Hdf5File> resumeFile;
   fem::BiaxialResume resume;
-  std::string newtonLog = "stage,step,attempt,load_factor_from,load_factor_to,converged,"
-                          "iterations,residuals,revs_active,rev_steps,seconds,failure\n";
+  std::string newtonLog =
+      "stage,step,attempt,load_factor_from,load_factor_to,converged,"
+      "iterations,residuals,revs_active,rev_steps,tangent_fallbacks,seconds,failure\n";
   if (!checkpoint.empty()) {
     resumeFile =
         std::make_unique<io::Hdf5File>(io::Hdf5File::openRead(checkpoint + "/" + kStateFile));
@@ -361,6 +362,7 @@ int runBiaxialCommand(BiaxialArgs& a, const CLI::App& cmd) {
     {
       const long long active = demMaterial ? demMaterial->stats().lastActive : -1;
       const long long revSteps = demMaterial ? demMaterial->stats().revSteps : -1;
+      const long long fallbacks = demMaterial ? demMaterial->stats().fallbacks : -1;
       auto row = [&](int attempt, double from, double to, bool ok, const std::vector<double>& res,
                      const std::string& failure) {
         std::ostringstream line;
@@ -373,7 +375,7 @@ int runBiaxialCommand(BiaxialArgs& a, const CLI::App& cmd) {
         std::replace(why.begin(), why.end(), ',', ';');
         std::replace(why.begin(), why.end(), '\n', ' ');
         line << "," << (ok ? active : -1) << "," << (ok ? revSteps : -1) << ","
-             << std::setprecision(4) << el << "," << why << "\n";
+             << (ok ? fallbacks : -1) << "," << std::setprecision(4) << el << "," << why << "\n";
         newtonLog += line.str();
       };
       for (std::size_t k = 0; k < r->failedAttempts.size(); ++k) {
@@ -388,6 +390,7 @@ int runBiaxialCommand(BiaxialArgs& a, const CLI::App& cmd) {
       const auto& st = demMaterial->stats();
       extra = "  REVs active " + std::to_string(st.lastActive) + "/" +
               std::to_string(mesh.numGaussPoints()) + "  REV-steps " + std::to_string(st.revSteps);
+      if (a.tangent == "auto") extra += "  frozen fallbacks " + std::to_string(st.lastFallbacks);
       if (p.stage == 1 && p.eps1 > 0) {
         const double eta = el * std::max(0.0, a.strain - p.eps1) / p.eps1;
         extra += "  ETA " + std::to_string(static_cast<long long>(eta)) + "s";
@@ -453,8 +456,10 @@ void addFemCommands(CLI::App& root) {
   b->add_option("--steps", args->steps, "steps of the axial stage")->capture_default_str();
   b->add_option("--iso-steps", args->isotropicSteps, "steps of the isotropic stage")
       ->capture_default_str();
-  b->add_option("--tangent", args->tangent,
-                "exact | initial (analytic); numerical | initial | frozen (with --rev)")
+  b->add_option(
+       "--tangent", args->tangent,
+       "exact | initial (analytic); numerical | initial | frozen | auto (with --rev; auto: "
+       "numerical, frozen where that is not positive definite)")
       ->capture_default_str();
   b->add_option("--max-cuts", args->maxCuts, "step halvings allowed per step")
       ->capture_default_str();

@@ -124,6 +124,10 @@ Tangent materialTangent(const Tangent& T);
 // Small helpers for checks and reports.
 double frobenius(const Tangent& T);
 double relativeDifference(const Tangent& A, const Tangent& reference); // |A - ref| / |ref|
+// Smallest eigenvalue of the symmetric part of -T (tension positive) restricted to
+// symmetric strains (xx, (xy+yx)/sqrt2, yy): <= 0 means a Newton matrix built from it can
+// be indefinite (docs/tangents.md, lambda_min).
+double minEigenSymmetricStrain(const Tangent& T);
 std::string formatTangent(const Tangent& T, double scale, const char* indent = "  ");
 
 } // namespace femxdem::batch

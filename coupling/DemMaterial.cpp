@@ -101,7 +101,8 @@ void DemMaterial<ExecSpace>::evaluate(const std::vector<double>& F, std::vector<
     }
   std::vector<std::array<double, 4>> stress;
   std::vector<batch::Tangent> T;
-  const bool wantNumerical = dCauchydF && tangent == 0;
+  const bool wantAuto = dCauchydF && tangent == 3;
+  const bool wantNumerical = dCauchydF && (tangent == 0 || wantAuto);
   if (wantNumerical && !numerical_)
     throw std::invalid_argument("the numerical tangent needs the perturbed REV copies");
   batch::AdvanceReport rep;
@@ -113,6 +114,21 @@ void DemMaterial<ExecSpace>::evaluate(const std::vector<double>& F, std::vector<
       stress = res.stress;
       T = res.tangent;
       rep = res.report;
+      if (wantAuto) {
+        // The base REVs hold the trial state: its frozen-contact tangent where the
+        // numerical one would make the Newton matrix indefinite.
+        std::vector<int> bases(points_);
+        for (std::size_t g = 0; g < points_; ++g)
+          bases[g] = baseSlot(static_cast<int>(g));
+        const auto frozen = batch::frozenTangent(*batch_, bases, options_.frozen).tangent;
+        stats_.lastFallbacks = 0;
+        for (std::size_t g = 0; g < points_; ++g)
+          if (!(batch::minEigenSymmetricStrain(T[g]) > 0)) {
+            T[g] = frozen[g];
+            ++stats_.lastFallbacks;
+          }
+        stats_.fallbacks += stats_.lastFallbacks;
+      }
     } else {
       std::vector<std::array<double, 4>> all(batch_->size(), {0, 0, 0, 0});
       for (std::size_t g = 0; g < points_; ++g)
@@ -158,6 +174,7 @@ void DemMaterial<ExecSpace>::evaluate(const std::vector<double>& F, std::vector<
     }
   }
   ++stats_.evaluations;
+  if (dCauchydF) stats_.tangentEvaluations += static_cast<std::int64_t>(points_);
   stats_.revSteps += rep.revSteps;
   stats_.particleSteps += rep.particleSteps;
   std::int64_t active = 0;
@@ -195,6 +212,8 @@ void DemMaterial<ExecSpace>::writeCheckpoint(io::Hdf5File& f, const std::string&
   f.writeAttribute(group, "numerical_copies", static_cast<std::int64_t>(numerical_));
   f.writeAttribute(group, "evaluations", stats_.evaluations);
   f.writeAttribute(group, "rev_steps", stats_.revSteps);
+  f.writeAttribute(group, "fallbacks", stats_.fallbacks);
+  f.writeAttribute(group, "tangent_evaluations", stats_.tangentEvaluations);
   f.writeAttribute(group, "particle_steps", stats_.particleSteps);
   f.writeAttribute(group, "seconds", stats_.seconds);
 }
@@ -217,6 +236,8 @@ void DemMaterial<ExecSpace>::readCheckpoint(const io::Hdf5File& f, const std::st
   trialF_ = committedF_;
   stats_.evaluations = f.readAttributeInt(group, "evaluations");
   stats_.revSteps = f.readAttributeInt(group, "rev_steps");
+  stats_.fallbacks = f.readAttributeInt(group, "fallbacks");
+  stats_.tangentEvaluations = f.readAttributeInt(group, "tangent_evaluations");
   stats_.particleSteps = f.readAttributeInt(group, "particle_steps");
   stats_.seconds = f.readAttributeDouble(group, "seconds");
 }

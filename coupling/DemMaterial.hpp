@@ -30,6 +30,10 @@ struct DemMaterialStats {
   std::int64_t revSteps = 0; // DEM steps summed over REVs (base and copies)
   std::int64_t particleSteps = 0;
   std::int64_t lastActive = 0; // base REVs that moved in the last evaluation
+  // "auto" tangent: Gauss points on the frozen tangent in the last evaluation, and in all
+  std::int64_t lastFallbacks = 0;
+  std::int64_t fallbacks = 0;
+  std::int64_t tangentEvaluations = 0; // Gauss-point tangents computed
   double seconds = 0;
 };
 
@@ -40,8 +44,11 @@ public:
   ~DemMaterial() override;
 
   std::size_t numPoints() const override { return points_; }
+  // "auto": the numerical tangent (a), replaced at each Gauss point where it is not
+  // positive definite on symmetric strains by the frozen-contact tangent (c) of the same
+  // trial state (docs/tangents.md, "What a Newton solver should do", rules 1-2).
   std::vector<std::string> tangentNames() const override {
-    return {"numerical", "initial", "frozen"};
+    return {"numerical", "initial", "frozen", "auto"};
   }
   void evaluate(const std::vector<double>& F, std::vector<double>& cauchy,
                 std::vector<double>* dCauchydF, int tangent) override;

@@ -42,39 +42,6 @@ std::vector<int> parseList(const std::string& s) {
   return out;
 }
 
-// Smallest eigenvalue of the symmetric part of -T (tension positive) restricted to
-// symmetric strains (xx, (xy+yx)/sqrt2, yy): < 0 means a Newton matrix built from it can
-// be indefinite.
-double minEigenSymmetricStrain(const Tangent& T) {
-  const double r = std::sqrt(0.5);
-  const double B[3][4] = {{1, 0, 0, 0}, {0, r, r, 0}, {0, 0, 0, 1}};
-  double M[3][3];
-  for (int p = 0; p < 3; ++p)
-    for (int q = 0; q < 3; ++q) {
-      double a = 0, b = 0;
-      for (int i = 0; i < 4; ++i)
-        for (int j = 0; j < 4; ++j)
-          a -= B[p][i] * T[4 * i + j] * B[q][j], b -= B[q][i] * T[4 * i + j] * B[p][j];
-      M[p][q] = 0.5 * (a + b);
-    }
-  for (int sweep = 0; sweep < 50; ++sweep) // cyclic Jacobi
-    for (int p = 0; p < 3; ++p)
-      for (int q = p + 1; q < 3; ++q) {
-        if (std::abs(M[p][q]) < 1e-14 * (std::abs(M[p][p]) + std::abs(M[q][q]))) continue;
-        const double th = 0.5 * std::atan2(2 * M[p][q], M[q][q] - M[p][p]);
-        const double c = std::cos(th), s = std::sin(th);
-        for (int k = 0; k < 3; ++k) {
-          const double mkp = M[k][p], mkq = M[k][q];
-          M[k][p] = c * mkp - s * mkq, M[k][q] = s * mkp + c * mkq;
-        }
-        for (int k = 0; k < 3; ++k) {
-          const double mpk = M[p][k], mqk = M[q][k];
-          M[p][k] = c * mpk - s * mqk, M[q][k] = s * mpk + c * mqk;
-        }
-      }
-  return std::min({M[0][0], M[1][1], M[2][2]});
-}
-
 // d sigma_yy / d eps_yy with sigma_xx held and no shear (tension positive): the slope of the
 // biaxial curve that a tangent predicts; negative in softening.
 double biaxialModulus(const Tangent& T) {

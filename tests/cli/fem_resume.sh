@@ -36,7 +36,7 @@ resume_and_compare() { # DIR
   "$exe" fem biaxial --resume "$1" --threads 2 > "$1.resume.log" 2>&1 || fail "resume $1: $(cat "$1.resume.log")"
   cmp full/curve.csv "$1/curve.csv" || fail "$1/curve.csv differs from the uninterrupted run"
   [ -d "$1/checkpoint" ] && fail "$1: checkpoint left after the resumed run finished"
-  [ "$(cut -d, -f1-10 full/newton.csv)" = "$(cut -d, -f1-10 "$1/newton.csv")" ] || fail "$1/newton.csv: Newton history differs"
+  [ "$(cut -d, -f1-11,13 full/newton.csv)" = "$(cut -d, -f1-11,13 "$1/newton.csv")" ] || fail "$1/newton.csv: Newton history differs"
   if [ -n "$py" ]; then
     "$py" - full/results.h5 "$1/results.h5" <<'PY' || fail "$1/results.h5 differs from the uninterrupted run"
 import sys, h5py, numpy as np

@@ -86,6 +86,37 @@ TEST_CASE("numerical and frozen tangents agree at small strain on an isotropic R
   CHECK(std::sqrt(num / den) < 3e-2);
 }
 
+TEST_CASE("auto tangent: the numerical one where it is positive definite") {
+  coupling::DemMaterialOptions o;
+  coupling::DemMaterial<Exec> m({rev60(), rev60()}, o);
+  std::vector<double> F = {1, 0, 0, 1 - 1e-5, 1, 0, 0, 1 - 1e-5}, s, Cn, Ca;
+  m.evaluate(F, s, &Cn, 0);
+  m.restore();
+  m.evaluate(F, s, &Ca, 3);
+  // An isotropic REV at small strain has a positive definite numerical tangent (docs/
+  // tangents.md: lambda_min ~ 750 sigma0 at the first step): no fallback, and the same
+  // evaluation path, so the same numbers exactly.
+  CHECK(m.stats().lastFallbacks == 0);
+  CHECK(Ca == Cn);
+}
+
+TEST_CASE("minEigenSymmetricStrain: the smallest stiffness on symmetric strains") {
+  // -T of plane-strain Hooke (lambda, mu) on (xx, (xy+yx)/sqrt2, yy): eigenvalues 2 mu
+  // (twice: deviatoric) and 2 (lambda + mu) (volumetric), so the smallest is 2 mu.
+  const double lam = 3, mu = 2;
+  batch::Tangent T{};
+  for (int i = 0; i < 2; ++i)
+    for (int k = 0; k < 2; ++k)
+      for (int m2 = 0; m2 < 2; ++m2)
+        for (int n = 0; n < 2; ++n)
+          T[4 * (2 * i + k) + 2 * m2 + n] =
+              -(lam * (i == k) * (m2 == n) + mu * ((i == m2) * (k == n) + (i == n) * (k == m2)));
+  CHECK(batch::minEigenSymmetricStrain(T) == doctest::Approx(2 * mu).epsilon(1e-12));
+  // A softening yy (negative d sigma_yy / d eps_yy beyond lambda's coupling) is not positive.
+  T[15] = 1.0;
+  CHECK(batch::minEigenSymmetricStrain(T) < 0);
+}
+
 TEST_CASE("a coupled biaxial test on 2 elements hardens from the isotropic state") {
   const auto mesh = fem::structuredRectangle(1, 2, 1.0, 2.0);
   coupling::DemMaterialOptions o;
