@@ -8,12 +8,13 @@
 namespace femxdem::kernels {
 
 // Nearest periodic image of a reduced-coordinate difference of two wrapped positions
-// (so d in (-1, 1)): components in [-1/2, 1/2]. Branch-free compares instead of floor(),
-// which is a library call without SSE4.1. Valid as the physical minimum image while the
-// interaction range stays below half the cell's perpendicular widths (checked where
-// neighbour lists are built).
+// (so d in (-1, 1)): components in [-1/2, 1/2]. d + 3/2 lies in (1/2, 5/2), so truncating
+// it gives the period count + 1 without floor(), which is a library call without SSE4.1
+// (two conversions instead of two compares and two conversions). Valid as the physical
+// minimum image while the interaction range stays below half the cell's perpendicular
+// widths (checked where neighbour lists are built).
 template <class Real> KOKKOS_INLINE_FUNCTION Real minimumImage(Real d) {
-  return d - Real(d > Real(0.5)) + Real(d < Real(-0.5));
+  return d - Real(static_cast<int>(d + Real(1.5)) - 1);
 }
 
 // Wrap a reduced coordinate that left [0, 1) by less than one period back into it. The
