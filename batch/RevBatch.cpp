@@ -684,13 +684,6 @@ RevSummary summarize(const RevState& s) {
   return out;
 }
 
-template class RevBatch<Kokkos::DefaultHostExecutionSpace>;
-#if defined(KOKKOS_ENABLE_SERIAL) && defined(KOKKOS_ENABLE_OPENMP)
-template class RevBatch<Kokkos::Serial>;
-#endif
-#ifdef KOKKOS_ENABLE_CUDA
-template class RevBatch<Kokkos::Cuda>;
-#endif
 
 } // namespace femxdem::batch
 
@@ -849,18 +842,14 @@ void RevBatch<ExecSpace>::readCheckpoint(const io::Hdf5File& f, const std::strin
   commit();
 }
 
-template void
-RevBatch<Kokkos::DefaultHostExecutionSpace>::writeCheckpoint(io::Hdf5File&,
-                                                             const std::string&) const;
-template void RevBatch<Kokkos::DefaultHostExecutionSpace>::readCheckpoint(const io::Hdf5File&,
-                                                                          const std::string&);
+// After every member's definition: an explicit instantiation of the class instantiates
+// the members defined before it, and nvcc refuses a member instantiated twice.
+template class RevBatch<Kokkos::DefaultHostExecutionSpace>;
 #if defined(KOKKOS_ENABLE_SERIAL) && defined(KOKKOS_ENABLE_OPENMP)
-template void RevBatch<Kokkos::Serial>::writeCheckpoint(io::Hdf5File&, const std::string&) const;
-template void RevBatch<Kokkos::Serial>::readCheckpoint(const io::Hdf5File&, const std::string&);
+template class RevBatch<Kokkos::Serial>;
 #endif
 #ifdef KOKKOS_ENABLE_CUDA
-template void RevBatch<Kokkos::Cuda>::writeCheckpoint(io::Hdf5File&, const std::string&) const;
-template void RevBatch<Kokkos::Cuda>::readCheckpoint(const io::Hdf5File&, const std::string&);
+template class RevBatch<Kokkos::Cuda>;
 #endif
 
 } // namespace femxdem::batch
