@@ -119,9 +119,11 @@ void runPrepare(const PrepareOptions& o) {
               cfg.params.mu, cfg.params.pstar, cfg.params.sigma0, batch.timeStep(),
               cfg.controls.localDamping, Exec::name());
   const auto rep = batch::prepareIsotropic(batch, o.dem.maxSteps);
-  std::printf("  stage 1 (mu = 0 compaction): %lld steps, %.2f s\n",
+  std::printf("  stage 1a (mu = 0, compaction to 0.9 sigma0): %lld steps, %.2f s\n",
               static_cast<long long>(rep.compaction.maxStepsOneRev), rep.compaction.seconds);
-  std::printf("  stage 2 (mu, cohesion)     : %lld steps, %.2f s\n",
+  std::printf("  stage 1b (mu = 0, relaxation at sigma0)   : %lld steps, %.2f s\n",
+              static_cast<long long>(rep.relaxation.maxStepsOneRev), rep.relaxation.seconds);
+  std::printf("  stage 2  (mu, cohesion, relaxation)       : %lld steps, %.2f s\n",
               static_cast<long long>(rep.cohesion.maxStepsOneRev), rep.cohesion.seconds);
   if (rep.notConverged)
     throw std::runtime_error("preparation did not reach equilibrium within --max-steps " +
@@ -208,6 +210,10 @@ void addRevCommands(CLI::App& root) {
       ->capture_default_str();
   p->add_option("--from-csv", prep->csv, "start from discs x,y,r in a CSV file");
   p->add_option("--cell", prep->cell, "cell size LX,LY for --from-csv")->delimiter(',');
+  p->add_option("--compaction-band", prep->dem.controls.compactionBand,
+                "compaction at the I = 1e-2 cap until |sigma - sigma0| < band sigma0, then "
+                "proportional servo (0: servo gain tied to the cell's wave transit)")
+      ->capture_default_str();
   addDemOptions(p, prep->dem);
   p->callback(guarded([prep]() { runPrepare(*prep); }));
 

@@ -94,7 +94,8 @@ template <class ExecSpace> struct RevBatch<ExecSpace>::Impl {
   double mu = 0.5;
   bool cohesionOnNew = false;
   double servoInertialCap = 0;
-  std::vector<double> timeStep; // per REV, host copy
+  std::vector<double> timeStep;  // per REV, host copy
+  std::vector<double> servoGain; // per REV: the default set by load()
   std::vector<int> particleCount;
 };
 
@@ -134,6 +135,7 @@ RevBatch<ExecSpace>::RevBatch(const Config& config, ExecSpace space)
   impl_->cur.allocate(config_.numRevs, config_.maxParticles, config_.maxNeighbours);
   impl_->particleCount.assign(config_.numRevs, 0);
   impl_->timeStep.assign(config_.numRevs, 0.0);
+  impl_->servoGain.assign(config_.numRevs, 0.0);
   auto H = downloadAll(impl_->cur.cellF);
   for (int r = 0; r < config_.numRevs; ++r)
     H(r, 0) = H(r, 3) = 1;
@@ -267,6 +269,7 @@ template <class ExecSpace> void RevBatch<ExecSpace>::load(int rev, const RevStat
   setScalar(v.timeStep, dt);
   setScalar(v.servoGain, gain);
   impl_->timeStep[rev] = dt;
+  impl_->servoGain[rev] = gain;
   // F and H must agree: H = F H0.
   const auto FH0 = mul(s.F, s.H0);
   for (int c = 0; c < 4; ++c)
@@ -331,6 +334,15 @@ template <class ExecSpace> void RevBatch<ExecSpace>::setServoInertialCap(double 
   if (!(inertial > 0) || !std::isfinite(inertial))
     throw RevBatchError("servo rate cap must be a positive inertial number");
   impl_->servoInertialCap = inertial;
+}
+template <class ExecSpace> void RevBatch<ExecSpace>::setServoGain(double gain) {
+  if (!(gain > 0) || !std::isfinite(gain))
+    throw RevBatchError("servo gain must be a positive finite number");
+  Kokkos::deep_copy(impl_->cur.servoGain, gain);
+}
+template <class ExecSpace> void RevBatch<ExecSpace>::resetServoGain() {
+  Kokkos::deep_copy(impl_->cur.servoGain,
+                    HostRow<const double>(impl_->servoGain.data(), impl_->servoGain.size()));
 }
 template <class ExecSpace> void RevBatch<ExecSpace>::stopMotion() {
   Kokkos::deep_copy(impl_->cur.vx, 0.0);
@@ -598,6 +610,7 @@ void RevBatch<ExecSpace>::replicate(const std::vector<int>& src, const std::vect
   for (int k2 = 0; k2 < m; ++k2) {
     impl_->particleCount[dst[k2]] = impl_->particleCount[src[k2]];
     impl_->timeStep[dst[k2]] = impl_->timeStep[src[k2]];
+    impl_->servoGain[dst[k2]] = impl_->servoGain[src[k2]];
   }
   Kokkos::Profiling::popRegion();
 }

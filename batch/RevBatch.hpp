@@ -89,6 +89,11 @@ public:
   void setCohesionOnNewContacts(bool on);
   // Cap on the servo strain rate, as an inertial number (default: controls.maxServoInertial).
   void setServoInertialCap(double inertialNumber);
+  // Servo gain (strain rate per unit stress error) of every REV, replacing the default
+  // 1 / (E_est * servoTransits * wave transit of the cell) set by load(); resetServoGain()
+  // goes back to those per-REV defaults. Preparation uses a size-independent gain here.
+  void setServoGain(double gain);
+  void resetServoGain();
   // Zero all velocities and spins (end of preparation).
   void stopMotion();
 

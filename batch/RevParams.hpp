@@ -48,6 +48,11 @@ struct DemControls {
   // The frictionless compaction of preparation starts from a loose gas: the servo may move
   // faster there (its dynamics are erased by the re-equilibration that follows).
   double compactionInertial = 1e-2;
+  // Its gain does not depend on the cell size: the servo moves at the compactionInertial
+  // cap until the stress is within compactionBand * sigma0 of sigma0, then proportionally
+  // (gain = cap rate / (compactionBand * sigma0)). The default gain (one wave transit of the
+  // cell) would make the compaction of a larger cell proportionally slower.
+  double compactionBand = 0.1;
   // Studies of the time-step limit only: skip the refusal of dtFactor > kMaxDtFactor.
   bool allowUnstableTimeStep = false;
 };

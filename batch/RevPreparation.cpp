@@ -162,26 +162,107 @@ void validatePacking(const RevState& s, double maxOverlap) {
   }
 }
 
-template <class ExecSpace>
-PreparationReport prepareIsotropic(RevBatch<ExecSpace>& batch, std::int64_t maxSteps) {
-  const double s0 = batch.params().sigma0;
-  std::vector<RevLoading> isotropic(batch.size());
+namespace {
+void accumulate(AdvanceReport& total, const AdvanceReport& part) {
+  total.launches += part.launches;
+  total.revSteps += part.revSteps;
+  total.particleSteps += part.particleSteps;
+  total.maxStepsOneRev += part.maxStepsOneRev; // exact for one REV, an upper bound otherwise
+  total.seconds += part.seconds;
+}
+
+std::vector<RevLoading> isotropicLoading(int revs, double s0) {
+  std::vector<RevLoading> isotropic(revs);
   for (auto& l : isotropic) {
     // sigma = sigma0 I: xx, yy at sigma0 and the shear stress at zero through F_xy; F_yx
     // stays fixed, which excludes a rigid rotation of the cell.
     l.stressMask = 1u | 2u | 8u;
     l.stressTarget = {s0, 0, 0, s0};
   }
-  PreparationReport rep;
+  return isotropic;
+}
+} // namespace
+
+template <class ExecSpace>
+AdvanceReport compactIsotropic(RevBatch<ExecSpace>& batch, std::int64_t maxSteps) {
+  const auto& ctl = batch.config().controls;
+  const auto& par = batch.params();
+  const double s0 = par.sigma0;
+  if (!(ctl.compactionBand >= 0 && ctl.compactionBand < 1))
+    throw RevBatchError("compaction band must be in [0, 1): the fraction of sigma0 below the "
+                        "target where the compaction servo leaves its rate cap");
+  if (!(ctl.compactionInertial > 0) || ctl.compactionInertial > 1e-1)
+    throw RevBatchError("compaction inertial number must be in (0, 0.1]");
+  const auto isotropic = isotropicLoading(batch.size(), s0);
+  AdvanceReport rep;
   // Stage 1: frictionless compaction gives a dense packing (paper §3: "dense").
   batch.setFriction(0.0);
   batch.setCohesionOnNewContacts(false);
+  batch.setServoInertialCap(ctl.compactionInertial);
+  if (ctl.compactionBand > 0) {
+    // A gain independent of the cell size: the cell shrinks at the capped rate (inertial
+    // number compactionInertial, the same strain per step for every N) until the stress is
+    // within the band of sigma0. Its loop gain per step, gain * E_est * dt with E_est = k_n/2
+    // (the stress change per unit strain of an affine step), must stay well below 1 or the
+    // servo overshoots every step: refuse bands that put it above 0.4.
+    const double capRate = ctl.compactionInertial * std::sqrt(s0 / par.density) / par.meanDiameter;
+    const double gain = capRate / (ctl.compactionBand * s0);
+    double dtMax = 0;
+    for (int r = 0; r < batch.size(); ++r)
+      dtMax = std::max(dtMax, batch.timeStep(r));
+    if (gain * 0.5 * par.kn() * dtMax > 0.4) {
+      std::ostringstream m;
+      m << "compaction band " << ctl.compactionBand << " makes the servo overshoot (loop gain "
+        << gain * 0.5 * par.kn() * dtMax << " per step, at most 0.4): use a band of at least "
+        << ctl.compactionBand * gain * 0.5 * par.kn() * dtMax / 0.4;
+      throw RevBatchError(m.str());
+    }
+    batch.setServoGain(gain);
+  }
+  // 1a, compaction: from the loose gas until every REV's mean stress first reaches
+  // (1 - kCompactedFraction) sigma0, in chunks of a few check intervals (the split only serves
+  // the report: the loading is the same servo throughout, and the chunks are multiples of the
+  // check interval, so the trajectory is the one of a single advance).
+  constexpr double kCompactedFraction = 0.1;
+  const std::int64_t chunk = 8 * static_cast<std::int64_t>(ctl.checkEvery);
+  std::vector<char> compacted(batch.size(), 0);
+  for (;;) {
+    bool all = true;
+    const auto st = batch.stresses();
+    for (int r = 0; r < batch.size(); ++r) {
+      if (batch.particleCount(r) == 0) continue;
+      compacted[r] = compacted[r] || 0.5 * (st[r][0] + st[r][3]) >= (1 - kCompactedFraction) * s0;
+      all = all && compacted[r];
+    }
+    if (all) break;
+    if (rep.maxStepsOneRev >= maxSteps) {
+      ++rep.notConverged; // never reached the confining stress
+      break;
+    }
+    batch.impose(isotropic); // continues the motion: a halted REV is resumed
+    auto part = batch.advance(std::min(chunk, maxSteps - rep.maxStepsOneRev));
+    part.notConverged = 0;
+    accumulate(rep, part);
+  }
+  return rep;
+}
+
+template <class ExecSpace>
+PreparationReport prepareIsotropic(RevBatch<ExecSpace>& batch, std::int64_t maxSteps) {
+  const auto& ctl = batch.config().controls;
+  const auto& par = batch.params();
+  const auto isotropic = isotropicLoading(batch.size(), par.sigma0);
+  PreparationReport rep;
+  rep.compaction = compactIsotropic(batch, maxSteps);
+  // 1b, relaxation: the same servo to equilibrium (unbalanced force and |sigma - sigma0 I|
+  // within tolerance). It takes a number of elastic-wave transits of the cell, so its step
+  // count grows like the cell size (sqrt(N)); see docs/rev-engine.md.
   batch.impose(isotropic);
-  batch.setServoInertialCap(batch.config().controls.compactionInertial);
-  rep.compaction = batch.advance(maxSteps);
-  batch.setServoInertialCap(batch.config().controls.maxServoInertial);
+  rep.relaxation = batch.advance(maxSteps);
+  batch.setServoInertialCap(ctl.maxServoInertial);
+  batch.resetServoGain();
   // Stage 2: friction and cohesion on every contact, re-equilibrated at sigma0.
-  batch.setFriction(batch.params().mu);
+  batch.setFriction(par.mu);
   batch.setCohesionOnNewContacts(true);
   batch.impose(isotropic);
   rep.cohesion = batch.advance(maxSteps);
@@ -195,17 +276,21 @@ PreparationReport prepareIsotropic(RevBatch<ExecSpace>& batch, std::int64_t maxS
     s.prepared = true;
     batch.load(r, s);
   }
-  rep.notConverged = rep.compaction.notConverged + rep.cohesion.notConverged;
+  rep.notConverged =
+      rep.compaction.notConverged + rep.relaxation.notConverged + rep.cohesion.notConverged;
   return rep;
 }
 
 template PreparationReport prepareIsotropic(RevBatch<Kokkos::DefaultHostExecutionSpace>&,
                                             std::int64_t);
+template AdvanceReport compactIsotropic(RevBatch<Kokkos::DefaultHostExecutionSpace>&, std::int64_t);
 #if defined(KOKKOS_ENABLE_SERIAL) && defined(KOKKOS_ENABLE_OPENMP)
 template PreparationReport prepareIsotropic(RevBatch<Kokkos::Serial>&, std::int64_t);
+template AdvanceReport compactIsotropic(RevBatch<Kokkos::Serial>&, std::int64_t);
 #endif
 #ifdef KOKKOS_ENABLE_CUDA
 template PreparationReport prepareIsotropic(RevBatch<Kokkos::Cuda>&, std::int64_t);
+template AdvanceReport compactIsotropic(RevBatch<Kokkos::Cuda>&, std::int64_t);
 #endif
 
 } // namespace femxdem::batch

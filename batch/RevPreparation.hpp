@@ -21,12 +21,20 @@ RevState generateLoosePacking(const RevParams& params, int particles, std::uint6
 void validatePacking(const RevState& state, double maxOverlap = 0.05);
 
 struct PreparationReport {
-  AdvanceReport compaction; // mu = 0 stage
-  AdvanceReport cohesion;   // mu, cohesion stage
+  AdvanceReport compaction; // mu = 0: from the loose gas to a mean stress of 0.9 sigma0
+  AdvanceReport relaxation; // mu = 0: on to equilibrium at sigma0 I
+  AdvanceReport cohesion;   // mu, cohesion: re-equilibrated at sigma0 I
   int notConverged = 0;
 };
 
-// Runs both stages on every REV of the batch (all loaded beforehand) and leaves each REV
+// Stage 1a alone: frictionless compaction of the loaded loose packings under the servo
+// (sigma0 I target, rate capped at controls.compactionInertial, gain set by
+// controls.compactionBand, see DemControls) until every REV's mean stress first reaches
+// 0.9 sigma0. Leaves the batch in that state, still moving, friction 0.
+template <class ExecSpace>
+AdvanceReport compactIsotropic(RevBatch<ExecSpace>& batch, std::int64_t maxSteps);
+
+// Runs the stages on every REV of the batch (all loaded beforehand) and leaves each REV
 // at rest, with F = I and the prepared cell as reference H0.
 template <class ExecSpace>
 PreparationReport prepareIsotropic(RevBatch<ExecSpace>& batch, std::int64_t maxStepsPerStage);

@@ -44,6 +44,51 @@ TEST_CASE("isotropic preparation: sigma0 I, dense, every contact cohesive (Fig. 
                                                            << sum.contacts);
 }
 
+TEST_CASE("compaction costs the same number of DEM steps at every size (issue 3: linear in N)") {
+  // Stage 1a runs at the capped strain rate (inertial number compactionInertial) whatever the
+  // cell size, so its step count is (strain from packing fraction 0.5 to ~0.8) / (rate dt):
+  // the same for 400 and 1600 discs up to the scatter of the jamming density (~1 %), of dt
+  // (set by each sample's smallest disc, within a few %) and the chunk of 8 check intervals
+  // (200 of ~7000 steps). With the servo gain tied to the wave transit of the cell (the old
+  // protocol, compactionBand = 0) the gas compacts at a rate ~ 1/L: 45000 steps for 400 discs,
+  // twice that for 1600. A 25 % margin separates the two clearly.
+  auto compactionSteps = [](int n, double band) {
+    auto s = batch::generateLoosePacking(test::tableOne(), n, 1, 0.5);
+    batch::DemControls c;
+    c.compactionBand = band;
+    auto b = test::makeBatch<Host>(1, n, test::tableOne(), c);
+    b.load(0, s);
+    const auto rep = batch::compactIsotropic(b, 4000000);
+    REQUIRE(rep.notConverged == 0);
+    const auto st = b.stresses()[0];
+    CHECK(0.5 * (st[0] + st[3]) >= 0.9); // it stopped because it reached 0.9 sigma0
+    return static_cast<double>(rep.maxStepsOneRev);
+  };
+  const double small = compactionSteps(400, 0.1), large = compactionSteps(1600, 0.1);
+  MESSAGE("compaction steps: 400 discs " << small << ", 1600 discs " << large);
+  CHECK(large / small < 1.25);
+  CHECK(large / small > 0.8);
+  // The same cap moves every size through the same strain: ~7000 steps of dt at I = 1e-2
+  // (strain ~0.22 per axis / (1e-2 * dt), dt = 0.2 sqrt(m_min/k_n) ~ 3.2e-3), within 30 %.
+  CHECK(small > 0.7 * 7000);
+  CHECK(small < 1.3 * 7000);
+}
+
+TEST_CASE("a compaction band that makes the servo overshoot is refused") {
+  auto s = batch::generateLoosePacking(test::tableOne(), 60, 1, 0.5);
+  batch::DemControls c;
+  c.compactionBand = 0.01; // loop gain 1.6 per step at the default dt: unstable
+  auto b = test::makeBatch<Host>(1, 60, test::tableOne(), c);
+  b.load(0, s);
+  CHECK_THROWS_WITH_AS(batch::prepareIsotropic(b, 1000), doctest::Contains("overshoot"),
+                       batch::RevBatchError);
+  c.compactionBand = 1.5;
+  auto b2 = test::makeBatch<Host>(1, 60, test::tableOne(), c);
+  b2.load(0, s);
+  CHECK_THROWS_WITH_AS(batch::prepareIsotropic(b2, 1000), doctest::Contains("[0, 1)"),
+                       batch::RevBatchError);
+}
+
 TEST_CASE("state file round trip keeps every field, and the reloaded REV is at equilibrium") {
   const auto s = prepared(60, 4);
   const std::string path =
