@@ -80,7 +80,7 @@ for f in ["p400_s2.log", "prep1600.log", "p1600_s1.log", "p6400_s1.log"]:
     m = re.search(r"prepare: (\d+) discs", t)
     if not m or "stage 2" not in t: continue
     n = int(m.group(1))
-    st = [(int(a), float(b)) for a, b in re.findall(r"stage \d .*?: (\d+) steps, ([\d.]+) s", t)]
+    st = [(int(a), float(b)) for a, b in re.findall(r"stage \d\w* .*?: (\d+) steps, ([\d.]+) s", t)]
     preps[n] = (sum(a for a, _ in st), sum(b for _, b in st))
 for f in ["c400_s1_compression.log", "c1600_s1.log", "c6400_s1.log", "scale400.log", "scale1600.log", "scale6400.log"]:
     try: t = open(f).read()
