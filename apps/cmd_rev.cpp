@@ -214,6 +214,11 @@ void addRevCommands(CLI::App& root) {
                 "compaction at the I = 1e-2 cap until |sigma - sigma0| < band sigma0, then "
                 "proportional servo (0: servo gain tied to the cell's wave transit)")
       ->capture_default_str();
+  p->add_option("--compaction-tol", prep->dem.controls.compactionTol,
+                "equilibrium tolerance (unbalanced force, stress/sigma0) ending the frictionless "
+                "relaxation; the frictional stage then meets --tol-unbalanced/--tol-stress "
+                "(0: those already in the frictionless stage)")
+      ->capture_default_str();
   addDemOptions(p, prep->dem);
   p->callback(guarded([prep]() { runPrepare(*prep); }));
 

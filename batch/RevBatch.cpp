@@ -94,6 +94,7 @@ template <class ExecSpace> struct RevBatch<ExecSpace>::Impl {
   double mu = 0.5;
   bool cohesionOnNew = false;
   double servoInertialCap = 0;
+  double unbalancedTol = 0, stressTol = 0;
   std::vector<double> timeStep;  // per REV, host copy
   std::vector<double> servoGain; // per REV: the default set by load()
   std::vector<int> particleCount;
@@ -132,6 +133,8 @@ RevBatch<ExecSpace>::RevBatch(const Config& config, ExecSpace space)
     throw RevBatchError("DEM controls: tolerances, skin, servo and step counts must be positive");
   impl_->mu = p.mu;
   impl_->servoInertialCap = c.maxServoInertial;
+  impl_->unbalancedTol = c.unbalancedTol;
+  impl_->stressTol = c.stressTol;
   impl_->cur.allocate(config_.numRevs, config_.maxParticles, config_.maxNeighbours);
   impl_->particleCount.assign(config_.numRevs, 0);
   impl_->timeStep.assign(config_.numRevs, 0.0);
@@ -340,6 +343,13 @@ template <class ExecSpace> void RevBatch<ExecSpace>::setServoGain(double gain) {
     throw RevBatchError("servo gain must be a positive finite number");
   Kokkos::deep_copy(impl_->cur.servoGain, gain);
 }
+template <class ExecSpace>
+void RevBatch<ExecSpace>::setEquilibriumTolerances(double unbalanced, double stress) {
+  if (!(unbalanced > 0) || !(stress > 0) || !std::isfinite(unbalanced) || !std::isfinite(stress))
+    throw RevBatchError("equilibrium tolerances must be positive finite numbers");
+  impl_->unbalancedTol = unbalanced;
+  impl_->stressTol = stress;
+}
 template <class ExecSpace> void RevBatch<ExecSpace>::resetServoGain() {
   Kokkos::deep_copy(impl_->cur.servoGain,
                     HostRow<const double>(impl_->servoGain.data(), impl_->servoGain.size()));
@@ -421,8 +431,8 @@ template <class ExecSpace> AdvanceReport RevBatch<ExecSpace>::advance(std::int64
   k.damping = c.localDamping;
   k.skin = c.skin * p.meanDiameter;
   k.servoMaxRate = impl_->servoInertialCap * std::sqrt(p.sigma0 / p.density) / p.meanDiameter;
-  k.unbalancedTol = c.unbalancedTol;
-  k.stressTolAbs = c.stressTol * p.sigma0;
+  k.unbalancedTol = impl_->unbalancedTol;
+  k.stressTolAbs = impl_->stressTol * p.sigma0;
   k.maxNeighbours = config_.maxNeighbours;
   k.maxParticles = config_.maxParticles;
   k.scratchLevel = 0;

@@ -94,6 +94,8 @@ public:
   // goes back to those per-REV defaults. Preparation uses a size-independent gain here.
   void setServoGain(double gain);
   void resetServoGain();
+  // Equilibrium criterion of the next advances (default: controls.unbalancedTol, stressTol).
+  void setEquilibriumTolerances(double unbalanced, double stressOverSigma0);
   // Zero all velocities and spins (end of preparation).
   void stopMotion();
 

@@ -53,6 +53,12 @@ struct DemControls {
   // (gain = cap rate / (compactionBand * sigma0)). The default gain (one wave transit of the
   // cell) would make the compaction of a larger cell proportionally slower.
   double compactionBand = 0.1;
+  // The frictionless relaxation ends when the unbalanced-force ratio and |sigma - sigma0|/sigma0
+  // are below compactionTol (0: unbalancedTol and stressTol). Its aim is density: a large
+  // frictionless packing at sigma0 is dense long before it is quiet (local rearrangements
+  // somewhere in it keep its mean unbalanced force at 1e-3..1e-2 for many wave transits), and
+  // the frictional stage after it re-equilibrates to unbalancedTol and stressTol anyway.
+  double compactionTol = 1e-2;
   // Studies of the time-step limit only: skip the refusal of dtFactor > kMaxDtFactor.
   bool allowUnstableTimeStep = false;
 };

@@ -254,11 +254,16 @@ PreparationReport prepareIsotropic(RevBatch<ExecSpace>& batch, std::int64_t maxS
   const auto isotropic = isotropicLoading(batch.size(), par.sigma0);
   PreparationReport rep;
   rep.compaction = compactIsotropic(batch, maxSteps);
-  // 1b, relaxation: the same servo to equilibrium (unbalanced force and |sigma - sigma0 I|
-  // within tolerance). It takes a number of elastic-wave transits of the cell, so its step
-  // count grows like the cell size (sqrt(N)); see docs/rev-engine.md.
+  // 1b, relaxation: the same servo until the packing is dense and nearly at rest (unbalanced
+  // force and |sigma - sigma0 I| within compactionTol). Even so it takes tens of elastic-wave
+  // transits of the cell, so its step count grows at least like the cell size (sqrt(N)); see
+  // docs/rev-engine.md.
+  if (!(ctl.compactionTol >= 0 && ctl.compactionTol < 1))
+    throw RevBatchError("compaction tolerance must be in [0, 1) (0: the final tolerances)");
+  if (ctl.compactionTol > 0) batch.setEquilibriumTolerances(ctl.compactionTol, ctl.compactionTol);
   batch.impose(isotropic);
   rep.relaxation = batch.advance(maxSteps);
+  batch.setEquilibriumTolerances(ctl.unbalancedTol, ctl.stressTol);
   batch.setServoInertialCap(ctl.maxServoInertial);
   batch.resetServoGain();
   // Stage 2: friction and cohesion on every contact, re-equilibrated at sigma0.

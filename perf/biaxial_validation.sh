@@ -10,8 +10,8 @@ mkdir -p "$out"; cd "$out"
 export OMP_PROC_BIND=false
 run() { echo "+ $*" >&2; /usr/bin/time -f "wall %e s" "$exe" "$@" --threads 1; }
 # The REVs of docs/validation.md were prepared before the size-independent compaction servo
-# (perf/prep_scaling.sh): --compaction-band 0 gives those exact packings again.
-prep() { [ -f "$2" ] || run rev prepare --particles "$1" --seed "$3" --compaction-band 0 --out "$2" > "${2%.h5}.log" 2>&1; }
+# (perf/prep_scaling.sh): --compaction-band 0 --compaction-tol 0 give those exact packings again.
+prep() { [ -f "$2" ] || run rev prepare --particles "$1" --seed "$3" --compaction-band 0 --compaction-tol 0 --out "$2" > "${2%.h5}.log" 2>&1; }
 for stage in ${@:-seeds size rate damping scaling}; do
 case $stage in
 seeds)
