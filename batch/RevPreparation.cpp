@@ -169,6 +169,7 @@ void accumulate(AdvanceReport& total, const AdvanceReport& part) {
   total.particleSteps += part.particleSteps;
   total.maxStepsOneRev += part.maxStepsOneRev; // exact for one REV, an upper bound otherwise
   total.seconds += part.seconds;
+  total.notConverged += part.notConverged;
 }
 
 std::vector<RevLoading> isotropicLoading(int revs, double s0) {
@@ -271,6 +272,20 @@ PreparationReport prepareIsotropic(RevBatch<ExecSpace>& batch, std::int64_t maxS
   batch.setCohesionOnNewContacts(true);
   batch.impose(isotropic);
   rep.cohesion = batch.advance(maxSteps);
+  // A pair that came into touch in the very last position update of a REV has had no force
+  // evaluation yet, so no cohesion (seen once among 45500 contacts of 22500 discs). Relax
+  // again, cohesion still on, until every touching contact is cohesive (paper Fig. 5).
+  for (int again = 0; again < 3; ++again) {
+    bool all = true;
+    for (int r = 0; r < batch.size(); ++r) {
+      if (batch.particleCount(r) == 0) continue;
+      const auto sum = batch.summary(r);
+      all = all && sum.cohesiveContacts == sum.contacts;
+    }
+    if (all) break;
+    batch.impose(isotropic);
+    accumulate(rep.cohesion, batch.advance(maxSteps));
+  }
   // End of preparation: from now on new contacts get no cohesion.
   batch.setCohesionOnNewContacts(false);
   batch.stopMotion();
