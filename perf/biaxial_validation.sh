@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Pure-DEM biaxial validation runs of docs/validation.md ("Pure-DEM biaxial tests"), one at a
 # time (shared cores). Usage: perf/biaxial_validation.sh FEMXDEM OUTDIR [stage...]
-# Stages (default: seeds size rate damping scaling): seeds (400 discs, seeds 1-5, compression + extension to 6%), rate (seed 1 at 10x
+# Stages (default: seeds size rate damping scaling; also prepcheck): seeds (400 discs, seeds 1-5, compression + extension to 6%), rate (seed 1 at 10x
 # slower and 10x faster), size (1600 to 5%, 6400 discs to 5%). Each run's log has its
 # time per particle-step; damping: 0.1 and 0.7 against the default 0.3; scaling: short tests at 400, 1600, 6400 back to back.
 set -euo pipefail
@@ -39,6 +39,14 @@ damping)
   for d in 0.1 0.7; do
     run dem biaxial --rev p400_s1.h5 --mode compression --strain 0.015 --damping $d \
       --csv damp400_$d.csv --out damp400_$d.h5 > damp400_$d.log 2>&1
+  done ;;
+prepcheck)
+  # The present default preparation against the old one (stage seeds): 400 discs, seeds 1-5,
+  # compression to 1.5 % (past the peak); the peaks are printed in each log.
+  for s in 1 2 3 4 5; do
+    [ -f pn400_s$s.h5 ] || run rev prepare --particles 400 --seed $s --out pn400_s$s.h5 > pn400_s$s.log 2>&1
+    [ -f cn400_s$s.csv ] || run dem biaxial --rev pn400_s$s.h5 --mode compression --strain 0.015 \
+      --csv cn400_s$s.csv --out fn400_s$s.h5 > cn400_s$s.log 2>&1
   done ;;
 scaling)
   # Cost per particle-step of the test against N, the three sizes back to back (same load).
