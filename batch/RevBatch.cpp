@@ -95,7 +95,9 @@ template <class ExecSpace> struct RevBatch<ExecSpace>::Impl {
   double mu = 0.5;
   bool cohesionOnNew = false;
   double servoInertialCap = 0;
-  std::vector<double> timeStep; // per REV, host copy
+  double unbalancedTol = 0, stressTol = 0;
+  std::vector<double> timeStep;  // per REV, host copy
+  std::vector<double> servoGain; // per REV: the default set by load()
   std::vector<int> particleCount;
 };
 
@@ -132,9 +134,12 @@ RevBatch<ExecSpace>::RevBatch(const Config& config, ExecSpace space)
     throw RevBatchError("DEM controls: tolerances, skin, servo and step counts must be positive");
   impl_->mu = p.mu;
   impl_->servoInertialCap = c.maxServoInertial;
+  impl_->unbalancedTol = c.unbalancedTol;
+  impl_->stressTol = c.stressTol;
   impl_->cur.allocate(config_.numRevs, config_.maxParticles, config_.maxNeighbours);
   impl_->particleCount.assign(config_.numRevs, 0);
   impl_->timeStep.assign(config_.numRevs, 0.0);
+  impl_->servoGain.assign(config_.numRevs, 0.0);
   auto H = downloadAll(impl_->cur.cellF);
   for (int r = 0; r < config_.numRevs; ++r)
     H(r, 0) = H(r, 3) = 1;
@@ -268,6 +273,7 @@ template <class ExecSpace> void RevBatch<ExecSpace>::load(int rev, const RevStat
   setScalar(v.timeStep, dt);
   setScalar(v.servoGain, gain);
   impl_->timeStep[rev] = dt;
+  impl_->servoGain[rev] = gain;
   // F and H must agree: H = F H0.
   const auto FH0 = mul(s.F, s.H0);
   for (int c = 0; c < 4; ++c)
@@ -332,6 +338,22 @@ template <class ExecSpace> void RevBatch<ExecSpace>::setServoInertialCap(double 
   if (!(inertial > 0) || !std::isfinite(inertial))
     throw RevBatchError("servo rate cap must be a positive inertial number");
   impl_->servoInertialCap = inertial;
+}
+template <class ExecSpace> void RevBatch<ExecSpace>::setServoGain(double gain) {
+  if (!(gain > 0) || !std::isfinite(gain))
+    throw RevBatchError("servo gain must be a positive finite number");
+  Kokkos::deep_copy(impl_->cur.servoGain, gain);
+}
+template <class ExecSpace>
+void RevBatch<ExecSpace>::setEquilibriumTolerances(double unbalanced, double stress) {
+  if (!(unbalanced > 0) || !(stress > 0) || !std::isfinite(unbalanced) || !std::isfinite(stress))
+    throw RevBatchError("equilibrium tolerances must be positive finite numbers");
+  impl_->unbalancedTol = unbalanced;
+  impl_->stressTol = stress;
+}
+template <class ExecSpace> void RevBatch<ExecSpace>::resetServoGain() {
+  Kokkos::deep_copy(impl_->cur.servoGain,
+                    HostRow<const double>(impl_->servoGain.data(), impl_->servoGain.size()));
 }
 template <class ExecSpace> void RevBatch<ExecSpace>::stopMotion() {
   Kokkos::deep_copy(impl_->cur.vx, 0.0);
@@ -410,8 +432,8 @@ template <class ExecSpace> AdvanceReport RevBatch<ExecSpace>::advance(std::int64
   k.damping = c.localDamping;
   k.skin = c.skin * p.meanDiameter;
   k.servoMaxRate = impl_->servoInertialCap * std::sqrt(p.sigma0 / p.density) / p.meanDiameter;
-  k.unbalancedTol = c.unbalancedTol;
-  k.stressTolAbs = c.stressTol * p.sigma0;
+  k.unbalancedTol = impl_->unbalancedTol;
+  k.stressTolAbs = impl_->stressTol * p.sigma0;
   k.maxNeighbours = config_.maxNeighbours;
   k.maxParticles = config_.maxParticles;
   k.scratchLevel = 0;
@@ -638,6 +660,7 @@ void RevBatch<ExecSpace>::replicate(const std::vector<int>& src, const std::vect
   for (int k2 = 0; k2 < m; ++k2) {
     impl_->particleCount[dst[k2]] = impl_->particleCount[src[k2]];
     impl_->timeStep[dst[k2]] = impl_->timeStep[src[k2]];
+    impl_->servoGain[dst[k2]] = impl_->servoGain[src[k2]];
   }
   Kokkos::Profiling::popRegion();
 }
