@@ -9,7 +9,9 @@ set -u
 exe=$1; tmp=$2/fem_resume; py=${3:-}
 rm -rf "$tmp"; mkdir -p "$tmp"; cd "$tmp" || exit 1
 fail() { echo "FAIL: $*"; exit 1; }
-"$exe" rev prepare --particles 30 --seed 1 --out rev.h5 --threads 1 > prep.log 2>&1 || fail "prepare: $(cat prep.log)"
+# The REV of the former preparation protocol (band 0, tolerance 0): the kill points below
+# were chosen on its step-cut history.
+"$exe" rev prepare --particles 30 --seed 1 --compaction-band 0 --compaction-tol 0 --out rev.h5 --threads 1 > prep.log 2>&1 || fail "prepare: $(cat prep.log)"
 # 4 nominal steps with at most 5 Newton iterations: steps 4-7 are cut once each, so a
 # resume must also restore the reduced load increment, not only the converged state.
 run=(fem biaxial --mesh 1x2 --rev rev.h5 --tangent frozen --inertial 1e-4 --strain 0.0035
