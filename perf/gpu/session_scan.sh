@@ -16,8 +16,7 @@ bench() { # exe team minblocks revfile
 }
 rev=.carry/sheared400.h5
 echo "v1 team 128 min blocks 4: $(bench femxdem_v1 128 4 $rev)"
-for cfg in "128 4" "128 5" "128 6" "128 3" "96 4" "160 2" "192 2" "256 2" "64 6"; do
+for cfg in ${SCAN:-"128 4" "128 5" "64 6" "256 2"}; do
   set -- $cfg
   echo "v2 team $1 min blocks $2: $(bench femxdem $1 $2 $rev)"
 done
-echo "v2 default isotropic: $(bench femxdem 128 4 .carry/rev400_s1.h5)"

@@ -108,9 +108,20 @@ TEST_CASE("auto tangent: the numerical one where it is positive definite") {
   m.evaluate(F, s, &Ca, 3);
   // An isotropic REV at small strain has a positive definite numerical tangent (docs/
   // tangents.md: lambda_min ~ 750 sigma0 at the first step): no fallback, and the same
-  // evaluation path, so the same numbers exactly.
+  // evaluation path, so the same numbers exactly on the host. On Cuda two runs of one path
+  // differ by round-off (see sameRun); a finite difference over h divides the stress noise
+  // (~1e-7 sigma0 measured) by h, small against a tangent of order 1e3 sigma0: 1e-3 of its
+  // norm is generous.
   CHECK(m.stats().lastFallbacks == 0);
-  CHECK(Ca == Cn);
+  if (kBitwiseRepeatable) {
+    CHECK(Ca == Cn);
+  } else {
+    REQUIRE(Ca.size() == Cn.size());
+    double diff = 0, norm = 0;
+    for (std::size_t k = 0; k < Cn.size(); ++k)
+      diff += (Ca[k] - Cn[k]) * (Ca[k] - Cn[k]), norm += Cn[k] * Cn[k];
+    CHECK(std::sqrt(diff) <= 1e-3 * std::sqrt(norm));
+  }
 }
 
 TEST_CASE("minEigenSymmetricStrain: the smallest stiffness on symmetric strains") {
