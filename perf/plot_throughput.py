@@ -1,0 +1,46 @@
+#!/usr/bin/python3
+"""Throughput against batch size per backend (issue 7 chart), from the benchmark CSVs:
+perf/data/bench_rev_cpu*.csv (perf/bench_rev.sh) and perf/data/bench_rev_gpu*.csv
+(perf/gpu/bench_gpu.sh). Writes perf/throughput.png.
+    /usr/bin/python3 perf/plot_throughput.py"""
+import csv
+import glob
+import os
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt
+
+here = os.path.dirname(os.path.abspath(__file__))
+fig, ax = plt.subplots(figsize=(7, 4.5))
+for path in sorted(glob.glob(os.path.join(here, "data", "bench_rev_cpu*.csv"))):
+    rows = list(csv.DictReader(open(path)))
+    for backend, threads in (("Serial", "1"), ("OpenMP", "1"), ("OpenMP", "2")):
+        pts = sorted((int(r["batch"]), float(r["particle_steps_per_s"])) for r in rows
+                     if r["backend"] == backend and r["threads"] == threads)
+        if pts:
+            ax.plot(*zip(*pts), "o--", ms=4, alpha=0.7,
+                    label=f"{backend} {threads} thr, isotropic ({os.path.basename(path)})")
+for path in sorted(glob.glob(os.path.join(here, "data", "bench_rev_gpu*.csv"))):
+    rows = list(csv.DictReader(open(path)))
+    for state in ("sheared", "isotropic"):
+        pts = sorted((int(r["batch"]), float(r["particle_steps_per_s"])) for r in rows
+                     if r["state"] == state and r["particle_steps_per_s"])
+        if pts:
+            ax.plot(*zip(*pts), "s-", ms=4, label=f"Cuda fp64, {state} ({rows[0]['machine']})")
+ax.axhline(3e10, color="k", lw=0.8, ls=":")
+ax.text(1.1, 3.3e10, "issue 7 target, H100 fp64 (3e10)", fontsize=8)
+ax.axhline(4e7, color="gray", lw=0.8, ls=":")
+ax.text(1.1, 4.4e7, "issue 7 target, CPU fp64 per core (4e7)", fontsize=8, color="gray")
+ax.set_xscale("log")
+ax.set_yscale("log")
+ax.set_xlabel("batch size (REVs of 400 discs)")
+ax.set_ylabel("particle-steps per second")
+ax.set_title("femxdem bench rev: throughput against batch size (fp64)")
+ax.grid(True, which="both", alpha=0.3)
+ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(0.0, 0.93))
+fig.tight_layout()
+out = os.path.join(here, "throughput.png")
+fig.savefig(out, dpi=120)
+print("wrote", out)
