@@ -425,6 +425,17 @@ int runBiaxialCommand(BiaxialArgs& a, const CLI::App& cmd) {
   }
   writer.finish();
   std::filesystem::remove_all(checkpoints.root()); // the finished results replace it
+  if (demMaterial) {
+    // REVs at equilibrium stop working (issue 7): the DEM work done against a batch whose
+    // REVs all ran as long as the slowest one.
+    const auto& st = demMaterial->stats();
+    std::printf("DEM work: %lld REV-steps in %lld evaluations; a batch without per-REV "
+                "equilibrium exit would take %lld (%.1f %% saved)\n",
+                static_cast<long long>(st.revSteps), static_cast<long long>(st.evaluations),
+                static_cast<long long>(st.lockstepRevSteps),
+                st.lockstepRevSteps > 0 ? 100.0 * (1.0 - double(st.revSteps) / st.lockstepRevSteps)
+                                        : 0.0);
+  }
   std::printf("done: %s/%s, %s, %s\n", a.out.c_str(), fem::ResultWriter::kCurve,
               fem::ResultWriter::kH5, fem::ResultWriter::kXdmf);
   return 0;

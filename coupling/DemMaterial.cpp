@@ -176,6 +176,7 @@ void DemMaterial<ExecSpace>::evaluate(const std::vector<double>& F, std::vector<
   ++stats_.evaluations;
   if (dCauchydF) stats_.tangentEvaluations += static_cast<std::int64_t>(points_);
   stats_.revSteps += rep.revSteps;
+  stats_.lockstepRevSteps += rep.maxStepsOneRev * batch_->config().numRevs;
   stats_.particleSteps += rep.particleSteps;
   std::int64_t active = 0;
   for (std::size_t g = 0; g < points_; ++g)
@@ -212,6 +213,7 @@ void DemMaterial<ExecSpace>::writeCheckpoint(io::Hdf5File& f, const std::string&
   f.writeAttribute(group, "numerical_copies", static_cast<std::int64_t>(numerical_));
   f.writeAttribute(group, "evaluations", stats_.evaluations);
   f.writeAttribute(group, "rev_steps", stats_.revSteps);
+  f.writeAttribute(group, "lockstep_rev_steps", stats_.lockstepRevSteps);
   f.writeAttribute(group, "fallbacks", stats_.fallbacks);
   f.writeAttribute(group, "tangent_evaluations", stats_.tangentEvaluations);
   f.writeAttribute(group, "particle_steps", stats_.particleSteps);
@@ -236,6 +238,7 @@ void DemMaterial<ExecSpace>::readCheckpoint(const io::Hdf5File& f, const std::st
   trialF_ = committedF_;
   stats_.evaluations = f.readAttributeInt(group, "evaluations");
   stats_.revSteps = f.readAttributeInt(group, "rev_steps");
+  stats_.lockstepRevSteps = f.readAttributeInt(group, "lockstep_rev_steps");
   stats_.fallbacks = f.readAttributeInt(group, "fallbacks");
   stats_.tangentEvaluations = f.readAttributeInt(group, "tangent_evaluations");
   stats_.particleSteps = f.readAttributeInt(group, "particle_steps");

@@ -28,6 +28,10 @@ struct DemMaterialOptions {
 struct DemMaterialStats {
   std::int64_t evaluations = 0;
   std::int64_t revSteps = 0; // DEM steps summed over REVs (base and copies)
+  // What the same evaluations would cost if every REV of the batch ran as long as the
+  // slowest one of its launch sequence (no per-REV equilibrium exit): the sum over
+  // evaluations of batch size x the largest steps of one REV (issue 7, time to solution).
+  std::int64_t lockstepRevSteps = 0;
   std::int64_t particleSteps = 0;
   std::int64_t lastActive = 0; // base REVs that moved in the last evaluation
   // "auto" tangent: Gauss points on the frozen tangent in the last evaluation, and in all
