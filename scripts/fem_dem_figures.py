@@ -3,13 +3,20 @@
 
     /usr/bin/python3 scripts/fem_dem_figures.py RUN_DIR [--dem DEM_CURVE.csv] [--label L]
 
+    /usr/bin/python3 scripts/fem_dem_figures.py RUN_DIR --elements A,B
+
 Writes RUN_DIR/fig7_curve.png (q/sigma0 against eps1, with the pure-DEM curve of the same
-REV when given) and RUN_DIR/fig8_mesh_epsD.png (deformed mesh, elements coloured by the
-deviatoric strain eps_D = eps_I - eps_II at the last step), from RUN_DIR/curve.csv and
-RUN_DIR/results.h5 as `femxdem fem biaxial` writes them.
+REV when given), RUN_DIR/fig8_mesh_epsD.png (deformed mesh, elements coloured by the
+deviatoric strain eps_D = eps_I - eps_II at the last step) and RUN_DIR/fig10_principal.png
+(paper Fig. 10-11: principal stresses sigma_1 >= sigma_2, compression positive, and the
+direction of sigma_1 against eps1 in two elements; by default the elements of largest
+and smallest eps_D at the last step, i.e. the most and least strained, in and out of a
+band when one forms), from RUN_DIR/curve.csv and RUN_DIR/results.h5 as `femxdem fem
+biaxial` writes them.
 """
 import argparse
 import csv
+import math
 import sys
 
 import h5py
@@ -33,6 +40,7 @@ def main():
     ap.add_argument("run")
     ap.add_argument("--dem", help="pure-DEM biaxial curve of the same REV (femxdem dem biaxial --csv)")
     ap.add_argument("--label", default="FEM x DEM")
+    ap.add_argument("--elements", help="two element indices (0-based) for fig10, e.g. 3,12")
     a = ap.parse_args()
 
     rows = read_curve(f"{a.run}/curve.csv")
@@ -71,7 +79,55 @@ def main():
     fig.colorbar(pc, ax=ax, shrink=0.8)
     fig.tight_layout()
     fig.savefig(f"{a.run}/fig8_mesh_epsD.png", dpi=130)
-    print(f"wrote {a.run}/fig7_curve.png and {a.run}/fig8_mesh_epsD.png")
+
+    # Fig. 10-11: principal stresses and the direction of the major one in two elements.
+    # results.h5 stores Cauchy stresses tension positive: sigma_I >= sigma_II, so in the
+    # paper's compression-positive convention sigma_1 = -sigma_II and sigma_2 = -sigma_I,
+    # and sigma_1 acts perpendicular to the stored direction of sigma_I.
+    if a.elements:
+        try:
+            chosen = [int(x) for x in a.elements.split(",")]
+        except ValueError:
+            sys.exit(f"--elements {a.elements}: give two element indices, e.g. 3,12")
+        if len(chosen) != 2 or not all(0 <= e < len(topo) for e in chosen):
+            sys.exit(f"--elements {a.elements}: two indices in [0, {len(topo) - 1}] are needed")
+    else:
+        chosen = [int(epsD.argmax()), int(epsD.argmin())]
+    series = {e: ([], [], [], []) for e in chosen}
+    with h5py.File(f"{a.run}/results.h5") as f:
+        for k in steps:
+            g = f[k]
+            if int(g.attrs.get("stage", 1)) != 1:
+                continue
+            e1 = 100 * float(g.attrs["eps1"])
+            sI, sII = g["cell/sigma_I"][()], g["cell/sigma_II"][()]
+            d = g["cell/sigma_I_direction"][()]
+            for e in chosen:
+                # in [0, 180): 90 is vertical, the loading axis of the test
+                angle = (math.degrees(math.atan2(d[e][1], d[e][0])) + 90.0) % 180.0
+                series[e][0].append(e1)
+                series[e][1].append(-sII[e])
+                series[e][2].append(-sI[e])
+                series[e][3].append(angle)
+    fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(9, 3.8))
+    for e, style in zip(chosen, ("-", "--")):
+        x, s1, s2, th = series[e]
+        tag = f"element {e} (eps_D {epsD[e]:.4f})"
+        ax1.plot(x, s1, "o" + style, ms=3, label=rf"$\sigma_1$, {tag}")
+        ax1.plot(x, s2, "s" + style, ms=3, label=rf"$\sigma_2$, {tag}")
+        ax2.plot(x, th, "o" + style, ms=3, label=tag)
+    ax1.set_xlabel(r"$\varepsilon_1$ (%)")
+    ax1.set_ylabel(r"principal stress / $\sigma_0$ (compression > 0)")
+    ax1.grid(alpha=0.3)
+    ax1.legend(fontsize=7)
+    ax2.set_xlabel(r"$\varepsilon_1$ (%)")
+    ax2.set_ylabel(r"direction of $\sigma_1$ from the x axis (degrees)")
+    ax2.grid(alpha=0.3)
+    ax2.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(f"{a.run}/fig10_principal.png", dpi=130)
+    print(f"wrote {a.run}/fig7_curve.png, {a.run}/fig8_mesh_epsD.png and "
+          f"{a.run}/fig10_principal.png (elements {chosen[0]}, {chosen[1]})")
 
 
 if __name__ == "__main__":
