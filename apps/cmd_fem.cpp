@@ -4,6 +4,7 @@
 #include "apps/DemOptions.hpp"
 #include "apps/KokkosSession.hpp"
 
+#include "batch/RevPreparation.hpp"
 #include "batch/RevStateFile.hpp"
 #include "coupling/DemMaterial.hpp"
 
@@ -51,7 +52,10 @@ struct BiaxialArgs {
   // FEM x DEM: a REV at every Gauss point (paper §4).
   std::string rev;
   std::vector<int> saveRevs; // Gauss points whose REV states are written
-  double newtonTol = 0;      // 0: the solver's default (analytic) or 1e-3 (DEM)
+  // Gauss point g starts from a REV prepared from seed revSeeds[g mod k], with the
+  // parameters and disc count of the --rev file (empty: every point from the file's REV).
+  std::vector<int> revSeeds;
+  double newtonTol = 0; // 0: the solver's default (analytic) or 1e-3 (DEM)
   DemOptions dem;
   std::string resume; // go on with the run in this directory from its last checkpoint
   // Test hooks (hidden options): SIGKILL this process after the checkpoint of this
@@ -71,7 +75,7 @@ template <class Visit> void visitRunSettings(BiaxialArgs& a, Visit&& v) {
   v("--mesh", a.mesh), v("--msh", a.msh), v("--strain", a.strain), v("--steps", a.steps);
   v("--iso-steps", a.isotropicSteps), v("--tangent", a.tangent), v("--max-cuts", a.maxCuts);
   v("--max-iterations", a.maxIterations), v("--rev", a.rev), v("--save-revs", a.saveRevs);
-  v("--newton-tol", a.newtonTol);
+  v("--newton-tol", a.newtonTol), v("--rev-seeds", a.revSeeds);
   auto& c = a.dem.controls;
   v("--dt-factor", c.dtFactor), v("--damping", c.localDamping), v("--inertial", c.inertialNumber);
   v("--tol-unbalanced", c.unbalancedTol), v("--tol-stress", c.stressTol), v("--skin", c.skin);
@@ -233,6 +237,10 @@ int runBiaxialCommand(BiaxialArgs& a, const CLI::App& cmd) {
   double sigma0 = a.sigma0;
   fem::BiaxialOptions o;
   batch::RevState rev;
+  if (!a.revSeeds.empty() && !dem)
+    throw std::invalid_argument("--rev-seeds needs --rev (the REVs' parameters and disc count)");
+  for (int seed : a.revSeeds)
+    if (seed < 0) throw std::invalid_argument("--rev-seeds: seeds must be >= 0");
   if (dem) {
     rev = batch::readRevState(a.rev);
     if (!rev.prepared)
@@ -252,6 +260,37 @@ int runBiaxialCommand(BiaxialArgs& a, const CLI::App& cmd) {
     mo.maxStepsPerRev = a.dem.maxSteps;
     mo.numericalCopies = a.tangent == "numerical" || a.tangent == "auto";
     std::vector<batch::RevState> revs(mesh.numGaussPoints(), rev);
+    if (!a.revSeeds.empty()) {
+      // One batch prepares every distinct seed at once (rev prepare's protocol and default
+      // controls), then the points take them in turn.
+      const int k = static_cast<int>(a.revSeeds.size());
+      typename batch::RevBatch<Kokkos::DefaultExecutionSpace>::Config cfg;
+      cfg.numRevs = k;
+      cfg.maxParticles = rev.numParticles();
+      cfg.params = rev.params;
+      batch::RevBatch<Kokkos::DefaultExecutionSpace> prep(cfg);
+      for (int r = 0; r < k; ++r)
+        prep.load(r, batch::generateLoosePacking(rev.params, rev.numParticles(),
+                                                 static_cast<std::uint64_t>(a.revSeeds[r])));
+      const auto t0 = std::chrono::steady_clock::now();
+      const auto rep = batch::prepareIsotropic(prep, a.dem.maxSteps);
+      if (rep.notConverged > 0)
+        throw std::runtime_error("--rev-seeds: " + std::to_string(rep.notConverged) +
+                                 " REV(s) did not reach equilibrium within --max-steps");
+      std::vector<batch::RevState> bySeed(k);
+      for (int r = 0; r < k; ++r) {
+        bySeed[r] = prep.extract(r);
+        bySeed[r].prepared = true;
+      }
+      for (int g = 0; g < mesh.numGaussPoints(); ++g)
+        revs[g] = bySeed[g % k];
+      std::printf("prepared %d REVs of %d discs (seeds", k, rev.numParticles());
+      for (int seed : a.revSeeds)
+        std::printf(" %d", seed);
+      std::printf(") with the parameters of %s in %.1f s; Gauss point g takes the (g mod %d)-th\n",
+                  a.rev.c_str(),
+                  std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), k);
+    }
     auto m = std::make_unique<DemMaterial>(revs, mo);
     demMaterial = m.get();
     material = std::move(m);
@@ -489,6 +528,10 @@ void addFemCommands(CLI::App& root) {
   b->add_flag("--overwrite", args->overwrite, "replace results of an earlier run in --out");
   b->add_option("--rev", args->rev,
                 "FEM x DEM: a prepared REV file; every Gauss point starts from it");
+  b->add_option("--rev-seeds", args->revSeeds,
+                "FEM x DEM: Gauss point g starts from its own REV, prepared from seed "
+                "S[g mod k] of this list with the --rev file's parameters and disc count")
+      ->delimiter(',');
   b->add_option("--save-revs", args->saveRevs,
                 "Gauss points (4 e + g) whose REV state is written to DIR/rev_gpN.h5")
       ->delimiter(',');

@@ -94,5 +94,11 @@ add_test(NAME "cli: fem biaxial killed and resumed gives the uninterrupted resul
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/fem_resume.sh ${exe} ${tmp} ${resume_python})
 set_tests_properties("cli: fem biaxial killed and resumed gives the uninterrupted result"
                      PROPERTIES ENVIRONMENT "OMP_PROC_BIND=false;OMP_WAIT_POLICY=passive")
+add_test(NAME "cli: fem biaxial --rev-seeds gives the Gauss points their own REVs"
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/fem_rev_seeds.sh ${exe} ${tmp})
+set_tests_properties("cli: fem biaxial --rev-seeds gives the Gauss points their own REVs"
+                     PROPERTIES ENVIRONMENT "OMP_PROC_BIND=false;OMP_WAIT_POLICY=passive")
+femxdem_cli_failure("fem biaxial: negative REV seed" "--rev-seeds: seeds must be >= 0"
+  fem biaxial --mesh 1x2 --rev ${tmp}/none.h5 --rev-seeds 3,-1 --out ${tmp}/seedneg)
 femxdem_cli_failure("run: misspelt key in a config file" "config file: .*fem.biaxial.strian.*unknown or misspelt"
   run ${data}/misspelt.toml)
