@@ -2,7 +2,8 @@
 # The demo: builds femxdem, prepares a small cohesive REV at sigma0 (paper Table 1,
 # Fig. 5), runs the pure-DEM biaxial test of that REV, then the coupled FEM x DEM biaxial
 # test of the paper's Fig. 6 on a 2x4 Q8 mesh with that REV at each of its 32 Gauss
-# points, past the peak, and draws Fig. 7 (both curves) and Fig. 8 (eps_D on the mesh).
+# points, past the peak, and draws Fig. 7 (both curves), Fig. 8 (eps_D on the mesh),
+# Fig. 10-11 (principal stresses in two elements) and Fig. 12-13 (two Gauss points' REVs).
 # About 5 minutes on 2 cores; results in out/demo/.
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
@@ -20,4 +21,9 @@ export OMP_PROC_BIND=false OMP_WAIT_POLICY=passive
 "$exe" fem biaxial --mesh 2x4 --rev "$out/rev.h5" --tangent frozen --strain 0.006 --steps 6 \
   --inertial 1e-4 --save-revs 0,28 --out "$out/fem" --overwrite --threads 2
 /usr/bin/python3 scripts/fem_dem_figures.py "$out/fem" --dem "$out/dem_curve.csv"
+# Fig. 12-13: the REVs of two Gauss points (bottom-left element, top-right element) at
+# the end, discs and contact forces.
+for g in 0 28; do
+  /usr/bin/python3 scripts/biaxial_figures.py rev "$out/fem/fig12_rev_gp$g.png" "$out/fem/rev_gp$g.h5"
+done
 echo "demo results in $out/ (fem/curve.csv, fem/results.xdmf for ParaView, fem/*.png)"
