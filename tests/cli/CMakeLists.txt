@@ -94,6 +94,17 @@ add_test(NAME "cli: fem biaxial killed and resumed gives the uninterrupted resul
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/fem_resume.sh ${exe} ${tmp} ${resume_python})
 set_tests_properties("cli: fem biaxial killed and resumed gives the uninterrupted result"
                      PROPERTIES ENVIRONMENT "OMP_PROC_BIND=false;OMP_WAIT_POLICY=passive")
+# The figure scripts name /usr/bin/python3 (Debian's matplotlib and h5py, installed by
+# cmake/bootstrap.sh); the test runs where that Python has them.
+execute_process(COMMAND /usr/bin/python3 -c "import h5py, numpy, matplotlib"
+                RESULT_VARIABLE figures_python_missing OUTPUT_QUIET ERROR_QUIET)
+if(NOT figures_python_missing)
+  add_test(NAME "cli: figure scripts of a coupled run (Fig. 7, 8, 10-13)"
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/fem_figures.sh ${exe} ${tmp} /usr/bin/python3
+                   ${PROJECT_SOURCE_DIR}/scripts)
+  set_tests_properties("cli: figure scripts of a coupled run (Fig. 7, 8, 10-13)"
+                       PROPERTIES ENVIRONMENT "OMP_PROC_BIND=false;OMP_WAIT_POLICY=passive")
+endif()
 add_test(NAME "cli: fem biaxial --rev-seeds gives the Gauss points their own REVs"
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/fem_rev_seeds.sh ${exe} ${tmp})
 set_tests_properties("cli: fem biaxial --rev-seeds gives the Gauss points their own REVs"
