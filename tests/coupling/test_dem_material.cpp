@@ -164,6 +164,9 @@ TEST_CASE("a coupled biaxial test on 2 elements hardens from the isotropic state
   CHECK(points.back().qOverSigma0 > 0.3);
   CHECK(points.back().qOverSigma0 < 2.0);
   CHECK(m.stats().revSteps > 0);
+  // Without the per-REV equilibrium exit every REV would run as long as the slowest one:
+  // never less work, and here (8 points, some more loaded than others) strictly more.
+  CHECK(m.stats().lockstepRevSteps > m.stats().revSteps);
 }
 
 int main(int argc, char** argv) {
