@@ -707,7 +707,6 @@ RevSummary summarize(const RevState& s) {
   return out;
 }
 
-
 } // namespace femxdem::batch
 
 // ---- Raw batch checkpoint (restart of a FEM x DEM run bit for bit) ----------------------
