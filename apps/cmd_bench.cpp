@@ -93,14 +93,8 @@ void bench(const BenchOptions& o) {
   if (!o.rev.empty()) {
     base = batch::readRevState(o.rev);
   } else {
-    auto loose = batch::generateLoosePacking(batch::RevParams{}, o.particles, o.seed);
-    typename batch::RevBatch<Kokkos::DefaultHostExecutionSpace>::Config cfg;
-    cfg.maxParticles = o.particles;
-    cfg.params = loose.params;
-    batch::RevBatch<Kokkos::DefaultHostExecutionSpace> prep(cfg);
-    prep.load(0, loose);
-    batch::prepareIsotropic(prep, 20000000);
-    base = prep.extract(0);
+    base = batch::prepareFromSeeds<Kokkos::DefaultHostExecutionSpace>(
+        batch::RevParams{}, o.particles, {o.seed}, batch::DemControls{}, 20000000)[0];
   }
   if (o.state == "sheared") base = shear(base, o.shearStrain);
   if (o.backend == "default") {

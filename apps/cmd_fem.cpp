@@ -264,24 +264,11 @@ int runBiaxialCommand(BiaxialArgs& a, const CLI::App& cmd) {
       // One batch prepares every distinct seed at once (rev prepare's protocol and default
       // controls), then the points take them in turn.
       const int k = static_cast<int>(a.revSeeds.size());
-      typename batch::RevBatch<Kokkos::DefaultExecutionSpace>::Config cfg;
-      cfg.numRevs = k;
-      cfg.maxParticles = rev.numParticles();
-      cfg.params = rev.params;
-      batch::RevBatch<Kokkos::DefaultExecutionSpace> prep(cfg);
-      for (int r = 0; r < k; ++r)
-        prep.load(r, batch::generateLoosePacking(rev.params, rev.numParticles(),
-                                                 static_cast<std::uint64_t>(a.revSeeds[r])));
       const auto t0 = std::chrono::steady_clock::now();
-      const auto rep = batch::prepareIsotropic(prep, a.dem.maxSteps);
-      if (rep.notConverged > 0)
-        throw std::runtime_error("--rev-seeds: " + std::to_string(rep.notConverged) +
-                                 " REV(s) did not reach equilibrium within --max-steps");
-      std::vector<batch::RevState> bySeed(k);
-      for (int r = 0; r < k; ++r) {
-        bySeed[r] = prep.extract(r);
-        bySeed[r].prepared = true;
-      }
+      const auto bySeed = batch::prepareFromSeeds<Kokkos::DefaultExecutionSpace>(
+          rev.params, rev.numParticles(),
+          std::vector<std::uint64_t>(a.revSeeds.begin(), a.revSeeds.end()), batch::DemControls{},
+          a.dem.maxSteps);
       for (int g = 0; g < mesh.numGaussPoints(); ++g)
         revs[g] = bySeed[g % k];
       std::printf("prepared %d REVs of %d discs (seeds", k, rev.numParticles());

@@ -65,10 +65,7 @@ batch::RevState readCsvPacking(const std::string& path, double lx, double ly,
     throw std::runtime_error("--cell LX,LY must be two positive numbers");
   s.H = {lx, 0, 0, ly};
   s.H0 = s.H;
-  double sumD = 0;
-  for (double r : s.r)
-    sumD += 2 * r;
-  if (!s.r.empty()) s.params.meanDiameter = sumD / s.r.size();
+  batch::setMeanDiameterFromRadii(s);
   batch::validatePacking(s);
   s.vx.assign(s.r.size(), 0), s.vy.assign(s.r.size(), 0), s.omega.assign(s.r.size(), 0);
   return s;
@@ -100,10 +97,7 @@ void runPrepare(const PrepareOptions& o) {
     start = readCsvPacking(o.csv, o.cell[0], o.cell[1], o.params);
   } else {
     start = batch::generateLoosePacking(o.params, o.particles, o.seed, o.initialPacking);
-    double sumD = 0;
-    for (double r : start.r)
-      sumD += 2 * r;
-    start.params.meanDiameter = sumD / start.r.size(); // a of p* = |f_c|/(a sigma0)
+    batch::setMeanDiameterFromRadii(start);
   }
   start.seed = o.seed;
   Batch::Config cfg;

@@ -301,6 +301,52 @@ PreparationReport prepareIsotropic(RevBatch<ExecSpace>& batch, std::int64_t maxS
   return rep;
 }
 
+void setMeanDiameterFromRadii(RevState& s) {
+  double sumD = 0;
+  for (double r : s.r)
+    sumD += 2 * r;
+  if (!s.r.empty()) s.params.meanDiameter = sumD / s.r.size();
+}
+
+template <class ExecSpace>
+std::vector<RevState> prepareFromSeeds(const RevParams& params, int particles,
+                                       const std::vector<std::uint64_t>& seeds,
+                                       const DemControls& controls, std::int64_t maxStepsPerStage) {
+  const int k = static_cast<int>(seeds.size());
+  if (k < 1) throw RevBatchError("prepareFromSeeds: no seed given");
+  typename RevBatch<ExecSpace>::Config cfg;
+  cfg.numRevs = k;
+  cfg.maxParticles = particles;
+  cfg.params = params;
+  cfg.controls = controls;
+  RevBatch<ExecSpace> batch(cfg);
+  for (int r = 0; r < k; ++r) {
+    batch.load(r, generateLoosePacking(params, particles, seeds[r]));
+  }
+  const auto rep = prepareIsotropic(batch, maxStepsPerStage);
+  if (rep.notConverged > 0) {
+    std::ostringstream m;
+    m << rep.notConverged << " of " << k
+      << " REVs did not reach equilibrium within the step limit of a preparation stage ("
+      << maxStepsPerStage << "); raise --max-steps";
+    throw RevBatchError(m.str());
+  }
+  std::vector<RevState> out(k);
+  for (int r = 0; r < k; ++r) {
+    out[r] = batch.extract(r);
+    out[r].seed = seeds[r];
+    out[r].prepared = true;
+  }
+  return out;
+}
+
+template std::vector<RevState> prepareFromSeeds<Kokkos::DefaultHostExecutionSpace>(
+    const RevParams&, int, const std::vector<std::uint64_t>&, const DemControls&, std::int64_t);
+#ifdef KOKKOS_ENABLE_CUDA
+template std::vector<RevState> prepareFromSeeds<Kokkos::Cuda>(const RevParams&, int,
+                                                              const std::vector<std::uint64_t>&,
+                                                              const DemControls&, std::int64_t);
+#endif
 template PreparationReport prepareIsotropic(RevBatch<Kokkos::DefaultHostExecutionSpace>&,
                                             std::int64_t);
 template AdvanceReport compactIsotropic(RevBatch<Kokkos::DefaultHostExecutionSpace>&, std::int64_t);

@@ -6,6 +6,7 @@
 
 #include <cstdint>
 #include <string>
+#include <vector>
 
 namespace femxdem::batch {
 
@@ -14,6 +15,10 @@ namespace femxdem::batch {
 // diameter params.meanDiameter. Deterministic for a seed.
 RevState generateLoosePacking(const RevParams& params, int particles, std::uint64_t seed,
                               double packingFraction = 0.5);
+
+// a of p* = |f_c| / (a sigma0) (paper Table 1) is the packing's own mean diameter: sets
+// state.params.meanDiameter from the radii, as every REV `rev prepare` makes has it.
+void setMeanDiameterFromRadii(RevState& state);
 
 // Checks a user-given packing (e.g. from CSV): positive finite radii, a positive cell,
 // no pair overlapping by more than maxOverlap times the smaller radius. Throws
@@ -38,5 +43,14 @@ AdvanceReport compactIsotropic(RevBatch<ExecSpace>& batch, std::int64_t maxSteps
 // at rest, with F = I and the prepared cell as reference H0.
 template <class ExecSpace>
 PreparationReport prepareIsotropic(RevBatch<ExecSpace>& batch, std::int64_t maxStepsPerStage);
+
+// Prepared isotropic REVs, one per seed: loose packings at the default fraction, then
+// prepareIsotropic, all in one batch on ExecSpace. A batch has one parameter set, so all
+// share params (f_c from params.meanDiameter), as the REVs of one coupled run do. Throws
+// RevBatchError when a REV does not reach equilibrium.
+template <class ExecSpace>
+std::vector<RevState> prepareFromSeeds(const RevParams& params, int particles,
+                                       const std::vector<std::uint64_t>& seeds,
+                                       const DemControls& controls, std::int64_t maxStepsPerStage);
 
 } // namespace femxdem::batch

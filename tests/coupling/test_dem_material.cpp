@@ -17,15 +17,8 @@ using Exec = Kokkos::DefaultExecutionSpace;
 
 namespace {
 batch::RevState preparedRev(int n, std::uint64_t seed) {
-  auto loose = batch::generateLoosePacking(batch::RevParams{}, n, seed, 0.5);
-  typename batch::RevBatch<Exec>::Config cfg;
-  cfg.maxParticles = n;
-  batch::RevBatch<Exec> b(cfg);
-  b.load(0, loose);
-  batch::prepareIsotropic(b, 4000000);
-  auto s = b.extract(0);
-  s.prepared = true;
-  return s;
+  return batch::prepareFromSeeds<Exec>(batch::RevParams{}, n, {seed}, batch::DemControls{},
+                                       4000000)[0];
 }
 // The host backends run a REV on one thread in a fixed order: the same path gives the same
 // bits. A Cuda team sums contact forces with atomics in a varying order, so two runs of the
