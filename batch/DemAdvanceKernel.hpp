@@ -66,7 +66,8 @@ template <class Exec, class Real> struct DemAdvanceKernel {
     Real *sx, *sy, *vx, *vy, *omega, *fx, *fy, *torque, *radius, *invMass, *invInertia;
   };
   static constexpr int kLocalArrays = 11;
-  // The particle arrays, then the team's step flags (see TeamFlags), then alignment slack.
+  // The particle arrays, then the team's two step flags (kFlagRebuild, kFlagRunaway) in the
+  // 64 bytes of slack.
   KOKKOS_INLINE_FUNCTION static std::size_t scratchBytes(int maxParticles) {
     return kLocalArrays * static_cast<std::size_t>(maxParticles) * sizeof(Real) + 64;
   }

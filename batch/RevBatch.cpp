@@ -529,16 +529,10 @@ template <class ExecSpace> AdvanceReport RevBatch<ExecSpace>::advance(std::int64
       progressed = progressed || (phasePrev[r] > 0 && taken(r) > takenPrev[r]);
     if (!progressed && std::none_of(errors.data(), errors.data() + n, [](int e) { return e; })) {
       Kokkos::Profiling::popRegion();
-      auto left = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), impl_->cur.stepsLeft);
-      auto st = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), impl_->cur.stress);
-      auto ph = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), impl_->cur.phase);
       std::ostringstream m;
-      m << "advance: a kernel launch advanced no REV (the backend did not run the DEM kernel); "
-           "nothing can converge. REV 0 after the launch: phase "
-        << ph(0) << " (before " << phasePrev[0] << "), steps taken " << taken(0) << ", steps left "
-        << left(0) << ", stress " << st(0, 0) << " " << st(0, 3) << ", team size " << teamSize
-        << ", scratch level " << k.scratchLevel << " ("
-        << Kernel::scratchBytes(config_.maxParticles) << " bytes)";
+      m << "advance: a kernel launch advanced no REV (the backend did not run the DEM kernel; "
+        << Kernel::scratchBytes(config_.maxParticles) << " bytes of team scratch at level "
+        << k.scratchLevel << ", team size " << teamSize << "); nothing can converge";
       throw RevBatchError(m.str());
     }
     for (int r = 0; r < n; ++r) {

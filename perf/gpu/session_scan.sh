@@ -1,6 +1,9 @@
 #!/usr/bin/env bash
 # Device machine: correctness of the current Cuda build, then a scan of the kernel's tuning
-# knobs (team size, register budget) against the previous binary (.carry/bin/femxdem_v0).
+# knobs (team size, register budget) against earlier binaries: .carry/bin/femxdem_v0 is the
+# cuda build of commit ae9715f (first working kernel), femxdem_v1 that of e2d6ac0 (before
+# the loading matrices left the registers); build them with `git worktree add` + the cuda
+# preset and copy them in by hand.
 export LD_LIBRARY_PATH=$PWD/.carry/lib OMP_WAIT_POLICY=passive
 b=.carry/bin
 OUT=${OUT:-/tmp/out}
