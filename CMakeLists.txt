@@ -8,6 +8,8 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 option(FEMXDEM_ENABLE_TESTS "Build the doctest suite" ON)
 option(FEMXDEM_ENABLE_SANITIZERS "Build with AddressSanitizer and UBSan" OFF)
+option(FEMXDEM_NATIVE_ARCH "Host code for this machine's CPU (-march=native): the widest SIMD \
+lanes for the DEM contact pass (kernels/PairForcesSimd.hpp)" OFF)
 set(FEMXDEM_KOKKOS_BACKEND "OPENMP" CACHE STRING "Kokkos backend the build must find: OPENMP or CUDA")
 
 # Kokkos: our own build from Debian's trilinos source (cmake/bootstrap.sh), never the
@@ -27,6 +29,20 @@ find_package(HDF5 REQUIRED COMPONENTS C)
 find_package(CLI11 QUIET CONFIG)
 find_package(tomlplusplus QUIET CONFIG)
 find_package(doctest QUIET CONFIG)
+
+# Host code: no contraction of a*b+c into FMA, so that results do not depend on the
+# instruction set (-march=native or not) and the SIMD contact pass gives the scalar loop's
+# bits (tests/dem compares them).
+# -march=native only where the DEM kernels are compiled (femxdem_native): Eigen's AVX-512
+# paths would change the FEM's round-off and trip GCC 12's false maybe-uninitialized warnings.
+add_library(femxdem_native INTERFACE)
+if(NOT FEMXDEM_KOKKOS_BACKEND STREQUAL "CUDA")
+  add_compile_options(-ffp-contract=off)
+  if(FEMXDEM_NATIVE_ARCH)
+    # GCC 12 warns inside its own AVX-512 intrinsics (_mm512_undefined_pd, GCC bug 105593).
+    target_compile_options(femxdem_native INTERFACE -march=native -Wno-maybe-uninitialized)
+  endif()
+endif()
 
 add_library(femxdem_warnings INTERFACE)
 if(NOT FEMXDEM_KOKKOS_BACKEND STREQUAL "CUDA")

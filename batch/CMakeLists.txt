@@ -3,4 +3,4 @@ add_library(femxdem_batch RevBatch.cpp RevPreparation.cpp RevStateFile.cpp RevTa
                           BiaxialTest.cpp)
 add_library(femxdem::batch ALIAS femxdem_batch)
 target_include_directories(femxdem_batch PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(femxdem_batch PUBLIC Kokkos::kokkos femxdem::io PRIVATE femxdem_warnings femxdem_device_code)
+target_link_libraries(femxdem_batch PUBLIC Kokkos::kokkos femxdem::io PRIVATE femxdem_warnings femxdem_device_code femxdem_native)

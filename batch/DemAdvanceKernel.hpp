@@ -8,6 +8,15 @@
 #include "batch/RevBatchData.hpp"
 #include "kernels/CohesiveContactLaw.hpp"
 #include "kernels/PeriodicCell.hpp"
+// The host SIMD contact pass: not in translation units that nvcc compiles (there the host
+// backend, used by the tests only, keeps the scalar loop).
+#if !defined(__CUDACC__)
+#include "kernels/MotionSimd.hpp"
+#include "kernels/PairForcesSimd.hpp"
+#define FEMXDEM_HOST_SIMD 1
+#else
+#define FEMXDEM_HOST_SIMD 0
+#endif
 
 #include <type_traits>
 
@@ -57,6 +66,8 @@ template <class Exec, class Real> struct DemAdvanceKernel {
   int maxNeighbours;
   int checkEvery;
   int stepsPerLaunch;
+  bool pairLoop = false; // Cuda: threads take listed pairs (false: discs, the older loop)
+  bool hostSimd = true; // host: pair forces in vector lanes (false: the scalar disc loop)
 
   // The particle fields of the REV a team works on. On the host they point straight into
   // the REV's rows of the global Views (one thread, cache-resident); on Cuda they live in
@@ -72,8 +83,9 @@ template <class Exec, class Real> struct DemAdvanceKernel {
     return kLocalArrays * static_cast<std::size_t>(maxParticles) * sizeof(Real) + 64;
   }
   // Written by any thread during the motion update, read by all after the next barrier:
-  // [0] the neighbour list must be rebuilt, [1] a disc ran away (the run stops).
-  static constexpr int kFlagRebuild = 0, kFlagRunaway = 1;
+  // [0] the neighbour list must be rebuilt, [1] a disc ran away (the run stops); [2] the
+  // number of listed pairs (Cuda pair loop), written by listPairs.
+  static constexpr int kFlagRebuild = 0, kFlagRunaway = 1, kFlagPairs = 2;
   KOKKOS_INLINE_FUNCTION int slot(int i, int k) const {
     return Views::slotIndex(i, k, maxParticles, maxNeighbours);
   }
@@ -207,6 +219,116 @@ template <class Exec, class Real> struct DemAdvanceKernel {
     team.team_barrier();
   }
 
+  // One listed pair (i, j > i) at slot sk in the current cell: updates the pair's history
+  // and returns whether it touches, with the force on j (fjx, fjy), the tangential force
+  // ft (torque r ft on both), the normal force and the branch l = x_j - x_i.
+  struct PairForce {
+    Real fjx, fjy, ft, fn, lx, ly;
+  };
+  KOKKOS_INLINE_FUNCTION bool pairForce(int rev, int i, int j, int sk, const M2& H, const M2& Hdot,
+                                        Real dt, const Local& p, PairForce& out) const {
+    using Kokkos::Experimental::sqrt;
+    const Real dsx = kernels::minimumImage(p.sx[j] - p.sx[i]);
+    const Real dsy = kernels::minimumImage(p.sy[j] - p.sy[i]);
+    Real lx, ly;
+    H.apply(dsx, dsy, lx, ly);
+    const Real ri = p.radius[i], rj = p.radius[j];
+    const Real d2 = lx * lx + ly * ly, reach = ri + rj;
+    if (d2 > reach * reach) { // open: history and cohesion lost for good
+      if (v.nbFlag(rev, sk) != 0 || v.nbFt(rev, sk) != Real(0)) {
+        v.nbFt(rev, sk) = 0;
+        v.nbFlag(rev, sk) = 0;
+      }
+      return false;
+    }
+    const Real d = sqrt(d2);
+    const Real delta = d - reach;
+    const Real nx = lx / d, ny = ly / d, tx = -ny, ty = nx;
+    // Relative velocity of j's contact point w.r.t. i's: fluctuations, the affine field
+    // Hdot ds across the branch, and the spins (omega x r).
+    Real ax, ay;
+    Hdot.apply(dsx, dsy, ax, ay);
+    const Real rvx = p.vx[j] - p.vx[i] + ax, rvy = p.vy[j] - p.vy[i] + ay;
+    const Real vt = rvx * tx + rvy * ty - p.omega[i] * ri - p.omega[j] * rj;
+    const auto res = law(delta, vt * dt, v.nbFt(rev, sk), (v.nbFlag(rev, sk) & 1) != 0);
+    v.nbFt(rev, sk) = res.ft;
+    v.nbFlag(rev, sk) = res.cohesive ? 1 : 0;
+    // Force on j: +fn n - ft t; on i the opposite. Torque on both: +r ft.
+    out = {res.fn * nx - res.ft * tx, res.fn * ny - res.ft * ty, res.ft, res.fn, lx, ly};
+    return true;
+  }
+
+  // Cuda pair loop: the listed pairs of the REV, compact in particle order (a team scan of
+  // the counts), into pairList, and their number into flags[kFlagPairs].
+  KOKKOS_INLINE_FUNCTION void listPairs(const Member& team, int rev, int n, int* flags) const {
+    Kokkos::parallel_scan(Kokkos::TeamThreadRange(team, n), [&](int i, int& start, bool final) {
+      const int count = v.nbCount(rev, i);
+      if (final) {
+        for (int k = 0; k < count; ++k)
+          v.pairList(rev, start + k) = i | (k << 16);
+        if (i == n - 1) flags[kFlagPairs] = start + count;
+      }
+      start += count;
+    });
+    team.team_barrier();
+  }
+
+#if FEMXDEM_HOST_SIMD
+  // Host: the REV's listed pairs in blocks, their forces in vector lanes
+  // (kernels/PairForcesSimd.hpp), then a scalar scatter that adds them to the discs and to
+  // the sums in the order of discForces, so the two give the same bits.
+  void hostForces(int rev, int n, const M2& H, const M2& Hdot, Real dt, const Local& p,
+                  bool measure, StepSums<Real>& acc) const {
+    using Block = kernels::PairBlock<Real, 64>;
+    constexpr int W = static_cast<int>(xsimd::batch<Real>::size);
+    Block b;
+    int sk[Block::kSize];
+    const kernels::DiscArrays<Real> discs{p.sx, p.sy, p.vx, p.vy, p.omega, p.radius};
+    int owner = -1; // the disc whose own sums fxi, fyi, tqi are open
+    Real fxi = 0, fyi = 0, tqi = 0;
+    const auto flush = [&]() {
+      if (owner < 0) return;
+      p.fx[owner] += fxi, p.fy[owner] += fyi, p.torque[owner] += tqi;
+      fxi = fyi = tqi = 0;
+    };
+    const auto scatter = [&](int count) {
+      int padded = (count + W - 1) / W * W;
+      for (int q = count; q < padded; ++q) // a repeated real pair, its result unused
+        b.i[q] = b.i[count - 1], b.j[q] = b.j[count - 1], b.ftPrev[q] = b.ftPrev[count - 1],
+        b.cohesivePrev[q] = b.cohesivePrev[count - 1];
+      kernels::pairForcesSimd(b, padded, discs, H, Hdot, dt, law);
+      for (int q = 0; q < count; ++q) {
+        const int i = static_cast<int>(b.i[q]), j = static_cast<int>(b.j[q]);
+        if (i != owner) flush(), owner = i;
+        v.nbFt(rev, sk[q]) = b.ft[q];
+        v.nbFlag(rev, sk[q]) = b.cohesive[q] != Real(0) ? 1 : 0;
+        if (b.active[q] == Real(0)) continue;
+        const Real fjx = b.fjx[q], fjy = b.fjy[q], ft = b.ft[q];
+        fxi -= fjx, fyi -= fjy, tqi += p.radius[i] * ft;
+        p.fx[j] += fjx, p.fy[j] += fjy, p.torque[j] += p.radius[j] * ft;
+        if (measure) {
+          acc.s[0] += fjx * b.lx[q], acc.s[1] += fjx * b.ly[q];
+          acc.s[2] += fjy * b.lx[q], acc.s[3] += fjy * b.ly[q];
+          acc.sumFn += Kokkos::Experimental::fabs(b.fn[q]);
+          acc.contacts += 1;
+        }
+      }
+    };
+    int count = 0;
+    for (int i = 0; i < n; ++i) {
+      const int listed = v.nbCount(rev, i);
+      for (int k = 0; k < listed; ++k) {
+        const int s = slot(i, k);
+        b.i[count] = i, b.j[count] = v.nbJ(rev, s), sk[count] = s;
+        b.ftPrev[count] = v.nbFt(rev, s), b.cohesivePrev[count] = (v.nbFlag(rev, s) & 1) ? 1 : 0;
+        if (++count == Block::kSize) scatter(count), count = 0;
+      }
+    }
+    if (count > 0) scatter(count);
+    flush();
+  }
+#endif
+
   KOKKOS_INLINE_FUNCTION void operator()(const Member& team) const {
     using Kokkos::Experimental::fabs;
     using Kokkos::Experimental::sqrt;
@@ -225,7 +347,7 @@ template <class Exec, class Real> struct DemAdvanceKernel {
     int errors = 0;
 
     Local p;
-    int hostFlags[2] = {0, 0};
+    int hostFlags[3] = {0, 0, 0};
     int* flags = hostFlags;
     if constexpr (kSerialTeam) {
       p = {&v.sx(rev, 0),     &v.sy(rev, 0),      &v.vx(rev, 0),        &v.vy(rev, 0),
@@ -255,6 +377,8 @@ template <class Exec, class Real> struct DemAdvanceKernel {
       flags[kFlagRunaway] = 0;
     });
     team.team_barrier();
+    const bool overPairs = !kSerialTeam && pairLoop;
+    if (overPairs) listPairs(team, rev, n, flags);
 
     for (int step = 0; step < stepsPerLaunch; ++step) {
       // Cell: imposed rate on strain-controlled components while deforming, a first-order
@@ -292,6 +416,7 @@ template <class Exec, class Real> struct DemAdvanceKernel {
         Kokkos::single(Kokkos::PerTeam(team), [&]() { flags[kFlagRebuild] = 0; });
         team.team_barrier();
         if (v.errorFlags(rev) != 0) break;
+        if (overPairs) listPairs(team, rev, n, flags);
       }
       const Real cellShiftNow =
           (H * HBuild.inverse() - M2::identity()).frobenius() * (2 * v.maxRadius(rev) + skin);
@@ -303,64 +428,67 @@ template <class Exec, class Real> struct DemAdvanceKernel {
       const bool atCheck = (taken + 1) % checkEvery == 0;
       const bool measure = mask != 0 || atCheck || step == stepsPerLaunch - 1;
       StepSums<Real> sums;
-      const auto contactForces = [&](int i, StepSums<Real>& acc) {
+      const auto measured = [&](const PairForce& f, StepSums<Real>& acc) {
+        acc.s[0] += f.fjx * f.lx, acc.s[1] += f.fjx * f.ly;
+        acc.s[2] += f.fjy * f.lx, acc.s[3] += f.fjy * f.ly;
+        acc.sumFn += fabs(f.fn);
+        acc.contacts += 1;
+      };
+      // Discs: thread i sums its own pairs in registers, atomics only on the partners.
+      const auto discForces = [&](int i, StepSums<Real>& acc) {
         const int count = v.nbCount(rev, i);
-        const Real si = p.sx[i], ti = p.sy[i], ri = p.radius[i];
-        const Real vxi = p.vx[i], vyi = p.vy[i], wi = p.omega[i];
+        const Real ri = p.radius[i];
         Real fxi = 0, fyi = 0, tqi = 0;
         for (int k = 0; k < count; ++k) {
-          const int sk = slot(i, k);
-          const int j = v.nbJ(rev, sk);
-          const Real dsx = kernels::minimumImage(p.sx[j] - si);
-          const Real dsy = kernels::minimumImage(p.sy[j] - ti);
-          Real lx, ly;
-          H.apply(dsx, dsy, lx, ly);
-          const Real rj = p.radius[j];
-          const Real d2 = lx * lx + ly * ly, reach = ri + rj;
-          if (d2 > reach * reach) { // open: history and cohesion lost for good
-            if (v.nbFlag(rev, sk) != 0 || v.nbFt(rev, sk) != Real(0)) {
-              v.nbFt(rev, sk) = 0;
-              v.nbFlag(rev, sk) = 0;
-            }
-            continue;
-          }
-          const Real d = sqrt(d2);
-          const Real delta = d - reach;
-          const Real nx = lx / d, ny = ly / d, tx = -ny, ty = nx;
-          // Relative velocity of j's contact point w.r.t. i's: fluctuations, the affine
-          // field Hdot ds across the branch, and the spins (omega x r).
-          Real ax, ay;
-          Hdot.apply(dsx, dsy, ax, ay);
-          const Real rvx = p.vx[j] - vxi + ax, rvy = p.vy[j] - vyi + ay;
-          const Real vt = rvx * tx + rvy * ty - wi * ri - p.omega[j] * rj;
-          const auto res = law(delta, vt * dt, v.nbFt(rev, sk), (v.nbFlag(rev, sk) & 1) != 0);
-          v.nbFt(rev, sk) = res.ft;
-          v.nbFlag(rev, sk) = res.cohesive ? 1 : 0;
-          // Force on j: +fn n - ft t; on i the opposite. Torque on both: +r ft.
-          const Real fjx = res.fn * nx - res.ft * tx, fjy = res.fn * ny - res.ft * ty;
-          fxi -= fjx, fyi -= fjy, tqi += ri * res.ft;
-          add(p.fx[j], fjx);
-          add(p.fy[j], fjy);
-          add(p.torque[j], rj * res.ft);
-          if (measure) {
-            acc.s[0] += fjx * lx, acc.s[1] += fjx * ly;
-            acc.s[2] += fjy * lx, acc.s[3] += fjy * ly;
-            acc.sumFn += fabs(res.fn);
-            acc.contacts += 1;
-          }
+          const int sk = slot(i, k), j = v.nbJ(rev, sk);
+          PairForce f;
+          if (!pairForce(rev, i, j, sk, H, Hdot, dt, p, f)) continue;
+          fxi -= f.fjx, fyi -= f.fjy, tqi += ri * f.ft;
+          add(p.fx[j], f.fjx);
+          add(p.fy[j], f.fjy);
+          add(p.torque[j], p.radius[j] * f.ft);
+          if (measure) measured(f, acc);
         }
         add(p.fx[i], fxi);
         add(p.fy[i], fyi);
         add(p.torque[i], tqi);
       };
+      // Pairs (Cuda): every thread one pair, the same work for each, atomics on both discs.
+      const auto pairForces = [&](int q, StepSums<Real>& acc) {
+        const int packed = v.pairList(rev, q);
+        const int i = packed & 0xFFFF, sk = slot(i, packed >> 16), j = v.nbJ(rev, sk);
+        PairForce f;
+        if (!pairForce(rev, i, j, sk, H, Hdot, dt, p, f)) return;
+        add(p.fx[i], -f.fjx);
+        add(p.fy[i], -f.fjy);
+        add(p.torque[i], p.radius[i] * f.ft);
+        add(p.fx[j], f.fjx);
+        add(p.fy[j], f.fjy);
+        add(p.torque[j], p.radius[j] * f.ft);
+        if (measure) measured(f, acc);
+      };
       // A team reduction costs shuffles and barriers: only on the steps that use the sums.
-      if (measure) {
-        Kokkos::parallel_reduce(Kokkos::TeamThreadRange(team, n), contactForces,
+      const int items = overPairs ? flags[kFlagPairs] : n;
+      const auto forces = [&](int q, StepSums<Real>& acc) {
+        if (overPairs)
+          pairForces(q, acc);
+        else
+          discForces(q, acc);
+      };
+      bool done = false;
+#if FEMXDEM_HOST_SIMD && !defined(__CUDA_ARCH__)
+      if constexpr (kSerialTeam) {
+        if (hostSimd) hostForces(rev, n, H, Hdot, dt, p, measure, sums), done = true;
+      }
+#endif
+      if (done) {
+      } else if (measure) {
+        Kokkos::parallel_reduce(Kokkos::TeamThreadRange(team, items), forces,
                                 Kokkos::Sum<StepSums<Real>>(sums));
       } else {
-        Kokkos::parallel_for(Kokkos::TeamThreadRange(team, n), [&](int i) {
+        Kokkos::parallel_for(Kokkos::TeamThreadRange(team, items), [&](int q) {
           StepSums<Real> unused;
-          contactForces(i, unused);
+          forces(q, unused);
         });
       }
       team.team_barrier();
@@ -402,7 +530,38 @@ template <class Exec, class Real> struct DemAdvanceKernel {
                 kernels::minimumImage(syi - v.syBuild(rev, i)), mx, my);
         if (mx * mx + my * my > dispLimit2) flags[kFlagRebuild] = 1;
       };
-      if (atCheck) {
+      bool moved = false;
+#if FEMXDEM_HOST_SIMD && !defined(__CUDA_ARCH__)
+      if constexpr (kSerialTeam) {
+        if (hostSimd) { // whole vectors in lanes, the last few discs by the scalar update
+          const int whole = n / static_cast<int>(xsimd::batch<Real>::size) *
+                            static_cast<int>(xsimd::batch<Real>::size);
+          const kernels::DiscMotion<Real> discs{p.sx,
+                                                p.sy,
+                                                p.vx,
+                                                p.vy,
+                                                p.omega,
+                                                p.fx,
+                                                p.fy,
+                                                p.torque,
+                                                p.radius,
+                                                p.invMass,
+                                                p.invInertia,
+                                                &v.sxBuild(rev, 0),
+                                                &v.syBuild(rev, 0)};
+          kernels::MotionFlags<Real> mf;
+          kernels::integrateSimd(discs, 0, whole, damping, dt, H, Hinv, dispLimit2,
+                                 atCheck ? &motion.netForce : nullptr, mf);
+          if (mf.runaway) flags[kFlagRunaway] = 1;
+          if (mf.rebuild) flags[kFlagRebuild] = 1;
+          for (int i = whole; i < n; ++i)
+            integrate(i, motion);
+          moved = true;
+        }
+      }
+#endif
+      if (moved) {
+      } else if (atCheck) {
         Kokkos::parallel_reduce(Kokkos::TeamThreadRange(team, n), integrate,
                                 Kokkos::Sum<StepSums<Real>>(motion));
       } else {

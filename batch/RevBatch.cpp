@@ -109,6 +109,8 @@ RevBatch<ExecSpace>::RevBatch(const Config& config, ExecSpace space)
   auto positive = [](double x) { return std::isfinite(x) && x > 0; };
   if (config_.numRevs < 1) throw RevBatchError("RevBatch: numRevs must be at least 1");
   if (config_.maxParticles < 2) throw RevBatchError("RevBatch: maxParticles must be at least 2");
+  if (config_.maxParticles > 65535) // the Cuda pair list packs a disc index in 16 bits
+    throw RevBatchError("RevBatch: maxParticles must be at most 65535");
   if (config_.maxNeighbours < 4 ||
       config_.maxNeighbours > DemAdvanceKernel<ExecSpace, double>::kMaxNeighbours)
     throw RevBatchError("RevBatch: maxNeighbours must be in [4, 24]");
@@ -449,6 +451,14 @@ template <class ExecSpace> AdvanceReport RevBatch<ExecSpace>::advance(std::int64
     if (teamSize < 32 || teamSize > 1024 || teamSize % 32 != 0)
       throw RevBatchError("FEMXDEM_CUDA_TEAM_SIZE must be a multiple of 32 in [32, 1024]");
   }
+  // Cuda work split of the contact loop: threads over discs (default) or over listed pairs
+  // (FEMXDEM_CUDA_PAIR_LOOP=1; not yet the default: it waits for its H100 check).
+  if (!Kernel::kSerialTeam) {
+    if (const char* t = std::getenv("FEMXDEM_CUDA_PAIR_LOOP")) k.pairLoop = std::atoi(t) != 0;
+  }
+  // Host: FEMXDEM_HOST_SIMD=0 runs the scalar contact loop instead of the SIMD pass (same
+  // bits; for benchmarks and the test that compares them).
+  if (const char* t = std::getenv("FEMXDEM_HOST_SIMD")) k.hostSimd = std::atoi(t) != 0;
   // Cuda register budget (a tuning knob, like the team size): FEMXDEM_CUDA_MIN_BLOCKS = b
   // asks the compiler for at least b resident blocks of 128 threads per SM (launch bounds),
   // i.e. at most 65536 / (128 b) registers per thread (b = 2: blocks of up to 256 threads,

@@ -36,6 +36,10 @@ template <class MemSpace, class Real> struct RevBatchViews {
   PerItem<int> nbJ;             // partner j
   PerItem<Real> nbFt;           // tangential force history
   PerItem<std::uint8_t> nbFlag; // bit 0: cohesive
+  // GPU only (empty on the host): the listed pairs of a REV, compact, each as
+  // i | (k << 16) for slot (i, k), so that a team's threads take pairs rather than discs.
+  // Derived from nbCount; recomputed at every launch start and rebuild, never stored.
+  PerItem<int> pairList;
 
   // Per REV.
   PerRev<int> numParticles;
@@ -85,6 +89,7 @@ void RevBatchViews<MemSpace, Real>::allocate(int numRevs, int maxParticles, int 
   item(binStart, "binStart", p);
   item(nbCount, "nbCount", p), item(nbJ, "nbJ", s), item(nbFt, "nbFt", s);
   item(nbFlag, "nbFlag", s);
+  item(pairList, "pairList", kSlotMajor ? s : 0);
   rev(numParticles, "numParticles"), rev(maxRadius, "maxRadius");
   rev(timeStep, "timeStep"), rev(servoGain, "servoGain");
   item(cellF, "cellF", 4), item(cellH0, "cellH0", 4), item(cellHBuild, "cellHBuild", 4);

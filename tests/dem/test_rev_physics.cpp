@@ -1,10 +1,12 @@
 // RevBatch on many-particle REVs: energy, time-step limit, batching, backends,
 // commit/restore and mixed stress/strain control.
 #include "TestStates.hpp"
+#include <cstdlib>
 
 #include <doctest/doctest.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <random>
 
 using namespace femxdem;
@@ -147,6 +149,24 @@ TEST_CASE("OpenMP equals Serial") {
     checkIdentical(omp[k], ser[k]);
 }
 #endif
+
+TEST_CASE("the host SIMD contact and motion passes give the scalar loop's bits") {
+  // FEMXDEM_HOST_SIMD=0 selects the scalar loop. Each vector lane does the scalar
+  // operations in the same order and the build turns FMA contraction off, so preparation
+  // and deformation must agree to the bit (40 and 50 discs: vector tails and padded blocks).
+  const auto start = threeRevs();
+  ::setenv("FEMXDEM_HOST_SIMD", "0", 1);
+  const auto scalar = prepareAndDeform<Host>(start, {0, 1, 2});
+  ::unsetenv("FEMXDEM_HOST_SIMD");
+  const auto simd = prepareAndDeform<Host>(start, {0, 1, 2});
+  for (int k = 0; k < 3; ++k) {
+    checkIdentical(simd[k], scalar[k]);
+    REQUIRE(simd[k].ft.size() == scalar[k].ft.size());
+    for (std::size_t c = 0; c < simd[k].ft.size(); ++c)
+      CHECK(simd[k].ft[c] == scalar[k].ft[c]);
+    CHECK(simd[k].vx == scalar[k].vx);
+  }
+}
 
 TEST_CASE("restore goes back to the committed state exactly") {
   auto s = batch::generateLoosePacking(test::tableOne(), 50, 5, 0.5);
