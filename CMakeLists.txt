@@ -27,6 +27,21 @@ find_package(HDF5 REQUIRED COMPONENTS C)
 find_package(CLI11 QUIET CONFIG)
 find_package(tomlplusplus QUIET CONFIG)
 find_package(doctest QUIET CONFIG)
+# Gauss points over MPI ranks (issue 8): OpenMPI from Debian. Off, femxdem is one process
+# (the Cuda preset: the GPU machine has no MPI runtime; one GPU needs none).
+option(FEMXDEM_ENABLE_MPI "Distribute the Gauss points over MPI ranks (OpenMPI)" ON)
+if(FEMXDEM_ENABLE_MPI)
+  find_package(MPI REQUIRED COMPONENTS C)
+endif()
+# UMFPACK (SuiteSparse, Debian libsuitesparse-dev) as a second macro linear solver beside
+# Eigen's SparseLU (fem biaxial --linear-solver umfpack; docs/performance.md measures both).
+option(FEMXDEM_ENABLE_UMFPACK "Offer SuiteSparse UMFPACK as the FEM linear solver" ON)
+if(FEMXDEM_ENABLE_UMFPACK)
+  find_path(UMFPACK_INCLUDE_DIR umfpack.h PATH_SUFFIXES suitesparse REQUIRED)
+  find_library(UMFPACK_LIBRARY umfpack REQUIRED)
+  find_library(SUITESPARSECONFIG_LIBRARY suitesparseconfig REQUIRED)
+  find_library(SUITESPARSE_AMD_LIBRARY amd REQUIRED)
+endif()
 
 add_library(femxdem_warnings INTERFACE)
 if(NOT FEMXDEM_KOKKOS_BACKEND STREQUAL "CUDA")
@@ -63,4 +78,5 @@ endif()
 add_subdirectory(perf)
 
 message(STATUS "femxdem summary: backend=${FEMXDEM_KOKKOS_BACKEND} tests=${FEMXDEM_ENABLE_TESTS} "
-               "sanitizers=${FEMXDEM_ENABLE_SANITIZERS} build=${CMAKE_BUILD_TYPE}")
+               "sanitizers=${FEMXDEM_ENABLE_SANITIZERS} mpi=${FEMXDEM_ENABLE_MPI} "
+               "umfpack=${FEMXDEM_ENABLE_UMFPACK} build=${CMAKE_BUILD_TYPE}")

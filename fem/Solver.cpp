@@ -4,26 +4,93 @@
 
 #include <Eigen/Sparse>
 #include <Eigen/SparseLU>
+#ifdef FEMXDEM_HAVE_UMFPACK
+#include <Eigen/UmfPackSupport>
+#endif
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <set>
 #include <sstream>
 
 namespace femxdem::fem {
 
+bool umfpackAvailable() {
+#ifdef FEMXDEM_HAVE_UMFPACK
+  return true;
+#else
+  return false;
+#endif
+}
+
+LinearSolver parseLinearSolver(const std::string& name) {
+  if (name == "eigen-lu") return LinearSolver::EigenLU;
+  if (name == "umfpack") {
+    if (!umfpackAvailable())
+      throw std::invalid_argument("--linear-solver umfpack: this femxdem is built without "
+                                  "UMFPACK (configure with FEMXDEM_ENABLE_UMFPACK=ON and "
+                                  "libsuitesparse-dev), use eigen-lu");
+    return LinearSolver::Umfpack;
+  }
+  throw std::invalid_argument("--linear-solver '" + name + "': use eigen-lu or umfpack");
+}
+
+std::string linearSolverName(LinearSolver s) {
+  return s == LinearSolver::Umfpack ? "umfpack" : "eigen-lu";
+}
+
+namespace {
+double since(std::chrono::steady_clock::time_point t) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
+}
+} // namespace
+
 struct Solver::Impl {
+  using Matrix = Eigen::SparseMatrix<double>;
   std::vector<int> freeIndex; // dof -> free equation, -1 when prescribed
   int numFree = 0;
   std::vector<Eigen::Triplet<double>> triplets;
-  Eigen::SparseMatrix<double> K;
-  Eigen::SparseLU<Eigen::SparseMatrix<double>, Eigen::COLAMDOrdering<int>> lu;
+  Matrix K;
+  LinearSolver kind = LinearSolver::EigenLU;
+  Eigen::SparseLU<Matrix, Eigen::COLAMDOrdering<int>> lu;
+#ifdef FEMXDEM_HAVE_UMFPACK
+  Eigen::UmfPackLU<Matrix> umfpack;
+#endif
   bool patternAnalysed = false;
+
+  // Factorises K; "" on success, else why not.
+  std::string factorize() {
+#ifdef FEMXDEM_HAVE_UMFPACK
+    if (kind == LinearSolver::Umfpack) {
+      if (!patternAnalysed) umfpack.analyzePattern(K), patternAnalysed = true;
+      umfpack.factorize(K);
+      if (umfpack.info() != Eigen::Success)
+        return "tangent stiffness is singular (UMFPACK status " +
+               std::to_string(umfpack.umfpackFactorizeReturncode()) + ")";
+      return "";
+    }
+#endif
+    if (!patternAnalysed) lu.analyzePattern(K), patternAnalysed = true;
+    lu.factorize(K);
+    if (lu.info() != Eigen::Success)
+      return "tangent stiffness is singular (" + lu.lastErrorMessage() + ")";
+    return "";
+  }
+  Eigen::VectorXd solve(const Eigen::Map<Eigen::VectorXd>& b) {
+#ifdef FEMXDEM_HAVE_UMFPACK
+    if (kind == LinearSolver::Umfpack) return umfpack.solve(b);
+#endif
+    return lu.solve(b);
+  }
 };
 
 Solver::Solver(const Mesh& mesh, BatchedMaterial& material, SolverOptions options)
     : mesh_(mesh), material_(material), opt_(options), impl_(std::make_shared<Impl>()) {
   validateMesh(mesh_);
+  if (opt_.linearSolver == LinearSolver::Umfpack && !umfpackAvailable())
+    throw SolverError("the UMFPACK linear solver is not built into this femxdem");
+  impl_->kind = opt_.linearSolver;
   const int np = mesh_.numGaussPoints();
   if (material_.numPoints() != static_cast<std::size_t>(np))
     throw SolverError("material '" + material_.name() + "' has " +
@@ -123,6 +190,7 @@ std::vector<int> Solver::groupDofs(const std::string& group, int component) cons
 void Solver::assemble(const Stage& stage, double lam, const std::vector<double>& dup,
                       std::vector<double>& R, std::vector<double>& rhs, bool withK,
                       double& fextNorm) {
+  const auto t0 = std::chrono::steady_clock::now();
   Impl& im = *impl_;
   const int ne = mesh_.numElements();
   const std::size_t np = static_cast<std::size_t>(4 * ne);
@@ -137,7 +205,9 @@ void Solver::assemble(const Stage& stage, double lam, const std::vector<double>&
     std::copy(f, f + 4, &F_[4 * p]);
   }
   // 2. One batched material call.
+  const auto tm = std::chrono::steady_clock::now();
   material_.evaluate(F_, sigma_, withK ? &dsdF_ : nullptr, opt_.tangent);
+  lastMaterialSeconds_ = since(tm);
   // 3. Element loop.
   std::fill(fint_.begin(), fint_.end(), 0.0);
   rhs.assign(static_cast<std::size_t>(im.numFree), 0.0);
@@ -240,6 +310,7 @@ void Solver::assemble(const Stage& stage, double lam, const std::vector<double>&
     if (f >= 0 && withK) rhs[static_cast<std::size_t>(f)] -= R[d];
   }
   fextNorm = std::sqrt(fextNorm);
+  lastAssemblySeconds_ = since(t0) - lastMaterialSeconds_;
 }
 
 Solver::Attempt Solver::attempt(const Stage& stage, const std::vector<double>& stageStart,
@@ -286,19 +357,27 @@ Solver::Attempt Solver::attempt(const Stage& stage, const std::vector<double>& s
         out.failure = "no convergence in " + std::to_string(opt_.maxIterations) + " iterations";
         break;
       }
+      IterationTiming timing;
+      timing.material = lastMaterialSeconds_;
+      const auto ta = std::chrono::steady_clock::now();
       im.K.resize(im.numFree, im.numFree);
       im.K.setFromTriplets(im.triplets.begin(), im.triplets.end());
-      if (!im.patternAnalysed) {
-        im.lu.analyzePattern(im.K);
-        im.patternAnalysed = true;
-      }
-      im.lu.factorize(im.K);
-      if (im.lu.info() != Eigen::Success) {
-        out.failure = "tangent stiffness is singular (" + im.lu.lastErrorMessage() + ")";
+      timing.assembly = lastAssemblySeconds_ + since(ta);
+      timing.equations = im.numFree;
+      timing.nonZeros = im.K.nonZeros();
+      const auto tf = std::chrono::steady_clock::now();
+      const std::string singular = im.factorize();
+      timing.factorize = since(tf);
+      if (!singular.empty()) {
+        timings_.push_back(timing);
+        out.failure = singular;
         break;
       }
       Eigen::Map<Eigen::VectorXd> b(rhs.data(), im.numFree);
-      Eigen::VectorXd du = im.lu.solve(b);
+      const auto ts = std::chrono::steady_clock::now();
+      Eigen::VectorXd du = im.solve(b);
+      timing.solve = since(ts);
+      timings_.push_back(timing);
       lastIncrement = 0.0;
       for (std::size_t d = 0; d < u_.size(); ++d) {
         const int f = im.freeIndex[d];

@@ -6,6 +6,7 @@
 #include "fem/Material.hpp"
 #include "fem/Mesh.hpp"
 
+#include <cstdint>
 #include <functional>
 #include <memory>
 #include <stdexcept>
@@ -19,8 +20,20 @@ public:
   using std::runtime_error::runtime_error;
 };
 
+// The sparse direct solver of the Newton systems (the tangent is not symmetric in general:
+// numerical REV tangents, follower pressures): Eigen's SparseLU with COLAMD ordering, or
+// SuiteSparse's UMFPACK through Eigen (built with FEMXDEM_ENABLE_UMFPACK).
+// docs/performance.md, "Macro solve against REV time", measures both.
+enum class LinearSolver { EigenLU, Umfpack };
+// "eigen-lu" | "umfpack"; throws invalid_argument naming the choices (and saying when
+// UMFPACK is not built in).
+LinearSolver parseLinearSolver(const std::string& name);
+std::string linearSolverName(LinearSolver s);
+bool umfpackAvailable();
+
 struct SolverOptions {
-  int tangent = 0;                  // index into material.tangentNames()
+  int tangent = 0; // index into material.tangentNames()
+  LinearSolver linearSolver = LinearSolver::EigenLU;
   double residualTol = 1e-9;        // ||R_free|| <= residualTol * max(||f_int||, ||f_ext||)
   double absoluteResidualTol = 0.0; // or ||R_free|| <= this (for load-free problems)
   double incrementTol = 1e-9;       // max |du| <= incrementTol * (bounding-box diagonal)
@@ -62,6 +75,17 @@ struct StepReport {
     std::string failure;
   };
   std::vector<FailedAttempt> failedAttempts;
+};
+
+// Wall time of one Newton iteration that solved a linear system, by part.
+struct IterationTiming {
+  double material = 0;  // the batched material call (the REVs, with a DistributedMaterial the
+                        // exchange between ranks too)
+  double assembly = 0;  // F at the Gauss points, element loop, pressures (without material)
+  double factorize = 0; // numeric factorisation (and, first time per stage, the ordering)
+  double solve = 0;     // forward/back substitution
+  int equations = 0;    // free DOFs
+  std::int64_t nonZeros = 0;
 };
 
 // Everything the solver needs to go on from a converged step as if it had never stopped:
@@ -109,6 +133,9 @@ public:
   // DOFs of a group's nodes, component 0 (x) or 1 (y).
   std::vector<int> groupDofs(const std::string& group, int component) const;
 
+  // Timings of every Newton iteration that solved a system, in order (converged or not).
+  const std::vector<IterationTiming>& timings() const { return timings_; }
+
 private:
   struct Attempt {
     bool converged = false;
@@ -135,6 +162,8 @@ private:
   int totalSteps_ = 0;
   SolverState progress_; // stage, step, load factor, next increment, stage start
   bool resumePending_ = false;
+  std::vector<IterationTiming> timings_;
+  double lastMaterialSeconds_ = 0, lastAssemblySeconds_ = 0;
 };
 
 } // namespace femxdem::fem
