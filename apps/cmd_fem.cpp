@@ -6,7 +6,9 @@
 
 #include "batch/RevPreparation.hpp"
 #include "batch/RevStateFile.hpp"
+#include "coupling/Communicator.hpp"
 #include "coupling/DemMaterial.hpp"
+#include "coupling/DistributedMaterial.hpp"
 
 #include "fem/AnalyticMaterials.hpp"
 #include "fem/Biaxial.hpp"
@@ -18,6 +20,7 @@
 #include <algorithm>
 #include <chrono>
 #include <csignal>
+#include <cstdarg>
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
@@ -63,19 +66,23 @@ struct BiaxialArgs {
   // is published.
   int testKillAfterStep = -1;
   bool testKillDuringCheckpoint = false;
+  int testKillRank = 0; // the MPI rank that kills itself
+  std::string linearSolver = "eigen-lu";
 };
 
 // Every setting that decides the result of a run, by option name (or, for DEM controls
 // without an option, by field name): what a checkpoint records and a resume must match.
 // --threads, --out, --overwrite and --resume are not among them: the threads advance whole
 // REVs each (one REV is never split between threads), so their number does not change a
-// result.
+// result. Nor does the number of MPI ranks (coupling/DistributedMaterial.hpp), but the
+// checkpoint has one file per rank: a resume must have as many (checked apart).
 template <class Visit> void visitRunSettings(BiaxialArgs& a, Visit&& v) {
   v("--material", a.material), v("--E", a.E), v("--nu", a.nu), v("--sigma0", a.sigma0);
   v("--mesh", a.mesh), v("--msh", a.msh), v("--strain", a.strain), v("--steps", a.steps);
   v("--iso-steps", a.isotropicSteps), v("--tangent", a.tangent), v("--max-cuts", a.maxCuts);
   v("--max-iterations", a.maxIterations), v("--rev", a.rev), v("--save-revs", a.saveRevs);
   v("--newton-tol", a.newtonTol), v("--rev-seeds", a.revSeeds);
+  v("--linear-solver", a.linearSolver);
   auto& c = a.dem.controls;
   v("--dt-factor", c.dtFactor), v("--damping", c.localDamping), v("--inertial", c.inertialNumber);
   v("--tol-unbalanced", c.unbalancedTol), v("--tol-stress", c.stressTol), v("--skin", c.skin);
@@ -218,171 +225,309 @@ fem::Mesh loadMesh(const BiaxialArgs& a) {
   return fem::structuredRectangle(std::stoi(m[1]), std::stoi(m[2]), 1.0, 2.0);
 }
 
-using DemMaterial = coupling::DemMaterial<Kokkos::DefaultExecutionSpace>;
+using Material = coupling::DistributedMaterial<Kokkos::DefaultExecutionSpace>;
+
+// Rank 0 alone prints (the progress line, the summary); every rank runs the same solve.
+bool gRoot = true;
+void say(const char* format, ...) __attribute__((format(printf, 1, 2)));
+void say(const char* format, ...) {
+  if (!gRoot) return;
+  va_list ap;
+  va_start(ap, format);
+  std::vprintf(format, ap);
+  va_end(ap);
+}
+
+// The GPU of this rank: one rank per GPU, local rank modulo the GPUs of the node
+// (docs/parallel.md); -1 on host backends.
+int deviceOfRank(const coupling::Communicator& comm) {
+#ifdef KOKKOS_ENABLE_CUDA
+  const int gpus = Kokkos::Cuda::detect_device_count();
+  if (gpus < 1) throw std::runtime_error("this Cuda build of femxdem found no GPU");
+  return comm.localRank() % gpus;
+#else
+  (void)comm;
+  return -1;
+#endif
+}
+
+std::string rankFileName(int rank) {
+  return "rank" + std::to_string(rank) + ".h5";
+}
 
 int runBiaxialCommand(BiaxialArgs& a, const CLI::App& cmd) {
-  // Everything that can be refused is checked before the first Newton iteration.
-  const std::string checkpoint = a.resume.empty() ? "" : resumeSettings(a, cmd);
-  if (a.out.empty()) throw std::invalid_argument("--out DIR (or --resume DIR) is required");
-  if (checkpoint.empty() && !a.overwrite && !fem::CheckpointDir(a.out).latest().empty())
-    throw std::invalid_argument("--out " + a.out +
-                                " holds the checkpoint of an unfinished run: go on with it with "
-                                "--resume " +
-                                a.out + ", or pass --overwrite to start again");
-  fem::Mesh mesh = loadMesh(a);
-  const bool dem = !a.rev.empty();
+  const auto comm = coupling::Communicator::world();
+  const int ranks = comm.size(), rank = comm.rank();
+  gRoot = rank == 0;
+  // Setup: every rank checks the same input, reads the same files and builds its slice.
+  // Whatever fails on any rank stops all of them here, with one message (agree()).
+  std::string checkpoint;
+  fem::Mesh mesh;
+  bool dem = false; // a REV at every Gauss point (--rev, from the run's settings on resume)
   std::unique_ptr<KokkosSession> kokkos;
   std::unique_ptr<fem::BatchedMaterial> material;
-  DemMaterial* demMaterial = nullptr;
+  Material* demMaterial = nullptr;
+  coupling::PointSlice slice;
   double sigma0 = a.sigma0;
   fem::BiaxialOptions o;
   batch::RevState rev;
-  if (!a.revSeeds.empty() && !dem)
-    throw std::invalid_argument("--rev-seeds needs --rev (the REVs' parameters and disc count)");
-  for (int seed : a.revSeeds)
-    if (seed < 0) throw std::invalid_argument("--rev-seeds: seeds must be >= 0");
-  if (dem) {
-    rev = batch::readRevState(a.rev);
-    if (!rev.prepared)
-      throw std::invalid_argument("--rev " + a.rev + " is not a prepared REV (rev prepare)");
-    for (int g : a.saveRevs)
-      if (g < 0 || g >= mesh.numGaussPoints())
-        throw std::invalid_argument("--save-revs: Gauss point " + std::to_string(g) +
-                                    " outside [0, " + std::to_string(mesh.numGaussPoints()) + ")");
-    sigma0 = rev.params.sigma0; // the REVs are at sigma0: the isotropic state is theirs
-    const std::vector<std::string> names{"numerical", "initial", "frozen", "auto"};
-    if (std::find(names.begin(), names.end(), a.tangent) == names.end())
-      throw std::invalid_argument("--tangent '" + a.tangent +
-                                  "' with --rev: use numerical, initial, frozen or auto");
-    kokkos = std::make_unique<KokkosSession>(a.dem.threads);
-    coupling::DemMaterialOptions mo;
-    mo.controls = a.dem.controls;
-    mo.maxStepsPerRev = a.dem.maxSteps;
-    mo.numericalCopies = a.tangent == "numerical" || a.tangent == "auto";
-    std::vector<batch::RevState> revs(mesh.numGaussPoints(), rev);
-    if (!a.revSeeds.empty()) {
-      // One batch prepares every distinct seed at once (rev prepare's protocol and default
-      // controls), then the points take them in turn.
-      const int k = static_cast<int>(a.revSeeds.size());
-      const auto t0 = std::chrono::steady_clock::now();
-      const auto bySeed = batch::prepareFromSeeds<Kokkos::DefaultExecutionSpace>(
-          rev.params, rev.numParticles(),
-          std::vector<std::uint64_t>(a.revSeeds.begin(), a.revSeeds.end()), batch::DemControls{},
-          a.dem.maxSteps);
-      for (int g = 0; g < mesh.numGaussPoints(); ++g)
-        revs[g] = bySeed[g % k];
-      std::printf("prepared %d REVs of %d discs (seeds", k, rev.numParticles());
-      for (int seed : a.revSeeds)
-        std::printf(" %d", seed);
-      std::printf(") with the parameters of %s in %.1f s; Gauss point g takes the (g mod %d)-th\n",
-                  a.rev.c_str(),
-                  std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), k);
-    }
-    auto m = std::make_unique<DemMaterial>(revs, mo);
-    demMaterial = m.get();
-    material = std::move(m);
-    // The REVs hold sigma0 at F = I: the pressure is applied at once, in equilibrium.
-    o.isotropicSteps = 1;
-    // Newton cannot converge below the REVs' equilibrium noise (~1e-4 sigma0 in stress,
-    // ~1e-7 in strain): residual 1e-3 of the internal forces, increments 1e-5 of the sample
-    // diagonal (1% of a 1e-3 axial strain step).
-    o.solver.residualTol = a.newtonTol > 0 ? a.newtonTol : 1e-3;
-    o.solver.incrementTol = 1e-5;
-  } else {
-    fem::ElasticConstants c{a.E, a.nu};
-    material = fem::makeAnalyticMaterial(a.material, mesh.numGaussPoints(), c);
-    o.isotropicSteps = a.isotropicSteps;
-    if (a.newtonTol > 0) o.solver.residualTol = a.newtonTol;
-  }
-  o.sigma0 = sigma0;
-  o.strain = a.strain;
-  o.steps = a.steps;
-  o.solver.tangent = fem::tangentIndex(*material, a.tangent);
-  o.solver.maxCuts = a.maxCuts;
-  o.solver.maxIterations = a.maxIterations;
-  fem::checkBiaxial(mesh, o);
-  const std::string meshPrint = fingerprint(mesh), revPrint = dem ? fingerprint(rev) : "";
-  std::unique_ptr<io::Hdf5File> resumeFile;
+  std::string meshPrint, revPrint;
+  std::unique_ptr<io::Hdf5File> resumeFile, rankResumeFile;
   fem::BiaxialResume resume;
   std::string newtonLog =
       "stage,step,attempt,load_factor_from,load_factor_to,converged,"
       "iterations,residuals,revs_active,rev_steps,tangent_fallbacks,seconds,failure\n";
-  if (!checkpoint.empty()) {
-    resumeFile =
-        std::make_unique<io::Hdf5File>(io::Hdf5File::openRead(checkpoint + "/" + kStateFile));
-    auto& f = *resumeFile;
-    if (f.readAttributeString("/options", "mesh_fingerprint") != meshPrint)
-      throw std::invalid_argument("--resume " + a.resume + ": the mesh " + mesh.source +
-                                  " is not the one the run started with (its nodes, elements or "
-                                  "groups differ)");
-    if (f.readAttributeString("/options", "rev_fingerprint") != revPrint)
-      throw std::invalid_argument("--resume " + a.resume + ": the REV file " + a.rev +
-                                  " no longer holds the REV the run started with; restore it "
-                                  "or start a new run");
-    resume.state = fem::readBiaxialState(f, "/fem");
-    if (demMaterial)
-      resume.restoreMaterial = [&f, demMaterial]() { demMaterial->readCheckpoint(f, "/material"); };
-    std::ifstream log(checkpoint + "/" + kNewtonLog);
-    std::ostringstream text;
-    text << log.rdbuf();
-    newtonLog = text.str();
-  }
   const std::vector<std::string> columns{"eps1", "q_over_sigma0", "sigma1", "sigma2",     "eps_v",
                                          "time", "stage",         "step",   "iterations", "cuts"};
-  std::unique_ptr<fem::ResultWriter> writerPtr =
-      checkpoint.empty() ? std::make_unique<fem::ResultWriter>(a.out, mesh, columns, a.overwrite)
-                         : std::make_unique<fem::ResultWriter>(
-                               a.out, mesh, columns, fem::ResultWriter::ResumeFrom{checkpoint});
-  fem::ResultWriter& writer = *writerPtr;
+  std::unique_ptr<fem::ResultWriter> writerPtr;
+  std::string setupError;
+  std::vector<std::int64_t> placement; // per rank: first point, end, device
+  try {
+    checkpoint = a.resume.empty() ? "" : resumeSettings(a, cmd);
+    dem = !a.rev.empty();
+    if (a.out.empty()) throw std::invalid_argument("--out DIR (or --resume DIR) is required");
+    if (checkpoint.empty() && !a.overwrite && !fem::CheckpointDir(a.out).latest().empty())
+      throw std::invalid_argument("--out " + a.out +
+                                  " holds the checkpoint of an unfinished run: go on with it "
+                                  "with --resume " +
+                                  a.out + ", or pass --overwrite to start again");
+    mesh = loadMesh(a);
+    if (!a.revSeeds.empty() && !dem)
+      throw std::invalid_argument("--rev-seeds needs --rev (the REVs' parameters and disc count)");
+    for (int seed : a.revSeeds)
+      if (seed < 0) throw std::invalid_argument("--rev-seeds: seeds must be >= 0");
+    if (!dem && ranks > 1)
+      throw std::invalid_argument("--material " + a.material + " on " + std::to_string(ranks) +
+                                  " MPI ranks: only the REVs of --rev are spread over ranks; "
+                                  "run an analytic material without mpirun");
+    o.solver.linearSolver = fem::parseLinearSolver(a.linearSolver);
+    if (dem) {
+      const std::size_t points = static_cast<std::size_t>(mesh.numGaussPoints());
+      try {
+        slice = coupling::pointSlice(points, ranks, rank);
+      } catch (const std::invalid_argument& e) {
+        throw std::invalid_argument("mpirun -np " + std::to_string(ranks) + " with " + mesh.source +
+                                    ": " + e.what());
+      }
+      rev = batch::readRevState(a.rev);
+      if (!rev.prepared)
+        throw std::invalid_argument("--rev " + a.rev + " is not a prepared REV (rev prepare)");
+      for (int g : a.saveRevs)
+        if (g < 0 || g >= mesh.numGaussPoints())
+          throw std::invalid_argument("--save-revs: Gauss point " + std::to_string(g) +
+                                      " outside [0, " + std::to_string(mesh.numGaussPoints()) +
+                                      ")");
+      sigma0 = rev.params.sigma0; // the REVs are at sigma0: the isotropic state is theirs
+      const std::vector<std::string> names{"numerical", "initial", "frozen", "auto"};
+      if (std::find(names.begin(), names.end(), a.tangent) == names.end())
+        throw std::invalid_argument("--tangent '" + a.tangent +
+                                    "' with --rev: use numerical, initial, frozen or auto");
+      kokkos = std::make_unique<KokkosSession>(a.dem.threads, deviceOfRank(comm));
+      coupling::DemMaterialOptions mo;
+      mo.controls = a.dem.controls;
+      mo.maxStepsPerRev = a.dem.maxSteps;
+      mo.numericalCopies = a.tangent == "numerical" || a.tangent == "auto";
+      // Only this rank's REVs exist here (80,000 REVs of 400 discs would be ~4 GB per rank).
+      std::vector<batch::RevState> revs(slice.size(), rev);
+      if (!a.revSeeds.empty()) {
+        // One batch prepares the distinct seeds this rank's points need (rev prepare's
+        // protocol and default controls); point g takes seed (g mod k). A REV's preparation
+        // depends on its seed alone, so a rank prepares what one rank would for its points.
+        const std::size_t k = a.revSeeds.size();
+        std::vector<std::size_t> need;
+        for (std::size_t g = slice.begin; g < slice.end; ++g)
+          need.push_back(g % k);
+        std::sort(need.begin(), need.end());
+        need.erase(std::unique(need.begin(), need.end()), need.end());
+        std::vector<std::uint64_t> seeds;
+        for (std::size_t i : need)
+          seeds.push_back(static_cast<std::uint64_t>(a.revSeeds[i]));
+        const auto t0 = std::chrono::steady_clock::now();
+        const auto prepared = batch::prepareFromSeeds<Kokkos::DefaultExecutionSpace>(
+            rev.params, rev.numParticles(), seeds, batch::DemControls{}, a.dem.maxSteps);
+        for (std::size_t g = slice.begin; g < slice.end; ++g) {
+          const auto at = std::lower_bound(need.begin(), need.end(), g % k) - need.begin();
+          revs[g - slice.begin] = prepared[static_cast<std::size_t>(at)];
+        }
+        say("prepared %zu REVs of %d discs (seeds", need.size(), rev.numParticles());
+        for (std::uint64_t seed : seeds)
+          say(" %llu", static_cast<unsigned long long>(seed));
+        say(") with the parameters of %s in %.1f s%s; Gauss point g takes the (g mod %zu)-th\n",
+            a.rev.c_str(),
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(),
+            ranks > 1 ? " on rank 0 (each rank those of its points)" : "", k);
+      }
+      auto m = std::make_unique<Material>(comm, points, slice, revs, mo);
+      demMaterial = m.get();
+      material = std::move(m);
+      // The REVs hold sigma0 at F = I: the pressure is applied at once, in equilibrium.
+      o.isotropicSteps = 1;
+      // Newton cannot converge below the REVs' equilibrium noise (~1e-4 sigma0 in stress,
+      // ~1e-7 in strain): residual 1e-3 of the internal forces, increments 1e-5 of the
+      // sample diagonal (1% of a 1e-3 axial strain step).
+      o.solver.residualTol = a.newtonTol > 0 ? a.newtonTol : 1e-3;
+      o.solver.incrementTol = 1e-5;
+      placement = {static_cast<std::int64_t>(slice.begin), static_cast<std::int64_t>(slice.end),
+                   deviceOfRank(comm)};
+    } else {
+      fem::ElasticConstants c{a.E, a.nu};
+      material = fem::makeAnalyticMaterial(a.material, mesh.numGaussPoints(), c);
+      o.isotropicSteps = a.isotropicSteps;
+      if (a.newtonTol > 0) o.solver.residualTol = a.newtonTol;
+    }
+    o.sigma0 = sigma0;
+    o.strain = a.strain;
+    o.steps = a.steps;
+    o.solver.tangent = fem::tangentIndex(*material, a.tangent);
+    o.solver.maxCuts = a.maxCuts;
+    o.solver.maxIterations = a.maxIterations;
+    fem::checkBiaxial(mesh, o);
+    meshPrint = fingerprint(mesh), revPrint = dem ? fingerprint(rev) : "";
+    if (!checkpoint.empty()) {
+      resumeFile =
+          std::make_unique<io::Hdf5File>(io::Hdf5File::openRead(checkpoint + "/" + kStateFile));
+      auto& f = *resumeFile;
+      if (f.readAttributeString("/options", "mesh_fingerprint") != meshPrint)
+        throw std::invalid_argument("--resume " + a.resume + ": the mesh " + mesh.source +
+                                    " is not the one the run started with (its nodes, elements "
+                                    "or groups differ)");
+      if (f.readAttributeString("/options", "rev_fingerprint") != revPrint)
+        throw std::invalid_argument("--resume " + a.resume + ": the REV file " + a.rev +
+                                    " no longer holds the REV the run started with; restore it "
+                                    "or start a new run");
+      const std::int64_t runRanks = f.readAttributeInt("/parallel", "ranks");
+      if (runRanks != ranks)
+        throw std::invalid_argument(
+            "--resume " + a.resume + ": the run was started on " + std::to_string(runRanks) +
+            " MPI rank(s), this one has " + std::to_string(ranks) +
+            "; its REVs are checkpointed per rank, so resume it with the same number (" +
+            (runRanks == 1 ? std::string("without mpirun, or mpirun -np 1")
+                           : "mpirun -np " + std::to_string(runRanks)) +
+            ")");
+      resume.state = fem::readBiaxialState(f, "/fem");
+      if (demMaterial) {
+        const std::string own = checkpoint + "/" + rankFileName(rank);
+        rankResumeFile = std::make_unique<io::Hdf5File>(io::Hdf5File::openRead(own));
+        auto& rf = *rankResumeFile;
+        if (rf.readAttributeInt("/", "rank") != rank ||
+            rf.readAttributeInt("/", "ranks") != ranks ||
+            rf.readAttributeInt("/", "first_point") != static_cast<std::int64_t>(slice.begin) ||
+            rf.readAttributeInt("/", "end_point") != static_cast<std::int64_t>(slice.end))
+          throw std::invalid_argument(own + " is not the checkpoint of rank " +
+                                      std::to_string(rank) + " of " + std::to_string(ranks) +
+                                      " (Gauss points " + std::to_string(slice.begin) + "-" +
+                                      std::to_string(slice.end - 1) + ")");
+        resume.restoreMaterial = [&rf, demMaterial]() {
+          demMaterial->local().readCheckpoint(rf, "/material");
+          demMaterial->gatherStats(); // collective: every rank restores at this point
+        };
+      }
+      std::ifstream log(checkpoint + "/" + kNewtonLog);
+      std::ostringstream text;
+      text << log.rdbuf();
+      newtonLog = text.str();
+    }
+    if (gRoot)
+      writerPtr = checkpoint.empty()
+                      ? std::make_unique<fem::ResultWriter>(a.out, mesh, columns, a.overwrite)
+                      : std::make_unique<fem::ResultWriter>(
+                            a.out, mesh, columns, fem::ResultWriter::ResumeFrom{checkpoint});
+  } catch (const std::exception& e) {
+    setupError = e.what();
+  }
+  coupling::agree(comm, setupError);
+  // From here on every rank takes the same path; an error on one rank alone ends the job
+  // (the command's handler), an error of all of them (step cuts exhausted, an agreed
+  // material error) stops each cleanly.
+  if (dem && ranks > 1) {
+    const auto where = comm.allGather(placement);
+    say("MPI: %d ranks, one RevBatch each:", ranks);
+    for (int r = 0; r < ranks; ++r) {
+      const std::int64_t* p = &where[static_cast<std::size_t>(3 * r)];
+      say(" rank %d points %lld-%lld%s", r, static_cast<long long>(p[0]),
+          static_cast<long long>(p[1] - 1),
+          p[2] >= 0 ? (" GPU " + std::to_string(p[2])).c_str() : "");
+    }
+    say("\n");
+  }
   fem::CheckpointDir checkpoints(a.out);
-  if (checkpoint.empty()) std::filesystem::remove_all(checkpoints.root());
+  if (checkpoint.empty() && gRoot) std::filesystem::remove_all(checkpoints.root());
   // The settings as recorded (a copy: visitRunSettings takes fields by reference).
   BiaxialArgs recorded = a;
+  const bool killHere = rank == a.testKillRank;
   auto writeCheckpoint = [&](const fem::BiaxialState& st) {
-    checkpoints.write(
-        st.solver.totalSteps,
-        [&](const std::string& dir) {
-          auto f = io::Hdf5File::create(dir + "/" + kStateFile);
-          f.createGroup("/options");
-          visitRunSettings(recorded, [&](const char* key, auto& field) {
-            f.writeAttribute("/options", key[0] == '-' ? key + 2 : key, settingText(field));
-          });
-          f.writeAttribute("/options", "mesh_fingerprint", meshPrint);
-          f.writeAttribute("/options", "rev_fingerprint", revPrint);
-          fem::writeBiaxialState(f, "/fem", st);
-          if (demMaterial) demMaterial->writeCheckpoint(f, "/material");
-          f.commit();
-          writer.snapshot(dir);
-          std::ofstream log(dir + "/" + kNewtonLog);
-          log << newtonLog;
-          log.close();
-          if (!log) throw std::runtime_error("cannot write " + dir + "/" + kNewtonLog);
-        },
-        [&]() {
-          if (a.testKillDuringCheckpoint && st.solver.totalSteps == a.testKillAfterStep)
-            std::raise(SIGKILL);
-        });
-    if (!a.testKillDuringCheckpoint && st.solver.totalSteps == a.testKillAfterStep)
-      std::raise(SIGKILL);
+    const int step = st.solver.totalSteps;
+    // Every rank writes its REVs into the directory rank 0 fills; rank 0 publishes it (an
+    // atomic rename) only once all files are there, so a published checkpoint is complete
+    // whichever rank dies when.
+    auto writeRankFile = [&](const std::string& dir) {
+      if (!demMaterial) return;
+      auto f = io::Hdf5File::create(dir + "/" + rankFileName(rank));
+      f.writeAttribute("/", "rank", static_cast<std::int64_t>(rank));
+      f.writeAttribute("/", "ranks", static_cast<std::int64_t>(ranks));
+      f.writeAttribute("/", "first_point", static_cast<std::int64_t>(slice.begin));
+      f.writeAttribute("/", "end_point", static_cast<std::int64_t>(slice.end));
+      f.createGroup("/material");
+      demMaterial->local().writeCheckpoint(f, "/material");
+      f.commit();
+    };
+    auto killDuring = [&]() {
+      if (a.testKillDuringCheckpoint && killHere && step == a.testKillAfterStep)
+        std::raise(SIGKILL);
+    };
+    if (gRoot) {
+      checkpoints.write(
+          step,
+          [&](const std::string& dir) {
+            comm.barrier(); // the directory exists: the other ranks write into it
+            writeRankFile(dir);
+            auto f = io::Hdf5File::create(dir + "/" + kStateFile);
+            f.createGroup("/options");
+            visitRunSettings(recorded, [&](const char* key, auto& field) {
+              f.writeAttribute("/options", key[0] == '-' ? key + 2 : key, settingText(field));
+            });
+            f.writeAttribute("/options", "mesh_fingerprint", meshPrint);
+            f.writeAttribute("/options", "rev_fingerprint", revPrint);
+            f.createGroup("/parallel");
+            f.writeAttribute("/parallel", "ranks", static_cast<std::int64_t>(ranks));
+            fem::writeBiaxialState(f, "/fem", st);
+            f.commit();
+            writerPtr->snapshot(dir);
+            std::ofstream log(dir + "/" + kNewtonLog);
+            log << newtonLog;
+            log.close();
+            if (!log) throw std::runtime_error("cannot write " + dir + "/" + kNewtonLog);
+            comm.barrier(); // every rank's file is complete
+          },
+          killDuring);
+    } else {
+      comm.barrier();
+      writeRankFile(checkpoints.partDir(step));
+      killDuring();
+      comm.barrier();
+    }
+    comm.barrier(); // published
+    if (!a.testKillDuringCheckpoint && killHere && step == a.testKillAfterStep) std::raise(SIGKILL);
   };
   if (dem)
-    std::printf("femxdem fem biaxial: %s, %d elements, %d Gauss points, material %s, tangent "
-                "%s, sigma0=%g, strain=%g in %d steps, inertial number %.1e -> %s\n",
-                mesh.source.c_str(), mesh.numElements(), mesh.numGaussPoints(),
-                material->name().c_str(), a.tangent.c_str(), sigma0, a.strain, a.steps,
-                a.dem.controls.inertialNumber, a.out.c_str());
+    say("femxdem fem biaxial: %s, %d elements, %d Gauss points, material %s, tangent "
+        "%s, sigma0=%g, strain=%g in %d steps, inertial number %.1e -> %s\n",
+        mesh.source.c_str(), mesh.numElements(), mesh.numGaussPoints(), material->name().c_str(),
+        a.tangent.c_str(), sigma0, a.strain, a.steps, a.dem.controls.inertialNumber, a.out.c_str());
   else
-    std::printf("femxdem fem biaxial: %s, %d elements, %d Gauss points, material %s (E=%g, "
-                "nu=%g, tangent %s), sigma0=%g, strain=%g in %d steps -> %s\n",
-                mesh.source.c_str(), mesh.numElements(), mesh.numGaussPoints(),
-                material->name().c_str(), a.E, a.nu, a.tangent.c_str(), a.sigma0, a.strain, a.steps,
-                a.out.c_str());
+    say("femxdem fem biaxial: %s, %d elements, %d Gauss points, material %s (E=%g, "
+        "nu=%g, tangent %s), sigma0=%g, strain=%g in %d steps -> %s\n",
+        mesh.source.c_str(), mesh.numElements(), mesh.numGaussPoints(), material->name().c_str(),
+        a.E, a.nu, a.tangent.c_str(), a.sigma0, a.strain, a.steps, a.out.c_str());
+  std::fflush(stdout);
   const auto t0 = std::chrono::steady_clock::now();
+  std::size_t timingsSeen = 0;
   auto onPoint = [&](const fem::Solver& s, const fem::StepReport* r, const fem::BiaxialPoint& p) {
-    writer.writeStep(s, p.time,
-                     {p.eps1, p.qOverSigma0, p.sigma1, p.sigma2, p.epsV, p.time,
-                      static_cast<double>(p.stage), static_cast<double>(p.step),
-                      static_cast<double>(p.iterations), static_cast<double>(p.cuts)});
+    if (writerPtr)
+      writerPtr->writeStep(s, p.time,
+                           {p.eps1, p.qOverSigma0, p.sigma1, p.sigma2, p.epsV, p.time,
+                            static_cast<double>(p.stage), static_cast<double>(p.step),
+                            static_cast<double>(p.iterations), static_cast<double>(p.cuts)});
     if (!r) return;
     const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     {
@@ -422,14 +567,25 @@ int runBiaxialCommand(BiaxialArgs& a, const CLI::App& cmd) {
         extra += "  ETA " + std::to_string(static_cast<long long>(eta)) + "s";
       }
       for (int g : a.saveRevs)
-        batch::writeRevState(a.out + "/rev_gp" + std::to_string(g) + ".h5",
-                             demMaterial->revState(g));
+        if (demMaterial->owns(g)) // written by the rank that holds the REV
+          batch::writeRevState(a.out + "/rev_gp" + std::to_string(g) + ".h5",
+                               demMaterial->revState(g));
     }
-    std::printf("[%-9s step %3d  lf %.4f] eps1 %.5f  q/sigma0 %+.6f  newton %d (res %.1e)%s  "
-                "%.2fs%s\n",
-                r->stage.c_str(), r->step, r->loadFactor, p.eps1, p.qOverSigma0, p.iterations,
-                r->residuals.back(), p.cuts ? ("  cuts " + std::to_string(p.cuts)).c_str() : "", el,
-                extra.c_str());
+    // Where the time of this step's Newton iterations went (the macro solve is replicated
+    // on every rank; the REV time includes the exchange between ranks).
+    double solveS = 0, materialS = 0;
+    const auto& times = s.timings();
+    for (; timingsSeen < times.size(); ++timingsSeen)
+      solveS += times[timingsSeen].factorize + times[timingsSeen].solve,
+          materialS += times[timingsSeen].material;
+    char split[96] = "";
+    if (dem)
+      std::snprintf(split, sizeof split, "  (REVs %.2fs, linear solve %.3fs)", materialS, solveS);
+    say("[%-9s step %3d  lf %.4f] eps1 %.5f  q/sigma0 %+.6f  newton %d (res %.1e)%s  "
+        "%.2fs%s%s\n",
+        r->stage.c_str(), r->step, r->loadFactor, p.eps1, p.qOverSigma0, p.iterations,
+        r->residuals.back(), p.cuts ? ("  cuts " + std::to_string(p.cuts)).c_str() : "", el, split,
+        extra.c_str());
     std::fflush(stdout);
   };
   try {
@@ -437,33 +593,43 @@ int runBiaxialCommand(BiaxialArgs& a, const CLI::App& cmd) {
                     writeCheckpoint);
   } catch (const fem::SolverError& e) {
     const std::string last = checkpoints.latest();
-    throw fem::SolverError(
+    // Every rank ran the same Newton iterations: all of them stop here with this message.
+    throw coupling::ReplicatedError(
         std::string(e.what()) +
         (last.empty() ? "" : "\n  the results up to the last converged step are in " + last));
   }
-  {
+  if (gRoot) {
     const std::filesystem::path log = std::filesystem::path(a.out) / kNewtonLog;
     std::ofstream out(log.string() + ".part");
     out << newtonLog;
     out.close();
     if (!out) throw std::runtime_error("cannot write " + log.string());
     std::filesystem::rename(log.string() + ".part", log);
+    writerPtr->finish();
+    std::filesystem::remove_all(checkpoints.root()); // the finished results replace it
   }
-  writer.finish();
-  std::filesystem::remove_all(checkpoints.root()); // the finished results replace it
   if (demMaterial) {
     // REVs at equilibrium stop working (issue 7): the DEM work done against a batch whose
-    // REVs all ran as long as the slowest one.
+    // REVs all ran as long as the slowest one (with several ranks: of each rank's batch).
     const auto& st = demMaterial->stats();
-    std::printf("DEM work: %lld REV-steps in %lld evaluations; a batch without per-REV "
-                "equilibrium exit would take %lld (%.1f %% saved)\n",
-                static_cast<long long>(st.revSteps), static_cast<long long>(st.evaluations),
-                static_cast<long long>(st.lockstepRevSteps),
-                st.lockstepRevSteps > 0 ? 100.0 * (1.0 - double(st.revSteps) / st.lockstepRevSteps)
-                                        : 0.0);
+    say("DEM work: %lld REV-steps in %lld evaluations; a batch without per-REV "
+        "equilibrium exit would take %lld (%.1f %% saved)\n",
+        static_cast<long long>(st.revSteps), static_cast<long long>(st.evaluations),
+        static_cast<long long>(st.lockstepRevSteps),
+        st.lockstepRevSteps > 0 ? 100.0 * (1.0 - double(st.revSteps) / st.lockstepRevSteps) : 0.0);
+    if (ranks > 1) {
+      const auto& x = demMaterial->exchange();
+      say("MPI exchange: %lld evaluations, last one gathered %lld bytes per rank (sent %lld by "
+          "rank 0); rank 0 spent %.2f s in its REVs and %.3f s in the exchange\n",
+          static_cast<long long>(x.evaluations), static_cast<long long>(x.lastBytesReceived),
+          static_cast<long long>(x.lastBytesSent), x.localSeconds, x.exchangeSeconds);
+    }
   }
-  std::printf("done: %s/%s, %s, %s\n", a.out.c_str(), fem::ResultWriter::kCurve,
-              fem::ResultWriter::kH5, fem::ResultWriter::kXdmf);
+  say("done: %s/%s, %s, %s\n", a.out.c_str(), fem::ResultWriter::kCurve, fem::ResultWriter::kH5,
+      fem::ResultWriter::kXdmf);
+  // No rank leaves before rank 0 has published the results (a launcher may tear the job
+  // down when the first rank exits).
+  comm.barrier();
   return 0;
 }
 
@@ -512,6 +678,13 @@ void addFemCommands(CLI::App& root) {
   b->add_flag("--test-kill-during-checkpoint", args->testKillDuringCheckpoint,
               "test only: with --test-kill-after-step, die before that checkpoint is published")
       ->group("");
+  b->add_option("--test-kill-rank", args->testKillRank,
+                "test only: the MPI rank that --test-kill-after-step kills")
+      ->group("");
+  b->add_option("--linear-solver", args->linearSolver,
+                "sparse direct solver of the Newton systems: eigen-lu (Eigen SparseLU) or "
+                "umfpack (SuiteSparse)")
+      ->capture_default_str();
   b->add_flag("--overwrite", args->overwrite, "replace results of an earlier run in --out");
   b->add_option("--rev", args->rev,
                 "FEM x DEM: a prepared REV file; every Gauss point starts from it");
@@ -527,11 +700,25 @@ void addFemCommands(CLI::App& root) {
                 "REV stresses carry ~1e-4 sigma0 of equilibrium noise)");
   addDemOptions(b, args->dem);
   b->callback([args, b]() {
+    const auto comm = coupling::Communicator::world();
     try {
       runBiaxialCommand(*args, *b);
-    } catch (const std::exception& e) {
-      std::fprintf(stderr, "femxdem fem biaxial: error: %s\n", e.what());
+    } catch (const coupling::ReplicatedError& e) {
+      // Every rank has this error: rank 0 says it, all return.
+      if (comm.rank() == 0) std::fprintf(stderr, "femxdem fem biaxial: error: %s\n", e.what());
       throw CLI::RuntimeError(1);
+    } catch (const std::exception& e) {
+      if (comm.size() == 1) {
+        std::fprintf(stderr, "femxdem fem biaxial: error: %s\n", e.what());
+        throw CLI::RuntimeError(1);
+      }
+      // This rank alone: the others may wait for it in a collective, so the job ends here.
+      std::fprintf(stderr,
+                   "femxdem fem biaxial: error on MPI rank %d of %d: %s\n  stopping all ranks "
+                   "(MPI_Abort); the last checkpoint in the --out directory is resumable\n",
+                   comm.rank(), comm.size(), e.what());
+      std::fflush(stderr);
+      comm.abort(1);
     }
   });
 }

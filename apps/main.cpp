@@ -1,5 +1,6 @@
 // femxdem: two-scale FEM x DEM engine for cohesive granular materials.
 #include "apps/Commands.hpp"
+#include "coupling/Communicator.hpp"
 
 #include <Kokkos_Core.hpp>
 
@@ -51,6 +52,10 @@ std::vector<std::string> runArguments(const std::string& file, CLI::App& app) {
 } // namespace
 
 int main(int argc, char** argv) {
+  // Every command runs under MPI_Init (a run without mpirun is one rank); only `fem
+  // biaxial` spreads its work over ranks.
+  femxdem::coupling::MpiEnvironment mpi(argc, argv);
+  const auto world = femxdem::coupling::Communicator::world();
   CLI::App app{"femxdem: FEM x DEM of cohesive granular materials (Nguyen, Combe, Caillerie, "
                "Desrues)"};
   app.require_subcommand(1);
@@ -75,6 +80,19 @@ int main(int argc, char** argv) {
       args = runArguments(args[2], app);
     } catch (const std::exception& e) {
       std::fprintf(stderr, "femxdem run: error: %s\n", e.what());
+      return 1;
+    }
+  }
+  if (world.size() > 1) {
+    bool femBiaxial = false;
+    for (std::size_t i = 1; i + 1 < args.size(); ++i)
+      femBiaxial = femBiaxial || (args[i] == "fem" && args[i + 1] == "biaxial");
+    if (!femBiaxial) {
+      if (world.rank() == 0)
+        std::fprintf(stderr,
+                     "femxdem: error: %d MPI ranks: only `fem biaxial` runs over several "
+                     "ranks; run this command without mpirun (or with -np 1)\n",
+                     world.size());
       return 1;
     }
   }

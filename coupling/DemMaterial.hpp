@@ -69,6 +69,9 @@ public:
   // The REV of Gauss point g in its last evaluated (trial) state.
   batch::RevState revState(int g) const;
   const DemMaterialStats& stats() const { return stats_; }
+  // Back to earlier statistics (DistributedMaterial: an evaluation that failed on another
+  // rank leaves no trace, as a failed one leaves none here).
+  void setStats(const DemMaterialStats& s) { stats_ = s; }
   int baseSlot(int g) const { return numerical_ ? layout_.base(g) : g; }
 
 private:

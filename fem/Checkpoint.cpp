@@ -14,11 +14,21 @@ namespace fs = std::filesystem;
 CheckpointDir::CheckpointDir(std::string runDir)
     : root_((fs::path(runDir) / "checkpoint").string()) {}
 
-void CheckpointDir::write(int step, const std::function<void(const std::string&)>& fill,
-                          const std::function<void()>& beforeRename) {
+namespace {
+std::string stepName(int step) {
   char name[32];
   std::snprintf(name, sizeof name, "step_%05d", step);
-  const fs::path root(root_), final = root / name, part = root / (std::string(name) + ".part");
+  return name;
+}
+} // namespace
+
+std::string CheckpointDir::partDir(int step) const {
+  return (fs::path(root_) / (stepName(step) + ".part")).string();
+}
+
+void CheckpointDir::write(int step, const std::function<void(const std::string&)>& fill,
+                          const std::function<void()>& beforeRename) {
+  const fs::path root(root_), final = root / stepName(step), part = partDir(step);
   std::error_code ec;
   fs::remove_all(part, ec);
   fs::create_directories(part, ec);

@@ -24,6 +24,9 @@ public:
   // beforeRename (may be empty) runs between filling and publishing (a test hook).
   void write(int step, const std::function<void(const std::string& dir)>& fill,
              const std::function<void()>& beforeRename = {});
+  // Where write(step, ...) fills checkpoint `step` before publishing it: other processes
+  // of the run (MPI ranks) put their files there while fill() runs.
+  std::string partDir(int step) const;
   // The newest complete checkpoint directory, or "" when there is none.
   std::string latest() const;
   const std::string& root() const { return root_; }
