@@ -32,6 +32,7 @@
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <unistd.h>
 
 namespace femxdem::apps {
 
@@ -251,6 +252,19 @@ int deviceOfRank(const coupling::Communicator& comm) {
 #endif
 }
 
+// What rank 0 says when it is stopped by SIGTERM or SIGINT: mpirun sends SIGTERM to every
+// rank when one of them dies. Composed beforehand (a signal handler may only write(2)).
+char gStopMessage[1024] = "";
+extern "C" void onStopSignal(int sig) {
+  const ssize_t ignored = write(2, gStopMessage, std::strlen(gStopMessage));
+  (void)ignored;
+  std::signal(sig, SIG_DFL);
+  std::raise(sig);
+}
+void setStopMessage(const std::string& text) {
+  std::snprintf(gStopMessage, sizeof gStopMessage, "%s", text.c_str());
+}
+
 std::string rankFileName(int rank) {
   return "rank" + std::to_string(rank) + ".h5";
 }
@@ -452,6 +466,20 @@ int runBiaxialCommand(BiaxialArgs& a, const CLI::App& cmd) {
   }
   fem::CheckpointDir checkpoints(a.out);
   if (checkpoint.empty() && gRoot) std::filesystem::remove_all(checkpoints.root());
+  const std::string launcher =
+      ranks > 1 ? "mpirun -np " + std::to_string(ranks) + " femxdem" : std::string("femxdem");
+  auto updateStopMessage = [&](const std::string& last) {
+    setStopMessage("\nfemxdem fem biaxial: stopped by a signal (under mpirun: another rank died "
+                   "or the job was cancelled); " +
+                   (last.empty() ? std::string("no step had converged, start it again\n")
+                                 : "the run goes on from " + last + " with: " + launcher +
+                                       " fem biaxial --resume " + a.out + "\n"));
+  };
+  if (gRoot) {
+    updateStopMessage(checkpoint);
+    std::signal(SIGTERM, onStopSignal);
+    std::signal(SIGINT, onStopSignal);
+  }
   // The settings as recorded (a copy: visitRunSettings takes fields by reference).
   BiaxialArgs recorded = a;
   const bool killHere = rank == a.testKillRank;
@@ -507,6 +535,7 @@ int runBiaxialCommand(BiaxialArgs& a, const CLI::App& cmd) {
       comm.barrier();
     }
     comm.barrier(); // published
+    if (gRoot) updateStopMessage(checkpoints.latest());
     if (!a.testKillDuringCheckpoint && killHere && step == a.testKillAfterStep) std::raise(SIGKILL);
   };
   if (dem)

@@ -113,3 +113,18 @@ femxdem_cli_failure("fem biaxial: negative REV seed" "--rev-seeds: seeds must be
   fem biaxial --mesh 1x2 --rev ${tmp}/none.h5 --rev-seeds 3,-1 --out ${tmp}/seedneg)
 femxdem_cli_failure("run: misspelt key in a config file" "config file: .*fem.biaxial.strian.*unknown or misspelt"
   run ${data}/misspelt.toml)
+
+# fem biaxial over MPI ranks (issue 8): 2 ranks give the 1-rank result bit for bit; a rank
+# that dies stops the job with a resumable checkpoint. Needs h5py for results.h5 (the
+# Python of the resume test); without one, or without MPI, the tests are not registered.
+if(FEMXDEM_ENABLE_MPI AND NOT resume_python STREQUAL "")
+  foreach(part equal kill)
+    add_test(NAME "cli: fem biaxial on 2 MPI ranks (${part})"
+             COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/fem_mpi.sh ${exe} ${MPIEXEC_EXECUTABLE} ${tmp}
+                     ${resume_python} ${part})
+    set_tests_properties("cli: fem biaxial on 2 MPI ranks (${part})" PROPERTIES TIMEOUT 240
+                         ENVIRONMENT "OMP_PROC_BIND=false;OMP_WAIT_POLICY=passive")
+  endforeach()
+elseif(FEMXDEM_ENABLE_MPI)
+  message(WARNING "no Python with h5py: the MPI command-line tests are not registered")
+endif()
