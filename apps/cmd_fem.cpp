@@ -551,6 +551,7 @@ int runBiaxialCommand(BiaxialArgs& a, const CLI::App& cmd) {
   std::fflush(stdout);
   const auto t0 = std::chrono::steady_clock::now();
   std::size_t timingsSeen = 0;
+  double revSecondsSeen = demMaterial ? demMaterial->stats().seconds : 0;
   auto onPoint = [&](const fem::Solver& s, const fem::StepReport* r, const fem::BiaxialPoint& p) {
     if (writerPtr)
       writerPtr->writeStep(s, p.time,
@@ -602,11 +603,14 @@ int runBiaxialCommand(BiaxialArgs& a, const CLI::App& cmd) {
     }
     // Where the time of this step's Newton iterations went (the macro solve is replicated
     // on every rank; the REV time includes the exchange between ranks).
-    double solveS = 0, materialS = 0;
+    // REVs: every evaluation of the step (the converged attempt's last one, which only
+    // checks convergence, and those of cut attempts too); linear solve: every solve.
+    double solveS = 0;
     const auto& times = s.timings();
     for (; timingsSeen < times.size(); ++timingsSeen)
-      solveS += times[timingsSeen].factorize + times[timingsSeen].solve,
-          materialS += times[timingsSeen].material;
+      solveS += times[timingsSeen].factorize + times[timingsSeen].solve;
+    const double materialS = demMaterial ? demMaterial->stats().seconds - revSecondsSeen : 0;
+    if (demMaterial) revSecondsSeen = demMaterial->stats().seconds;
     char split[96] = "";
     if (dem)
       std::snprintf(split, sizeof split, "  (REVs %.2fs, linear solve %.3fs)", materialS, solveS);
@@ -641,15 +645,16 @@ int runBiaxialCommand(BiaxialArgs& a, const CLI::App& cmd) {
     // REVs at equilibrium stop working (issue 7): the DEM work done against a batch whose
     // REVs all ran as long as the slowest one (with several ranks: of each rank's batch).
     const auto& st = demMaterial->stats();
-    say("DEM work: %lld REV-steps in %lld evaluations; a batch without per-REV "
+    say("DEM work: %lld REV-steps in %lld evaluations (%.2f s); a batch without per-REV "
         "equilibrium exit would take %lld (%.1f %% saved)\n",
-        static_cast<long long>(st.revSteps), static_cast<long long>(st.evaluations),
+        static_cast<long long>(st.revSteps), static_cast<long long>(st.evaluations), st.seconds,
         static_cast<long long>(st.lockstepRevSteps),
         st.lockstepRevSteps > 0 ? 100.0 * (1.0 - double(st.revSteps) / st.lockstepRevSteps) : 0.0);
-    if (ranks > 1) {
+    {
+      // What the ranks exchange per evaluation (on one rank: what they would).
       const auto& x = demMaterial->exchange();
-      say("MPI exchange: %lld evaluations, last one gathered %lld bytes per rank (sent %lld by "
-          "rank 0); rank 0 spent %.2f s in its REVs and %.3f s in the exchange\n",
+      say("exchange: %lld evaluations, the last one gathered %lld bytes on every rank (rank 0 "
+          "sent %lld); rank 0 spent %.2f s in its REVs and %.3f s in the exchange\n",
           static_cast<long long>(x.evaluations), static_cast<long long>(x.lastBytesReceived),
           static_cast<long long>(x.lastBytesSent), x.localSeconds, x.exchangeSeconds);
     }

@@ -18,3 +18,13 @@ endif()
 # Accuracy and cost of the REV tangents along a biaxial path (docs/tangents.md).
 add_executable(tangent_study tangent_study.cpp)
 target_link_libraries(tangent_study PRIVATE femxdem::batch femxdem_warnings)
+
+# The macro linear solve against the mesh size (issue 8; perf/solver_scaling.sh).
+add_executable(solver_scaling solver_scaling.cpp)
+target_link_libraries(solver_scaling PRIVATE femxdem::fem femxdem_warnings)
+if(FEMXDEM_ENABLE_TESTS)
+  # Both solvers on a small mesh: the same curve to round-off (different pivoting).
+  add_test(NAME "perf smoke: solver_scaling" COMMAND solver_scaling 4x8 eigen-lu 1)
+  set_tests_properties("perf smoke: solver_scaling" PROPERTIES
+                       PASS_REGULAR_EXPRESSION "4x8,32,128,[0-9]+,[0-9]+,eigen-lu,[1-9]")
+endif()

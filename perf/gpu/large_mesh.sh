@@ -1,0 +1,70 @@
+#!/usr/bin/env bash
+# The large-mesh run of issue 8, for the device machine (one H100): the paper's biaxial test
+# on 100x200 Q8 elements, 80,000 Gauss points, each with a REV of 400 discs (all from one
+# REV file), frozen tangent, on the Cuda build (one rank, no MPI on that machine).
+# NOT RUN YET: docs/parallel.md holds TODO marks for its numbers.
+#
+# Here (build machine):
+#   bash scripts/build.sh cuda && bash perf/gpu/stage_carry.sh
+#   mkdir -p .carry/bin && cp build/cuda/apps/femxdem .carry/bin/
+# There (device tool, carry [".carry"], timeout 600):
+#   bash perf/gpu/large_mesh.sh
+# Knobs: MESH (100x200), STEPS (1 axial step), STRAIN (5e-4 in all), INERTIAL (1e-4, the
+# paper's quasi-static bound, as the demo), TANGENT (frozen), LIMIT (540 s: the command
+# limit is 600 s; whatever converged by then is reported). Why these defaults: on the CPU
+# a 400-disc REV took 2.1e4 DEM steps per evaluation at I = 1e-5 and 1e-3 strain steps
+# (perf/data/rev_iteration.csv); 80,000 of them at the H100's 4.8e9 particle-steps/s would
+# be ~140 s per Newton iteration, ~7 min per step. I = 1e-4 and half the strain step cut
+# the DEM steps per evaluation several times (relaxation to equilibrium stays).
+#
+# Prints and writes to $OUT/large_mesh.txt: GPU memory per REV (peak device memory used
+# minus that before the run, sampled by nvidia-smi every 0.5 s, over the REV count), time
+# per load step and per Newton iteration (the REV part and the linear solve apart), and the
+# communication volume per Newton iteration that R ranks would exchange (20 doubles per
+# Gauss point: Cauchy stress and tangent; what each rank sends is its slice, what it
+# receives is every point's).
+set -u
+export LD_LIBRARY_PATH=$PWD/.carry/lib:${LD_LIBRARY_PATH:-} OMP_PROC_BIND=false OMP_WAIT_POLICY=passive
+bin=${BIN:-.carry/bin/femxdem}
+OUT=${OUT:-/tmp/out}
+mkdir -p "$OUT"
+mesh=${MESH:-100x200}; steps=${STEPS:-1}; strain=${STRAIN:-5e-4}; tangent=${TANGENT:-frozen}
+inertial=${INERTIAL:-1e-4}
+limit=${LIMIT:-540}
+rev=${REV:-.carry/rev400_s1.h5}
+run=/tmp/large_mesh_run
+rm -rf "$run"
+gpu=$(nvidia-smi --query-gpu=name --format=csv,noheader | head -1)
+base=$(nvidia-smi --query-gpu=memory.used --format=csv,noheader,nounits | head -1)
+nvidia-smi --query-gpu=memory.used --format=csv,noheader,nounits -lms 500 > "$OUT/memory_mib.log" &
+sampler=$!
+log=$OUT/large_mesh.log
+SECONDS=0
+timeout "$limit" "$bin" fem biaxial --mesh "$mesh" --rev "$rev" --tangent "$tangent" \
+  --strain "$strain" --steps "$steps" --inertial "$inertial" --out "$run" --overwrite 2>&1 |
+  tee "$log"
+rc=${PIPESTATUS[0]}
+wall=$SECONDS
+kill "$sampler" 2>/dev/null
+peak=$(sort -n "$OUT/memory_mib.log" | tail -1)
+points=$(sed -n 's/.* \([0-9]*\) Gauss points.*/\1/p' "$log" | head -1)
+{
+  echo "large mesh run: $mesh Q8, $points Gauss points, REV $rev, tangent $tangent, inertial $inertial, $gpu, exit $rc, wall ${wall} s"
+  awk -v base="$base" -v peak="$peak" -v n="$points" 'BEGIN {
+    printf "GPU memory: %d MiB before, peak %d MiB: %.1f KiB per REV\n", base, peak, (peak - base) * 1024 / n }'
+  # progress lines: "[axial     step   1 ...] ... newton N (res ...)  [cuts C]  T s  (REVs X s, linear solve Y s)"
+  awk '/^\[/ { step = $0; sub(/\].*/, "]", step)
+         for (i = 1; i <= NF; ++i) { if ($i == "newton") it = $(i + 1); if ($i == "(REVs") revs = $(i + 1); if ($i == "solve") lin = $(i + 1) }
+         t = $0; sub(/s  \(REVs.*/, "", t); n = split(t, w, " "); el = w[n]
+         gsub(/s/, "", revs); gsub(/s\)/, "", lin); gsub(/s/, "", lin)
+         printf "%s  %d Newton iterations  step %.1f s (REVs %.1f s, linear solve %.2f s)  per iteration: REVs %.2f s, linear solve %.3f s\n",
+                step, it, el - prev, revs, lin, it > 0 ? revs / (it + 1) : revs, it > 0 ? lin / it : 0
+         prev = el }' "$log"
+  echo "(per iteration: a step of N iterations evaluates the REVs N + 1 times, the last to check convergence)"
+  grep -E "^DEM work|^exchange" "$log"
+  awk -v n="$points" 'BEGIN {
+    b = 20 * 8 * n
+    printf "communication per Newton iteration: %.1f MB gathered by every rank (20 doubles per Gauss point)\n", b / 1e6
+    for (r = 8; r <= 64; r *= 8)
+      printf "  R = %d ranks: each sends %.2f MB, receives %.1f MB; allgather of %.1f MB in all\n", r, b / r / 1e6, b * (r - 1) / r / 1e6, b / 1e6 }'
+} | tee "$OUT/large_mesh.txt"
