@@ -58,7 +58,7 @@ points=$(sed -n 's/.* \([0-9]*\) Gauss points.*/\1/p' "$log" | head -1)
          t = $0; sub(/s  \(REVs.*/, "", t); n = split(t, w, " "); el = w[n]
          gsub(/s/, "", revs); gsub(/s\)/, "", lin); gsub(/s/, "", lin)
          printf "%s  %d Newton iterations  step %.1f s (REVs %.1f s, linear solve %.2f s)  per iteration: REVs %.2f s, linear solve %.3f s\n",
-                step, it, el - prev, revs, lin, it > 0 ? revs / (it + 1) : revs, it > 0 ? lin / it : 0
+                step, it, el - prev, revs, lin, revs / (it + 1), (it > 0 ? lin / it : 0)
          prev = el }' "$log"
   echo "(per iteration: a step of N iterations evaluates the REVs N + 1 times, the last to check convergence)"
   grep -E "^DEM work|^exchange" "$log"
