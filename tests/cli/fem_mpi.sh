@@ -92,8 +92,9 @@ for d in k1 k2; do
 done
 
 # A rank killed from outside at whatever it is doing (here: once the checkpoint of step 3
-# exists, while the REVs of later steps are being computed or checkpointed).
-long=(fem biaxial --mesh 1x2 --rev rev.h5 --tangent frozen --inertial 1e-4 --strain 0.004
+# exists, while the REVs of later steps are being computed or checkpointed). I = 1e-5 makes
+# the run last seconds after that checkpoint (at 1e-4 it ended in 0.3 s, before the kill).
+long=(fem biaxial --mesh 1x2 --rev rev.h5 --tangent frozen --inertial 1e-5 --strain 0.004
       --steps 8 --threads 1)
 "$exe" "${long[@]}" --out long1 > long1.log 2>&1 || fail "1-rank long run: $(cat long1.log)"
 "$mpirun" --oversubscribe --allow-run-as-root --bind-to none -np 2 "$exe" "${long[@]}" --out k3 > k3.log 2>&1 &
