@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <exception>
 #include <functional>
+#include <map>
 #include <stdexcept>
 #include <string>
 
@@ -18,6 +19,24 @@ struct DemOptions {
   int threads = 0;
   long long maxSteps = 20000000;
 };
+
+inline const char* contactPrecisionName(batch::ContactPrecision p) {
+  return p == batch::ContactPrecision::fp32 ? "fp32" : "fp64";
+}
+inline batch::ContactPrecision contactPrecisionFromName(const std::string& name) {
+  if (name == "fp64") return batch::ContactPrecision::fp64;
+  if (name == "fp32") return batch::ContactPrecision::fp32;
+  throw std::invalid_argument("precision '" + name + "': use fp64 or fp32");
+}
+
+// --precision fp64|fp32: arithmetic of the per-pair contact geometry (batch/RevParams.hpp).
+inline void addPrecisionOption(CLI::App* cmd, batch::ContactPrecision& p) {
+  cmd->add_option_function<std::string>(
+         "--precision", [&p](const std::string& name) { p = contactPrecisionFromName(name); },
+         "contact geometry in fp64, or fp32 (state and contact history stay fp64)")
+      ->check(CLI::IsMember({"fp64", "fp32"}))
+      ->default_str("fp64");
+}
 
 inline void addDemOptions(CLI::App* cmd, DemOptions& o) {
   auto& c = o.controls;
@@ -35,6 +54,7 @@ inline void addDemOptions(CLI::App* cmd, DemOptions& o) {
   cmd->add_option("--max-steps", o.maxSteps, "DEM steps allowed per stage and REV")
       ->capture_default_str();
   cmd->add_option("--threads", o.threads, "OpenMP threads (0: Kokkos default)");
+  addPrecisionOption(cmd, c.contactPrecision);
 }
 
 inline void checkFinite(const char* name, double v) {

@@ -28,6 +28,7 @@ struct BenchOptions {
   std::string state = "isotropic";
   double shearStrain = 0.02;
   unsigned long long seed = 1;
+  batch::ContactPrecision precision = batch::ContactPrecision::fp64;
 };
 
 // The sheared, cohesive state of a biaxial test (issue 7): the REV compressed vertically at
@@ -52,6 +53,7 @@ template <class Exec> void runBench(const BenchOptions& o, const batch::RevState
   cfg.numRevs = o.batchSize;
   cfg.maxParticles = base.numParticles();
   cfg.params = base.params;
+  cfg.controls.contactPrecision = o.precision;
   batch::RevBatch<Exec> b(cfg);
   for (int r = 0; r < o.batchSize; ++r)
     b.load(r, base);
@@ -71,9 +73,10 @@ template <class Exec> void runBench(const BenchOptions& o, const batch::RevState
   std::sort(rates.begin(), rates.end());
   const double median = rates[rates.size() / 2];
   std::printf("femxdem bench rev: backend %s (concurrency %d), batch %d, particles %d, steps %lld, "
-              "repeats %d, state %s\n",
+              "repeats %d, state %s, precision %s\n",
               Exec::name(), Exec::concurrency(), o.batchSize, base.numParticles(), o.steps,
-              o.repeats, o.state.c_str());
+              o.repeats, o.state.c_str(),
+              contactPrecisionName(o.precision));
   std::printf("  per run: %.4f s, %lld launches; rates min %.3e median %.3e max %.3e\n",
               last.seconds, static_cast<long long>(last.launches), rates.front(), median,
               rates.back());
@@ -134,6 +137,7 @@ void addBenchCommands(CLI::App& root) {
   r->add_option("--shear-strain", o->shearStrain, "axial strain of the sheared state")
       ->capture_default_str();
   r->add_option("--seed", o->seed, "seed of the prepared REV")->capture_default_str();
+  addPrecisionOption(r, o->precision);
   r->callback(guarded([o]() { bench(*o); }));
 }
 

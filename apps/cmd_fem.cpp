@@ -87,7 +87,7 @@ template <class Visit> void visitRunSettings(BiaxialArgs& a, Visit&& v) {
   auto& c = a.dem.controls;
   v("--dt-factor", c.dtFactor), v("--damping", c.localDamping), v("--inertial", c.inertialNumber);
   v("--tol-unbalanced", c.unbalancedTol), v("--tol-stress", c.stressTol), v("--skin", c.skin);
-  v("--max-steps", a.dem.maxSteps);
+  v("--max-steps", a.dem.maxSteps), v("--precision", c.contactPrecision);
   v("checkEvery", c.checkEvery), v("stepsPerLaunch", c.stepsPerLaunch);
   v("servoTransits", c.servoTransits), v("maxServoInertial", c.maxServoInertial);
 }
@@ -112,8 +112,14 @@ std::string settingText(const std::vector<int>& x) {
     out += (i ? "," : "") + std::to_string(x[i]);
   return out;
 }
+std::string settingText(batch::ContactPrecision x) {
+  return contactPrecisionName(x);
+}
 void parseSetting(const std::string& t, std::string& x) {
   x = t;
+}
+void parseSetting(const std::string& t, batch::ContactPrecision& x) {
+  x = contactPrecisionFromName(t);
 }
 void parseSetting(const std::string& t, double& x) {
   x = std::stod(t);

@@ -47,7 +47,13 @@ template <class Exec> struct TeamIsOneThread : std::true_type {};
 template <> struct TeamIsOneThread<Kokkos::Cuda> : std::false_type {};
 #endif
 
-template <class Exec, class Real> struct DemAdvanceKernel {
+// Real: the state (positions, velocities, cell, tangential history, stresses). PairReal:
+// the per-pair geometry and kinematics (branch, distance, normal, relative velocity) and
+// the force projection; double, or float for the fp32 contact mode (DemControls::
+// contactPrecision). Differences of positions are taken in Real before the conversion, and
+// the contact law's history update stays in Real: a float f_t would drop the small
+// per-step increments k_t du_t of a quasi-static test.
+template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel {
   using Views = RevBatchViews<typename Exec::memory_space, Real>;
   using Member = typename Kokkos::TeamPolicy<Exec>::member_type;
   using M2 = kernels::Mat2<Real>;
@@ -68,6 +74,16 @@ template <class Exec, class Real> struct DemAdvanceKernel {
   int stepsPerLaunch;
   bool pairLoop = false; // Cuda: threads take listed pairs (false: discs, the older loop)
   bool hostSimd = true; // host: pair forces in vector lanes (false: the scalar disc loop)
+
+  DemAdvanceKernel() = default;
+  // The same settings with another pair precision (RevBatch::advance configures one).
+  template <class OtherPair>
+  explicit DemAdvanceKernel(const DemAdvanceKernel<Exec, Real, OtherPair>& o)
+      : v(o.v), law(o.law), maxParticles(o.maxParticles), scratchLevel(o.scratchLevel),
+        damping(o.damping), skin(o.skin), servoMaxRate(o.servoMaxRate),
+        unbalancedTol(o.unbalancedTol), stressTolAbs(o.stressTolAbs),
+        maxNeighbours(o.maxNeighbours), checkEvery(o.checkEvery),
+        stepsPerLaunch(o.stepsPerLaunch), pairLoop(o.pairLoop), hostSimd(o.hostSimd) {}
 
   // The particle fields of the REV a team works on. On the host they point straight into
   // the REV's rows of the global Views (one thread, cache-resident); on Cuda they live in
@@ -219,21 +235,26 @@ template <class Exec, class Real> struct DemAdvanceKernel {
     team.team_barrier();
   }
 
-  // One listed pair (i, j > i) at slot sk in the current cell: updates the pair's history
-  // and returns whether it touches, with the force on j (fjx, fjy), the tangential force
-  // ft (torque r ft on both), the normal force and the branch l = x_j - x_i.
+  // One listed pair (i, j > i) at slot sk in the current cell (H, Hdot as PairReal):
+  // updates the pair's history and returns whether it touches, with the force on j (fjx,
+  // fjy), the tangential force ft (torque r ft on both), the normal force and the branch
+  // l = x_j - x_i.
+  using P = PairReal;
+  using P2 = kernels::Mat2<P>;
+  KOKKOS_INLINE_FUNCTION static P2 pairMatrix(const M2& m) { return {P(m.xx), P(m.xy), P(m.yx), P(m.yy)}; }
   struct PairForce {
     Real fjx, fjy, ft, fn, lx, ly;
   };
-  KOKKOS_INLINE_FUNCTION bool pairForce(int rev, int i, int j, int sk, const M2& H, const M2& Hdot,
-                                        Real dt, const Local& p, PairForce& out) const {
+  KOKKOS_INLINE_FUNCTION bool pairForce(int rev, int i, int j, int sk, const P2& H,
+                                        const P2& Hdot, Real dt, const Local& p,
+                                        PairForce& out) const {
     using Kokkos::Experimental::sqrt;
-    const Real dsx = kernels::minimumImage(p.sx[j] - p.sx[i]);
-    const Real dsy = kernels::minimumImage(p.sy[j] - p.sy[i]);
-    Real lx, ly;
+    const P dsx = P(kernels::minimumImage(p.sx[j] - p.sx[i]));
+    const P dsy = P(kernels::minimumImage(p.sy[j] - p.sy[i]));
+    P lx, ly;
     H.apply(dsx, dsy, lx, ly);
-    const Real ri = p.radius[i], rj = p.radius[j];
-    const Real d2 = lx * lx + ly * ly, reach = ri + rj;
+    const P ri = P(p.radius[i]), rj = P(p.radius[j]);
+    const P d2 = lx * lx + ly * ly, reach = ri + rj;
     if (d2 > reach * reach) { // open: history and cohesion lost for good
       if (v.nbFlag(rev, sk) != 0 || v.nbFt(rev, sk) != Real(0)) {
         v.nbFt(rev, sk) = 0;
@@ -241,20 +262,21 @@ template <class Exec, class Real> struct DemAdvanceKernel {
       }
       return false;
     }
-    const Real d = sqrt(d2);
-    const Real delta = d - reach;
-    const Real nx = lx / d, ny = ly / d, tx = -ny, ty = nx;
+    const P d = sqrt(d2);
+    const P delta = d - reach;
+    const P nx = lx / d, ny = ly / d, tx = -ny, ty = nx;
     // Relative velocity of j's contact point w.r.t. i's: fluctuations, the affine field
     // Hdot ds across the branch, and the spins (omega x r).
-    Real ax, ay;
+    P ax, ay;
     Hdot.apply(dsx, dsy, ax, ay);
-    const Real rvx = p.vx[j] - p.vx[i] + ax, rvy = p.vy[j] - p.vy[i] + ay;
-    const Real vt = rvx * tx + rvy * ty - p.omega[i] * ri - p.omega[j] * rj;
-    const auto res = law(delta, vt * dt, v.nbFt(rev, sk), (v.nbFlag(rev, sk) & 1) != 0);
+    const P rvx = P(p.vx[j] - p.vx[i]) + ax, rvy = P(p.vy[j] - p.vy[i]) + ay;
+    const P vt = rvx * tx + rvy * ty - P(p.omega[i]) * ri - P(p.omega[j]) * rj;
+    const auto res = law(Real(delta), Real(vt) * dt, v.nbFt(rev, sk), (v.nbFlag(rev, sk) & 1) != 0);
     v.nbFt(rev, sk) = res.ft;
     v.nbFlag(rev, sk) = res.cohesive ? 1 : 0;
     // Force on j: +fn n - ft t; on i the opposite. Torque on both: +r ft.
-    out = {res.fn * nx - res.ft * tx, res.fn * ny - res.ft * ty, res.ft, res.fn, lx, ly};
+    const P fn = P(res.fn), ft = P(res.ft);
+    out = {Real(fn * nx - ft * tx), Real(fn * ny - ft * ty), res.ft, res.fn, Real(lx), Real(ly)};
     return true;
   }
 
@@ -405,6 +427,7 @@ template <class Exec, class Real> struct DemAdvanceKernel {
         phase = relax ? 2 : 0; // without relaxation: idle after this step (constant-rate runs)
       }
       const M2 H = F * H0, Hinv = H.inverse(), Hdot = Fdot * H0;
+      const P2 Hp = pairMatrix(H), Hdotp = pairMatrix(Hdot);
 
       // Neighbour list: rebuilt when a particle moved more than the skin allows, or when
       // the cell deformed enough to change pair distances by that much.
@@ -442,7 +465,7 @@ template <class Exec, class Real> struct DemAdvanceKernel {
         for (int k = 0; k < count; ++k) {
           const int sk = slot(i, k), j = v.nbJ(rev, sk);
           PairForce f;
-          if (!pairForce(rev, i, j, sk, H, Hdot, dt, p, f)) continue;
+          if (!pairForce(rev, i, j, sk, Hp, Hdotp, dt, p, f)) continue;
           fxi -= f.fjx, fyi -= f.fjy, tqi += ri * f.ft;
           add(p.fx[j], f.fjx);
           add(p.fy[j], f.fjy);
@@ -458,7 +481,7 @@ template <class Exec, class Real> struct DemAdvanceKernel {
         const int packed = v.pairList(rev, q);
         const int i = packed & 0xFFFF, sk = slot(i, packed >> 16), j = v.nbJ(rev, sk);
         PairForce f;
-        if (!pairForce(rev, i, j, sk, H, Hdot, dt, p, f)) return;
+        if (!pairForce(rev, i, j, sk, Hp, Hdotp, dt, p, f)) return;
         add(p.fx[i], -f.fjx);
         add(p.fy[i], -f.fjy);
         add(p.torque[i], p.radius[i] * f.ft);
@@ -477,7 +500,7 @@ template <class Exec, class Real> struct DemAdvanceKernel {
       };
       bool done = false;
 #if FEMXDEM_HOST_SIMD && !defined(__CUDA_ARCH__)
-      if constexpr (kSerialTeam) {
+      if constexpr (kSerialTeam && std::is_same<PairReal, Real>::value) {
         if (hostSimd) hostForces(rev, n, H, Hdot, dt, p, measure, sums), done = true;
       }
 #endif

@@ -486,41 +486,50 @@ template <class ExecSpace> AdvanceReport RevBatch<ExecSpace>::advance(std::int64
     for (int r = 0; r < n; ++r)
       active += phase(r) > 0;
     if (active == 0) break;
-    const auto launch = [&](auto bounds) {
+    const auto launch = [&](auto bounds, auto& kernel) {
       Kokkos::TeamPolicy<ExecSpace, decltype(bounds)> policy(space_, n, teamSize);
       if (!Kernel::kSerialTeam) {
         const std::size_t bytes = Kernel::scratchBytes(config_.maxParticles);
-        k.scratchLevel =
+        kernel.scratchLevel =
             bytes <= static_cast<std::size_t>(decltype(policy)::scratch_size_max(0)) ? 0 : 1;
-        policy = policy.set_scratch_size(k.scratchLevel, Kokkos::PerTeam(bytes));
+        policy = policy.set_scratch_size(kernel.scratchLevel, Kokkos::PerTeam(bytes));
       }
-      Kokkos::parallel_for("femxdem::RevBatch::advance::dem_steps", policy, k);
+      Kokkos::parallel_for("femxdem::RevBatch::advance::dem_steps", policy, kernel);
+    };
+    const auto launchBounded = [&](auto& kernel) {
+      if constexpr (Kernel::kSerialTeam) {
+        launch(Kokkos::LaunchBounds<>{}, kernel);
+      } else {
+        switch (minBlocks) {
+        case 2:
+          launch(Kokkos::LaunchBounds<256, 2>{}, kernel);
+          break;
+        case 3:
+          launch(Kokkos::LaunchBounds<128, 3>{}, kernel);
+          break;
+        case 4:
+          launch(Kokkos::LaunchBounds<128, 4>{}, kernel);
+          break;
+        case 5:
+          launch(Kokkos::LaunchBounds<128, 5>{}, kernel);
+          break;
+        case 6:
+          launch(Kokkos::LaunchBounds<128, 6>{}, kernel);
+          break;
+        default:
+          launch(Kokkos::LaunchBounds<>{}, kernel);
+        }
+      }
     };
     // Host copies: on the host backends the mirrors alias the batch's own Views.
     std::vector<std::int64_t> takenPrev(taken.data(), taken.data() + n);
     std::vector<int> phasePrev(phase.data(), phase.data() + n);
-    if constexpr (Kernel::kSerialTeam) {
-      launch(Kokkos::LaunchBounds<>{});
+    if (c.contactPrecision == ContactPrecision::fp32) {
+      DemAdvanceKernel<ExecSpace, double, float> k32(k);
+      launchBounded(k32);
+      k.scratchLevel = k32.scratchLevel;
     } else {
-      switch (minBlocks) {
-      case 2:
-        launch(Kokkos::LaunchBounds<256, 2>{});
-        break;
-      case 3:
-        launch(Kokkos::LaunchBounds<128, 3>{});
-        break;
-      case 4:
-        launch(Kokkos::LaunchBounds<128, 4>{});
-        break;
-      case 5:
-        launch(Kokkos::LaunchBounds<128, 5>{});
-        break;
-      case 6:
-        launch(Kokkos::LaunchBounds<128, 6>{});
-        break;
-      default:
-        launch(Kokkos::LaunchBounds<>{});
-      }
+      launchBounded(k);
     }
     space_.fence();
     try {

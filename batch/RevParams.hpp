@@ -23,6 +23,8 @@ struct RevParams {
   double fc() const { return -pstar * meanDiameter * sigma0; } // <= 0
 };
 
+enum class ContactPrecision { fp64, fp32 };
+
 struct DemControls {
   // Time step as a fraction of sqrt(m_min / max(k_n, k_t)). Stability of one contact
   // between two of the smallest discs, with rotation, needs dtFactor < 0.816 (tangential
@@ -59,6 +61,10 @@ struct DemControls {
   // somewhere in it keep its mean unbalanced force at 1e-3..1e-2 for many wave transits), and
   // the frictional stage after it re-equilibrates to unbalancedTol and stressTol anyway.
   double compactionTol = 1e-2;
+  // Arithmetic of the per-pair contact geometry and kinematics (DemAdvanceKernel's
+  // PairReal): fp64, or fp32 with positions, velocities, the cell, the contact law and its
+  // history kept in fp64 (docs/performance.md, "fp32 contacts", gives its error).
+  ContactPrecision contactPrecision = ContactPrecision::fp64;
   // Studies of the time-step limit only: skip the refusal of dtFactor > kMaxDtFactor.
   bool allowUnstableTimeStep = false;
 };

@@ -35,7 +35,7 @@ for r in rows:
                         xytext=(4, -10), textcoords="offset points")
             continue
         err = max(abs(float(r[key]) - refValue) / refValue, 1e-5)
-        ax.plot(seconds, err, "o", **style)
+        ax.plot(seconds, err, "^" if r.get("precision") == "fp32" else "o", **style)
         ax.annotate(f"I={r['inertial']}", (seconds, err), fontsize=7, xytext=(4, 3),
                     textcoords="offset points")
 for ax, title in ((axes[0], "peak q/σ0"), (axes[1], "q/σ0 at ε1 = 3 %")):
@@ -50,6 +50,7 @@ for d, c in colours.items():
 axes[1].plot([], [], "o", color="k", label="I < 1e-4 (paper's quasi-static criterion)")
 axes[1].plot([], [], "o", color="k", mfc="none", label="I ≥ 1e-4")
 axes[1].plot([], [], "x", color="k", label="test stopped (σ_xx not held)")
+axes[1].plot([], [], "^", color="k", label="fp32 contacts (scalar host loop)")
 axes[1].legend(fontsize=7, loc="lower left")
 fig.suptitle(f"400-disc REV (seed 1), biaxial compression to 3 %: reference peak "
              f"{refPeak:.3f}, q(3 %) {refQ3:.3f}", fontsize=9)

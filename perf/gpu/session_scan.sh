@@ -1,27 +1,28 @@
 #!/usr/bin/env bash
 # Device machine: correctness of the current Cuda build (Cuda-vs-host DEM tests, coupling
 # tests, one rev deform), then a scan of the kernel's knobs on 4096 sheared 400-disc REVs:
-# SCAN holds "pair_loop team min_blocks" triples (FEMXDEM_CUDA_PAIR_LOOP,
-# FEMXDEM_CUDA_TEAM_SIZE, FEMXDEM_CUDA_MIN_BLOCKS), each timed as the median of 3 runs.
+# SCAN holds "pair_loop team min_blocks precision" sets (FEMXDEM_CUDA_PAIR_LOOP,
+# FEMXDEM_CUDA_TEAM_SIZE, FEMXDEM_CUDA_MIN_BLOCKS, bench --precision), each timed as the
+# median of 3 runs.
 # Needs the carry of perf/gpu/stage_carry.sh plus .carry/sheared400.h5.
 export LD_LIBRARY_PATH=$PWD/.carry/lib OMP_WAIT_POLICY=passive
 b=.carry/bin
 OUT=${OUT:-/tmp/out}
 nvidia-smi --query-gpu=name,clocks.max.sm --format=csv,noheader
 if [ "${CHECK:-1}" = 1 ]; then
-  timeout 100 $b/femxdem_dem_tests -tc="*Cuda*,*replicat*,*tangent*" -s > $OUT/dem.log 2>&1
+  timeout 150 $b/femxdem_dem_tests -tc="*Cuda*,*replicat*,*tangent*,*fp32*" -s > $OUT/dem.log 2>&1
   echo "dem rc=$?"; grep -E "MESSAGE|ERROR|largest|test cases" $OUT/dem.log | head -20
   timeout 60 $b/femxdem_coupling_tests > $OUT/coup.log 2>&1
   echo "coupling rc=$?"; grep -E "ERROR|test cases" $OUT/coup.log
   timeout 60 $b/femxdem rev deform --rev .carry/rev400_s1.h5 --grad 0.0002,0.0001,0,-0.001 \
     --out $OUT/d.h5 | grep -E "DEM steps|stress|unbal"
 fi
-bench() { # pair team minblocks
+bench() { # pair team minblocks precision
   FEMXDEM_CUDA_PAIR_LOOP=$1 FEMXDEM_CUDA_TEAM_SIZE=$2 FEMXDEM_CUDA_MIN_BLOCKS=$3 timeout 60 \
     $b/femxdem bench rev --rev .carry/sheared400.h5 --batch ${BATCH:-4096} --steps 500 \
-    --repeats 3 2>&1 | grep -E "particle_steps|error" | tr '\n' ' '
+    --repeats 3 --precision $4 2>&1 | grep -E "particle_steps|error" | tr '\n' ' '
 }
-for cfg in ${SCAN:-"0 128 4" "1 128 4" "1 128 5" "1 128 6" "1 64 6" "1 256 2" "1 128 0"}; do
+for cfg in ${SCAN:-"0 128 4 fp64" "1 128 4 fp64" "0 128 4 fp32" "1 128 4 fp32" "1 128 6 fp64" "1 64 6 fp64" "1 256 2 fp64" "1 128 6 fp32"}; do
   set -- $cfg
-  echo "pair_loop $1 team $2 min_blocks $3: $(bench $1 $2 $3)"
+  echo "pair_loop $1 team $2 min_blocks $3 $4: $(bench $1 $2 $3 $4)"
 done

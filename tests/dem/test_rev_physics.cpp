@@ -211,37 +211,76 @@ TEST_CASE("mixed control: sigma_xx held at sigma0 while yy is strained") {
   CHECK(st[3] > 1.05); // and the vertical stress rose (deviatoric loading)
 }
 
+namespace {
+// One prepared 100-disc REV (host) under four different small elastic increments, on a
+// backend and in a contact precision of its own.
+const std::vector<std::array<double, 4>> kFourIncrements = {
+    {0, 0, 0, -5e-4}, {5e-4, 0, 0, 0}, {0, 3e-4, 3e-4, 0}, {2e-4, 0, 0, -4e-4}};
+
+const batch::RevState& preparedHundred() {
+  static const batch::RevState base = [] {
+    auto loose = batch::generateLoosePacking(test::tableOne(), 100, 21, 0.5);
+    auto prep = test::makeBatch<Host>(1, 100, test::tableOne(), batch::DemControls{});
+    prep.load(0, loose);
+    batch::prepareIsotropic(prep, 4000000);
+    return prep.extract(0);
+  }();
+  return base;
+}
+
+template <class Exec>
+std::vector<std::array<double, 4>> deformFour(batch::ContactPrecision precision) {
+  batch::DemControls c;
+  c.contactPrecision = precision;
+  auto b = test::makeBatch<Exec>(4, 100, test::tableOne(), c);
+  for (int r = 0; r < 4; ++r)
+    b.load(r, preparedHundred());
+  b.imposeIncrement(kFourIncrements);
+  b.advance(4000000);
+  return b.stresses();
+}
+
+double largestDifference(const std::vector<std::array<double, 4>>& a,
+                         const std::vector<std::array<double, 4>>& b) {
+  double worst = 0;
+  for (std::size_t r = 0; r < a.size(); ++r)
+    for (int c = 0; c < 4; ++c)
+      worst = std::max(worst, std::abs(a[r][c] - b[r][c]));
+  return worst;
+}
+} // namespace
+
+// Both tests below compare two runs whose trajectories differ by round-off, amplified by
+// the DEM's chaotic dynamics; both end at equilibrium within the same tolerances
+// (unbalanced < 1e-4, |sigma - target| < 1e-4 sigma0). Small elastic increments keep the
+// contact network, so the equilibria coincide to about the unbalanced-force tolerance
+// times the stress: we allow 2e-3 sigma0.
+TEST_CASE("fp32 contact geometry agrees with fp64 on the same REVs and increments") {
+  // fp32 rounds each branch vector to 6e-8 of its length (overlaps are 1e-3 of it: 6e-5
+  // of the normal force), the state and the contact history stay fp64.
+  const auto fp64 = deformFour<Host>(batch::ContactPrecision::fp64);
+  const auto fp32 = deformFour<Host>(batch::ContactPrecision::fp32);
+  const double worst = largestDifference(fp32, fp64);
+  MESSAGE("host: largest |sigma_fp32 - sigma_fp64| / sigma0 = " << worst);
+  CHECK(worst < 2e-3);
+  CHECK(worst > 0); // the fp32 path did run: float branches change the trajectory
+}
+
 #ifdef KOKKOS_ENABLE_CUDA
 TEST_CASE("Cuda and the host agree on the same REVs and increments") {
-  // One prepared REV (host), four different increments, on both backends. The Cuda team
-  // sums contact forces with atomics in another order, so the trajectories differ by
-  // round-off, amplified by the DEM's chaotic dynamics; both end at equilibrium within the
-  // same tolerances (unbalanced < 1e-4, |sigma - target| < 1e-4 sigma0). Small elastic
-  // increments keep the contact network, so the equilibria coincide to about the
-  // unbalanced-force tolerance times the stress: we allow 2e-3 sigma0.
-  auto loose = batch::generateLoosePacking(test::tableOne(), 100, 21, 0.5);
-  auto prep = test::makeBatch<Host>(1, 100, test::tableOne(), batch::DemControls{});
-  prep.load(0, loose);
-  batch::prepareIsotropic(prep, 4000000);
-  const auto base = prep.extract(0);
-  const std::vector<std::array<double, 4>> inc = {
-      {0, 0, 0, -5e-4}, {5e-4, 0, 0, 0}, {0, 3e-4, 3e-4, 0}, {2e-4, 0, 0, -4e-4}};
-  auto run = [&](auto tag) {
-    using Exec = decltype(tag);
-    auto b = test::makeBatch<Exec>(4, 100, test::tableOne(), batch::DemControls{});
-    for (int r = 0; r < 4; ++r)
-      b.load(r, base);
-    b.imposeIncrement(inc);
-    b.advance(4000000);
-    return b.stresses();
-  };
-  const auto gpu = run(Kokkos::Cuda{});
-  const auto cpu = run(Host{});
-  double worst = 0;
-  for (int r = 0; r < 4; ++r)
-    for (int c = 0; c < 4; ++c)
-      worst = std::max(worst, std::abs(gpu[r][c] - cpu[r][c]));
-  MESSAGE("largest |sigma_cuda - sigma_host| / sigma0 = " << worst);
-  CHECK(worst < 2e-3);
+  // The Cuda team sums contact forces with atomics in another order (and, with the pair
+  // loop, both discs of a pair by atomics).
+  const auto cpu = deformFour<Host>(batch::ContactPrecision::fp64);
+  for (const char* pairLoop : {"0", "1"}) {
+    ::setenv("FEMXDEM_CUDA_PAIR_LOOP", pairLoop, 1);
+    const auto gpu = deformFour<Kokkos::Cuda>(batch::ContactPrecision::fp64);
+    const auto gpu32 = deformFour<Kokkos::Cuda>(batch::ContactPrecision::fp32);
+    const double worst = largestDifference(gpu, cpu), worst32 = largestDifference(gpu32, cpu);
+    MESSAGE("pair loop " << pairLoop << ": largest |sigma_cuda - sigma_host| / sigma0 = "
+                         << worst << " (fp64), " << worst32 << " (fp32 contacts)");
+    CHECK(worst < 2e-3);
+    CHECK(worst32 < 2e-3);
+  }
+  ::unsetenv("FEMXDEM_CUDA_PAIR_LOOP");
 }
 #endif

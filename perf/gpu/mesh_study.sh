@@ -1,0 +1,40 @@
+#!/usr/bin/env bash
+# The mesh study of issue 6 on the device machine: the coupled biaxial test on the paper's
+# FD64 (--mesh 8x8), FD106 (meshes/biaxial_fd106.msh) and FD128 (--mesh 8x16) meshes, every
+# Gauss point with the 400-disc REV rev400_s1 (4 Gauss points per Q8 element: 256, 424 and
+# 512 REVs), on the Cuda build, one after the other, each under its own time limit.
+# Here: bash scripts/build.sh cuda && bash perf/gpu/stage_carry.sh && cp build/cuda/apps/femxdem .carry/bin/
+# There (device tool, carry [".carry"]): bash perf/gpu/mesh_study.sh
+# Knobs: MESHES ("fd64 fd106 fd128"), STRAIN (0.012), STEPS (24), INERTIAL (1e-4: the
+# paper's quasi-static bound), TANGENT (auto), LIMIT (seconds per mesh, 170).
+# Writes $OUT/<mesh>/curve.csv, newton.csv and the run log $OUT/<mesh>.log.
+set -u
+export LD_LIBRARY_PATH=$PWD/.carry/lib:${LD_LIBRARY_PATH:-} OMP_PROC_BIND=false OMP_WAIT_POLICY=passive
+bin=${BIN:-.carry/bin/femxdem}
+OUT=${OUT:-/tmp/out}
+mkdir -p "$OUT"
+nvidia-smi --query-gpu=name --format=csv,noheader | head -1
+for m in ${MESHES:-fd64 fd106 fd128}; do
+  case $m in
+    fd64) geo=(--mesh 8x8) ;;
+    fd106) geo=(--msh meshes/biaxial_fd106.msh) ;;
+    fd128) geo=(--mesh 8x16) ;;
+  esac
+  run=/tmp/mesh_study_$m
+  rm -rf "$run"
+  SECONDS=0
+  timeout "${LIMIT:-170}" "$bin" fem biaxial "${geo[@]}" --rev .carry/rev400_s1.h5 \
+    --tangent "${TANGENT:-auto}" --strain "${STRAIN:-0.012}" --steps "${STEPS:-24}" \
+    --inertial "${INERTIAL:-1e-4}" --out "$run" > "$OUT/$m.log" 2>&1
+  rc=$?
+  echo "$m: exit $rc after $SECONDS s; $(grep -c '^\[axial' "$OUT/$m.log") axial steps"
+  tail -3 "$OUT/$m.log"
+  mkdir -p "$OUT/$m"
+  # A run stopped by the limit has no curve.csv yet: its last checkpoint holds the curve.
+  for f in curve.csv newton.csv; do
+    if [ -f "$run/$f" ]; then cp "$run/$f" "$OUT/$m/"; fi
+  done
+  last=$(ls -d "$run"/checkpoint/step_* 2>/dev/null | grep -v '\.part$' | sort | tail -1)
+  [ -n "$last" ] && [ -f "$last/curve.csv" ] && cp "$last/curve.csv" "$OUT/$m/curve_partial.csv"
+  [ -f "$run/newton.csv" ] || { [ -n "$last" ] && [ -f "$last/newton.csv" ] && cp "$last/newton.csv" "$OUT/$m/"; }
+done
