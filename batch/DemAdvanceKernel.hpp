@@ -73,7 +73,7 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
   int checkEvery;
   int stepsPerLaunch;
   bool pairLoop = false; // Cuda: threads take listed pairs (false: discs, the older loop)
-  bool hostSimd = true; // host: pair forces in vector lanes (false: the scalar disc loop)
+  bool hostSimd = true;  // host: pair forces in vector lanes (false: the scalar disc loop)
 
   DemAdvanceKernel() = default;
   // The same settings with another pair precision (RevBatch::advance configures one).
@@ -82,8 +82,8 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
       : v(o.v), law(o.law), maxParticles(o.maxParticles), scratchLevel(o.scratchLevel),
         damping(o.damping), skin(o.skin), servoMaxRate(o.servoMaxRate),
         unbalancedTol(o.unbalancedTol), stressTolAbs(o.stressTolAbs),
-        maxNeighbours(o.maxNeighbours), checkEvery(o.checkEvery),
-        stepsPerLaunch(o.stepsPerLaunch), pairLoop(o.pairLoop), hostSimd(o.hostSimd) {}
+        maxNeighbours(o.maxNeighbours), checkEvery(o.checkEvery), stepsPerLaunch(o.stepsPerLaunch),
+        pairLoop(o.pairLoop), hostSimd(o.hostSimd) {}
 
   // The particle fields of the REV a team works on. On the host they point straight into
   // the REV's rows of the global Views (one thread, cache-resident); on Cuda they live in
@@ -241,13 +241,14 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
   // l = x_j - x_i.
   using P = PairReal;
   using P2 = kernels::Mat2<P>;
-  KOKKOS_INLINE_FUNCTION static P2 pairMatrix(const M2& m) { return {P(m.xx), P(m.xy), P(m.yx), P(m.yy)}; }
+  KOKKOS_INLINE_FUNCTION static P2 pairMatrix(const M2& m) {
+    return {P(m.xx), P(m.xy), P(m.yx), P(m.yy)};
+  }
   struct PairForce {
     Real fjx, fjy, ft, fn, lx, ly;
   };
-  KOKKOS_INLINE_FUNCTION bool pairForce(int rev, int i, int j, int sk, const P2& H,
-                                        const P2& Hdot, Real dt, const Local& p,
-                                        PairForce& out) const {
+  KOKKOS_INLINE_FUNCTION bool pairForce(int rev, int i, int j, int sk, const P2& H, const P2& Hdot,
+                                        Real dt, const Local& p, PairForce& out) const {
     using Kokkos::Experimental::sqrt;
     const P dsx = P(kernels::minimumImage(p.sx[j] - p.sx[i]));
     const P dsy = P(kernels::minimumImage(p.sy[j] - p.sy[i]));
@@ -306,6 +307,9 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
     Block b;
     int sk[Block::kSize];
     const kernels::DiscArrays<Real> discs{p.sx, p.sy, p.vx, p.vy, p.omega, p.radius};
+    // The REV's rows of the neighbour slots (host: one REV's slots are contiguous).
+    Real* ftRow = &v.nbFt(rev, 0);
+    std::uint8_t* flagRow = &v.nbFlag(rev, 0);
     int owner = -1; // the disc whose own sums fxi, fyi, tqi are open
     Real fxi = 0, fyi = 0, tqi = 0;
     const auto flush = [&]() {
@@ -322,8 +326,8 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
       for (int q = 0; q < count; ++q) {
         const int i = static_cast<int>(b.i[q]), j = static_cast<int>(b.j[q]);
         if (i != owner) flush(), owner = i;
-        v.nbFt(rev, sk[q]) = b.ft[q];
-        v.nbFlag(rev, sk[q]) = b.cohesive[q] != Real(0) ? 1 : 0;
+        ftRow[sk[q]] = b.ft[q];
+        flagRow[sk[q]] = b.cohesive[q] != Real(0) ? 1 : 0;
         if (b.active[q] == Real(0)) continue;
         const Real fjx = b.fjx[q], fjy = b.fjy[q], ft = b.ft[q];
         fxi -= fjx, fyi -= fjy, tqi += p.radius[i] * ft;
@@ -337,12 +341,14 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
       }
     };
     int count = 0;
+    const int* countRow = &v.nbCount(rev, 0);
+    const int* jRow = &v.nbJ(rev, 0);
     for (int i = 0; i < n; ++i) {
-      const int listed = v.nbCount(rev, i);
+      const int listed = countRow[i];
       for (int k = 0; k < listed; ++k) {
         const int s = slot(i, k);
-        b.i[count] = i, b.j[count] = v.nbJ(rev, s), sk[count] = s;
-        b.ftPrev[count] = v.nbFt(rev, s), b.cohesivePrev[count] = (v.nbFlag(rev, s) & 1) ? 1 : 0;
+        b.i[count] = i, b.j[count] = jRow[s], sk[count] = s;
+        b.ftPrev[count] = ftRow[s], b.cohesivePrev[count] = (flagRow[s] & 1) ? 1 : 0;
         if (++count == Block::kSize) scatter(count), count = 0;
       }
     }
