@@ -9,7 +9,7 @@
 #   mkdir -p .carry/bin && cp build/cuda/apps/femxdem .carry/bin/
 # There (device tool, carry [".carry"], timeout 600):
 #   bash perf/gpu/large_mesh.sh
-# Knobs: MESH (100x200), STEPS (1 axial step), STRAIN (5e-4 in all), INERTIAL (1e-4, the
+# Knobs: MESH (100x200), STEPS (1 axial step), ISO_STEPS (4, the isotropic stage's steps), STRAIN (5e-4 in all), INERTIAL (1e-4, the
 # paper's quasi-static bound, as the demo), TANGENT (frozen), LIMIT (540 s: the command
 # limit is 600 s; whatever converged by then is reported). Why these defaults: on the CPU
 # a 400-disc REV took 2.1e4 DEM steps per evaluation at I = 1e-5 and 1e-3 strain steps
@@ -29,7 +29,7 @@ bin=${BIN:-.carry/bin/femxdem}
 OUT=${OUT:-/tmp/out}
 mkdir -p "$OUT"
 mesh=${MESH:-100x200}; steps=${STEPS:-1}; strain=${STRAIN:-5e-4}; tangent=${TANGENT:-frozen}
-inertial=${INERTIAL:-1e-4}
+inertial=${INERTIAL:-1e-4}; iso=${ISO_STEPS:-4}
 limit=${LIMIT:-540}
 rev=${REV:-.carry/rev400_s1.h5}
 run=/tmp/large_mesh_run
@@ -41,7 +41,8 @@ sampler=$!
 log=$OUT/large_mesh.log
 SECONDS=0
 timeout "$limit" "$bin" fem biaxial --mesh "$mesh" --rev "$rev" --tangent "$tangent" \
-  --strain "$strain" --steps "$steps" --inertial "$inertial" --out "$run" --overwrite 2>&1 |
+  --strain "$strain" --steps "$steps" --iso-steps "$iso" --inertial "$inertial" --out "$run" \
+  --overwrite 2>&1 |
   tee "$log"
 rc=${PIPESTATUS[0]}
 wall=$SECONDS
