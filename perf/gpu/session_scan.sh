@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Device machine: correctness of the current Cuda build (Cuda-vs-host DEM tests, coupling
 # tests, one rev deform), then a scan of the kernel's knobs on 4096 sheared 400-disc REVs:
-# SCAN holds "pair_loop team min_blocks precision" sets (FEMXDEM_CUDA_PAIR_LOOP,
+# SCAN holds "pair_loop,team,min_blocks,precision" sets (FEMXDEM_CUDA_PAIR_LOOP,
 # FEMXDEM_CUDA_TEAM_SIZE, FEMXDEM_CUDA_MIN_BLOCKS, bench --precision), each timed as the
 # median of 3 runs.
 # Needs the carry of perf/gpu/stage_carry.sh plus .carry/sheared400.h5.
@@ -22,7 +22,7 @@ bench() { # pair team minblocks precision
     $b/femxdem bench rev --rev .carry/sheared400.h5 --batch ${BATCH:-4096} --steps 500 \
     --repeats 3 --precision $4 2>&1 | grep -E "particle_steps|error" | tr '\n' ' '
 }
-for cfg in ${SCAN:-"0 128 4 fp64" "1 128 4 fp64" "0 128 4 fp32" "1 128 4 fp32" "1 128 6 fp64" "1 64 6 fp64" "1 256 2 fp64" "1 128 6 fp32"}; do
-  set -- $cfg
+for cfg in ${SCAN:-0,128,4,fp64 1,128,4,fp64 0,128,4,fp32 1,128,4,fp32 1,128,6,fp64 1,64,6,fp64 1,256,2,fp64 1,128,6,fp32}; do
+  set -- ${cfg//,/ }
   echo "pair_loop $1 team $2 min_blocks $3 $4: $(bench $1 $2 $3 $4)"
 done
