@@ -31,10 +31,14 @@ for m in ${MESHES:-fd64 fd106 fd128}; do
   tail -3 "$OUT/$m.log"
   mkdir -p "$OUT/$m"
   # A run stopped by the limit has no curve.csv yet: its last checkpoint holds the curve.
-  for f in curve.csv newton.csv; do
+  for f in curve.csv newton.csv results.h5 results.xdmf; do
     if [ -f "$run/$f" ]; then cp "$run/$f" "$OUT/$m/"; fi
   done
   last=$(ls -d "$run"/checkpoint/step_* 2>/dev/null | grep -v '\.part$' | sort | tail -1)
-  [ -n "$last" ] && [ -f "$last/curve.csv" ] && cp "$last/curve.csv" "$OUT/$m/curve_partial.csv"
-  [ -f "$run/newton.csv" ] || { [ -n "$last" ] && [ -f "$last/newton.csv" ] && cp "$last/newton.csv" "$OUT/$m/"; }
+  if [ ! -f "$run/curve.csv" ] && [ -n "$last" ]; then # stopped: the last checkpoint's copies
+    for f in curve.csv newton.csv results.h5 results.xdmf; do
+      [ -f "$last/$f" ] && cp "$last/$f" "$OUT/$m/"
+    done
+    echo "$m: stopped; results up to $(basename "$last")"
+  fi
 done
