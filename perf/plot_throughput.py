@@ -15,6 +15,8 @@ import matplotlib.pyplot as plt
 here = os.path.dirname(os.path.abspath(__file__))
 fig, ax = plt.subplots(figsize=(7, 4.5))
 for path in sorted(glob.glob(os.path.join(here, "data", "bench_rev_cpu*.csv"))):
+    if path.endswith("_sheared.csv"):
+        continue
     rows = list(csv.DictReader(open(path)))
     for backend, threads in (("Serial", "1"), ("OpenMP", "1"), ("OpenMP", "2")):
         pts = sorted((int(r["batch"]), float(r["particle_steps_per_s"])) for r in rows
@@ -22,6 +24,18 @@ for path in sorted(glob.glob(os.path.join(here, "data", "bench_rev_cpu*.csv"))):
         if pts:
             ax.plot(*zip(*pts), "o--", ms=4, alpha=0.7,
                     label=f"{backend} {threads} thr, isotropic ({os.path.basename(path)})")
+sheared = os.path.join(here, "data", "bench_rev_cpu_sheared.csv")  # perf/bench_rev_simd.sh
+if os.path.exists(sheared):
+    rows = list(csv.DictReader(open(sheared)))
+    for threads, precision, path, marker in (("1", "fp64", "scalar", "x-"), ("1", "fp64", "simd", "D-"),
+                                             ("2", "fp64", "simd", "D-"), ("1", "fp32", "scalar", "v-"),
+                                             ("2", "fp32", "scalar", "v-")):
+        pts = sorted((int(r["batch"]), float(r["particle_steps_per_s"])) for r in rows
+                     if r["threads"] == threads and r["precision"] == precision and r["path"] == path
+                     and r["particle_steps_per_s"])
+        if pts:
+            ax.plot(*zip(*pts), marker, ms=5,
+                    label=f"CPU {threads} thr, sheared, {precision} {path}")
 for path in sorted(glob.glob(os.path.join(here, "data", "bench_rev_gpu*.csv"))):
     rows = list(csv.DictReader(open(path)))
     for state in ("sheared", "isotropic"):
@@ -37,7 +51,7 @@ ax.set_xscale("log")
 ax.set_yscale("log")
 ax.set_xlabel("batch size (REVs of 400 discs)")
 ax.set_ylabel("particle-steps per second")
-ax.set_title("femxdem bench rev: throughput against batch size (fp64)")
+ax.set_title("femxdem bench rev: throughput against batch size")
 ax.grid(True, which="both", alpha=0.3)
 ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(0.0, 0.93))
 fig.tight_layout()
