@@ -72,7 +72,7 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
   int maxNeighbours;
   int checkEvery;
   int stepsPerLaunch;
-  bool pairLoop = false; // Cuda: threads take listed pairs (false: discs, the older loop)
+  bool pairLoop = false; // threads take listed pairs (false: discs; see RevBatch::advance)
   bool hostSimd = true;  // host: pair forces in vector lanes (false: the scalar disc loop)
 
   DemAdvanceKernel() = default;
@@ -281,7 +281,7 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
     return true;
   }
 
-  // Cuda pair loop: the listed pairs of the REV, compact in particle order (a team scan of
+  // Pair loop: the listed pairs of the REV, compact in particle order (a team scan of
   // the counts), into pairList, and their number into flags[kFlagPairs].
   KOKKOS_INLINE_FUNCTION void listPairs(const Member& team, int rev, int n, int* flags) const {
     Kokkos::parallel_scan(Kokkos::TeamThreadRange(team, n), [&](int i, int& start, bool final) {
@@ -405,7 +405,7 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
       flags[kFlagRunaway] = 0;
     });
     team.team_barrier();
-    const bool overPairs = !kSerialTeam && pairLoop;
+    const bool overPairs = pairLoop;
     if (overPairs) listPairs(team, rev, n, flags);
 
     for (int step = 0; step < stepsPerLaunch; ++step) {
@@ -482,7 +482,8 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
         add(p.fy[i], fyi);
         add(p.torque[i], tqi);
       };
-      // Pairs (Cuda): every thread one pair, the same work for each, atomics on both discs.
+      // Pairs: every thread one pair, the same work for each, atomics on both discs (on the
+      // host, one thread: plain adds; a test path there, checked against the disc loop).
       const auto pairForces = [&](int q, StepSums<Real>& acc) {
         const int packed = v.pairList(rev, q);
         const int i = packed & 0xFFFF, sk = slot(i, packed >> 16), j = v.nbJ(rev, sk);
@@ -507,7 +508,7 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
       bool done = false;
 #if FEMXDEM_HOST_SIMD && !defined(__CUDA_ARCH__)
       if constexpr (kSerialTeam && std::is_same<PairReal, Real>::value) {
-        if (hostSimd) hostForces(rev, n, H, Hdot, dt, p, measure, sums), done = true;
+        if (hostSimd && !overPairs) hostForces(rev, n, H, Hdot, dt, p, measure, sums), done = true;
       }
 #endif
       if (done) {

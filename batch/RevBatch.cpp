@@ -451,10 +451,16 @@ template <class ExecSpace> AdvanceReport RevBatch<ExecSpace>::advance(std::int64
     if (teamSize < 32 || teamSize > 1024 || teamSize % 32 != 0)
       throw RevBatchError("FEMXDEM_CUDA_TEAM_SIZE must be a multiple of 32 in [32, 1024]");
   }
-  // Cuda work split of the contact loop: threads over discs (default) or over listed pairs
-  // (FEMXDEM_CUDA_PAIR_LOOP=1; not yet the default: it waits for its H100 check).
-  if (!Kernel::kSerialTeam) {
-    if (const char* t = std::getenv("FEMXDEM_CUDA_PAIR_LOOP")) k.pairLoop = std::atoi(t) != 0;
+  // Work split of the contact loop: threads over discs (default) or over listed pairs
+  // (FEMXDEM_PAIR_LOOP=1). Meant for Cuda, where it waits for its H100 check before it
+  // becomes the default; on the host it replaces the SIMD pass and is there to be tested.
+  if (const char* t = std::getenv("FEMXDEM_PAIR_LOOP")) k.pairLoop = std::atoi(t) != 0;
+  const std::size_t pairSlots =
+      static_cast<std::size_t>(config_.maxParticles) * config_.maxNeighbours;
+  if (k.pairLoop && impl_->cur.pairList.extent(1) != pairSlots) {
+    impl_->cur.pairList =
+        decltype(impl_->cur.pairList)("femxdem::RevBatch::pairList", config_.numRevs, pairSlots);
+    k.v = impl_->cur;
   }
   // Host: FEMXDEM_HOST_SIMD=0 runs the scalar contact loop instead of the SIMD pass (same
   // bits; for benchmarks and the test that compares them).

@@ -36,9 +36,10 @@ template <class MemSpace, class Real> struct RevBatchViews {
   PerItem<int> nbJ;             // partner j
   PerItem<Real> nbFt;           // tangential force history
   PerItem<std::uint8_t> nbFlag; // bit 0: cohesive
-  // GPU only (empty on the host): the listed pairs of a REV, compact, each as
-  // i | (k << 16) for slot (i, k), so that a team's threads take pairs rather than discs.
-  // Derived from nbCount; recomputed at every launch start and rebuild, never stored.
+  // Pair loop only (FEMXDEM_PAIR_LOOP; allocated by the first advance that uses it, empty
+  // otherwise): the listed pairs of a REV, compact, each as i | (k << 16) for slot (i, k),
+  // so that a team's threads take pairs rather than discs. Derived from nbCount; recomputed
+  // at every launch start and rebuild, never copied or stored.
   PerItem<int> pairList;
 
   // Per REV.
@@ -89,7 +90,7 @@ void RevBatchViews<MemSpace, Real>::allocate(int numRevs, int maxParticles, int 
   item(binStart, "binStart", p);
   item(nbCount, "nbCount", p), item(nbJ, "nbJ", s), item(nbFt, "nbFt", s);
   item(nbFlag, "nbFlag", s);
-  item(pairList, "pairList", kSlotMajor ? s : 0);
+  item(pairList, "pairList", 0);
   rev(numParticles, "numParticles"), rev(maxRadius, "maxRadius");
   rev(timeStep, "timeStep"), rev(servoGain, "servoGain");
   item(cellF, "cellF", 4), item(cellH0, "cellH0", 4), item(cellHBuild, "cellHBuild", 4);

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Device machine: correctness of the current Cuda build (Cuda-vs-host DEM tests, coupling
 # tests, one rev deform), then a scan of the kernel's knobs on 4096 sheared 400-disc REVs:
-# SCAN holds "pair_loop,team,min_blocks,precision" sets (FEMXDEM_CUDA_PAIR_LOOP,
+# SCAN holds "pair_loop,team,min_blocks,precision" sets (FEMXDEM_PAIR_LOOP,
 # FEMXDEM_CUDA_TEAM_SIZE, FEMXDEM_CUDA_MIN_BLOCKS, bench --precision), each timed as the
 # median of 3 runs.
 # Needs the carry of perf/gpu/stage_carry.sh plus .carry/sheared400.h5.
@@ -18,7 +18,7 @@ if [ "${CHECK:-1}" = 1 ]; then
     --out $OUT/d.h5 | grep -E "DEM steps|stress|unbal"
 fi
 bench() { # pair team minblocks precision
-  FEMXDEM_CUDA_PAIR_LOOP=$1 FEMXDEM_CUDA_TEAM_SIZE=$2 FEMXDEM_CUDA_MIN_BLOCKS=$3 timeout 60 \
+  FEMXDEM_PAIR_LOOP=$1 FEMXDEM_CUDA_TEAM_SIZE=$2 FEMXDEM_CUDA_MIN_BLOCKS=$3 timeout 60 \
     $b/femxdem bench rev --rev .carry/sheared400.h5 --batch ${BATCH:-4096} --steps 500 \
     --repeats 3 --precision $4 2>&1 | grep -E "particle_steps|error" | tr '\n' ' '
 }

@@ -266,21 +266,38 @@ TEST_CASE("fp32 contact geometry agrees with fp64 on the same REVs and increment
   CHECK(worst > 0); // the fp32 path did run: float branches change the trajectory
 }
 
+TEST_CASE("the pair loop (threads over listed pairs) agrees with the disc loop") {
+  // The loop meant for Cuda, run on the host: the team scan of the counts, the compact
+  // pair list and its decoding, and forces added pair by pair (another summation order
+  // than the disc loop's, hence the same tolerance as above).
+  const auto discs = deformFour<Host>(batch::ContactPrecision::fp64);
+  ::setenv("FEMXDEM_PAIR_LOOP", "1", 1);
+  const auto pairs = deformFour<Host>(batch::ContactPrecision::fp64);
+  const auto pairs32 = deformFour<Host>(batch::ContactPrecision::fp32);
+  ::unsetenv("FEMXDEM_PAIR_LOOP");
+  const double worst = largestDifference(pairs, discs), worst32 = largestDifference(pairs32, discs);
+  MESSAGE("host: largest |sigma_pairs - sigma_discs| / sigma0 = " << worst << " (fp64), " << worst32
+                                                                  << " (fp32)");
+  CHECK(worst < 2e-3);
+  CHECK(worst32 < 2e-3);
+  CHECK(worst > 0); // the pair loop did run: its summation order changes the trajectory
+}
+
 #ifdef KOKKOS_ENABLE_CUDA
 TEST_CASE("Cuda and the host agree on the same REVs and increments") {
   // The Cuda team sums contact forces with atomics in another order (and, with the pair
   // loop, both discs of a pair by atomics).
   const auto cpu = deformFour<Host>(batch::ContactPrecision::fp64);
   for (const char* pairLoop : {"0", "1"}) {
-    ::setenv("FEMXDEM_CUDA_PAIR_LOOP", pairLoop, 1);
+    ::setenv("FEMXDEM_PAIR_LOOP", pairLoop, 1);
     const auto gpu = deformFour<Kokkos::Cuda>(batch::ContactPrecision::fp64);
     const auto gpu32 = deformFour<Kokkos::Cuda>(batch::ContactPrecision::fp32);
     const double worst = largestDifference(gpu, cpu), worst32 = largestDifference(gpu32, cpu);
-    MESSAGE("pair loop " << pairLoop << ": largest |sigma_cuda - sigma_host| / sigma0 = "
-                         << worst << " (fp64), " << worst32 << " (fp32 contacts)");
+    MESSAGE("pair loop " << pairLoop << ": largest |sigma_cuda - sigma_host| / sigma0 = " << worst
+                         << " (fp64), " << worst32 << " (fp32 contacts)");
     CHECK(worst < 2e-3);
     CHECK(worst32 < 2e-3);
   }
-  ::unsetenv("FEMXDEM_CUDA_PAIR_LOOP");
+  ::unsetenv("FEMXDEM_PAIR_LOOP");
 }
 #endif
