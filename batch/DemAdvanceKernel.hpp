@@ -72,7 +72,7 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
   int maxNeighbours;
   int checkEvery;
   int stepsPerLaunch;
-  bool pairLoop = false; // threads take listed pairs (false: discs; see RevBatch::advance)
+  bool pairLoop = false; // threads take listed pairs (false: discs); RevBatch::advance sets it
   bool hostSimd = true;  // host: pair forces in vector lanes (false: the scalar disc loop)
 
   DemAdvanceKernel() = default;

@@ -451,9 +451,11 @@ template <class ExecSpace> AdvanceReport RevBatch<ExecSpace>::advance(std::int64
     if (teamSize < 32 || teamSize > 1024 || teamSize % 32 != 0)
       throw RevBatchError("FEMXDEM_CUDA_TEAM_SIZE must be a multiple of 32 in [32, 1024]");
   }
-  // Work split of the contact loop: threads over discs (default) or over listed pairs
-  // (FEMXDEM_PAIR_LOOP=1). Meant for Cuda, where it waits for its H100 check before it
-  // becomes the default; on the host it replaces the SIMD pass and is there to be tested.
+  // Work split of the contact loop: threads over listed pairs (Cuda default: 6.0e9 against
+  // 4.7e9 particle-steps/s over discs on an H200, docs/performance.md) or over discs
+  // (FEMXDEM_PAIR_LOOP=0). On the host the SIMD pass is the default; FEMXDEM_PAIR_LOOP=1
+  // runs the pair loop there instead, to test it.
+  k.pairLoop = !Kernel::kSerialTeam;
   if (const char* t = std::getenv("FEMXDEM_PAIR_LOOP")) k.pairLoop = std::atoi(t) != 0;
   const std::size_t pairSlots =
       static_cast<std::size_t>(config_.maxParticles) * config_.maxNeighbours;

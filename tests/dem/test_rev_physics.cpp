@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <random>
+#include <string>
 
 using namespace femxdem;
 using Host = Kokkos::DefaultHostExecutionSpace;
@@ -293,7 +294,8 @@ TEST_CASE("Cuda and the host agree on the same REVs and increments") {
     const auto gpu = deformFour<Kokkos::Cuda>(batch::ContactPrecision::fp64);
     const auto gpu32 = deformFour<Kokkos::Cuda>(batch::ContactPrecision::fp32);
     const double worst = largestDifference(gpu, cpu), worst32 = largestDifference(gpu32, cpu);
-    MESSAGE("pair loop " << pairLoop << ": largest |sigma_cuda - sigma_host| / sigma0 = " << worst
+    MESSAGE("pair loop " << std::string(pairLoop)
+                         << ": largest |sigma_cuda - sigma_host| / sigma0 = " << worst
                          << " (fp64), " << worst32 << " (fp32 contacts)");
     CHECK(worst < 2e-3);
     CHECK(worst32 < 2e-3);
