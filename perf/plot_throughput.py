@@ -38,6 +38,14 @@ if os.path.exists(sheared):
                     label=f"CPU {threads} thr, sheared, {precision} {path}")
 for path in sorted(glob.glob(os.path.join(here, "data", "bench_rev_gpu*.csv"))):
     rows = list(csv.DictReader(open(path)))
+    if "pair_loop" in rows[0]:  # perf/gpu/session_scan.sh sets: one batch size, several kernels
+        for r in rows:
+            loop = "pairs" if r["pair_loop"] == "1" else "discs"
+            ax.plot(int(r["batch"]) * (1.08 if r["precision"] == "fp32" else 1.0),
+                    float(r["particle_steps_per_s"]), "^" if r["precision"] == "fp32" else "*",
+                    ms=8, color="tab:red" if loop == "pairs" else "tab:gray",
+                    label=f"Cuda {r['precision']}, sheared, over {loop} ({r['machine']})")
+        continue
     for state in ("sheared", "isotropic"):
         pts = sorted((int(r["batch"]), float(r["particle_steps_per_s"])) for r in rows
                      if r["state"] == state and r["particle_steps_per_s"])
