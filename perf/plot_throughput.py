@@ -13,7 +13,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 
 here = os.path.dirname(os.path.abspath(__file__))
-fig, ax = plt.subplots(figsize=(7, 4.5))
+fig, ax = plt.subplots(figsize=(11, 5))
 for path in sorted(glob.glob(os.path.join(here, "data", "bench_rev_cpu*.csv"))):
     if path.endswith("_sheared.csv"):
         continue
@@ -61,7 +61,7 @@ ax.set_xlabel("batch size (REVs of 400 discs)")
 ax.set_ylabel("particle-steps per second")
 ax.set_title("femxdem bench rev: throughput against batch size")
 ax.grid(True, which="both", alpha=0.3)
-ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(0.0, 0.93))
+ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
 fig.tight_layout()
 out = os.path.join(here, "throughput.png")
 fig.savefig(out, dpi=120)
