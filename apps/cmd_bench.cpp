@@ -75,8 +75,7 @@ template <class Exec> void runBench(const BenchOptions& o, const batch::RevState
   std::printf("femxdem bench rev: backend %s (concurrency %d), batch %d, particles %d, steps %lld, "
               "repeats %d, state %s, precision %s\n",
               Exec::name(), Exec::concurrency(), o.batchSize, base.numParticles(), o.steps,
-              o.repeats, o.state.c_str(),
-              contactPrecisionName(o.precision));
+              o.repeats, o.state.c_str(), contactPrecisionName(o.precision));
   std::printf("  per run: %.4f s, %lld launches; rates min %.3e median %.3e max %.3e\n",
               last.seconds, static_cast<long long>(last.launches), rates.front(), median,
               rates.back());
