@@ -93,14 +93,14 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
     Real *sx, *sy, *vx, *vy, *omega, *fx, *fy, *torque, *radius, *invMass, *invInertia;
   };
   static constexpr int kLocalArrays = 11;
-  // The particle arrays, then the team's two step flags (kFlagRebuild, kFlagRunaway) in the
-  // 64 bytes of slack.
+  // The particle arrays, then the team's step flags (kFlagRebuild, kFlagRunaway,
+  // kFlagPairs) in the 64 bytes of slack.
   KOKKOS_INLINE_FUNCTION static std::size_t scratchBytes(int maxParticles) {
     return kLocalArrays * static_cast<std::size_t>(maxParticles) * sizeof(Real) + 64;
   }
   // Written by any thread during the motion update, read by all after the next barrier:
   // [0] the neighbour list must be rebuilt, [1] a disc ran away (the run stops); [2] the
-  // number of listed pairs (Cuda pair loop), written by listPairs.
+  // number of listed pairs (pair loop), written by listPairs.
   static constexpr int kFlagRebuild = 0, kFlagRunaway = 1, kFlagPairs = 2;
   KOKKOS_INLINE_FUNCTION int slot(int i, int k) const {
     return Views::slotIndex(i, k, maxParticles, maxNeighbours);
@@ -247,6 +247,13 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
   struct PairForce {
     Real fjx, fjy, ft, fn, lx, ly;
   };
+  // A touching pair's share of the step sums: f (x) l (eq. 2), |f_n| and the count.
+  KOKKOS_INLINE_FUNCTION static void addToSums(const PairForce& f, StepSums<Real>& acc) {
+    acc.s[0] += f.fjx * f.lx, acc.s[1] += f.fjx * f.ly;
+    acc.s[2] += f.fjy * f.lx, acc.s[3] += f.fjy * f.ly;
+    acc.sumFn += Kokkos::Experimental::fabs(f.fn);
+    acc.contacts += 1;
+  }
   KOKKOS_INLINE_FUNCTION bool pairForce(int rev, int i, int j, int sk, const P2& H, const P2& Hdot,
                                         Real dt, const Local& p, PairForce& out) const {
     using Kokkos::Experimental::sqrt;
@@ -332,12 +339,7 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
         const Real fjx = b.fjx[q], fjy = b.fjy[q], ft = b.ft[q];
         fxi -= fjx, fyi -= fjy, tqi += p.radius[i] * ft;
         p.fx[j] += fjx, p.fy[j] += fjy, p.torque[j] += p.radius[j] * ft;
-        if (measure) {
-          acc.s[0] += fjx * b.lx[q], acc.s[1] += fjx * b.ly[q];
-          acc.s[2] += fjy * b.lx[q], acc.s[3] += fjy * b.ly[q];
-          acc.sumFn += Kokkos::Experimental::fabs(b.fn[q]);
-          acc.contacts += 1;
-        }
+        if (measure) addToSums({fjx, fjy, ft, b.fn[q], b.lx[q], b.ly[q]}, acc);
       }
     };
     int count = 0;
@@ -405,8 +407,7 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
       flags[kFlagRunaway] = 0;
     });
     team.team_barrier();
-    const bool overPairs = pairLoop;
-    if (overPairs) listPairs(team, rev, n, flags);
+    if (pairLoop) listPairs(team, rev, n, flags);
 
     for (int step = 0; step < stepsPerLaunch; ++step) {
       // Cell: imposed rate on strain-controlled components while deforming, a first-order
@@ -445,7 +446,7 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
         Kokkos::single(Kokkos::PerTeam(team), [&]() { flags[kFlagRebuild] = 0; });
         team.team_barrier();
         if (v.errorFlags(rev) != 0) break;
-        if (overPairs) listPairs(team, rev, n, flags);
+        if (pairLoop) listPairs(team, rev, n, flags);
       }
       const Real cellShiftNow =
           (H * HBuild.inverse() - M2::identity()).frobenius() * (2 * v.maxRadius(rev) + skin);
@@ -457,12 +458,6 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
       const bool atCheck = (taken + 1) % checkEvery == 0;
       const bool measure = mask != 0 || atCheck || step == stepsPerLaunch - 1;
       StepSums<Real> sums;
-      const auto measured = [&](const PairForce& f, StepSums<Real>& acc) {
-        acc.s[0] += f.fjx * f.lx, acc.s[1] += f.fjx * f.ly;
-        acc.s[2] += f.fjy * f.lx, acc.s[3] += f.fjy * f.ly;
-        acc.sumFn += fabs(f.fn);
-        acc.contacts += 1;
-      };
       // Discs: thread i sums its own pairs in registers, atomics only on the partners.
       const auto discForces = [&](int i, StepSums<Real>& acc) {
         const int count = v.nbCount(rev, i);
@@ -476,7 +471,7 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
           add(p.fx[j], f.fjx);
           add(p.fy[j], f.fjy);
           add(p.torque[j], p.radius[j] * f.ft);
-          if (measure) measured(f, acc);
+          if (measure) addToSums(f, acc);
         }
         add(p.fx[i], fxi);
         add(p.fy[i], fyi);
@@ -495,23 +490,25 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
         add(p.fx[j], f.fjx);
         add(p.fy[j], f.fjy);
         add(p.torque[j], p.radius[j] * f.ft);
-        if (measure) measured(f, acc);
+        if (measure) addToSums(f, acc);
       };
       // A team reduction costs shuffles and barriers: only on the steps that use the sums.
-      const int items = overPairs ? flags[kFlagPairs] : n;
+      const int items = pairLoop ? flags[kFlagPairs] : n;
       const auto forces = [&](int q, StepSums<Real>& acc) {
-        if (overPairs)
+        if (pairLoop)
           pairForces(q, acc);
         else
           discForces(q, acc);
       };
-      bool done = false;
+      bool forcesDone = false; // by the host SIMD pass
 #if FEMXDEM_HOST_SIMD && !defined(__CUDA_ARCH__)
       if constexpr (kSerialTeam && std::is_same<PairReal, Real>::value) {
-        if (hostSimd && !overPairs) hostForces(rev, n, H, Hdot, dt, p, measure, sums), done = true;
+        if (hostSimd && !pairLoop)
+          hostForces(rev, n, H, Hdot, dt, p, measure, sums), forcesDone = true;
       }
 #endif
-      if (done) {
+      if (forcesDone) {
+        // sums and forces are in place
       } else if (measure) {
         Kokkos::parallel_reduce(Kokkos::TeamThreadRange(team, items), forces,
                                 Kokkos::Sum<StepSums<Real>>(sums));
@@ -591,6 +588,7 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
       }
 #endif
       if (moved) {
+        // positions, velocities and flags are in place
       } else if (atCheck) {
         Kokkos::parallel_reduce(Kokkos::TeamThreadRange(team, n), integrate,
                                 Kokkos::Sum<StepSums<Real>>(motion));

@@ -48,5 +48,5 @@ for spec in a.runs:
                   f"{iters} in all (per step {stepIters[-8:]}), {cuts} cut attempts, "
                   f"{revSteps / 1e6:.1f} M REV-steps, {seconds:.0f} s")
             k += 1
-    last = float(rows[-1]["load_factor_to"]) * a.strain if rows else 0
-    print(f"  last converged eps1 = {100 * max((float(r['load_factor_to']) for r in rows if r['converged'] == '1'), default=0) * a.strain:.3f} %")
+    furthest = max((float(r["load_factor_to"]) for r in rows if r["converged"] == "1"), default=0)
+    print(f"  last converged eps1 = {100 * furthest * a.strain:.3f} %")
