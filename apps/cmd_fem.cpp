@@ -651,15 +651,16 @@ int runBiaxialCommand(BiaxialArgs& a, const CLI::App& cmd) {
     // REVs at equilibrium stop working (issue 7): the DEM work done against a batch whose
     // REVs all ran as long as the slowest one (with several ranks: of each rank's batch).
     const auto& st = demMaterial->stats();
-    say("DEM work: %lld REV-steps in %lld evaluations (%.2f s); a batch without per-REV "
-        "equilibrium exit would take %lld (%.1f %% saved)\n",
+    say("DEM work: %lld REV-steps in %lld evaluations (%.2f s, %lld Gauss-point tangents "
+        "included); a batch without per-REV equilibrium exit would take %lld (%.1f %% saved)\n",
         static_cast<long long>(st.revSteps), static_cast<long long>(st.evaluations), st.seconds,
-        static_cast<long long>(st.lockstepRevSteps),
+        static_cast<long long>(st.tangentEvaluations), static_cast<long long>(st.lockstepRevSteps),
         st.lockstepRevSteps > 0 ? 100.0 * (1.0 - double(st.revSteps) / st.lockstepRevSteps) : 0.0);
     {
       // What the ranks exchange per evaluation (on one rank: what they would).
       const auto& x = demMaterial->exchange();
-      say("exchange: %lld evaluations, the last one gathered %lld bytes on every rank (rank 0 "
+      say("exchange: %lld collective calls (evaluations, tangents), the last one gathered %lld "
+          "bytes on every rank (rank 0 "
           "sent %lld); rank 0 spent %.2f s in its REVs and %.3f s in the exchange\n",
           static_cast<long long>(x.evaluations), static_cast<long long>(x.lastBytesReceived),
           static_cast<long long>(x.lastBytesSent), x.localSeconds, x.exchangeSeconds);

@@ -63,10 +63,7 @@ DemMaterial<ExecSpace>::DemMaterial(const std::vector<batch::RevState>& revs,
   batch_->advance(options.maxStepsPerRev);
   batch_->commit();
   // (b) the elastic tangent of the initial REVs, computed once and kept.
-  std::vector<int> bases(points_);
-  for (std::size_t g = 0; g < points_; ++g)
-    bases[g] = baseSlot(static_cast<int>(g));
-  initialTangents_ = batch::frozenTangent(*batch_, bases, options.frozen).tangent;
+  initialTangents_ = batch::frozenTangent(*batch_, baseSlots(), options.frozen).tangent;
   committedF_.assign(points_, {1, 0, 0, 1});
   trialF_ = committedF_;
   std::ostringstream n;
@@ -117,10 +114,7 @@ void DemMaterial<ExecSpace>::evaluate(const std::vector<double>& F, std::vector<
       if (wantAuto) {
         // The base REVs hold the trial state: its frozen-contact tangent where the
         // numerical one would make the Newton matrix indefinite.
-        std::vector<int> bases(points_);
-        for (std::size_t g = 0; g < points_; ++g)
-          bases[g] = baseSlot(static_cast<int>(g));
-        const auto frozen = batch::frozenTangent(*batch_, bases, options_.frozen).tangent;
+        const auto frozen = batch::frozenTangent(*batch_, baseSlots(), options_.frozen).tangent;
         stats_.lastFallbacks = 0;
         for (std::size_t g = 0; g < points_; ++g)
           if (!(batch::minEigenSymmetricStrain(T[g]) > 0)) {
@@ -147,10 +141,7 @@ void DemMaterial<ExecSpace>::evaluate(const std::vector<double>& F, std::vector<
         stress[g] = all_stress[baseSlot(static_cast<int>(g))];
       if (dCauchydF) {
         if (tangent == 2) {
-          std::vector<int> bases(points_);
-          for (std::size_t g = 0; g < points_; ++g)
-            bases[g] = baseSlot(static_cast<int>(g));
-          T = batch::frozenTangent(*batch_, bases, options_.frozen).tangent;
+          T = batch::frozenTangent(*batch_, baseSlots(), options_.frozen).tangent;
         } else {
           T = initialTangents_;
         }
@@ -165,14 +156,7 @@ void DemMaterial<ExecSpace>::evaluate(const std::vector<double>& F, std::vector<
     for (int c = 0; c < 4; ++c)
       cauchy[4 * g + c] = s[c];
   }
-  if (dCauchydF) {
-    dCauchydF->resize(16 * points_);
-    for (std::size_t g = 0; g < points_; ++g) {
-      const auto C = femTangent(T[g]);
-      for (int k = 0; k < 16; ++k)
-        (*dCauchydF)[16 * g + k] = C[k];
-    }
-  }
+  if (dCauchydF) fillTangents(T, *dCauchydF);
   ++stats_.evaluations;
   if (dCauchydF) stats_.tangentEvaluations += static_cast<std::int64_t>(points_);
   stats_.revSteps += rep.revSteps;
@@ -187,6 +171,52 @@ void DemMaterial<ExecSpace>::evaluate(const std::vector<double>& F, std::vector<
       }
   stats_.lastActive = active;
   stats_.seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+template <class ExecSpace>
+void DemMaterial<ExecSpace>::trialTangent(const std::vector<double>& F,
+                                          std::vector<double>& dCauchydF, int tangent) {
+  if (F.size() != 4 * points_) throw std::invalid_argument("DemMaterial: F has the wrong size");
+  for (std::size_t g = 0; g < points_; ++g)
+    for (int c = 0; c < 4; ++c)
+      if (F[4 * g + c] != trialF_[g][c])
+        throw std::logic_error("DemMaterial::trialTangent: F is not that of the last evaluation");
+  if (tangent == 0 || tangent == 3) {
+    // The perturbed copies start from the committed state, as in evaluate(): the whole
+    // increment again, base REVs included (they follow the same path to the same bits).
+    fem::BatchedMaterial::trialTangent(F, dCauchydF, tangent);
+    return;
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  if (tangent == 2) {
+    try { // the base REVs hold the trial state
+      fillTangents(batch::frozenTangent(*batch_, baseSlots(), options_.frozen).tangent, dCauchydF);
+    } catch (const batch::RevBatchError& e) {
+      throw fem::MaterialFailure(std::string("DEM: ") + e.what());
+    }
+  } else {
+    fillTangents(initialTangents_, dCauchydF);
+  }
+  stats_.tangentEvaluations += static_cast<std::int64_t>(points_);
+  stats_.seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+template <class ExecSpace> std::vector<int> DemMaterial<ExecSpace>::baseSlots() const {
+  std::vector<int> bases(points_);
+  for (std::size_t g = 0; g < points_; ++g)
+    bases[g] = baseSlot(static_cast<int>(g));
+  return bases;
+}
+
+template <class ExecSpace>
+void DemMaterial<ExecSpace>::fillTangents(const std::vector<batch::Tangent>& T,
+                                          std::vector<double>& dCauchydF) const {
+  dCauchydF.resize(16 * points_);
+  for (std::size_t g = 0; g < points_; ++g) {
+    const auto C = femTangent(T[g]);
+    for (int k = 0; k < 16; ++k)
+      dCauchydF[16 * g + k] = C[k];
+  }
 }
 
 template <class ExecSpace> void DemMaterial<ExecSpace>::commit() {

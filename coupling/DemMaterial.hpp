@@ -56,6 +56,11 @@ public:
   }
   void evaluate(const std::vector<double>& F, std::vector<double>& cauchy,
                 std::vector<double>* dCauchydF, int tangent) override;
+  // frozen: the frozen-contact tangent of the base REVs as they stand (the trial state);
+  // initial: the kept one; numerical and auto: the whole evaluation again (the copies
+  // start from the committed state).
+  void trialTangent(const std::vector<double>& F, std::vector<double>& dCauchydF,
+                    int tangent) override;
   void commit() override;
   void restore() override;
   std::string name() const override;
@@ -75,6 +80,9 @@ public:
   int baseSlot(int g) const { return numerical_ ? layout_.base(g) : g; }
 
 private:
+  std::vector<int> baseSlots() const; // the slot of every Gauss point's base REV
+  void fillTangents(const std::vector<batch::Tangent>& T, std::vector<double>& dCauchydF) const;
+
   std::size_t points_;
   bool numerical_;
   DemMaterialOptions options_;

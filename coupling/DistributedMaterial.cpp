@@ -65,6 +65,30 @@ template <class ExecSpace>
 void DistributedMaterial<ExecSpace>::evaluate(const std::vector<double>& F,
                                               std::vector<double>& cauchy,
                                               std::vector<double>* dCauchydF, int tangent) {
+  collective(
+      F,
+      [&](const std::vector<double>& localF, std::vector<double>& c, std::vector<double>& t) {
+        local_->evaluate(localF, c, dCauchydF ? &t : nullptr, tangent);
+      },
+      &cauchy, dCauchydF);
+}
+
+template <class ExecSpace>
+void DistributedMaterial<ExecSpace>::trialTangent(const std::vector<double>& F,
+                                                  std::vector<double>& dCauchydF, int tangent) {
+  collective(
+      F,
+      [&](const std::vector<double>& localF, std::vector<double>&, std::vector<double>& t) {
+        local_->trialTangent(localF, t, tangent);
+      },
+      nullptr, &dCauchydF);
+}
+
+template <class ExecSpace>
+template <class LocalCall>
+void DistributedMaterial<ExecSpace>::collective(const std::vector<double>& F, const LocalCall& call,
+                                                std::vector<double>* cauchy,
+                                                std::vector<double>* dCauchydF) {
   if (F.size() != 4 * totalPoints_)
     throw std::invalid_argument("DistributedMaterial: F has the wrong size");
   const auto t0 = std::chrono::steady_clock::now();
@@ -75,7 +99,7 @@ void DistributedMaterial<ExecSpace>::evaluate(const std::vector<double>& F,
   std::int64_t outcome = kOk;
   std::string message;
   try {
-    local_->evaluate(localF, localCauchy, dCauchydF ? &localTangent : nullptr, tangent);
+    call(localF, localCauchy, localTangent);
   } catch (const fem::MaterialFailure& e) {
     outcome = kMaterialFailure, message = e.what();
   } catch (const std::exception& e) {
@@ -97,24 +121,25 @@ void DistributedMaterial<ExecSpace>::evaluate(const std::vector<double>& F,
     if (worst == kMaterialFailure) throw fem::MaterialFailure(why);
     throw ReplicatedError(why);
   }
-  // One Allgatherv of 4 (stress) or 20 (stress, tangent) doubles per point.
-  const std::size_t per = dCauchydF ? 20 : 4, n = slice_.size();
+  // One Allgatherv of 4 (stress), 16 (tangent) or 20 (both) doubles per point.
+  const std::size_t ns = cauchy ? 4 : 0, nt = dCauchydF ? 16 : 0, per = ns + nt;
+  const std::size_t n = slice_.size();
   std::vector<double> packed(per * n);
   for (std::size_t p = 0; p < n; ++p) {
-    std::copy(&localCauchy[4 * p], &localCauchy[4 * p] + 4, &packed[per * p]);
+    if (cauchy) std::copy(&localCauchy[4 * p], &localCauchy[4 * p] + 4, &packed[per * p]);
     if (dCauchydF)
-      std::copy(&localTangent[16 * p], &localTangent[16 * p] + 16, &packed[per * p + 4]);
+      std::copy(&localTangent[16 * p], &localTangent[16 * p] + 16, &packed[per * p + ns]);
   }
   std::vector<int> counts(pointsPerRank_.size());
   for (std::size_t r = 0; r < counts.size(); ++r)
     counts[r] = static_cast<int>(per) * pointsPerRank_[r];
   std::vector<double> all;
   comm_.allGatherv(packed, counts, all);
-  cauchy.resize(4 * totalPoints_);
+  if (cauchy) cauchy->resize(4 * totalPoints_);
   if (dCauchydF) dCauchydF->resize(16 * totalPoints_);
   for (std::size_t p = 0; p < totalPoints_; ++p) {
-    std::copy(&all[per * p], &all[per * p] + 4, &cauchy[4 * p]);
-    if (dCauchydF) std::copy(&all[per * p + 4], &all[per * p + 4] + 16, &(*dCauchydF)[16 * p]);
+    if (cauchy) std::copy(&all[per * p], &all[per * p] + 4, &(*cauchy)[4 * p]);
+    if (dCauchydF) std::copy(&all[per * p + ns], &all[per * p + ns] + 16, &(*dCauchydF)[16 * p]);
   }
   const auto t2 = std::chrono::steady_clock::now();
   ++exchange_.evaluations;

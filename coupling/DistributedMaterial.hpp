@@ -4,7 +4,8 @@
 // its own GPU where there is one. evaluate() takes every point's F (the FEM is replicated:
 // every rank assembles and solves the same system), advances the local REVs, and gathers
 // every point's Cauchy stress and tangent on every rank with one MPI_Allgatherv: 4 doubles
-// a point without tangent, 20 with (32 or 160 bytes). REV state never crosses ranks.
+// a point without tangent, 20 with (32 or 160 bytes), 16 for a trialTangent(). REV state never
+// crosses ranks.
 //
 // Identical results for any number of ranks: a REV's path depends on its own state and
 // increment only (each REV is advanced by its own team with its own time step, equilibrium
@@ -51,6 +52,10 @@ public:
   // Collective: every rank calls it with the same F.
   void evaluate(const std::vector<double>& F, std::vector<double>& cauchy,
                 std::vector<double>* dCauchydF, int tangent) override;
+  // Collective, like evaluate(): every rank's local trial tangent, gathered (16 doubles a
+  // point).
+  void trialTangent(const std::vector<double>& F, std::vector<double>& dCauchydF,
+                    int tangent) override;
   void commit() override { local_->commit(); }
   void restore() override { local_->restore(); }
   std::string name() const override { return local_->name(); }
@@ -84,6 +89,11 @@ private:
   // One collective: outcome and local statistics of every rank; fills global_. Returns the
   // lowest rank with the worst outcome (-1 if all are fine) and that outcome.
   std::pair<int, std::int64_t> exchangeOutcome(std::int64_t outcome);
+  // The local call on this rank's slice of F, the agreement on its outcome, then the
+  // gather of what was asked for (cauchy, dCauchydF: either may be null).
+  template <class LocalCall>
+  void collective(const std::vector<double>& F, const LocalCall& call, std::vector<double>* cauchy,
+                  std::vector<double>* dCauchydF);
 };
 
 } // namespace femxdem::coupling

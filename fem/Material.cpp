@@ -4,6 +4,13 @@ namespace femxdem::fem {
 
 BatchedMaterial::~BatchedMaterial() = default;
 
+void BatchedMaterial::trialTangent(const std::vector<double>& F, std::vector<double>& dCauchydF,
+                                   int tangent) {
+  restore();
+  std::vector<double> cauchy;
+  evaluate(F, cauchy, &dCauchydF, tangent);
+}
+
 int tangentIndex(const BatchedMaterial& material, const std::string& tangentName) {
   const auto names = material.tangentNames();
   std::string offered;

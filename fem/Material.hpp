@@ -35,6 +35,14 @@ public:
   // number `tangent`.
   virtual void evaluate(const std::vector<double>& F, std::vector<double>& cauchy,
                         std::vector<double>* dCauchydF, int tangent) = 0;
+  // The tangent of the last trial state, after an evaluate() of that F without one: the
+  // solver evaluates the stress alone where the step may have converged (the evaluation
+  // that confirms convergence needs no tangent) and asks for the tangent only if it has
+  // not. F is the F of that evaluate(). Fills dCauchydF (16*numPoints()) with exactly what
+  // evaluate(F, ., &dCauchydF, tangent) would have given. This default evaluates F again;
+  // a material whose trial state holds what the tangent needs does less (DemMaterial).
+  virtual void trialTangent(const std::vector<double>& F, std::vector<double>& dCauchydF,
+                            int tangent);
   // The last evaluated trial state becomes the committed state (converged step).
   virtual void commit() = 0;
   // Forget trial states; the next evaluate() starts again from the committed state.

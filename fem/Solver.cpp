@@ -191,9 +191,7 @@ void Solver::assemble(const Stage& stage, double lam, const std::vector<double>&
                       std::vector<double>& R, std::vector<double>& rhs, bool withK,
                       double& fextNorm) {
   const auto t0 = std::chrono::steady_clock::now();
-  Impl& im = *impl_;
-  const int ne = mesh_.numElements();
-  const std::size_t np = static_cast<std::size_t>(4 * ne);
+  const std::size_t np = static_cast<std::size_t>(4 * mesh_.numElements());
   // 1. Deformation gradients at all Gauss points: F = I + sum_a u_a (x) dN_a/dX.
   for (std::size_t p = 0; p < np; ++p) {
     const int* c = &mesh_.conn[8 * (p / 4)];
@@ -208,6 +206,15 @@ void Solver::assemble(const Stage& stage, double lam, const std::vector<double>&
   const auto tm = std::chrono::steady_clock::now();
   material_.evaluate(F_, sigma_, withK ? &dsdF_ : nullptr, opt_.tangent);
   lastMaterialSeconds_ = since(tm);
+  assembleSystem(stage, lam, dup, R, rhs, withK, fextNorm);
+  lastAssemblySeconds_ = since(t0) - lastMaterialSeconds_;
+}
+
+void Solver::assembleSystem(const Stage& stage, double lam, const std::vector<double>& dup,
+                            std::vector<double>& R, std::vector<double>& rhs, bool withK,
+                            double& fextNorm) {
+  Impl& im = *impl_;
+  const int ne = mesh_.numElements();
   // 3. Element loop.
   std::fill(fint_.begin(), fint_.end(), 0.0);
   rhs.assign(static_cast<std::size_t>(im.numFree), 0.0);
@@ -310,7 +317,6 @@ void Solver::assemble(const Stage& stage, double lam, const std::vector<double>&
     if (f >= 0 && withK) rhs[static_cast<std::size_t>(f)] -= R[d];
   }
   fextNorm = std::sqrt(fextNorm);
-  lastAssemblySeconds_ = since(t0) - lastMaterialSeconds_;
 }
 
 Solver::Attempt Solver::attempt(const Stage& stage, const std::vector<double>& stageStart,
@@ -327,7 +333,10 @@ Solver::Attempt Solver::attempt(const Stage& stage, const std::vector<double>& s
   try {
     for (int it = 0; it <= opt_.maxIterations; ++it) {
       double fextNorm = 0.0;
-      assemble(stage, lam1, dup, R, rhs, true, fextNorm);
+      // Where the last increment already meets its criterion this iteration may be the one
+      // that confirms convergence: the stress alone first, the tangent only if it is not.
+      const bool mayConverge = it > 0 && lastIncrement <= opt_.incrementTol * length_;
+      assemble(stage, lam1, dup, R, rhs, !mayConverge, fextNorm);
       double rn = 0.0, fn = 0.0;
       for (std::size_t d = 0; d < R.size(); ++d) {
         if (im.freeIndex[d] >= 0) rn += R[d] * R[d];
@@ -356,6 +365,14 @@ Solver::Attempt Solver::attempt(const Stage& stage, const std::vector<double>& s
       if (it == opt_.maxIterations) {
         out.failure = "no convergence in " + std::to_string(opt_.maxIterations) + " iterations";
         break;
+      }
+      if (mayConverge) { // not converged after all: the tangent of this trial state
+        const auto tt = std::chrono::steady_clock::now();
+        material_.trialTangent(F_, dsdF_, opt_.tangent);
+        lastMaterialSeconds_ += since(tt);
+        const auto tk = std::chrono::steady_clock::now();
+        assembleSystem(stage, lam1, dup, R, rhs, true, fextNorm);
+        lastAssemblySeconds_ += since(tk);
       }
       IterationTiming timing;
       timing.material = lastMaterialSeconds_;

@@ -147,6 +147,11 @@ private:
   // right-hand side -(R_f + K_fp dup). Evaluates the material (F_, sigma_).
   void assemble(const Stage& stage, double lam, const std::vector<double>& dup,
                 std::vector<double>& R, std::vector<double>& rhs, bool withK, double& fextNorm);
+  // The element loop and the pressures of assemble(), on the material's last F_, sigma_
+  // (and dsdF_ when withK).
+  void assembleSystem(const Stage& stage, double lam, const std::vector<double>& dup,
+                      std::vector<double>& R, std::vector<double>& rhs, bool withK,
+                      double& fextNorm);
 
   const Mesh& mesh_;
   BatchedMaterial& material_;

@@ -24,8 +24,8 @@ rev=${1:-out/prep/rev400_s1.h5}
 log=out/perf/rev_iteration.log
 $b/apps/femxdem fem biaxial --mesh 2x4 --rev "$rev" --tangent frozen --strain 0.002 --steps 2 \
   --threads 1 --out out/perf/rev_iteration --overwrite | tee $log
-# "DEM work: R REV-steps in N evaluations (S s)"
-read -r steps evals secs < <(sed -n 's/^DEM work: \([0-9]*\) REV-steps in \([0-9]*\) evaluations (\([0-9.]*\) s).*/\1 \2 \3/p' $log)
+# "DEM work: R REV-steps in N evaluations (S s, T Gauss-point tangents included)"
+read -r steps evals secs < <(sed -n 's/^DEM work: \([0-9]*\) REV-steps in \([0-9]*\) evaluations (\([0-9.]*\) s,.*/\1 \2 \3/p' $log)
 particles=$($b/apps/femxdem rev info --rev "$rev" | awk '$1 == "particles" { print $2 }')
 { echo "# $machine; perf/solver_scaling.sh; 2x4 mesh, 32 REVs, frozen tangent, 1 thread"
   echo "rev,particles,revs,evaluations,rev_steps,seconds,s_per_rev_per_evaluation,rev_steps_per_rev_per_evaluation"

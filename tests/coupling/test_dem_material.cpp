@@ -117,6 +117,39 @@ TEST_CASE("auto tangent: the numerical one where it is positive definite") {
   }
 }
 
+TEST_CASE("the tangent asked for after a stress-only evaluation is the one evaluate gives") {
+  // fem::Solver evaluates the stress alone where a step may have converged and asks for the
+  // tangent of that trial state only if it has not: it must be the tangent evaluate() with
+  // a tangent would have returned, and the stress of the stress-only evaluation the same.
+  coupling::DemMaterialOptions o;
+  coupling::DemMaterial<Exec> m({rev60(), rev60()}, o);
+  const std::vector<double> F = {1.0001, 0, 0, 1 - 2e-4, 1, 1e-4, 0, 1 - 1e-4};
+  for (int tangent : {0, 1, 2, 3}) {
+    CAPTURE(m.tangentNames()[tangent]);
+    std::vector<double> sWith, CWith, sAlone, CAfter;
+    m.restore();
+    m.evaluate(F, sWith, &CWith, tangent);
+    m.restore();
+    m.evaluate(F, sAlone, nullptr, tangent);
+    m.trialTangent(F, CAfter, tangent);
+    REQUIRE(CAfter.size() == CWith.size());
+    for (std::size_t c = 0; c < sWith.size(); ++c)
+      CHECK(sameRun(sAlone[c], sWith[c]));
+    // On Cuda: the same path twice differs by round-off (sameRun); a tangent over h ~ 1e-5
+    // (numerical) or a CG on a contact set that such round-off does not change (frozen):
+    // 1e-3 of its norm, as in the auto tangent test.
+    double diff = 0, norm = 0;
+    for (std::size_t k = 0; k < CWith.size(); ++k)
+      diff += (CAfter[k] - CWith[k]) * (CAfter[k] - CWith[k]), norm += CWith[k] * CWith[k];
+    if (kBitwiseRepeatable)
+      CHECK(CAfter == CWith);
+    else
+      CHECK(std::sqrt(diff) <= 1e-3 * std::sqrt(norm));
+  }
+  std::vector<double> C;
+  CHECK_THROWS_AS(m.trialTangent({1, 0, 0, 1, 1, 0, 0, 1}, C, 2), std::logic_error);
+}
+
 TEST_CASE("minEigenSymmetricStrain: the smallest stiffness on symmetric strains") {
   // -T of plane-strain Hooke (lambda, mu) on (xx, (xy+yx)/sqrt2, yy): eigenvalues 2 mu
   // (twice: deviatoric) and 2 (lambda + mu) (volumetric), so the smallest is 2 mu.

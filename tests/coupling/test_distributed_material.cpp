@@ -92,6 +92,15 @@ TEST_CASE("the gathered stresses and tangents are the bits of one material of al
   CHECK(s.size() == 4 * kPoints);
   CHECK(dist.stats().evaluations == 3);
   CHECK(dist.exchange().lastBytesReceived == static_cast<std::int64_t>(8 * 4 * kPoints));
+  // The tangent of that trial state, asked for afterwards (fem::Solver, when the stress
+  // alone shows the step has not converged): 16 doubles a point, the bits of one material.
+  std::vector<double> Cd, sw, Cw;
+  dist.trialTangent(F, Cd, 2);
+  CHECK(dist.exchange().lastBytesReceived == static_cast<std::int64_t>(8 * 16 * kPoints));
+  whole.evaluate(F, sw, nullptr, 2);
+  whole.trialTangent(F, Cw, 2);
+  if (batch::DemAdvanceKernel<Exec, double>::kSerialTeam) CHECK(bitwiseEqual(Cd, Cw));
+  CHECK(dist.stats().tangentEvaluations == whole.stats().tangentEvaluations);
 }
 
 TEST_CASE("statistics are those of one material of all points") {

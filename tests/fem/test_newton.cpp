@@ -192,3 +192,93 @@ TEST_CASE("diverging steps are cut, and exhausted cuts give a clear error") {
     }
   }
 }
+
+namespace {
+// Counts what the solver asks of a material: evaluations with and without a tangent, and
+// tangents of the last trial state asked for afterwards.
+class CountingMaterial final : public BatchedMaterial {
+public:
+  explicit CountingMaterial(std::size_t n) : inner_(n, kC) {}
+  std::size_t numPoints() const override { return inner_.numPoints(); }
+  std::vector<std::string> tangentNames() const override { return inner_.tangentNames(); }
+  void evaluate(const std::vector<double>& F, std::vector<double>& s, std::vector<double>* C,
+                int t) override {
+    ++(C ? withTangent : stressOnly);
+    inner_.evaluate(F, s, C, t);
+  }
+  void trialTangent(const std::vector<double>& F, std::vector<double>& C, int t) override {
+    ++trialTangents;
+    std::vector<double> s;
+    inner_.evaluate(F, s, &C, t);
+  }
+  void commit() override {}
+  void restore() override {}
+  std::string name() const override { return "counting"; }
+  int withTangent = 0, stressOnly = 0, trialTangents = 0;
+
+private:
+  NeoHookean inner_;
+};
+
+struct BeamRun {
+  std::vector<std::vector<double>> residuals; // per step
+  std::vector<double> u;
+  int solves = 0;
+  CountingMaterial material{0};
+};
+
+// The beam of beamResiduals in `steps` steps with tangent `tangent` and the given tolerances.
+void runBeam(BeamRun& run, int tangent, int steps, double residualTol, double incrementTol) {
+  const Mesh m = structuredRectangle(8, 2, 4.0, 1.0);
+  run.material = CountingMaterial(static_cast<std::size_t>(m.numGaussPoints()));
+  SolverOptions opt;
+  opt.tangent = tangent;
+  opt.maxIterations = 200;
+  opt.residualTol = residualTol;
+  opt.incrementTol = incrementTol;
+  Solver s(m, run.material, opt);
+  Stage st;
+  st.name = "bend";
+  st.steps = steps;
+  for (int n : groupNodes(m, "left"))
+    for (int i = 0; i < 2; ++i)
+      st.dofs.push_back(2 * n + i), st.increments.push_back(0.0);
+  for (int n : groupNodes(m, "right")) {
+    st.dofs.push_back(2 * n), st.increments.push_back(-0.05);
+    st.dofs.push_back(2 * n + 1), st.increments.push_back(0.2);
+  }
+  s.runStage(st, [&](const StepReport& r) { run.residuals.push_back(r.residuals); });
+  run.u = s.displacement();
+  run.solves = static_cast<int>(s.timings().size());
+}
+} // namespace
+
+TEST_CASE("Newton asks for no tangent it does not use: the converging evaluation has none") {
+  SUBCASE("increments and residual converge together") {
+    BeamRun run;
+    runBeam(run, 0, 3, 1e-10, 1e-10);
+    // Every tangent computed feeds one linear solve; the last evaluation of each of the 3
+    // steps confirms convergence with the stress alone.
+    CHECK(run.material.withTangent + run.material.trialTangents == run.solves);
+    CHECK(run.material.stressOnly >= 3 + 1); // + the initial state the solver evaluates
+    CHECK(run.residuals.size() == 3);
+  }
+  SUBCASE("the increments converge first: the tangent of that trial state is asked for") {
+    // A loose increment criterion with a tight residual one and the linearly converging
+    // initial tangent: iterations whose increment is already small but whose residual is
+    // not need the tangent after the stress-only evaluation.
+    BeamRun loose;
+    runBeam(loose, 1, 1, 1e-10, 1e-2);
+    CHECK(loose.material.trialTangents > 0);
+    CHECK(loose.material.withTangent + loose.material.trialTangents == loose.solves);
+    // The same converged state as with the exact tangent (the tolerance: the residual
+    // criterion 1e-10 of the internal forces on a stiffness ~1e3, displacements ~0.2).
+    BeamRun exact;
+    runBeam(exact, 0, 1, 1e-10, 1e-10);
+    REQUIRE(loose.u.size() == exact.u.size());
+    double diff = 0;
+    for (std::size_t d = 0; d < exact.u.size(); ++d)
+      diff = std::max(diff, std::abs(loose.u[d] - exact.u[d]));
+    CHECK(diff < 1e-8);
+  }
+}
