@@ -183,8 +183,15 @@ std::string fingerprint(const batch::RevState& r) {
 constexpr const char* kStateFile = "state.h5";
 constexpr const char* kNewtonLog = "newton.csv";
 
+// Newton's own controls, which a resumed run may change (the way on from a step that failed
+// at the REVs' noise floor, or from an iteration limit): the steps from the checkpoint on
+// then differ from those of the uninterrupted run, by the user's choice.
+bool changeableOnResume(const std::string& key) {
+  return key == "--newton-tol" || key == "--max-iterations" || key == "--max-cuts";
+}
+
 // --resume DIR: the settings of the run in DIR replace the defaults; an option given again
-// on this command line must have the value the run had.
+// on this command line must have the value the run had, except changeableOnResume ones.
 std::string resumeSettings(BiaxialArgs& a, const CLI::App& cmd) {
   namespace fs = std::filesystem;
   const std::string dir = a.resume;
@@ -206,6 +213,7 @@ std::string resumeSettings(BiaxialArgs& a, const CLI::App& cmd) {
                                   "; it was written by another femxdem version");
     const std::string stored = f.readAttributeString("/options", name);
     const bool given = key[0] == '-' && cmd.get_option(key)->count() > 0;
+    if (given && changeableOnResume(key)) return; // the new value holds from here on
     if ((given || key[0] != '-') && settingText(field) != stored)
       mismatches +=
           std::string("\n  ") + key + " " + settingText(field) + " (the run has " + stored + ")";
@@ -633,8 +641,14 @@ int runBiaxialCommand(BiaxialArgs& a, const CLI::App& cmd) {
   } catch (const fem::SolverError& e) {
     const std::string last = checkpoints.latest();
     // Every rank ran the same Newton iterations: all of them stop here with this message.
+    std::string what = e.what();
+    if (demMaterial && what.find("that noisy here") != std::string::npos)
+      what += "\n  the REVs' stresses scatter from one evaluation to the next at this state "
+              "(docs/validation.md, \"Newton at the REVs' noise floor\"): go on with "
+              "--resume " +
+              a.out + " --newton-tol T, T above that level, or run again at a smaller --inertial";
     throw coupling::ReplicatedError(
-        std::string(e.what()) +
+        what +
         (last.empty() ? "" : "\n  the results up to the last converged step are in " + last));
   }
   if (gRoot) {
@@ -738,7 +752,9 @@ void addFemCommands(CLI::App& root) {
       ->delimiter(',');
   b->add_option("--newton-tol", args->newtonTol,
                 "relative residual of Newton (default 1e-9 analytic, 1e-3 with --rev: the "
-                "REV stresses carry ~1e-4 sigma0 of equilibrium noise)");
+                "REV stresses carry ~1e-4 sigma0 of equilibrium noise at small strain; near "
+                "the peak of 400-disc REVs the residual's floor is 2-5e-3, use 1e-2 there, "
+                "docs/validation.md); may change on --resume");
   addDemOptions(b, args->dem);
   b->callback([args, b]() {
     const auto comm = coupling::Communicator::world();

@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <iomanip>
 #include <set>
 #include <sstream>
 
@@ -43,6 +44,29 @@ std::string linearSolverName(LinearSolver s) {
 namespace {
 double since(std::chrono::steady_clock::time_point t) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
+}
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v.empty() ? 0.0 : v[v.size() / 2];
+}
+
+// A noise floor of the material: the step was cut and cut again, every cut attempt used
+// all its iterations, and the residual of the second half of each attempt stayed at the
+// same level (within a factor 3) however small the step became. A step too large shows the
+// opposite: residuals that fall once the step is small enough. Returns that level (the
+// smallest median), or 0 where the attempts do not look like it.
+double residualFloor(const std::vector<StepReport::FailedAttempt>& failed, int maxIterations) {
+  if (failed.size() < 3) return 0.0;
+  double lo = 1e300, hi = 0.0;
+  for (std::size_t k = failed.size() - 3; k < failed.size(); ++k) {
+    const auto& r = failed[k].residuals;
+    if (static_cast<int>(r.size()) <= maxIterations) return 0.0; // ended otherwise
+    const double m =
+        median(std::vector<double>(r.begin() + static_cast<std::ptrdiff_t>(r.size() / 2), r.end()));
+    lo = std::min(lo, m), hi = std::max(hi, m);
+  }
+  return hi <= 3.0 * lo ? lo : 0.0;
 }
 } // namespace
 
@@ -457,8 +481,15 @@ void Solver::runStage(const Stage& stage, const std::function<void(const StepRep
       if (++cuts > opt_.maxCuts) {
         std::ostringstream msg;
         msg << "stage '" << stage.name << "': Newton failed from load factor " << lam << " to "
-            << target << " after " << opt_.maxCuts << " step cuts (last: " << lastFailure
-            << "); use more steps, a smaller load, or allow more cuts";
+            << target << " after " << opt_.maxCuts << " step cuts (last: " << lastFailure << ")";
+        if (const double floor = residualFloor(failed, opt_.maxIterations); floor > 0)
+          msg << "; the relative residual stayed at ~" << std::setprecision(2) << floor
+              << " in every cut attempt however small the step, above the tolerance "
+              << opt_.residualTol
+              << ": the material's response is that noisy here, a smaller step cannot help; "
+                 "allow a residual above that level, or make the material smoother";
+        else
+          msg << "; use more steps, a smaller load, or allow more cuts";
         throw SolverError(msg.str());
       }
       dlam = 0.5 * (target - lam); // of the increment tried (clipped at the stage end)

@@ -7,6 +7,7 @@
 # There (device tool, carry [".carry"]): bash perf/gpu/mesh_study.sh
 # Knobs: MESHES ("fd64 fd106 fd128"), STRAIN (0.012), STEPS (24), INERTIAL (1e-4: the
 # paper's quasi-static bound), TANGENT (auto), LIMIT (seconds per mesh, 170).
+# EXTRA: more fem biaxial options (e.g. "--newton-tol 1e-2").
 # Writes $OUT/<mesh>/curve.csv, newton.csv and the run log $OUT/<mesh>.log.
 set -u
 export LD_LIBRARY_PATH=$PWD/.carry/lib:${LD_LIBRARY_PATH:-} OMP_PROC_BIND=false OMP_WAIT_POLICY=passive
@@ -25,7 +26,7 @@ for m in ${MESHES:-fd64 fd106 fd128}; do
   SECONDS=0
   timeout "${LIMIT:-170}" "$bin" fem biaxial "${geo[@]}" --rev .carry/rev400_s1.h5 \
     --tangent "${TANGENT:-auto}" --strain "${STRAIN:-0.012}" --steps "${STEPS:-24}" \
-    --inertial "${INERTIAL:-1e-4}" --out "$run" > "$OUT/$m.log" 2>&1
+    --inertial "${INERTIAL:-1e-4}" ${EXTRA:-} --out "$run" > "$OUT/$m.log" 2>&1
   rc=$?
   echo "$m: exit $rc after $SECONDS s; $(grep -c '^\[axial' "$OUT/$m.log") axial steps"
   tail -3 "$OUT/$m.log"

@@ -80,6 +80,11 @@ out=$("$exe" fem biaxial --resume k3 --strain 0.01 2>&1) && fail "resume with an
 grep -q -- "--strain 0.01 (the run has 0.0035" <<<"$out" || fail "message: $out"
 out=$("$exe" "${run[@]}" --out k3 2>&1) && fail "a new run over an unfinished one accepted"
 grep -q -- "checkpoint of an unfinished run.*--resume k3" <<<"$out" || fail "message: $out"
+# Newton's own controls may change on resume (the way on from a step stuck at the REVs'
+# noise floor): the run goes on from its checkpoint with them, to the end.
+cp -r k3 k4
+"$exe" fem biaxial --resume k4 --newton-tol 5e-3 --max-iterations 8 --threads 2 > k4.log 2>&1 || fail "resume with a new --newton-tol: $(cat k4.log)"
+[ -f k4/curve.csv ] || fail "k4: no curve after the resume with a new --newton-tol"
 "$exe" rev prepare --particles 30 --seed 2 --out rev.h5 --threads 1 > prep2.log 2>&1 || fail "prepare 2"
 out=$("$exe" fem biaxial --resume k3 2>&1) && fail "resume with a changed REV file accepted"
 grep -q "REV file rev.h5 no longer holds the REV the run started with" <<<"$out" || fail "message: $out"

@@ -282,3 +282,69 @@ TEST_CASE("Newton asks for no tangent it does not use: the converging evaluation
     CHECK(diff < 1e-8);
   }
 }
+
+namespace {
+// A material whose stress carries noise of a fixed amplitude that changes at every
+// evaluation (like REVs re-run from their committed state), from its first committed step
+// on (the isotropic stage of runBiaxial converges): no Newton iteration gets the residual
+// below it, however small the step.
+class NoisyMaterial final : public BatchedMaterial {
+public:
+  NoisyMaterial(std::size_t n, double amplitude) : inner_(n, kC), amplitude_(amplitude) {}
+  std::size_t numPoints() const override { return inner_.numPoints(); }
+  void evaluate(const std::vector<double>& F, std::vector<double>& s, std::vector<double>* C,
+                int t) override {
+    inner_.evaluate(F, s, C, t);
+    if (commits_ == 0) return;
+    for (double& x : s) { // a fixed pseudo-random sequence in [-1, 1]
+      state_ = state_ * 6364136223846793005ULL + 1442695040888963407ULL;
+      x += amplitude_ * kC.E * (static_cast<double>(state_ >> 11) * 0x1.0p-53 * 2.0 - 1.0);
+    }
+  }
+  void commit() override { ++commits_; }
+  void restore() override {}
+  std::string name() const override { return "noisy"; }
+
+private:
+  NeoHookean inner_;
+  double amplitude_;
+  int commits_ = 0;
+  std::uint64_t state_ = 1;
+};
+} // namespace
+
+TEST_CASE("a residual held up by the material's noise is named as such, not as a large step") {
+  const Mesh m = structuredRectangle(2, 4, 1.0, 2.0);
+  BiaxialOptions o;
+  o.sigma0 = 10.0;
+  o.strain = 0.01;
+  o.steps = 1;
+  o.isotropicSteps = 1;
+  o.solver.maxCuts = 4;
+  o.solver.maxIterations = 10;
+  o.solver.residualTol = 1e-4;
+  o.solver.incrementTol = 1e-2; // the increments of noisy stresses are small: only R decides
+  {
+    // Stress noise 1e-4 E against stresses ~1e-2 E: a relative residual of order 1e-2, two
+    // decades above the tolerance, in every attempt whatever its size.
+    NoisyMaterial noisy(static_cast<std::size_t>(m.numGaussPoints()), 1e-4);
+    const std::string msg = messageOf<SolverError>([&] { runBiaxial(m, noisy, o); });
+    MESSAGE(msg);
+    CHECK(has(msg, "however small the step"));
+    CHECK(has(msg, "a smaller step cannot help"));
+  }
+  {
+    // Without noise the same settings converge (the check above is about the noise).
+    NoisyMaterial quiet(static_cast<std::size_t>(m.numGaussPoints()), 0.0);
+    const auto pts = runBiaxial(m, quiet, o);
+    CHECK(pts.back().eps1 == doctest::Approx(0.01).epsilon(1e-12));
+  }
+  {
+    // A step too large (FragileMaterial): the old advice, not the noise.
+    FragileMaterial frag(static_cast<std::size_t>(m.numGaussPoints()), 0.003);
+    o.solver.maxCuts = 1;
+    const std::string msg = messageOf<SolverError>([&] { runBiaxial(m, frag, o); });
+    CHECK(has(msg, "use more steps"));
+    CHECK(!has(msg, "however small the step"));
+  }
+}

@@ -1,0 +1,46 @@
+#!/usr/bin/env bash
+# The mesh study on the device machine while it runs detached (issue 6): started by
+#   for m in fd64 fd106 fd128; do (MESHES=$m OUT=/tmp/ms_out setsid nohup bash perf/gpu/mesh_study.sh > /tmp/ms_$m.drv 2>&1 &); done
+# it goes on between device-tool calls while the machine stays warm. This prints where each
+# mesh stands and packs what it has so far into $OUT/<mesh>.tgz (run log, curve.csv,
+# newton.csv, results.h5/.xdmf: of the finished run, or else of its last checkpoint).
+# Knobs: MESHES ("fd64 fd106 fd128"), WAIT (seconds to watch before packing, 0),
+# EVERY (seconds between progress prints and packs, 60), PACK (1).
+set -u
+OUT=${OUT:-/tmp/out}
+mkdir -p "$OUT"
+meshes=${MESHES:-fd64 fd106 fd128}
+end=$((SECONDS + ${WAIT:-0}))
+pack() {
+  [ "${PACK:-1}" = 1 ] || return 0
+  for m in $meshes; do
+    run=/tmp/mesh_study_$m
+    [ -d "$run" ] || continue
+    src=$run
+    if [ ! -f "$run/curve.csv" ]; then
+      last=$(ls -d "$run"/checkpoint/step_* 2>/dev/null | grep -v '\.part$' | sort | tail -1)
+      [ -n "$last" ] && src=$last
+    fi
+    files=()
+    for f in curve.csv newton.csv results.h5 results.xdmf; do [ -f "$src/$f" ] && files+=("$src/$f"); done
+    tar czf "$OUT/$m.tgz" --transform 's,.*/,,' "${files[@]}" /tmp/ms_out/$m.log 2>/dev/null
+    echo "$m: packed $(basename "$src") ($(du -h "$OUT/$m.tgz" | cut -f1))"
+  done
+}
+while :; do
+  date +%T
+  for m in $meshes; do
+    log=/tmp/ms_out/$m.log
+    if [ -f "$log" ]; then
+      echo "$m: $(grep -c '^\[axial' "$log") axial steps; $(grep '^\[' "$log" | tail -1 | cut -c1-150)"
+    else
+      echo "$m: no log yet"
+    fi
+  done
+  nvidia-smi --query-gpu=utilization.gpu,memory.used --format=csv,noheader
+  pack # $OUT holds the latest, should the call be cut short
+  running=$(pgrep -fc 'femxdem fem biaxial' || true)
+  [ "$running" = 0 ] && { echo "no run in progress"; break; }
+  [ $SECONDS -ge $end ] && break
+  sleep $(( ${EVERY:-60} < end - SECONDS ? ${EVERY:-60} : end - SECONDS ))
+done
