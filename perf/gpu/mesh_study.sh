@@ -7,7 +7,8 @@
 # There (device tool, carry [".carry"]): bash perf/gpu/mesh_study.sh
 # Knobs: MESHES ("fd64 fd106 fd128"), STRAIN (0.012), STEPS (24), INERTIAL (1e-4: the
 # paper's quasi-static bound), TANGENT (auto), LIMIT (seconds per mesh, 170).
-# EXTRA: more fem biaxial options (e.g. "--newton-tol 1e-2").
+# EXTRA: more fem biaxial options; "--newton-tol 1e-2" got FD64 and FD128 past the peak
+# (docs/validation.md, "Mesh study"), the default 1e-3 stops at the REVs' noise floor before it.
 # Writes $OUT/<mesh>/curve.csv, newton.csv and the run log $OUT/<mesh>.log.
 set -u
 export LD_LIBRARY_PATH=$PWD/.carry/lib:${LD_LIBRARY_PATH:-} OMP_PROC_BIND=false OMP_WAIT_POLICY=passive
