@@ -21,10 +21,13 @@ done
 log() { printf '[bootstrap] %s\n' "$*"; }
 
 # ---- Debian packages -------------------------------------------------------------
+# libopenblas0-pthread: Debian's alternatives then serve libblas.so.3 from OpenBLAS, not the
+# reference BLAS: UMFPACK factorises the 120,399 equations of the 100x200 mesh 2.6x faster
+# (docs/performance.md, "Macro solve against REV time").
 pkgs=(build-essential cmake ninja-build pkg-config libeigen3-dev libxsimd-dev
       libhdf5-dev doctest-dev libcli11-dev libtomlplusplus-dev libfmt-dev
       python3-matplotlib python3-h5py python3-numpy xz-utils
-      libopenmpi-dev openmpi-bin libsuitesparse-dev)
+      libopenmpi-dev openmpi-bin libsuitesparse-dev libopenblas0-pthread)
 missing=()
 for p in "${pkgs[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q 'install ok installed' || missing+=("$p")

@@ -11,7 +11,7 @@
 # About 4 minutes on the 2-core development machine.
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
-export OMP_PROC_BIND=false OMP_WAIT_POLICY=passive OMP_NUM_THREADS=1
+export OMP_PROC_BIND=false OMP_WAIT_POLICY=passive OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1
 b=build/release
 [ -x $b/perf/solver_scaling ] || bash scripts/build.sh release
 machine="$(lscpu | sed -n 's/^Model name: *//p' | head -1), $(nproc --all) cores, $(date -u +%Y-%m-%d)"
