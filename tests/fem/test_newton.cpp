@@ -160,15 +160,21 @@ private:
   double limit_;
   std::vector<double> committed_, trial_;
 };
+
+// The biaxial test on 2x4 elements in one isotropic and one axial step to `strain`.
+BiaxialOptions oneStepBiaxial(double strain) {
+  BiaxialOptions o;
+  o.sigma0 = 10.0;
+  o.strain = strain;
+  o.steps = 1;
+  o.isotropicSteps = 1;
+  return o;
+}
 } // namespace
 
 TEST_CASE("diverging steps are cut, and exhausted cuts give a clear error") {
   const Mesh m = structuredRectangle(2, 4, 1.0, 2.0);
-  BiaxialOptions o;
-  o.sigma0 = 10.0;
-  o.strain = 0.1;
-  o.steps = 1;
-  o.isotropicSteps = 1;
+  BiaxialOptions o = oneStepBiaxial(0.1);
   SUBCASE("cuts succeed") {
     FragileMaterial mat(static_cast<std::size_t>(m.numGaussPoints()), 0.03);
     const auto pts = runBiaxial(m, mat, o);
@@ -315,11 +321,7 @@ private:
 
 TEST_CASE("a residual held up by the material's noise is named as such, not as a large step") {
   const Mesh m = structuredRectangle(2, 4, 1.0, 2.0);
-  BiaxialOptions o;
-  o.sigma0 = 10.0;
-  o.strain = 0.01;
-  o.steps = 1;
-  o.isotropicSteps = 1;
+  BiaxialOptions o = oneStepBiaxial(0.01);
   o.solver.maxCuts = 4;
   o.solver.maxIterations = 10;
   o.solver.residualTol = 1e-4;
