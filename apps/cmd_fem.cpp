@@ -642,9 +642,9 @@ int runBiaxialCommand(BiaxialArgs& a, const CLI::App& cmd) {
     const std::string last = checkpoints.latest();
     // Every rank ran the same Newton iterations: all of them stop here with this message.
     std::string what = e.what();
-    if (demMaterial && what.find("that noisy here") != std::string::npos)
+    if (demMaterial && e.residualFloor() > 0)
       what += "\n  the REVs' stresses scatter from one evaluation to the next at this state "
-              "(docs/validation.md, \"Newton at the REVs' noise floor\"): go on with "
+              "(docs/validation.md, \"Mesh study FD64 / FD106 / FD128\"): go on with "
               "--resume " +
               a.out + " --newton-tol T, T above that level, or run again at a smaller --inertial";
     throw coupling::ReplicatedError(
@@ -674,8 +674,8 @@ int runBiaxialCommand(BiaxialArgs& a, const CLI::App& cmd) {
       // What the ranks exchange per evaluation (on one rank: what they would).
       const auto& x = demMaterial->exchange();
       say("exchange: %lld collective calls (evaluations, tangents), the last one gathered %lld "
-          "bytes on every rank (rank 0 "
-          "sent %lld); rank 0 spent %.2f s in its REVs and %.3f s in the exchange\n",
+          "bytes on every rank (rank 0 sent %lld); rank 0 spent %.2f s in its REVs and %.3f s "
+          "in the exchange\n",
           static_cast<long long>(x.evaluations), static_cast<long long>(x.lastBytesReceived),
           static_cast<long long>(x.lastBytesSent), x.localSeconds, x.exchangeSeconds);
     }
@@ -753,8 +753,8 @@ void addFemCommands(CLI::App& root) {
   b->add_option("--newton-tol", args->newtonTol,
                 "relative residual of Newton (default 1e-9 analytic, 1e-3 with --rev: the "
                 "REV stresses carry ~1e-4 sigma0 of equilibrium noise at small strain; near "
-                "the peak of 400-disc REVs the residual's floor is 2-5e-3, use 1e-2 there, "
-                "docs/validation.md); may change on --resume");
+                "the peak of 400-disc REVs the residual's floor is 3.5-4.5e-3 on FD64, use "
+                "1e-2 there, docs/validation.md); may change on --resume");
   addDemOptions(b, args->dem);
   b->callback([args, b]() {
     const auto comm = coupling::Communicator::world();

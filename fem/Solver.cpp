@@ -482,7 +482,8 @@ void Solver::runStage(const Stage& stage, const std::function<void(const StepRep
         std::ostringstream msg;
         msg << "stage '" << stage.name << "': Newton failed from load factor " << lam << " to "
             << target << " after " << opt_.maxCuts << " step cuts (last: " << lastFailure << ")";
-        if (const double floor = residualFloor(failed, opt_.maxIterations); floor > 0)
+        const double floor = residualFloor(failed, opt_.maxIterations);
+        if (floor > 0)
           msg << "; the relative residual stayed at ~" << std::setprecision(2) << floor
               << " in every cut attempt however small the step, above the tolerance "
               << opt_.residualTol
@@ -490,7 +491,7 @@ void Solver::runStage(const Stage& stage, const std::function<void(const StepRep
                  "allow a residual above that level, or make the material smoother";
         else
           msg << "; use more steps, a smaller load, or allow more cuts";
-        throw SolverError(msg.str());
+        throw SolverError(msg.str(), floor);
       }
       dlam = 0.5 * (target - lam); // of the increment tried (clipped at the stage end)
       continue;

@@ -18,6 +18,14 @@ namespace femxdem::fem {
 class SolverError : public std::runtime_error {
 public:
   using std::runtime_error::runtime_error;
+  SolverError(const std::string& what, double residualFloor)
+      : std::runtime_error(what), residualFloor_(residualFloor) {}
+  // > 0: the step failed because the relative residual stayed at this level in every cut
+  // attempt however small the step (the material's noise floor), not because of its size.
+  double residualFloor() const { return residualFloor_; }
+
+private:
+  double residualFloor_ = 0.0;
 };
 
 // The sparse direct solver of the Newton systems (the tangent is not symmetric in general:
