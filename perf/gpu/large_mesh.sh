@@ -2,7 +2,7 @@
 # The large-mesh run of issue 8, for the device machine (one H100): the paper's biaxial test
 # on 100x200 Q8 elements, 80,000 Gauss points, each with a REV of 400 discs (all from one
 # REV file), frozen tangent, on the Cuda build (one rank, no MPI on that machine).
-# NOT RUN YET: docs/parallel.md holds TODO marks for its numbers.
+# Runs so far and their numbers: docs/parallel.md, "The large mesh".
 #
 # Here (build machine):
 #   bash scripts/build.sh cuda && bash perf/gpu/stage_carry.sh
@@ -11,7 +11,8 @@
 #   bash perf/gpu/large_mesh.sh
 # Knobs: MESH (100x200), STEPS (1 axial step), ISO_STEPS (4, the isotropic stage's steps), STRAIN (5e-4 in all), INERTIAL (1e-4, the
 # paper's quasi-static bound, as the demo), TANGENT (frozen), LIMIT (540 s: the command
-# limit is 600 s; whatever converged by then is reported). Why these defaults: on the CPU
+# limit is 600 s; whatever converged by then is reported). EXTRA: more fem biaxial options
+# ("--linear-solver umfpack": SuiteSparse on OpenBLAS, docs/performance.md). Why these defaults: on the CPU
 # a 400-disc REV took 2.1e4 DEM steps per evaluation at I = 1e-5 and 1e-3 strain steps
 # (perf/data/rev_iteration.csv); 80,000 of them at the H100's 4.8e9 particle-steps/s would
 # be ~140 s per Newton iteration, ~7 min per step. I = 1e-4 and half the strain step cut
@@ -42,7 +43,7 @@ log=$OUT/large_mesh.log
 SECONDS=0
 timeout "$limit" "$bin" fem biaxial --mesh "$mesh" --rev "$rev" --tangent "$tangent" \
   --strain "$strain" --steps "$steps" --iso-steps "$iso" --inertial "$inertial" --out "$run" \
-  --overwrite 2>&1 |
+  --overwrite ${EXTRA:-} 2>&1 |
   tee "$log"
 rc=${PIPESTATUS[0]}
 wall=$SECONDS

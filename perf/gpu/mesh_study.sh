@@ -9,6 +9,8 @@
 # paper's quasi-static bound), TANGENT (auto), LIMIT (seconds per mesh, 170).
 # EXTRA: more fem biaxial options; "--newton-tol 1e-2" got FD64 and FD128 past the peak
 # (docs/validation.md, "Mesh study"), the default 1e-3 stops at the REVs' noise floor before it.
+# RETRY_TOL: where Newton stops at the REVs' noise floor ("however small the step"), resume
+# once with --newton-tol RETRY_TOL for the time left (unset: no retry); the log says where.
 # Writes $OUT/<mesh>/curve.csv, newton.csv and the run log $OUT/<mesh>.log.
 set -u
 export LD_LIBRARY_PATH=$PWD/.carry/lib:${LD_LIBRARY_PATH:-} OMP_PROC_BIND=false OMP_WAIT_POLICY=passive
@@ -29,6 +31,14 @@ for m in ${MESHES:-fd64 fd106 fd128}; do
     --tangent "${TANGENT:-auto}" --strain "${STRAIN:-0.012}" --steps "${STEPS:-24}" \
     --inertial "${INERTIAL:-1e-4}" ${EXTRA:-} --out "$run" > "$OUT/$m.log" 2>&1
   rc=$?
+  left=$(( ${LIMIT:-170} - SECONDS ))
+  if [ "$rc" != 0 ] && [ -n "${RETRY_TOL:-}" ] && [ "$left" -gt 30 ] &&
+     grep -q "however small the step" "$OUT/$m.log"; then
+    echo "=== $m: noise floor above the tolerance; resuming with --newton-tol $RETRY_TOL" \
+         "for ${left} s ===" | tee -a "$OUT/$m.log"
+    timeout "$left" "$bin" fem biaxial --resume "$run" --newton-tol "$RETRY_TOL" >> "$OUT/$m.log" 2>&1
+    rc=$?
+  fi
   echo "$m: exit $rc after $SECONDS s; $(grep -c '^\[axial' "$OUT/$m.log") axial steps"
   tail -3 "$OUT/$m.log"
   mkdir -p "$OUT/$m"
