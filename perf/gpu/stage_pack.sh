@@ -3,7 +3,8 @@
 # git; carry [".gpu"]), unpacked there into .carry/: the Cuda build (bin/femxdem), the
 # Cuda+MPI build (bin/femxdem-mpi), their non-system libraries (lib/), Debian 12's OpenMPI
 # 4.1 runtime as installed here (root/, its files at their absolute paths) and the REVs of
-# the studies (rev400_s1.h5, rev.h5: the demo's 100-disc REV). About 18 MB packed, 90 MB
+# the studies (rev400_s1.h5, rev.h5: the demo's 100-disc REV), the Cuda DEM and coupling
+# test programs and the sheared bench state. About 18 MB packed, 90 MB
 # unpacked: the carry limit is 64 MiB.
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/../.."
@@ -27,7 +28,10 @@ ldd /usr/bin/orterun build/cuda-mpi/apps/femxdem /usr/lib/x86_64-linux-gnu/openm
   done
 cp build/cuda/apps/femxdem "$src/bin/femxdem"
 cp build/cuda-mpi/apps/femxdem "$src/bin/femxdem-mpi"
+cp build/cuda/tests/coupling/femxdem_coupling_tests build/cuda/tests/dem/femxdem_dem_tests "$src/bin/"
 cp .carry/rev400_s1.h5 "$src/"
+# The sheared bench state of perf/gpu/session_scan.sh (docs/performance.md says how it is made).
+[ -f .carry/sheared400.h5 ] && cp .carry/sheared400.h5 "$src/"
 [ -f out/demo/rev.h5 ] || build/release/apps/femxdem rev prepare --particles 100 --seed 1 --out out/demo/rev.h5
 cp out/demo/rev.h5 "$src/rev.h5"
 tar cJf .gpu/pack.tar.xz -C "$src" .
