@@ -93,7 +93,7 @@ def main():
             sys.exit(f"--elements {a.elements}: two indices in [0, {len(topo) - 1}] are needed")
     else:
         chosen = [int(epsD.argmax()), int(epsD.argmin())]
-    series = {e: ([], [], [], []) for e in chosen}
+    series = {e: ([], [], [], [], []) for e in chosen}
     with h5py.File(f"{a.run}/results.h5") as f:
         for k in steps:
             g = f[k]
@@ -102,6 +102,7 @@ def main():
             e1 = 100 * float(g.attrs["eps1"])
             sI, sII = g["cell/sigma_I"][()], g["cell/sigma_II"][()]
             d = g["cell/sigma_I_direction"][()]
+            eD = g["cell/eps_D"][()]
             for e in chosen:
                 # in [0, 180): 90 is vertical, the loading axis of the test
                 angle = (math.degrees(math.atan2(d[e][1], d[e][0])) + 90.0) % 180.0
@@ -109,9 +110,10 @@ def main():
                 series[e][1].append(-sII[e])
                 series[e][2].append(-sI[e])
                 series[e][3].append(angle)
+                series[e][4].append(eD[e])
     fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(9, 3.8))
     for e, style in zip(chosen, ("-", "--")):
-        x, s1, s2, th = series[e]
+        x, s1, s2, th, _ = series[e]
         tag = f"element {e} (eps_D {epsD[e]:.4f})"
         ax1.plot(x, s1, "o" + style, ms=3, label=rf"$\sigma_1$, {tag}")
         ax1.plot(x, s2, "s" + style, ms=3, label=rf"$\sigma_2$, {tag}")
@@ -126,6 +128,17 @@ def main():
     ax2.legend(fontsize=7)
     fig.tight_layout()
     fig.savefig(f"{a.run}/fig10_principal.png", dpi=130)
+    # The two elements at the peak of the curve and at the last step, as numbers (in the band
+    # eps_D keeps growing after the peak; outside it, it falls back: unloading).
+    x0 = series[chosen[0]][0]
+    top = max(axial, key=lambda r: float(r["q_over_sigma0"]))
+    peak = min(range(len(x0)), key=lambda i: abs(x0[i] - 100 * float(top["eps1"])))
+    for e in chosen:
+        x, s1, _, th, eD = series[e]
+        print(f"element {e}: eps1 {x[peak]:.3f} % (peak of q) -> {x[-1]:.3f} %: eps_D "
+              f"{eD[peak]:.4f} -> {eD[-1]:.4f}, sigma_1 {s1[peak]:.3f} -> {s1[-1]:.3f}, "
+              f"direction {th[peak]:.2f} -> {th[-1]:.2f} deg (range after the peak "
+              f"{min(th[peak:]):.2f} .. {max(th[peak:]):.2f})")
     print(f"wrote {a.run}/fig7_curve.png, {a.run}/fig8_mesh_epsD.png and "
           f"{a.run}/fig10_principal.png (elements {chosen[0]}, {chosen[1]})")
 

@@ -1,10 +1,11 @@
 #!/usr/bin/env bash
 # The mesh study of issue 6 on the device machine: the coupled biaxial test on the paper's
 # FD64 (--mesh 8x8), FD106 (meshes/biaxial_fd106.msh) and FD128 (--mesh 8x16) meshes, every
-# Gauss point with the 400-disc REV rev400_s1 (4 Gauss points per Q8 element: 256, 424 and
+# Gauss point with the 400-disc REV rev400_s1 (4 Gauss points per Q8 element: 256, 416 and
 # 512 REVs), on the Cuda build, one after the other, each under its own time limit.
-# Here: bash scripts/build.sh cuda && bash perf/gpu/stage_carry.sh && cp build/cuda/apps/femxdem .carry/bin/
-# There (device tool, carry [".carry"]): bash perf/gpu/mesh_study.sh
+# Here: bash scripts/build.sh cuda && bash scripts/build.sh cuda-mpi && bash perf/gpu/stage_pack.sh
+# There (device tool, carry [".gpu"]): mkdir -p .carry && tar xJf .gpu/pack.tar.xz -C .carry &&
+#   bash perf/gpu/mesh_study.sh   (or detached, watched by perf/gpu/mesh_study_status.sh)
 # Knobs: MESHES ("fd64 fd106 fd128"), STRAIN (0.012), STEPS (24), INERTIAL (1e-4: the
 # paper's quasi-static bound), TANGENT (auto), LIMIT (seconds per mesh, 170).
 # EXTRA: more fem biaxial options; "--newton-tol 1e-2" got FD64 and FD128 past the peak
