@@ -8,10 +8,16 @@
 #   bash perf/gpu/mesh_study.sh   (or detached, watched by perf/gpu/mesh_study_status.sh)
 # Knobs: MESHES ("fd64 fd106 fd128"), STRAIN (0.012), STEPS (24), INERTIAL (1e-4: the
 # paper's quasi-static bound), TANGENT (auto), LIMIT (seconds per mesh, 170).
+# REV (.carry/rev400_s1.h5), BIN (.carry/bin/femxdem).
 # EXTRA: more fem biaxial options; "--newton-tol 1e-2" got FD64 and FD128 past the peak
 # (docs/validation.md, "Mesh study"), the default 1e-3 stops at the REVs' noise floor before it.
 # RETRY_TOL: where Newton stops at the REVs' noise floor ("however small the step"), resume
 # once with --newton-tol RETRY_TOL for the time left (unset: no retry); the log says where.
+# RESUME: a folder (carried) with <mesh>_checkpoint.tgz of an earlier session, packed by
+# perf/gpu/mesh_study_status.sh: that mesh goes on from it (fem biaxial --resume, the run's
+# own settings; RESUME_EXTRA: Newton's controls that may change, e.g. "--newton-tol 1e-2").
+# The Cuda runs are not bitwise repeatable, so a study longer than one session can only
+# be continued this way, not redone.
 # Writes $OUT/<mesh>/curve.csv, newton.csv and the run log $OUT/<mesh>.log.
 set -u
 export LD_LIBRARY_PATH=$PWD/.carry/lib:${LD_LIBRARY_PATH:-} OMP_PROC_BIND=false OMP_WAIT_POLICY=passive
@@ -28,9 +34,17 @@ for m in ${MESHES:-fd64 fd106 fd128}; do
   run=/tmp/mesh_study_$m
   rm -rf "$run"
   SECONDS=0
-  timeout "${LIMIT:-170}" "$bin" fem biaxial "${geo[@]}" --rev .carry/rev400_s1.h5 \
-    --tangent "${TANGENT:-auto}" --strain "${STRAIN:-0.012}" --steps "${STEPS:-24}" \
-    --inertial "${INERTIAL:-1e-4}" ${EXTRA:-} --out "$run" > "$OUT/$m.log" 2>&1
+  if [ -n "${RESUME:-}" ] && [ -f "$RESUME/${m}_checkpoint.tgz" ]; then
+    # An earlier session's last checkpoint (mesh_study_status.sh packs it): go on from there
+    # with the run's own settings; only Newton's controls may change (RESUME_EXTRA).
+    mkdir -p "$run/checkpoint" && tar xzf "$RESUME/${m}_checkpoint.tgz" -C "$run/checkpoint"
+    echo "=== $m: resuming from $(ls "$run/checkpoint") of an earlier session ===" > "$OUT/$m.log"
+    timeout "${LIMIT:-170}" "$bin" fem biaxial --resume "$run" ${RESUME_EXTRA:-} >> "$OUT/$m.log" 2>&1
+  else
+    timeout "${LIMIT:-170}" "$bin" fem biaxial "${geo[@]}" --rev "${REV:-.carry/rev400_s1.h5}" \
+      --tangent "${TANGENT:-auto}" --strain "${STRAIN:-0.012}" --steps "${STEPS:-24}" \
+      --inertial "${INERTIAL:-1e-4}" ${EXTRA:-} --out "$run" > "$OUT/$m.log" 2>&1
+  fi
   rc=$?
   left=$(( ${LIMIT:-170} - SECONDS ))
   if [ "$rc" != 0 ] && [ -n "${RETRY_TOL:-}" ] && [ "$left" -gt 30 ] &&

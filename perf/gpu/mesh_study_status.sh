@@ -5,7 +5,8 @@
 # mesh stands and packs what it has so far into $OUT/<mesh>.tgz (run log, curve.csv,
 # newton.csv, results.h5/.xdmf: of the finished run, or else of its last checkpoint).
 # Knobs: MESHES ("fd64 fd106 fd128"), WAIT (seconds to watch before packing, 0),
-# EVERY (seconds between progress prints and packs, 60), PACK (1).
+# EVERY (seconds between progress prints and packs, 60), PACK (1), CHECKPOINT (1: also
+# $OUT/<mesh>_checkpoint.tgz, the last checkpoint of an unfinished run).
 set -u
 OUT=${OUT:-/tmp/out}
 mkdir -p "$OUT"
@@ -25,6 +26,12 @@ pack() {
     for f in curve.csv newton.csv results.h5 results.xdmf; do [ -f "$src/$f" ] && files+=("$src/$f"); done
     tar czf "$OUT/$m.tgz" --transform 's,.*/,,' "${files[@]}" /tmp/ms_out/$m.log 2>/dev/null
     echo "$m: packed $(basename "$src") ($(du -h "$OUT/$m.tgz" | cut -f1))"
+    # The unfinished run's last checkpoint, for a later session to resume (mesh_study.sh
+    # RESUME); a few MB gzipped (the HDF5 files hold padded, mostly empty slot arrays).
+    if [ "$src" != "$run" ] && [ "${CHECKPOINT:-1}" = 1 ]; then
+      tar czf "$OUT/${m}_checkpoint.tgz" -C "$run/checkpoint" "$(basename "$src")"
+      echo "$m: checkpoint $(basename "$src") ($(du -h "$OUT/${m}_checkpoint.tgz" | cut -f1))"
+    fi
   done
 }
 while :; do
