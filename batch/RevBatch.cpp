@@ -55,33 +55,38 @@ template <class ExecSpace> struct ReplicateKernel {
   using Views = RevBatchViews<typename ExecSpace::memory_space, double>;
   using Member = typename Kokkos::TeamPolicy<ExecSpace>::member_type;
   using Index = Kokkos::View<const int*, typename ExecSpace::memory_space>;
-  Views v;
+  Views from, to; // REV src(t) of `from` is copied into REV dst(t) of `to`
   Index src, dst;
 
   template <class V>
-  KOKKOS_INLINE_FUNCTION static void row(const Member& team, const V& view, int a, int b) {
-    Kokkos::parallel_for(Kokkos::TeamThreadRange(team, static_cast<int>(view.extent(1))),
-                         [&](int k) { view(b, k) = view(a, k); });
+  KOKKOS_INLINE_FUNCTION static void row(const Member& team, const V& a, const V& b, int i, int j) {
+    Kokkos::parallel_for(Kokkos::TeamThreadRange(team, static_cast<int>(a.extent(1))),
+                         [&](int k) { b(j, k) = a(i, k); });
   }
   KOKKOS_INLINE_FUNCTION void operator()(const Member& team) const {
     const int a = src(team.league_rank()), b = dst(team.league_rank());
-    row(team, v.sx, a, b), row(team, v.sy, a, b), row(team, v.vx, a, b), row(team, v.vy, a, b);
-    row(team, v.omega, a, b), row(team, v.fx, a, b), row(team, v.fy, a, b);
-    row(team, v.torque, a, b), row(team, v.radius, a, b), row(team, v.invMass, a, b);
-    row(team, v.invInertia, a, b), row(team, v.sxBuild, a, b), row(team, v.syBuild, a, b);
-    row(team, v.binOf, a, b), row(team, v.binList, a, b), row(team, v.binCount, a, b);
-    row(team, v.binStart, a, b), row(team, v.nbCount, a, b), row(team, v.nbJ, a, b);
-    row(team, v.nbFt, a, b), row(team, v.nbFlag, a, b);
-    row(team, v.cellF, a, b), row(team, v.cellH0, a, b), row(team, v.cellHBuild, a, b);
-    row(team, v.rateF, a, b), row(team, v.targetF, a, b), row(team, v.targetStress, a, b);
-    row(team, v.stress, a, b);
+    const Views& f = from;
+    const Views& t = to;
+    row(team, f.sx, t.sx, a, b), row(team, f.sy, t.sy, a, b), row(team, f.vx, t.vx, a, b);
+    row(team, f.vy, t.vy, a, b), row(team, f.omega, t.omega, a, b), row(team, f.fx, t.fx, a, b);
+    row(team, f.fy, t.fy, a, b), row(team, f.torque, t.torque, a, b);
+    row(team, f.radius, t.radius, a, b), row(team, f.invMass, t.invMass, a, b);
+    row(team, f.invInertia, t.invInertia, a, b), row(team, f.sxBuild, t.sxBuild, a, b);
+    row(team, f.syBuild, t.syBuild, a, b), row(team, f.binOf, t.binOf, a, b);
+    row(team, f.binList, t.binList, a, b), row(team, f.binCount, t.binCount, a, b);
+    row(team, f.binStart, t.binStart, a, b), row(team, f.nbCount, t.nbCount, a, b);
+    row(team, f.nbJ, t.nbJ, a, b), row(team, f.nbFt, t.nbFt, a, b);
+    row(team, f.nbFlag, t.nbFlag, a, b), row(team, f.cellF, t.cellF, a, b);
+    row(team, f.cellH0, t.cellH0, a, b), row(team, f.cellHBuild, t.cellHBuild, a, b);
+    row(team, f.rateF, t.rateF, a, b), row(team, f.targetF, t.targetF, a, b);
+    row(team, f.targetStress, t.targetStress, a, b), row(team, f.stress, t.stress, a, b);
     Kokkos::single(Kokkos::PerTeam(team), [&]() {
-      v.numParticles(b) = v.numParticles(a), v.maxRadius(b) = v.maxRadius(a);
-      v.timeStep(b) = v.timeStep(a), v.servoGain(b) = v.servoGain(a);
-      v.stressMask(b) = v.stressMask(a), v.phase(b) = v.phase(a);
-      v.stepsLeft(b) = v.stepsLeft(a), v.stepsTaken(b) = v.stepsTaken(a);
-      v.unbalanced(b) = v.unbalanced(a), v.rebuildFlag(b) = v.rebuildFlag(a);
-      v.errorFlags(b) = v.errorFlags(a);
+      t.numParticles(b) = f.numParticles(a), t.maxRadius(b) = f.maxRadius(a);
+      t.timeStep(b) = f.timeStep(a), t.servoGain(b) = f.servoGain(a);
+      t.stressMask(b) = f.stressMask(a), t.phase(b) = f.phase(a);
+      t.stepsLeft(b) = f.stepsLeft(a), t.stepsTaken(b) = f.stepsTaken(a);
+      t.unbalanced(b) = f.unbalanced(a), t.rebuildFlag(b) = f.rebuildFlag(a);
+      t.errorFlags(b) = f.errorFlags(a);
     });
   }
 };
@@ -648,6 +653,19 @@ template <class ExecSpace> RevSummary RevBatch<ExecSpace>::summary(int rev) cons
 
 template <class ExecSpace>
 void RevBatch<ExecSpace>::replicate(const std::vector<int>& src, const std::vector<int>& dst) {
+  copyRevs(src, dst, false);
+}
+
+template <class ExecSpace>
+void RevBatch<ExecSpace>::replicateCommitted(const std::vector<int>& src,
+                                             const std::vector<int>& dst) {
+  if (!impl_->hasCommit) throw RevBatchError("replicateCommitted: nothing was committed");
+  copyRevs(src, dst, true);
+}
+
+template <class ExecSpace>
+void RevBatch<ExecSpace>::copyRevs(const std::vector<int>& src, const std::vector<int>& dst,
+                                   bool fromCommitted) {
   if (src.size() != dst.size()) throw RevBatchError("replicate: src and dst differ in length");
   if (src.empty()) return;
   std::vector<char> isDst(config_.numRevs, 0);
@@ -672,7 +690,10 @@ void RevBatch<ExecSpace>::replicate(const std::vector<int>& src, const std::vect
       m);
   Kokkos::deep_copy(space_, s, HostRow<const int>(src.data(), src.size()));
   Kokkos::deep_copy(space_, d, HostRow<const int>(dst.data(), dst.size()));
-  Kernel k{impl_->cur, s, d};
+  // From the committed state, the fields that commit() does not keep (forces, bins, the
+  // loading, step counters) come from the last commit's copy too: advance() recomputes the
+  // first two and impose() sets the others, as after restore().
+  Kernel k{fromCommitted ? impl_->committed : impl_->cur, impl_->cur, s, d};
   const int teamSize = DemAdvanceKernel<ExecSpace, double>::kSerialTeam ? 1 : 128;
   Kokkos::parallel_for("femxdem::RevBatch::replicate::copy_rows",
                        Kokkos::TeamPolicy<ExecSpace>(space_, m, teamSize), k);

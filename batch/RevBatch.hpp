@@ -130,6 +130,11 @@ public:
   // and its original with the same loading gives bit-identical results.
   void replicate(const std::vector<int>& src, const std::vector<int>& dst);
   void copyRev(int src, int dst) { replicate({src}, {dst}); }
+  // The same from the committed state: slot dst[k] becomes what restore() would make slot
+  // src[k], while src[k] itself keeps its current (trial) state. Advancing such a copy with
+  // the loading src[k] had since the commit gives the bits src[k] got (the numerical tangent
+  // of a trial state whose base REVs have already run, DemMaterial::trialTangent).
+  void replicateCommitted(const std::vector<int>& src, const std::vector<int>& dst);
 
   // Read access to the device Views of the current state, for kernels that analyse REVs
   // without advancing them (the frozen-contact tangent).
@@ -151,6 +156,7 @@ public:
   void readCheckpoint(const io::Hdf5File& file, const std::string& group);
 
 private:
+  void copyRevs(const std::vector<int>& src, const std::vector<int>& dst, bool fromCommitted);
   struct Impl;
   Config config_;
   ExecSpace space_;

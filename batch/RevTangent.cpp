@@ -47,7 +47,7 @@ NumericalTangentResult numericalTangent(RevBatch<ExecSpace>& batch, const Tangen
   for (int g = 0; g < layout.points; ++g) {
     const double eps = o.epsilonPerPoint.empty() ? perturbation(o, h[g]) : o.epsilonPerPoint[g];
     out.epsilon[g] = eps;
-    loading[layout.base(g)].dF = h[g];
+    if (!o.baseHoldsTrial) loading[layout.base(g)].dF = h[g]; // else: at rest, left alone
     for (int b = 0; b < 4; ++b)
       for (int s = 0; s < signs; ++s) {
         const int sign = s == 0 ? 1 : -1, slot = layout.perturbed(g, b, sign);
@@ -56,7 +56,17 @@ NumericalTangentResult numericalTangent(RevBatch<ExecSpace>& batch, const Tangen
         loading[slot].dF[b] += sign * eps;
       }
   }
-  batch.replicate(src, dst);
+  if (o.baseHoldsTrial) {
+    const auto phase = batch.phases();
+    for (int g = 0; g < layout.points; ++g)
+      if (phase[layout.base(g)] != 0) {
+        Kokkos::Profiling::popRegion();
+        throw RevBatchError("numericalTangent: base REV " + std::to_string(layout.base(g)) +
+                            " is not at rest in its trial state (baseHoldsTrial)");
+      }
+    batch.replicateCommitted(src, dst);
+  } else
+    batch.replicate(src, dst);
   batch.impose(loading);
   out.report = batch.advance(o.maxStepsPerRev);
   if (out.report.notConverged) {

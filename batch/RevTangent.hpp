@@ -62,13 +62,19 @@ struct NumericalTangentOptions {
   double epsFloor = 1e-5;
   std::vector<double> epsilonPerPoint; // if not empty: eps of each point (studies of eps)
   std::int64_t maxStepsPerRev = 20000000;
+  // The base slots already hold the trial states of h (a stress-only evaluation ran them
+  // from the committed state): the copies start from the committed base states
+  // (RevBatch::replicateCommitted), only they are advanced, and the base slots are left as
+  // they are. Same tangent, bit for bit on the host, for 4 (forward) of the 5 REV advances.
+  bool baseHoldsTrial = false;
 };
 
 struct NumericalTangentResult {
   std::vector<std::array<double, 4>> stress; // base REV after the increment, per point
   std::vector<Tangent> tangent;              // per point
   std::vector<double> epsilon;               // used, per point
-  AdvanceReport report;                      // the whole batch (base + copies)
+  AdvanceReport report;                      // the whole batch (base + copies; copies alone
+                                             // with baseHoldsTrial)
 };
 
 double perturbation(const NumericalTangentOptions& o, const std::array<double, 4>& h);

@@ -105,24 +105,10 @@ void DemMaterial<ExecSpace>::evaluate(const std::vector<double>& F, std::vector<
   batch::AdvanceReport rep;
   try {
     if (wantNumerical) {
-      auto o = options_.numerical;
-      o.maxStepsPerRev = options_.maxStepsPerRev;
-      auto res = batch::numericalTangent(*batch_, layout_, h, o);
+      auto res = numericalTangents(h, wantAuto, false);
       stress = res.stress;
       T = res.tangent;
       rep = res.report;
-      if (wantAuto) {
-        // The base REVs hold the trial state: its frozen-contact tangent where the
-        // numerical one would make the Newton matrix indefinite.
-        const auto frozen = batch::frozenTangent(*batch_, baseSlots(), options_.frozen).tangent;
-        stats_.lastFallbacks = 0;
-        for (std::size_t g = 0; g < points_; ++g)
-          if (!(batch::minEigenSymmetricStrain(T[g]) > 0)) {
-            T[g] = frozen[g];
-            ++stats_.lastFallbacks;
-          }
-        stats_.fallbacks += stats_.lastFallbacks;
-      }
     } else {
       std::vector<std::array<double, 4>> all(batch_->size(), {0, 0, 0, 0});
       for (std::size_t g = 0; g < points_; ++g)
@@ -174,6 +160,29 @@ void DemMaterial<ExecSpace>::evaluate(const std::vector<double>& F, std::vector<
 }
 
 template <class ExecSpace>
+batch::NumericalTangentResult
+DemMaterial<ExecSpace>::numericalTangents(const std::vector<std::array<double, 4>>& h,
+                                          bool autoFallback, bool baseHoldsTrial) {
+  auto o = options_.numerical;
+  o.maxStepsPerRev = options_.maxStepsPerRev;
+  o.baseHoldsTrial = baseHoldsTrial;
+  auto res = batch::numericalTangent(*batch_, layout_, h, o);
+  if (autoFallback) {
+    // The base REVs hold the trial state: its frozen-contact tangent where the numerical
+    // one would make the Newton matrix indefinite.
+    const auto frozen = batch::frozenTangent(*batch_, baseSlots(), options_.frozen).tangent;
+    stats_.lastFallbacks = 0;
+    for (std::size_t g = 0; g < points_; ++g)
+      if (!(batch::minEigenSymmetricStrain(res.tangent[g]) > 0)) {
+        res.tangent[g] = frozen[g];
+        ++stats_.lastFallbacks;
+      }
+    stats_.fallbacks += stats_.lastFallbacks;
+  }
+  return res;
+}
+
+template <class ExecSpace>
 void DemMaterial<ExecSpace>::trialTangent(const std::vector<double>& F,
                                           std::vector<double>& dCauchydF, int tangent) {
   if (F.size() != 4 * points_) throw std::invalid_argument("DemMaterial: F has the wrong size");
@@ -181,13 +190,32 @@ void DemMaterial<ExecSpace>::trialTangent(const std::vector<double>& F,
     for (int c = 0; c < 4; ++c)
       if (F[4 * g + c] != trialF_[g][c])
         throw std::logic_error("DemMaterial::trialTangent: F is not that of the last evaluation");
+  const auto t0 = std::chrono::steady_clock::now();
   if (tangent == 0 || tangent == 3) {
-    // The perturbed copies start from the committed state, as in evaluate(): the whole
-    // increment again, base REVs included (they follow the same path to the same bits).
-    fem::BatchedMaterial::trialTangent(F, dCauchydF, tangent);
+    // The perturbed copies start from the committed base states, as in evaluate(), and run
+    // the perturbed increments; the base REVs already hold the trial state and stay (on the
+    // host the tangent has the bits evaluate() with a tangent gives, for 4 of its 5 REVs).
+    if (!numerical_)
+      throw std::invalid_argument("the numerical tangent needs the perturbed REV copies");
+    std::vector<std::array<double, 4>> h(points_);
+    for (std::size_t g = 0; g < points_; ++g)
+      for (int c = 0; c < 4; ++c)
+        h[g][c] = trialF_[g][c] - committedF_[g][c];
+    batch::NumericalTangentResult res;
+    try {
+      res = numericalTangents(h, tangent == 3, true);
+    } catch (const batch::RevBatchError& e) {
+      throw fem::MaterialFailure(std::string("DEM: ") + e.what());
+    }
+    fillTangents(res.tangent, dCauchydF);
+    ++stats_.evaluations;
+    stats_.tangentEvaluations += static_cast<std::int64_t>(points_);
+    stats_.revSteps += res.report.revSteps;
+    stats_.lockstepRevSteps += res.report.maxStepsOneRev * batch_->config().numRevs;
+    stats_.particleSteps += res.report.particleSteps;
+    stats_.seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     return;
   }
-  const auto t0 = std::chrono::steady_clock::now();
   if (tangent == 2) {
     try { // the base REVs hold the trial state
       fillTangents(batch::frozenTangent(*batch_, baseSlots(), options_.frozen).tangent, dCauchydF);

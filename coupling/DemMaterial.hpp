@@ -57,8 +57,8 @@ public:
   void evaluate(const std::vector<double>& F, std::vector<double>& cauchy,
                 std::vector<double>* dCauchydF, int tangent) override;
   // frozen: the frozen-contact tangent of the base REVs as they stand (the trial state);
-  // initial: the kept one; numerical and auto: the whole evaluation again (the copies
-  // start from the committed state).
+  // initial: the kept one; numerical and auto: the perturbed copies alone, started from the
+  // committed base states (the base REVs are not run again).
   void trialTangent(const std::vector<double>& F, std::vector<double>& dCauchydF,
                     int tangent) override;
   void commit() override;
@@ -81,6 +81,10 @@ public:
 
 private:
   std::vector<int> baseSlots() const; // the slot of every Gauss point's base REV
+  // (a) at every point, with auto's fallback to (c) where (a) is not positive definite;
+  // baseHoldsTrial: batch::NumericalTangentOptions.
+  batch::NumericalTangentResult numericalTangents(const std::vector<std::array<double, 4>>& h,
+                                                  bool autoFallback, bool baseHoldsTrial);
   void fillTangents(const std::vector<batch::Tangent>& T, std::vector<double>& dCauchydF) const;
 
   std::size_t points_;

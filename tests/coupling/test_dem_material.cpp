@@ -128,10 +128,22 @@ TEST_CASE("the tangent asked for after a stress-only evaluation is the one evalu
     CAPTURE(m.tangentNames()[tangent]);
     std::vector<double> sWith, CWith, sAlone, CAfter;
     m.restore();
+    const auto before = m.stats().revSteps;
     m.evaluate(F, sWith, &CWith, tangent);
+    const auto withTangent = m.stats().revSteps - before;
     m.restore();
     m.evaluate(F, sAlone, nullptr, tangent);
+    const auto afterStress = m.stats().revSteps;
     m.trialTangent(F, CAfter, tangent);
+    if (tangent == 0 || tangent == 3) {
+      // The base REVs are not run again: the 4 forward-difference copies of each point
+      // alone, each about as many DEM steps as its base (the same increment but for eps
+      // ~1e-5 in one component), so ~4/5 of the evaluation with the tangent; 0.9 leaves room
+      // for the copies' step counts differing from the base's by a few check intervals.
+      const auto trial = m.stats().revSteps - afterStress;
+      CHECK(trial > 0);
+      CHECK(static_cast<double>(trial) < 0.9 * static_cast<double>(withTangent));
+    }
     REQUIRE(CAfter.size() == CWith.size());
     for (std::size_t c = 0; c < sWith.size(); ++c)
       CHECK(sameRun(sAlone[c], sWith[c]));
