@@ -69,6 +69,7 @@ struct BiaxialArgs {
   bool testKillDuringCheckpoint = false;
   int testKillRank = 0; // the MPI rank that kills itself
   std::string linearSolver = "eigen-lu";
+  std::string residualScale = "reactions";
 };
 
 // Every setting that decides the result of a run, by option name (or, for DEM controls
@@ -83,7 +84,7 @@ template <class Visit> void visitRunSettings(BiaxialArgs& a, Visit&& v) {
   v("--iso-steps", a.isotropicSteps), v("--tangent", a.tangent), v("--max-cuts", a.maxCuts);
   v("--max-iterations", a.maxIterations), v("--rev", a.rev), v("--save-revs", a.saveRevs);
   v("--newton-tol", a.newtonTol), v("--rev-seeds", a.revSeeds);
-  v("--linear-solver", a.linearSolver);
+  v("--linear-solver", a.linearSolver), v("--residual-scale", a.residualScale);
   auto& c = a.dem.controls;
   v("--dt-factor", c.dtFactor), v("--damping", c.localDamping), v("--inertial", c.inertialNumber);
   v("--tol-unbalanced", c.unbalancedTol), v("--tol-stress", c.stressTol), v("--skin", c.skin);
@@ -187,7 +188,8 @@ constexpr const char* kNewtonLog = "newton.csv";
 // at the REVs' noise floor, or from an iteration limit): the steps from the checkpoint on
 // then differ from those of the uninterrupted run, by the user's choice.
 bool changeableOnResume(const std::string& key) {
-  return key == "--newton-tol" || key == "--max-iterations" || key == "--max-cuts";
+  return key == "--newton-tol" || key == "--max-iterations" || key == "--max-cuts" ||
+         key == "--residual-scale";
 }
 
 // --resume DIR: the settings of the run in DIR replace the defaults; an option given again
@@ -208,9 +210,12 @@ std::string resumeSettings(BiaxialArgs& a, const CLI::App& cmd) {
   std::string mismatches;
   visitRunSettings(a, [&](const char* key, auto& field) {
     const std::string name = key[0] == '-' ? key + 2 : key;
-    if (!f.hasAttribute("/options", name))
+    if (!f.hasAttribute("/options", name)) {
+      // Settings added after checkpoints were first written: an older run had the default.
+      if (std::string(key) == "--residual-scale") return;
       throw std::invalid_argument(f.path() + " does not record the setting " + key +
                                   "; it was written by another femxdem version");
+    }
     const std::string stored = f.readAttributeString("/options", name);
     const bool given = key[0] == '-' && cmd.get_option(key)->count() > 0;
     if (given && changeableOnResume(key)) return; // the new value holds from here on
@@ -329,6 +334,7 @@ int runBiaxialCommand(BiaxialArgs& a, const CLI::App& cmd) {
                                   " MPI ranks: only the REVs of --rev are spread over ranks; "
                                   "run an analytic material without mpirun");
     o.solver.linearSolver = fem::parseLinearSolver(a.linearSolver);
+    o.solver.residualScale = fem::parseResidualScale(a.residualScale);
     if (dem) {
       const std::size_t points = static_cast<std::size_t>(mesh.numGaussPoints());
       try {
@@ -646,7 +652,9 @@ int runBiaxialCommand(BiaxialArgs& a, const CLI::App& cmd) {
       what += "\n  the REVs' stresses scatter from one evaluation to the next at this state "
               "(docs/validation.md, \"Mesh study FD64 / FD106 / FD128\"): go on with "
               "--resume " +
-              a.out + " --newton-tol T, T above that level, or run again at a smaller --inertial";
+              a.out +
+              " --newton-tol T, T above that level, or run again at a smaller --inertial "
+              "(--residual-scale nodal-forces makes that level the same on every mesh)";
     throw coupling::ReplicatedError(
         what +
         (last.empty() ? "" : "\n  the results up to the last converged step are in " + last));
@@ -755,6 +763,12 @@ void addFemCommands(CLI::App& root) {
                 "REV stresses carry ~1e-4 sigma0 of equilibrium noise at small strain; near "
                 "the peak of 400-disc REVs the residual's floor is 3.5-4.5e-3 on FD64, use "
                 "1e-2 there, docs/validation.md); may change on --resume");
+  b->add_option("--residual-scale", args->residualScale,
+                "the force --newton-tol is relative to: reactions (the boundary reactions, "
+                "max(|f_int|, |f_ext|)) or nodal-forces (|q|, q the sum of the elements' "
+                "absolute nodal forces at each free DOF: a mesh-independent measure of REV "
+                "noise, docs/validation.md); may change on --resume")
+      ->capture_default_str();
   addDemOptions(b, args->dem);
   b->callback([args, b]() {
     const auto comm = coupling::Communicator::world();

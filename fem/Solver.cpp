@@ -41,6 +41,16 @@ std::string linearSolverName(LinearSolver s) {
   return s == LinearSolver::Umfpack ? "umfpack" : "eigen-lu";
 }
 
+ResidualScale parseResidualScale(const std::string& name) {
+  if (name == "reactions") return ResidualScale::Reactions;
+  if (name == "nodal-forces") return ResidualScale::NodalForces;
+  throw std::invalid_argument("--residual-scale '" + name + "': use reactions or nodal-forces");
+}
+
+std::string residualScaleName(ResidualScale s) {
+  return s == ResidualScale::NodalForces ? "nodal-forces" : "reactions";
+}
+
 namespace {
 double since(std::chrono::steady_clock::time_point t) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
@@ -241,6 +251,7 @@ void Solver::assembleSystem(const Stage& stage, double lam, const std::vector<do
   const int ne = mesh_.numElements();
   // 3. Element loop.
   std::fill(fint_.begin(), fint_.end(), 0.0);
+  nodalForce_.assign(fint_.size(), 0.0);
   rhs.assign(static_cast<std::size_t>(im.numFree), 0.0);
   im.triplets.clear();
   for (int e = 0; e < ne; ++e) {
@@ -272,6 +283,7 @@ void Solver::assembleSystem(const Stage& stage, double lam, const std::vector<do
     for (int r = 0; r < 16; ++r) {
       const int dr = 2 * c[r / 2] + r % 2;
       fint_[static_cast<std::size_t>(dr)] += fe[r];
+      nodalForce_[static_cast<std::size_t>(dr)] += std::abs(fe[r]);
       if (!withK) continue;
       const int fr = im.freeIndex[static_cast<std::size_t>(dr)];
       if (fr < 0) continue;
@@ -334,13 +346,19 @@ void Solver::assembleSystem(const Stage& stage, double lam, const std::vector<do
   }
   R.resize(u_.size());
   fextNorm = 0.0;
+  nodalForceNorm_ = 0.0;
   for (std::size_t d = 0; d < u_.size(); ++d) {
     R[d] = fint_[d] - fext[d];
     fextNorm += fext[d] * fext[d];
     const int f = im.freeIndex[d];
+    if (f >= 0) {
+      const double q = nodalForce_[d] + std::abs(fext[d]);
+      nodalForceNorm_ += q * q;
+    }
     if (f >= 0 && withK) rhs[static_cast<std::size_t>(f)] -= R[d];
   }
   fextNorm = std::sqrt(fextNorm);
+  nodalForceNorm_ = std::sqrt(nodalForceNorm_);
 }
 
 Solver::Attempt Solver::attempt(const Stage& stage, const std::vector<double>& stageStart,
@@ -367,7 +385,9 @@ Solver::Attempt Solver::attempt(const Stage& stage, const std::vector<double>& s
         fn += fint_[d] * fint_[d];
       }
       rn = std::sqrt(rn);
-      const double scale = std::max(std::sqrt(fn), fextNorm);
+      const double scale = opt_.residualScale == ResidualScale::NodalForces
+                               ? nodalForceNorm_
+                               : std::max(std::sqrt(fn), fextNorm);
       const double rel = scale > 0.0 ? rn / scale : rn;
       out.residuals.push_back(rel);
       if (!std::isfinite(rn)) {

@@ -39,10 +39,23 @@ LinearSolver parseLinearSolver(const std::string& name);
 std::string linearSolverName(LinearSolver s);
 bool umfpackAvailable();
 
+// The force the relative residual is measured against (docs/validation.md, "Mesh study").
+// Reactions: max(||f_int||, ||f_ext||) over all DOFs; at equilibrium the interior nodal
+// forces cancel, so this is the boundary reactions, and a residual that enters at every free
+// node (REV noise) grows against it like the square root of the elements along a side.
+// NodalForces: ||q|| over the free DOFs, q_d = sum over the elements of |f_e,d| + |f_ext,d|,
+// the force each DOF carries (the idea of Abaqus' time-averaged force criterion): it grows
+// with the nodes as that noise does, so one tolerance means the same on every mesh.
+enum class ResidualScale { Reactions, NodalForces };
+// "reactions" | "nodal-forces"; throws invalid_argument naming the choices.
+ResidualScale parseResidualScale(const std::string& name);
+std::string residualScaleName(ResidualScale s);
+
 struct SolverOptions {
   int tangent = 0; // index into material.tangentNames()
   LinearSolver linearSolver = LinearSolver::EigenLU;
-  double residualTol = 1e-9;        // ||R_free|| <= residualTol * max(||f_int||, ||f_ext||)
+  ResidualScale residualScale = ResidualScale::Reactions;
+  double residualTol = 1e-9;        // ||R_free|| <= residualTol * (the force of residualScale)
   double absoluteResidualTol = 0.0; // or ||R_free|| <= this (for load-free problems)
   double incrementTol = 1e-9;       // max |du| <= incrementTol * (bounding-box diagonal)
   int maxIterations = 25;           // per attempt; more counts as divergence
@@ -168,6 +181,8 @@ private:
   std::vector<double> wdet_; // per point
   double length_ = 1.0;
   std::vector<double> u_, F_, sigma_, fint_;
+  std::vector<double> nodalForce_; // q_d of ResidualScale::NodalForces, from the last assembly
+  double nodalForceNorm_ = 0.0;    // ||q|| over the free DOFs
   std::vector<double> dsdF_;
   struct Impl;
   std::shared_ptr<Impl> impl_;

@@ -350,3 +350,53 @@ TEST_CASE("a residual held up by the material's noise is named as such, not as a
     CHECK(!has(msg, "however small the step"));
   }
 }
+
+TEST_CASE("the nodal-force residual scale measures material noise alike on every mesh") {
+  // The same stress noise (1e-4 E at every Gauss point) on meshes of 1x2 to 8x16 elements:
+  // the level Newton cannot get below. Against the reactions it grows with the mesh (the
+  // noise enters at every free node, the reactions only at the boundary: ~sqrt of the
+  // elements along a side); against the nodal forces it does not.
+  auto floorOn = [](int nx, ResidualScale scale) {
+    const Mesh m = structuredRectangle(nx, 2 * nx, 1.0, 2.0);
+    BiaxialOptions o = oneStepBiaxial(0.01);
+    o.solver.maxCuts = 4;
+    o.solver.maxIterations = 8;
+    o.solver.residualTol = 1e-7; // out of reach: the run must stop at the floor
+    o.solver.incrementTol = 1e-2;
+    o.solver.residualScale = scale;
+    NoisyMaterial noisy(static_cast<std::size_t>(m.numGaussPoints()), 1e-4);
+    try {
+      runBiaxial(m, noisy, o);
+    } catch (const SolverError& e) {
+      return e.residualFloor();
+    }
+    return -1.0;
+  };
+  const double r1 = floorOn(1, ResidualScale::Reactions), r8 = floorOn(8, ResidualScale::Reactions);
+  const double n1 = floorOn(1, ResidualScale::NodalForces);
+  const double n4 = floorOn(4, ResidualScale::NodalForces);
+  const double n8 = floorOn(8, ResidualScale::NodalForces);
+  MESSAGE("reactions: 1x2 " << r1 << ", 8x16 " << r8 << "; nodal forces: 1x2 " << n1 << ", 4x8 "
+                            << n4 << ", 8x16 " << n8);
+  REQUIRE(r1 > 0);
+  REQUIRE(r8 > 0);
+  REQUIRE(n1 > 0);
+  REQUIRE(n4 > 0);
+  REQUIRE(n8 > 0);
+  // sqrt(8) ~ 2.8 expected from the counting above; 2 leaves room for the boundary nodes'
+  // share on the coarse mesh.
+  CHECK(r8 / r1 > 2.0);
+  // Mesh-independent up to the noise's own scatter (a handful of samples per level) and the
+  // coarse mesh's larger share of boundary DOFs: within a factor 1.5.
+  CHECK(n8 / n1 < 1.5);
+  CHECK(n8 / n1 > 1.0 / 1.5);
+  CHECK(n4 / n1 < 1.5);
+  CHECK(n4 / n1 > 1.0 / 1.5);
+}
+
+TEST_CASE("residual scale names") {
+  CHECK(parseResidualScale("reactions") == ResidualScale::Reactions);
+  CHECK(parseResidualScale("nodal-forces") == ResidualScale::NodalForces);
+  CHECK(residualScaleName(ResidualScale::NodalForces) == "nodal-forces");
+  CHECK_THROWS_AS(parseResidualScale("max"), std::invalid_argument);
+}
