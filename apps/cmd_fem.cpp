@@ -192,6 +192,12 @@ bool changeableOnResume(const std::string& key) {
          key == "--residual-scale";
 }
 
+// Settings added after checkpoints were first written: a checkpoint without one comes from
+// a run that had the option's default.
+bool defaultWhereNotRecorded(const std::string& key) {
+  return key == "--residual-scale";
+}
+
 // --resume DIR: the settings of the run in DIR replace the defaults; an option given again
 // on this command line must have the value the run had, except changeableOnResume ones.
 std::string resumeSettings(BiaxialArgs& a, const CLI::App& cmd) {
@@ -211,8 +217,7 @@ std::string resumeSettings(BiaxialArgs& a, const CLI::App& cmd) {
   visitRunSettings(a, [&](const char* key, auto& field) {
     const std::string name = key[0] == '-' ? key + 2 : key;
     if (!f.hasAttribute("/options", name)) {
-      // Settings added after checkpoints were first written: an older run had the default.
-      if (std::string(key) == "--residual-scale") return;
+      if (defaultWhereNotRecorded(key)) return;
       throw std::invalid_argument(f.path() + " does not record the setting " + key +
                                   "; it was written by another femxdem version");
     }

@@ -143,11 +143,7 @@ void DemMaterial<ExecSpace>::evaluate(const std::vector<double>& F, std::vector<
       cauchy[4 * g + c] = s[c];
   }
   if (dCauchydF) fillTangents(T, *dCauchydF);
-  ++stats_.evaluations;
-  if (dCauchydF) stats_.tangentEvaluations += static_cast<std::int64_t>(points_);
-  stats_.revSteps += rep.revSteps;
-  stats_.lockstepRevSteps += rep.maxStepsOneRev * batch_->config().numRevs;
-  stats_.particleSteps += rep.particleSteps;
+  countAdvance(rep, dCauchydF != nullptr);
   std::int64_t active = 0;
   for (std::size_t g = 0; g < points_; ++g)
     for (int c = 0; c < 4; ++c)
@@ -208,11 +204,7 @@ void DemMaterial<ExecSpace>::trialTangent(const std::vector<double>& F,
       throw fem::MaterialFailure(std::string("DEM: ") + e.what());
     }
     fillTangents(res.tangent, dCauchydF);
-    ++stats_.evaluations;
-    stats_.tangentEvaluations += static_cast<std::int64_t>(points_);
-    stats_.revSteps += res.report.revSteps;
-    stats_.lockstepRevSteps += res.report.maxStepsOneRev * batch_->config().numRevs;
-    stats_.particleSteps += res.report.particleSteps;
+    countAdvance(res.report, true);
     stats_.seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     return;
   }
@@ -227,6 +219,15 @@ void DemMaterial<ExecSpace>::trialTangent(const std::vector<double>& F,
   }
   stats_.tangentEvaluations += static_cast<std::int64_t>(points_);
   stats_.seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+template <class ExecSpace>
+void DemMaterial<ExecSpace>::countAdvance(const batch::AdvanceReport& rep, bool withTangents) {
+  ++stats_.evaluations;
+  if (withTangents) stats_.tangentEvaluations += static_cast<std::int64_t>(points_);
+  stats_.revSteps += rep.revSteps;
+  stats_.lockstepRevSteps += rep.maxStepsOneRev * batch_->config().numRevs;
+  stats_.particleSteps += rep.particleSteps;
 }
 
 template <class ExecSpace> std::vector<int> DemMaterial<ExecSpace>::baseSlots() const {

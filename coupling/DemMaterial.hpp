@@ -86,6 +86,8 @@ private:
   batch::NumericalTangentResult numericalTangents(const std::vector<std::array<double, 4>>& h,
                                                   bool autoFallback, bool baseHoldsTrial);
   void fillTangents(const std::vector<batch::Tangent>& T, std::vector<double>& dCauchydF) const;
+  // One batch advance into the statistics (an evaluation; its tangents where it gave them).
+  void countAdvance(const batch::AdvanceReport& rep, bool withTangents);
 
   std::size_t points_;
   bool numerical_;

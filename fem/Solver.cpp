@@ -251,7 +251,7 @@ void Solver::assembleSystem(const Stage& stage, double lam, const std::vector<do
   const int ne = mesh_.numElements();
   // 3. Element loop.
   std::fill(fint_.begin(), fint_.end(), 0.0);
-  nodalForce_.assign(fint_.size(), 0.0);
+  std::vector<double> nodalForce(fint_.size(), 0.0); // q_d of ResidualScale::NodalForces
   rhs.assign(static_cast<std::size_t>(im.numFree), 0.0);
   im.triplets.clear();
   for (int e = 0; e < ne; ++e) {
@@ -283,7 +283,7 @@ void Solver::assembleSystem(const Stage& stage, double lam, const std::vector<do
     for (int r = 0; r < 16; ++r) {
       const int dr = 2 * c[r / 2] + r % 2;
       fint_[static_cast<std::size_t>(dr)] += fe[r];
-      nodalForce_[static_cast<std::size_t>(dr)] += std::abs(fe[r]);
+      nodalForce[static_cast<std::size_t>(dr)] += std::abs(fe[r]);
       if (!withK) continue;
       const int fr = im.freeIndex[static_cast<std::size_t>(dr)];
       if (fr < 0) continue;
@@ -352,7 +352,7 @@ void Solver::assembleSystem(const Stage& stage, double lam, const std::vector<do
     fextNorm += fext[d] * fext[d];
     const int f = im.freeIndex[d];
     if (f >= 0) {
-      const double q = nodalForce_[d] + std::abs(fext[d]);
+      const double q = nodalForce[d] + std::abs(fext[d]);
       nodalForceNorm_ += q * q;
     }
     if (f >= 0 && withK) rhs[static_cast<std::size_t>(f)] -= R[d];

@@ -181,8 +181,7 @@ private:
   std::vector<double> wdet_; // per point
   double length_ = 1.0;
   std::vector<double> u_, F_, sigma_, fint_;
-  std::vector<double> nodalForce_; // q_d of ResidualScale::NodalForces, from the last assembly
-  double nodalForceNorm_ = 0.0;    // ||q|| over the free DOFs
+  double nodalForceNorm_ = 0.0; // ||q|| of ResidualScale::NodalForces, from the last assembly
   std::vector<double> dsdF_;
   struct Impl;
   std::shared_ptr<Impl> impl_;
