@@ -2,7 +2,7 @@
 """Newton behaviour of fem biaxial runs (issue 6 table, docs/validation.md): from each
 run's newton.csv (DIR/newton.csv, or that of its last checkpoint for a run that stopped),
 iterations per axial step, cut attempts, cumulative REV-steps and seconds at given strains.
-  /usr/bin/python3 perf/newton_table.py --strain 0.008 NAME=DIR ...
+  /usr/bin/python3 perf/newton_table.py --strain 0.008 NAME=DIR|NAME=NEWTON.csv ...
 """
 import argparse
 import csv
@@ -12,12 +12,14 @@ import os
 ap = argparse.ArgumentParser()
 ap.add_argument("--strain", type=float, required=True, help="the runs' final axial strain")
 ap.add_argument("--marks", default="0.001,0.002,0.003,0.004,0.0055,0.008")
-ap.add_argument("runs", nargs="+", help="NAME=DIR")
+ap.add_argument("runs", nargs="+", help="NAME=DIR or NAME=newton.csv")
 a = ap.parse_args()
 marks = [float(m) for m in a.marks.split(",")]
 
 
 def newtonLog(d):
+    if os.path.isfile(d):  # a Newton log itself (docs/data/*_newton.csv)
+        return d, "log"
     if os.path.exists(os.path.join(d, "newton.csv")):
         return os.path.join(d, "newton.csv"), "finished"
     steps = sorted(glob.glob(os.path.join(d, "checkpoint", "step_*[0-9]")))

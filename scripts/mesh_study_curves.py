@@ -11,7 +11,6 @@ q/sigma0 at the strains of --at (in %, linear interpolation between the converge
 blank past a curve's end), as a Markdown table, and draws all of them into --out.
 """
 import argparse
-import csv
 import sys
 
 import matplotlib
@@ -19,12 +18,12 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
+from fem_dem_figures import read_curve  # noqa: E402  (beside this script)
 
-def read_curve(path):
-    with open(path) as f:
-        rows = list(csv.DictReader(f))
-    if not rows or "eps1" not in rows[0] or "q_over_sigma0" not in rows[0]:
-        sys.exit(f"{path}: not a curve with columns eps1,q_over_sigma0")
+
+def axial_curve(path):
+    """eps1 (%) and q/sigma0 of the axial stage of a curve file."""
+    rows = read_curve(path)
     axial = [r for r in rows if r.get("stage", "1") in ("1", "1.0")] or rows
     return [100 * float(r["eps1"]) for r in axial], [float(r["q_over_sigma0"]) for r in axial]
 
@@ -51,9 +50,9 @@ def main():
         if "=" not in c:
             sys.exit(f"{c}: give LABEL=CURVE.csv")
         label, path = c.split("=", 1)
-        runs.append((label, *read_curve(path)))
+        runs.append((label, *axial_curve(path)))
     if a.dem:
-        runs.append(("pure DEM", *read_curve(a.dem)))
+        runs.append(("pure DEM", *axial_curve(a.dem)))
     strains = [float(s) for s in a.at.split(",")]
 
     print("| curve | peak q/σ0 (ε1 %) | " + " | ".join(f"{s:g} %" for s in strains) + " |")
