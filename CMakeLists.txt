@@ -72,8 +72,10 @@ endif()
 # are errors. Not on every target: Eigen's host-device annotations trip them harmlessly.
 add_library(femxdem_device_code INTERFACE)
 if(FEMXDEM_KOKKOS_BACKEND STREQUAL "CUDA")
+  # -lineinfo: Nsight Compute maps its stall samples to source lines (no effect on the
+  # generated code).
   target_compile_options(femxdem_device_code INTERFACE "SHELL:-Xcudafe --diag_error=20011"
-                                                       "SHELL:-Xcudafe --diag_error=20014")
+                                                       "SHELL:-Xcudafe --diag_error=20014" -lineinfo)
 endif()
 if(FEMXDEM_ENABLE_SANITIZERS)
   target_compile_options(femxdem_warnings INTERFACE -fsanitize=address,undefined

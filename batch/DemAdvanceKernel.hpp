@@ -73,6 +73,7 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
   int checkEvery;
   int stepsPerLaunch;
   bool pairLoop = false; // threads take listed pairs (false: discs); RevBatch::advance sets it
+  int pairCapacity = 0;  // pair loop: the compact pair arrays' length per REV (pairIJ's)
   bool hostSimd = true;  // host: pair forces in vector lanes (false: the scalar disc loop)
 
   DemAdvanceKernel() = default;
@@ -83,7 +84,7 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
         damping(o.damping), skin(o.skin), servoMaxRate(o.servoMaxRate),
         unbalancedTol(o.unbalancedTol), stressTolAbs(o.stressTolAbs),
         maxNeighbours(o.maxNeighbours), checkEvery(o.checkEvery), stepsPerLaunch(o.stepsPerLaunch),
-        pairLoop(o.pairLoop), hostSimd(o.hostSimd) {}
+        pairLoop(o.pairLoop), pairCapacity(o.pairCapacity), hostSimd(o.hostSimd) {}
 
   // The particle fields of the REV a team works on. On the host they point straight into
   // the REV's rows of the global Views (one thread, cache-resident); on Cuda they live in
@@ -100,7 +101,8 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
   }
   // Written by any thread during the motion update, read by all after the next barrier:
   // [0] the neighbour list must be rebuilt, [1] a disc ran away (the run stops); [2] the
-  // number of listed pairs (pair loop), written by listPairs.
+  // number of listed pairs held in the compact pair arrays (pair loop), written by
+  // listPairs; over pairCapacity when they could not hold them all.
   static constexpr int kFlagRebuild = 0, kFlagRunaway = 1, kFlagPairs = 2;
   KOKKOS_INLINE_FUNCTION int slot(int i, int k) const {
     return Views::slotIndex(i, k, maxParticles, maxNeighbours);
@@ -235,8 +237,9 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
     team.team_barrier();
   }
 
-  // One listed pair (i, j > i) at slot sk in the current cell (H, Hdot as PairReal):
-  // updates the pair's history and returns whether it touches, with the force on j (fjx,
+  // One listed pair (i, j > i) in the current cell (H, Hdot as PairReal) with its history
+  // (ftHist, flagHist: in its slot, or in the compact pair arrays during a pair loop):
+  // updates the history and returns whether the pair touches, with the force on j (fjx,
   // fjy), the tangential force ft (torque r ft on both), the normal force and the branch
   // l = x_j - x_i.
   using P = PairReal;
@@ -254,8 +257,9 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
     acc.sumFn += Kokkos::Experimental::fabs(f.fn);
     acc.contacts += 1;
   }
-  KOKKOS_INLINE_FUNCTION bool pairForce(int rev, int i, int j, int sk, const P2& H, const P2& Hdot,
-                                        Real dt, const Local& p, PairForce& out) const {
+  KOKKOS_INLINE_FUNCTION bool pairForce(int i, int j, Real& ftHist, std::uint8_t& flagHist,
+                                        const P2& H, const P2& Hdot, Real dt, const Local& p,
+                                        PairForce& out) const {
     using Kokkos::Experimental::sqrt;
     const P dsx = P(kernels::minimumImage(p.sx[j] - p.sx[i]));
     const P dsy = P(kernels::minimumImage(p.sy[j] - p.sy[i]));
@@ -264,9 +268,9 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
     const P ri = P(p.radius[i]), rj = P(p.radius[j]);
     const P d2 = lx * lx + ly * ly, reach = ri + rj;
     if (d2 > reach * reach) { // open: history and cohesion lost for good
-      if (v.nbFlag(rev, sk) != 0 || v.nbFt(rev, sk) != Real(0)) {
-        v.nbFt(rev, sk) = 0;
-        v.nbFlag(rev, sk) = 0;
+      if (flagHist != 0 || ftHist != Real(0)) {
+        ftHist = 0;
+        flagHist = 0;
       }
       return false;
     }
@@ -279,27 +283,52 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
     Hdot.apply(dsx, dsy, ax, ay);
     const P rvx = P(p.vx[j] - p.vx[i]) + ax, rvy = P(p.vy[j] - p.vy[i]) + ay;
     const P vt = rvx * tx + rvy * ty - P(p.omega[i]) * ri - P(p.omega[j]) * rj;
-    const auto res = law(Real(delta), Real(vt) * dt, v.nbFt(rev, sk), (v.nbFlag(rev, sk) & 1) != 0);
-    v.nbFt(rev, sk) = res.ft;
-    v.nbFlag(rev, sk) = res.cohesive ? 1 : 0;
+    const auto res = law(Real(delta), Real(vt) * dt, ftHist, (flagHist & 1) != 0);
+    ftHist = res.ft;
+    flagHist = res.cohesive ? 1 : 0;
     // Force on j: +fn n - ft t; on i the opposite. Torque on both: +r ft.
     const P fn = P(res.fn), ft = P(res.ft);
     out = {Real(fn * nx - ft * tx), Real(fn * ny - ft * ty), res.ft, res.fn, Real(lx), Real(ly)};
     return true;
   }
 
-  // Pair loop: the listed pairs of the REV, compact in particle order (a team scan of
-  // the counts), into pairList, and their number into flags[kFlagPairs].
+  // Pair loop: the listed pairs of the REV, compact in disc order (a team scan of the
+  // counts), with their history copied out of the slots, so that each step reads one
+  // packed (i, j) and the history of pair q at index q (coalesced over a warp) instead of
+  // three scattered slot loads; their number into flags[kFlagPairs]. A REV that lists more
+  // pairs than the arrays hold (pairCapacity) runs the disc loop on its slots until the
+  // next rebuild: slower, the same physics.
   KOKKOS_INLINE_FUNCTION void listPairs(const Member& team, int rev, int n, int* flags) const {
     Kokkos::parallel_scan(Kokkos::TeamThreadRange(team, n), [&](int i, int& start, bool final) {
       const int count = v.nbCount(rev, i);
       if (final) {
-        for (int k = 0; k < count; ++k)
-          v.pairList(rev, start + k) = i | (k << 16);
+        if (start + count <= pairCapacity)
+          for (int k = 0; k < count; ++k) {
+            const int sk = slot(i, k), q = start + k;
+            v.pairIJ(rev, q) =
+                static_cast<std::uint32_t>(i) | (static_cast<std::uint32_t>(v.nbJ(rev, sk)) << 16);
+            v.pairK(rev, q) = static_cast<std::uint8_t>(k);
+            v.pairFt(rev, q) = v.nbFt(rev, sk);
+            v.pairFlag(rev, q) = v.nbFlag(rev, sk);
+          }
         if (i == n - 1) flags[kFlagPairs] = start + count;
       }
       start += count;
     });
+    team.team_barrier();
+  }
+  // The compact pairs' history back into the slots (before a rebuild, which carries it
+  // over from the slots, and at the launch end); then none is held.
+  KOKKOS_INLINE_FUNCTION void storePairs(const Member& team, int rev, int* flags) const {
+    const int count = flags[kFlagPairs];
+    if (count > pairCapacity) return; // the disc loop ran on the slots
+    Kokkos::parallel_for(Kokkos::TeamThreadRange(team, count), [&](int q) {
+      const int sk = slot(static_cast<int>(v.pairIJ(rev, q) & 0xFFFFu), v.pairK(rev, q));
+      v.nbFt(rev, sk) = v.pairFt(rev, q);
+      v.nbFlag(rev, sk) = v.pairFlag(rev, q);
+    });
+    team.team_barrier();
+    Kokkos::single(Kokkos::PerTeam(team), [&]() { flags[kFlagPairs] = 0; });
     team.team_barrier();
   }
 
@@ -441,6 +470,7 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
       const M2 relCell = H * HBuild.inverse() - M2::identity();
       const Real cellShift = relCell.frobenius() * (2 * v.maxRadius(rev) + skin);
       if (flags[kFlagRebuild] || cellShift > Real(0.5) * skin) {
+        if (pairLoop) storePairs(team, rev, flags);
         rebuild(team, rev, n, H, p);
         HBuild = H;
         Kokkos::single(Kokkos::PerTeam(team), [&]() { flags[kFlagRebuild] = 0; });
@@ -466,7 +496,7 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
         for (int k = 0; k < count; ++k) {
           const int sk = slot(i, k), j = v.nbJ(rev, sk);
           PairForce f;
-          if (!pairForce(rev, i, j, sk, Hp, Hdotp, dt, p, f)) continue;
+          if (!pairForce(i, j, v.nbFt(rev, sk), v.nbFlag(rev, sk), Hp, Hdotp, dt, p, f)) continue;
           fxi -= f.fjx, fyi -= f.fjy, tqi += ri * f.ft;
           add(p.fx[j], f.fjx);
           add(p.fy[j], f.fjy);
@@ -480,10 +510,10 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
       // Pairs: every thread one pair, the same work for each, atomics on both discs (on the
       // host, one thread: plain adds; a test path there, checked against the disc loop).
       const auto pairForces = [&](int q, StepSums<Real>& acc) {
-        const int packed = v.pairList(rev, q);
-        const int i = packed & 0xFFFF, sk = slot(i, packed >> 16), j = v.nbJ(rev, sk);
+        const std::uint32_t ij = v.pairIJ(rev, q);
+        const int i = static_cast<int>(ij & 0xFFFFu), j = static_cast<int>(ij >> 16);
         PairForce f;
-        if (!pairForce(rev, i, j, sk, Hp, Hdotp, dt, p, f)) return;
+        if (!pairForce(i, j, v.pairFt(rev, q), v.pairFlag(rev, q), Hp, Hdotp, dt, p, f)) return;
         add(p.fx[i], -f.fjx);
         add(p.fy[i], -f.fjy);
         add(p.torque[i], p.radius[i] * f.ft);
@@ -493,9 +523,10 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
         if (measure) addToSums(f, acc);
       };
       // A team reduction costs shuffles and barriers: only on the steps that use the sums.
-      const int items = pairLoop ? flags[kFlagPairs] : n;
+      const bool pairs = pairLoop && flags[kFlagPairs] <= pairCapacity;
+      const int items = pairs ? flags[kFlagPairs] : n;
       const auto forces = [&](int q, StepSums<Real>& acc) {
-        if (pairLoop)
+        if (pairs)
           pairForces(q, acc);
         else
           discForces(q, acc);
@@ -623,6 +654,7 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
       }
     }
     team.team_barrier();
+    if (pairLoop) storePairs(team, rev, flags);
     if constexpr (!kSerialTeam) {
       Kokkos::parallel_for(Kokkos::TeamThreadRange(team, n), [&](int i) {
         v.sx(rev, i) = p.sx[i], v.sy(rev, i) = p.sy[i];

@@ -9,6 +9,8 @@
 #include <cmath>
 #include <cstdlib>
 #include <sstream>
+#include <string>
+#include <type_traits>
 
 namespace femxdem::batch {
 namespace {
@@ -462,13 +464,27 @@ template <class ExecSpace> AdvanceReport RevBatch<ExecSpace>::advance(std::int64
   // runs the pair loop there instead, to test it.
   k.pairLoop = !Kernel::kSerialTeam;
   if (const char* t = std::getenv("FEMXDEM_PAIR_LOOP")) k.pairLoop = std::atoi(t) != 0;
-  const std::size_t pairSlots =
-      static_cast<std::size_t>(config_.maxParticles) * config_.maxNeighbours;
-  if (k.pairLoop && impl_->cur.pairList.extent(1) != pairSlots) {
-    impl_->cur.pairList =
-        decltype(impl_->cur.pairList)("femxdem::RevBatch::pairList", config_.numRevs, pairSlots);
-    k.v = impl_->cur;
+  // The compact pair arrays hold pairsPerDisc pairs per disc of the REV: half lists of a
+  // dense packing list about 3.5 (docs/performance.md), so the default 8 leaves a margin
+  // of 2 and costs 8 x 14 bytes per disc; a REV that lists more runs the disc loop until
+  // its next rebuild. FEMXDEM_PAIRS_PER_DISC changes it (a test forces that fallback).
+  int pairsPerDisc = 8;
+  if (const char* t = std::getenv("FEMXDEM_PAIRS_PER_DISC")) pairsPerDisc = std::atoi(t);
+  if (pairsPerDisc < 1 || pairsPerDisc > config_.maxNeighbours)
+    throw RevBatchError("FEMXDEM_PAIRS_PER_DISC must be in [1, the neighbour capacity " +
+                        std::to_string(config_.maxNeighbours) + "]");
+  const std::size_t pairSlots = static_cast<std::size_t>(config_.maxParticles) * pairsPerDisc;
+  if (k.pairLoop && impl_->cur.pairIJ.extent(1) != pairSlots) {
+    auto& cur = impl_->cur;
+    const auto alloc = [&](auto& view, const char* label) {
+      view = std::decay_t<decltype(view)>(std::string("femxdem::RevBatch::") + label,
+                                          config_.numRevs, pairSlots);
+    };
+    alloc(cur.pairIJ, "pairIJ"), alloc(cur.pairK, "pairK"), alloc(cur.pairFt, "pairFt");
+    alloc(cur.pairFlag, "pairFlag");
+    k.v = cur;
   }
+  k.pairCapacity = static_cast<int>(pairSlots);
   // Host: FEMXDEM_HOST_SIMD=0 runs the scalar contact loop instead of the SIMD pass (same
   // bits; for benchmarks and the test that compares them).
   if (const char* t = std::getenv("FEMXDEM_HOST_SIMD")) k.hostSimd = std::atoi(t) != 0;

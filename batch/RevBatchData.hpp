@@ -37,10 +37,14 @@ template <class MemSpace, class Real> struct RevBatchViews {
   PerItem<Real> nbFt;           // tangential force history
   PerItem<std::uint8_t> nbFlag; // bit 0: cohesive
   // Pair loop only (FEMXDEM_PAIR_LOOP; allocated by the first advance that uses it, empty
-  // otherwise): the listed pairs of a REV, compact, each as i | (k << 16) for slot (i, k),
-  // so that a team's threads take pairs rather than discs. Derived from nbCount; recomputed
-  // at every launch start and rebuild, never copied or stored.
-  PerItem<int> pairList;
+  // otherwise): the listed pairs of a REV, compact in disc order, so that a team's threads
+  // take pairs rather than discs and read and write each pair's history coalesced. Filled
+  // from the slots at every launch start and rebuild, written back to them before a rebuild
+  // and at the launch end; never copied or stored. Capacity: pairIJ.extent(1) per REV.
+  PerItem<std::uint32_t> pairIJ;  // i | (j << 16)
+  PerItem<std::uint8_t> pairK;    // the pair's slot k in i's list: slot(i, k)
+  PerItem<Real> pairFt;           // nbFt of the pair during the launch
+  PerItem<std::uint8_t> pairFlag; // nbFlag of the pair during the launch
 
   // Per REV.
   PerRev<int> numParticles;
@@ -90,7 +94,8 @@ void RevBatchViews<MemSpace, Real>::allocate(int numRevs, int maxParticles, int 
   item(binStart, "binStart", p);
   item(nbCount, "nbCount", p), item(nbJ, "nbJ", s), item(nbFt, "nbFt", s);
   item(nbFlag, "nbFlag", s);
-  item(pairList, "pairList", 0);
+  item(pairIJ, "pairIJ", 0), item(pairK, "pairK", 0), item(pairFt, "pairFt", 0);
+  item(pairFlag, "pairFlag", 0);
   rev(numParticles, "numParticles"), rev(maxRadius, "maxRadius");
   rev(timeStep, "timeStep"), rev(servoGain, "servoGain");
   item(cellF, "cellF", 4), item(cellH0, "cellH0", 4), item(cellHBuild, "cellHBuild", 4);

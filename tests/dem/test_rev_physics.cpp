@@ -284,6 +284,21 @@ TEST_CASE("the pair loop (threads over listed pairs) agrees with the disc loop")
   CHECK(worst > 0); // the pair loop did run: its summation order changes the trajectory
 }
 
+TEST_CASE("a REV listing more pairs than the compact pair arrays hold runs the disc loop") {
+  // One pair per disc of capacity: every REV lists about 3.5 per disc, so the pair loop
+  // falls back to the disc loop on the slots for the whole run, with the disc loop's bits.
+  const auto discs = deformFour<Host>(batch::ContactPrecision::fp64);
+  ::setenv("FEMXDEM_PAIR_LOOP", "1", 1);
+  ::setenv("FEMXDEM_PAIRS_PER_DISC", "1", 1);
+  const auto fallback = deformFour<Host>(batch::ContactPrecision::fp64);
+  ::setenv("FEMXDEM_PAIRS_PER_DISC", "0", 1);
+  CHECK_THROWS_WITH_AS(deformFour<Host>(batch::ContactPrecision::fp64),
+                       doctest::Contains("FEMXDEM_PAIRS_PER_DISC"), batch::RevBatchError);
+  ::unsetenv("FEMXDEM_PAIRS_PER_DISC");
+  ::unsetenv("FEMXDEM_PAIR_LOOP");
+  CHECK(largestDifference(fallback, discs) == 0);
+}
+
 #ifdef KOKKOS_ENABLE_CUDA
 TEST_CASE("Cuda and the host agree on the same REVs and increments") {
   // The Cuda team sums contact forces with atomics in another order (and, with the pair

@@ -1,0 +1,64 @@
+#!/usr/bin/env bash
+# Device machine (issue 7): check a new Cuda build, time it against a baseline binary in the
+# same call, and profile its DEM kernel with Nsight Compute where the machine has it.
+#   1. the Cuda DEM test cases (Cuda vs host, pair loop, tangents, replication, fp32) and
+#      the coupling tests;
+#   2. 4096 sheared 400-disc REVs, 500 steps, median of 3, alternating the new binary
+#      (.carry/bin/femxdem) and BASE_BIN (default .carry/bin/femxdem_baseline, if present),
+#      fp64 and fp32 contacts, ROUNDS times;
+#   3. SCAN_BLOCKS (default "3 5"): the new binary under other launch bounds;
+#   4. NCU=1 (default): ncu on one launch of 200 steps of the new binary: speed of light,
+#      occupancy, warp states, launch statistics, memory workload, and the per-source-line
+#      stall samples (the build compiles the kernels with -lineinfo) as CSV.
+# Here: bash scripts/build.sh cuda && bash perf/gpu/stage_pack.sh (BASELINE=path adds a
+# baseline binary). There (device tool, carry [".gpu"]):
+#   mkdir -p .carry && tar xJf .gpu/pack.tar.xz -C .carry && bash perf/gpu/kernel_profile.sh
+set -u
+export LD_LIBRARY_PATH=$PWD/.carry/lib OMP_WAIT_POLICY=passive
+b=.carry/bin
+OUT=${OUT:-/tmp/out}
+base=${BASE_BIN:-$b/femxdem_baseline}
+nvidia-smi --query-gpu=name,clocks.max.sm,driver_version --format=csv,noheader
+if [ "${CHECK:-1}" = 1 ]; then
+  timeout 200 $b/femxdem_dem_tests -tc="*Cuda*,*replicat*,*tangent*,*fp32*,*pair*" -s > $OUT/dem.log 2>&1
+  echo "dem tests rc=$?"; grep -E "MESSAGE|ERROR|test cases|assertions" $OUT/dem.log | head -30
+  timeout 120 $b/femxdem_coupling_tests > $OUT/coupling.log 2>&1
+  echo "coupling tests rc=$?"; grep -E "ERROR|test cases|assertions" $OUT/coupling.log | head -20
+fi
+bench() { # binary precision
+  timeout 60 "$1" bench rev --rev .carry/sheared400.h5 --batch ${BATCH:-4096} --steps 500 \
+    --repeats 3 --precision "$2" 2>&1 | grep -E "particle_steps|rror" | tr '\n' ' '
+}
+for round in $(seq 1 "${ROUNDS:-2}"); do
+  for prec in fp64 fp32; do
+    echo "round $round new      $prec: $(bench $b/femxdem $prec)"
+    [ -x "$base" ] && echo "round $round baseline $prec: $(bench "$base" $prec)"
+  done
+done
+for mb in ${SCAN_BLOCKS:-3 5}; do # the register budget of the new kernel (launch bounds)
+  echo "new, FEMXDEM_CUDA_MIN_BLOCKS=$mb fp64: $(FEMXDEM_CUDA_MIN_BLOCKS=$mb bench $b/femxdem fp64)"
+done
+if [ "${NCU:-1}" = 1 ]; then
+  ncu=$(command -v ncu || ls /usr/local/cuda*/bin/ncu /opt/nvidia/nsight-compute/*/ncu 2>/dev/null | head -1)
+  if [ -z "$ncu" ]; then
+    echo "ncu: not found on this machine"
+  else
+    echo "ncu: $ncu ($($ncu --version | tail -1))"
+    timeout 240 "$ncu" --kernel-name-base demangled -k regex:DemAdvance -c 1 --import-source yes \
+      --section SpeedOfLight --section Occupancy --section WarpStateStats --section LaunchStats \
+      --section MemoryWorkloadAnalysis --section SchedulerStats --section SourceCounters \
+      --section InstructionStats -o $OUT/dem_kernel -f \
+      $b/femxdem bench rev --rev .carry/sheared400.h5 --batch ${BATCH:-4096} --steps 200 \
+      --repeats 1 > $OUT/ncu_run.log 2>&1
+    echo "ncu rc=$?"; tail -3 $OUT/ncu_run.log
+    "$ncu" -i $OUT/dem_kernel.ncu-rep --print-details all > $OUT/ncu_details.txt 2>&1
+    "$ncu" -i $OUT/dem_kernel.ncu-rep --page source --csv --print-source cuda \
+      > $OUT/ncu_source_cuda.csv 2> $OUT/ncu_source.err
+    "$ncu" -i $OUT/dem_kernel.ncu-rep --page source --csv --print-source sass \
+      > $OUT/ncu_source_sass.csv 2>> $OUT/ncu_source.err
+    wc -l $OUT/ncu_details.txt $OUT/ncu_source_cuda.csv $OUT/ncu_source_sass.csv
+    head -c 300 $OUT/ncu_source.err
+    grep -E "Registers Per|Achieved Occupancy|Theoretical Occupancy|Duration|Warp Cycles Per Issued|Issued Ipc|Local Memory Spill|Shared Memory Configuration|Block Limit|L1/TEX Hit|L2 Hit" \
+      $OUT/ncu_details.txt | head -30
+  fi
+fi
