@@ -62,6 +62,10 @@ struct BiaxialArgs {
   double newtonTol = 0; // 0: the solver's default (analytic) or 1e-3 (DEM)
   DemOptions dem;
   std::string resume; // go on with the run in this directory from its last checkpoint
+  // A checkpoint after every N-th converged step. Not a run setting (it changes no result;
+  // a resume takes its own): on 80,000 REVs one checkpoint costs a third of a load step
+  // (docs/parallel.md).
+  int checkpointEvery = 1;
   // Test hooks (hidden options): SIGKILL this process after the checkpoint of this
   // converged step is published, or (killDuring) once its files are written but before it
   // is published.
@@ -324,6 +328,9 @@ int runBiaxialCommand(BiaxialArgs& a, const CLI::App& cmd) {
     checkpoint = a.resume.empty() ? "" : resumeSettings(a, cmd);
     dem = !a.rev.empty();
     if (a.out.empty()) throw std::invalid_argument("--out DIR (or --resume DIR) is required");
+    if (a.checkpointEvery < 1)
+      throw std::invalid_argument("--checkpoint-every " + std::to_string(a.checkpointEvery) +
+                                  ": a number of steps, at least 1");
     if (checkpoint.empty() && !a.overwrite && !fem::CheckpointDir(a.out).latest().empty())
       throw std::invalid_argument("--out " + a.out +
                                   " holds the checkpoint of an unfinished run: go on with it "
@@ -508,8 +515,20 @@ int runBiaxialCommand(BiaxialArgs& a, const CLI::App& cmd) {
   // The settings as recorded (a copy: visitRunSettings takes fields by reference).
   BiaxialArgs recorded = a;
   const bool killHere = rank == a.testKillRank;
+  // Wall time of the results and checkpoints written since the last progress line (the
+  // checkpoint of a step is written after its line: it shows in the next one).
+  double outputSeconds = 0;
   auto writeCheckpoint = [&](const fem::BiaxialState& st) {
+    const auto started = std::chrono::steady_clock::now();
+    struct AddTime {
+      std::chrono::steady_clock::time_point from;
+      double& to;
+      ~AddTime() {
+        to += std::chrono::duration<double>(std::chrono::steady_clock::now() - from).count();
+      }
+    } addTime{started, outputSeconds};
     const int step = st.solver.totalSteps;
+    if (step % a.checkpointEvery != 0) return; // every rank skips the same steps
     // Every rank writes its REVs into the directory rank 0 fills; rank 0 publishes it (an
     // atomic rename) only once all files are there, so a published checkpoint is complete
     // whichever rank dies when.
@@ -578,11 +597,14 @@ int runBiaxialCommand(BiaxialArgs& a, const CLI::App& cmd) {
   std::size_t timingsSeen = 0;
   double revSecondsSeen = demMaterial ? demMaterial->stats().seconds : 0;
   auto onPoint = [&](const fem::Solver& s, const fem::StepReport* r, const fem::BiaxialPoint& p) {
+    const auto written = std::chrono::steady_clock::now();
     if (writerPtr)
       writerPtr->writeStep(s, p.time,
                            {p.eps1, p.qOverSigma0, p.sigma1, p.sigma2, p.epsV, p.time,
                             static_cast<double>(p.stage), static_cast<double>(p.step),
                             static_cast<double>(p.iterations), static_cast<double>(p.cuts)});
+    outputSeconds +=
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - written).count();
     if (!r) return;
     const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     {
@@ -636,9 +658,11 @@ int runBiaxialCommand(BiaxialArgs& a, const CLI::App& cmd) {
       solveS += times[timingsSeen].factorize + times[timingsSeen].solve;
     const double materialS = demMaterial ? demMaterial->stats().seconds - revSecondsSeen : 0;
     if (demMaterial) revSecondsSeen = demMaterial->stats().seconds;
-    char split[96] = "";
+    char split[128] = "";
     if (dem)
-      std::snprintf(split, sizeof split, "  (REVs %.2fs, linear solve %.3fs)", materialS, solveS);
+      std::snprintf(split, sizeof split, "  (REVs %.2fs, linear solve %.3fs, output %.2fs)",
+                    materialS, solveS, outputSeconds);
+    outputSeconds = 0;
     say("[%-9s step %3d  lf %.4f] eps1 %.5f  q/sigma0 %+.6f  newton %d (res %.1e)%s  "
         "%.2fs%s%s\n",
         r->stage.c_str(), r->step, r->loadFactor, p.eps1, p.qOverSigma0, p.iterations,
@@ -740,6 +764,11 @@ void addFemCommands(CLI::App& root) {
   b->add_option("--resume", args->resume,
                 "go on with the run in DIR from its last checkpoint (written after every "
                 "converged step to DIR/checkpoint/step_NNNNN), with that run's settings");
+  b->add_option("--checkpoint-every", args->checkpointEvery,
+                "write a checkpoint after every N-th converged step only (a killed run then "
+                "resumes from the last multiple of N; on large meshes a checkpoint costs about "
+                "a third of a step, docs/parallel.md); not recorded, may change on --resume")
+      ->capture_default_str();
   b->add_option("--test-kill-after-step", args->testKillAfterStep,
                 "test only: SIGKILL after the checkpoint of this step")
       ->group("");

@@ -74,6 +74,18 @@ resume_and_compare k1
 check_killed k2 5
 resume_and_compare k2
 
+# 2b. --checkpoint-every 2: checkpoints after steps 2, 4, 6 only; killed after step 6, the run
+# resumes from it to the same result (the option changes no result, only what is written).
+"$exe" "${run[@]}" --out k5 --checkpoint-every 2 --test-kill-after-step 6 > k5.log 2>&1; rc=$?
+[ "$rc" -eq 137 ] || fail "k5: expected death by SIGKILL (137), got $rc: $(cat k5.log)"
+check_killed k5 6
+for odd in 1 3 5; do
+  [ -e "k5/checkpoint/$(printf 'step_%05d' $odd)" ] && fail "k5: a checkpoint after step $odd with --checkpoint-every 2"
+done
+resume_and_compare k5
+out=$("$exe" "${run[@]}" --out k6 --checkpoint-every 0 2>&1) && fail "--checkpoint-every 0 accepted"
+grep -q -- "--checkpoint-every 0: a number of steps, at least 1" <<<"$out" || fail "message: $out"
+
 # 3. Refusals, before any work.
 "$exe" "${run[@]}" --out k3 --test-kill-after-step 2 > k3.log 2>&1
 out=$("$exe" fem biaxial --resume k3 --strain 0.01 2>&1) && fail "resume with another --strain accepted"
@@ -93,4 +105,4 @@ grep -q "has finished" <<<"$out" || fail "message: $out"
 mkdir -p empty
 out=$("$exe" fem biaxial --resume empty 2>&1) && fail "resume without checkpoint accepted"
 grep -q "no checkpoint in empty/checkpoint" <<<"$out" || fail "message: $out"
-echo "ok: killed after step 5 and during step 6's checkpoint, both resumed to the uninterrupted result ($nrows curve rows)"
+echo "ok: killed after step 5, during step 6's checkpoint and after step 6 with --checkpoint-every 2, all resumed to the uninterrupted result ($nrows curve rows)"
