@@ -1,23 +1,23 @@
 #!/usr/bin/env bash
-# Device machine (issue 7): check a new Cuda build, time it against a baseline binary in the
+# Device machine (issue 7): check a new Cuda build, time it against baseline binaries in the
 # same call, and profile its DEM kernel with Nsight Compute where the machine has it.
-#   1. the Cuda DEM test cases (Cuda vs host, pair loop, tangents, replication, fp32) and
-#      the coupling tests;
+#   1. CHECK=1 (default): the Cuda DEM test cases (Cuda vs host, pair loop, tangents,
+#      replication, fp32) and the coupling tests;
 #   2. 4096 sheared 400-disc REVs, 500 steps, median of 3, alternating the new binary
-#      (.carry/bin/femxdem) and BASE_BIN (default .carry/bin/femxdem_baseline, if present),
-#      fp64 and fp32 contacts, ROUNDS times;
+#      (.carry/bin/femxdem) and every .carry/bin/femxdem_<name> baseline that stage_pack.sh
+#      packed (BASELINE=path, BASELINE2=path), fp64 and fp32 contacts, ROUNDS times;
 #   3. SCAN_BLOCKS (default "3 5"): the new binary under other launch bounds;
 #   4. NCU=1 (default): ncu on one launch of 200 steps of the new binary: speed of light,
-#      occupancy, warp states, launch statistics, memory workload, and the per-source-line
-#      stall samples (the build compiles the kernels with -lineinfo) as CSV.
-# Here: bash scripts/build.sh cuda && bash perf/gpu/stage_pack.sh (BASELINE=path adds a
-# baseline binary). There (device tool, carry [".gpu"]):
+#      occupancy, warp states, launch statistics, memory workload, instruction mix and the
+#      per-instruction stall samples (the build compiles the kernels with -lineinfo), the
+#      SASS table as $OUT/sass.csv.gz. At most 8 files come back from $OUT.
+# Here: bash scripts/build.sh cuda && BASELINE=... bash perf/gpu/stage_pack.sh. There
+# (device tool, carry [".gpu"]):
 #   mkdir -p .carry && tar xJf .gpu/pack.tar.xz -C .carry && bash perf/gpu/kernel_profile.sh
 set -u
 export LD_LIBRARY_PATH=$PWD/.carry/lib OMP_WAIT_POLICY=passive
 b=.carry/bin
 OUT=${OUT:-/tmp/out}
-base=${BASE_BIN:-$b/femxdem_baseline}
 nvidia-smi --query-gpu=name,clocks.max.sm,driver_version --format=csv,noheader
 if [ "${CHECK:-1}" = 1 ]; then
   timeout 200 $b/femxdem_dem_tests -tc="*Cuda*,*replicat*,*tangent*,*fp32*,*pair*" -s > $OUT/dem.log 2>&1
@@ -31,8 +31,11 @@ bench() { # binary precision
 }
 for round in $(seq 1 "${ROUNDS:-2}"); do
   for prec in fp64 fp32; do
-    echo "round $round new      $prec: $(bench $b/femxdem $prec)"
-    [ -x "$base" ] && echo "round $round baseline $prec: $(bench "$base" $prec)"
+    echo "round $round new $prec: $(bench $b/femxdem $prec)"
+    for base in $b/femxdem_*; do
+      case "$base" in *_tests) continue ;; esac
+      echo "round $round ${base#$b/femxdem_} $prec: $(bench "$base" $prec)"
+    done
   done
 done
 for mb in ${SCAN_BLOCKS:-3 5}; do # the register budget of the new kernel (launch bounds)
@@ -49,16 +52,12 @@ if [ "${NCU:-1}" = 1 ]; then
       --section MemoryWorkloadAnalysis --section SchedulerStats --section SourceCounters \
       --section InstructionStats -o $OUT/dem_kernel -f \
       $b/femxdem bench rev --rev .carry/sheared400.h5 --batch ${BATCH:-4096} --steps 200 \
-      --repeats 1 > $OUT/ncu_run.log 2>&1
-    echo "ncu rc=$?"; tail -3 $OUT/ncu_run.log
-    "$ncu" -i $OUT/dem_kernel.ncu-rep --print-details all > $OUT/ncu_details.txt 2>&1
-    "$ncu" -i $OUT/dem_kernel.ncu-rep --page source --csv --print-source cuda \
-      > $OUT/ncu_source_cuda.csv 2> $OUT/ncu_source.err
-    "$ncu" -i $OUT/dem_kernel.ncu-rep --page source --csv --print-source sass \
-      > $OUT/ncu_source_sass.csv 2>> $OUT/ncu_source.err
-    wc -l $OUT/ncu_details.txt $OUT/ncu_source_cuda.csv $OUT/ncu_source_sass.csv
-    head -c 300 $OUT/ncu_source.err
-    grep -E "Registers Per|Achieved Occupancy|Theoretical Occupancy|Duration|Warp Cycles Per Issued|Issued Ipc|Local Memory Spill|Shared Memory Configuration|Block Limit|L1/TEX Hit|L2 Hit" \
+      --repeats 1 > $OUT/ncu_details.txt 2>&1
+    echo "ncu rc=$?"
+    "$ncu" -i $OUT/dem_kernel.ncu-rep --print-details all >> $OUT/ncu_details.txt 2>&1
+    "$ncu" -i $OUT/dem_kernel.ncu-rep --page source --csv --print-source sass 2>> $OUT/ncu_details.txt |
+      gzip > $OUT/sass.csv.gz
+    grep -E "Registers Per|Achieved Occupancy|Theoretical Occupancy|Duration|Warp Cycles Per Issued|Issued Ipc|Local Memory Spill|Block Limit|L1/TEX Hit|L2 Hit|Instructions Executed  " \
       $OUT/ncu_details.txt | head -30
   fi
 fi
