@@ -295,18 +295,13 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
   // Pair loop: the listed pairs of the REV, compact in disc order (a team scan of the
   // counts), with their history copied out of the slots, so that each step reads one
   // packed (i, j) and the history of pair q at index q (coalesced over a warp) instead of
-  // three scattered slot loads; their number into flags[kFlagPairs]. Then each disc's
-  // pairs as the partner j, in ascending pair order, so that in every step a disc gathers
-  // its force from its pairs' forces in a fixed order: no fp64 atomics (a compare-and-swap
-  // loop in shared memory on sm_90, docs/performance.md), and the same bits on every run.
-  // A REV that lists more pairs than the arrays hold (pairCapacity) runs the disc loop on
-  // its slots until the next rebuild: slower, the same physics.
+  // three scattered slot loads; their number into flags[kFlagPairs]. A REV that lists more
+  // pairs than the arrays hold (pairCapacity) runs the disc loop on its slots until the
+  // next rebuild: slower, the same physics.
   KOKKOS_INLINE_FUNCTION void listPairs(const Member& team, int rev, int n, int* flags) const {
     Kokkos::parallel_scan(Kokkos::TeamThreadRange(team, n), [&](int i, int& start, bool final) {
       const int count = v.nbCount(rev, i);
       if (final) {
-        v.pairStart(rev, i) = start;
-        if (i == n - 1) v.pairStart(rev, n) = start + count;
         if (start + count <= pairCapacity)
           for (int k = 0; k < count; ++k) {
             const int sk = slot(i, k), q = start + k;
@@ -319,49 +314,6 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
         if (i == n - 1) flags[kFlagPairs] = start + count;
       }
       start += count;
-    });
-    team.team_barrier();
-    const int total = flags[kFlagPairs];
-    if (total > pairCapacity) return;
-    const auto partnerOf = [&](int q) { return static_cast<int>(v.pairIJ(rev, q) >> 16); };
-    Kokkos::parallel_for(Kokkos::TeamThreadRange(team, n),
-                         [&](int i) { v.partnerFill(rev, i) = 0; });
-    team.team_barrier();
-    Kokkos::parallel_for(Kokkos::TeamThreadRange(team, total),
-                         [&](int q) { add(v.partnerFill(rev, partnerOf(q)), 1); });
-    team.team_barrier();
-    Kokkos::parallel_scan(Kokkos::TeamThreadRange(team, n), [&](int i, int& start, bool final) {
-      const int count = v.partnerFill(rev, i);
-      if (final) {
-        v.partnerStart(rev, i) = start;
-        if (i == n - 1) v.partnerStart(rev, n) = start + count;
-      }
-      start += count;
-    });
-    team.team_barrier();
-    Kokkos::parallel_for(Kokkos::TeamThreadRange(team, n),
-                         [&](int i) { v.partnerFill(rev, i) = v.partnerStart(rev, i); });
-    team.team_barrier();
-    Kokkos::parallel_for(Kokkos::TeamThreadRange(team, total), [&](int q) {
-      int e;
-      if constexpr (kSerialTeam) {
-        e = v.partnerFill(rev, partnerOf(q))++;
-      } else {
-        e = Kokkos::atomic_fetch_add(&v.partnerFill(rev, partnerOf(q)), 1);
-      }
-      v.partnerPairs(rev, e) = q;
-    });
-    team.team_barrier();
-    // Ascending pair order within each disc's entries (a few each: insertion sort).
-    Kokkos::parallel_for(Kokkos::TeamThreadRange(team, n), [&](int i) {
-      const int first = v.partnerStart(rev, i), end = v.partnerStart(rev, i + 1);
-      for (int a = first + 1; a < end; ++a) {
-        const int q = v.partnerPairs(rev, a);
-        int c = a - 1;
-        for (; c >= first && v.partnerPairs(rev, c) > q; --c)
-          v.partnerPairs(rev, c + 1) = v.partnerPairs(rev, c);
-        v.partnerPairs(rev, c + 1) = q;
-      }
     });
     team.team_barrier();
   }
@@ -555,19 +507,19 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
         add(p.fy[i], fyi);
         add(p.torque[i], tqi);
       };
-      // Pairs: every thread one pair, the same work for each; the pair's force on j goes
-      // to pairFjx/pairFjy (its f_t is the history pairFt), and each disc gathers its own
-      // in the motion update (on the host, one thread: a test path there, checked against
-      // the disc loop).
+      // Pairs: every thread one pair, the same work for each, atomics on both discs (on the
+      // host, one thread: plain adds; a test path there, checked against the disc loop).
       const auto pairForces = [&](int q, StepSums<Real>& acc) {
         const std::uint32_t ij = v.pairIJ(rev, q);
         const int i = static_cast<int>(ij & 0xFFFFu), j = static_cast<int>(ij >> 16);
         PairForce f;
-        if (!pairForce(i, j, v.pairFt(rev, q), v.pairFlag(rev, q), Hp, Hdotp, dt, p, f)) {
-          v.pairFjx(rev, q) = 0, v.pairFjy(rev, q) = 0; // open: f_t is 0 too
-          return;
-        }
-        v.pairFjx(rev, q) = f.fjx, v.pairFjy(rev, q) = f.fjy;
+        if (!pairForce(i, j, v.pairFt(rev, q), v.pairFlag(rev, q), Hp, Hdotp, dt, p, f)) return;
+        add(p.fx[i], -f.fjx);
+        add(p.fy[i], -f.fjy);
+        add(p.torque[i], p.radius[i] * f.ft);
+        add(p.fx[j], f.fjx);
+        add(p.fy[j], f.fjy);
+        add(p.torque[j], p.radius[j] * f.ft);
         if (measure) addToSums(f, acc);
       };
       // A team reduction costs shuffles and barriers: only on the steps that use the sums.
@@ -605,19 +557,9 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
 
       StepSums<Real> motion;
       const auto integrate = [&](int i, StepSums<Real>& acc) {
+        Real Fx = p.fx[i], Fy = p.fy[i], T = p.torque[i];
+        p.fx[i] = 0, p.fy[i] = 0, p.torque[i] = 0; // ready for the next step's sums
         const Real ri = p.radius[i];
-        Real Fx = 0, Fy = 0, T = 0;
-        if (pairs) { // the disc's pairs as i (force -f_j), then as j (+f_j); torque +r f_t
-          for (int q = v.pairStart(rev, i), end = v.pairStart(rev, i + 1); q < end; ++q)
-            Fx -= v.pairFjx(rev, q), Fy -= v.pairFjy(rev, q), T += ri * v.pairFt(rev, q);
-          for (int e = v.partnerStart(rev, i), end = v.partnerStart(rev, i + 1); e < end; ++e) {
-            const int q = v.partnerPairs(rev, e);
-            Fx += v.pairFjx(rev, q), Fy += v.pairFjy(rev, q), T += ri * v.pairFt(rev, q);
-          }
-        } else {
-          Fx = p.fx[i], Fy = p.fy[i], T = p.torque[i];
-          p.fx[i] = 0, p.fy[i] = 0, p.torque[i] = 0; // ready for the next step's sums
-        }
         if (atCheck) acc.netForce += sqrt(Fx * Fx + Fy * Fy) + fabs(T) / ri;
         Real vxi = p.vx[i], vyi = p.vy[i], wi = p.omega[i];
         // Cundall local damping: each generalised force loses the fraction `damping` of
@@ -649,7 +591,7 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
       bool moved = false;
 #if FEMXDEM_HOST_SIMD && !defined(__CUDA_ARCH__)
       if constexpr (kSerialTeam) {
-        if (hostSimd && !pairs) { // whole vectors in lanes, the last few by the scalar update
+        if (hostSimd) { // whole vectors in lanes, the last few discs by the scalar update
           const int whole = n / static_cast<int>(xsimd::batch<Real>::size) *
                             static_cast<int>(xsimd::batch<Real>::size);
           const kernels::DiscMotion<Real> discs{p.sx,

@@ -466,7 +466,7 @@ template <class ExecSpace> AdvanceReport RevBatch<ExecSpace>::advance(std::int64
   if (const char* t = std::getenv("FEMXDEM_PAIR_LOOP")) k.pairLoop = std::atoi(t) != 0;
   // The compact pair arrays hold pairsPerDisc pairs per disc of the REV: half lists of a
   // dense packing list about 3.5 (docs/performance.md), so the default 8 leaves a margin
-  // of 2 and costs 8 x 34 bytes per disc; a REV that lists more runs the disc loop until
+  // of 2 and costs 8 x 14 bytes per disc; a REV that lists more runs the disc loop until
   // its next rebuild. FEMXDEM_PAIRS_PER_DISC changes it (a test forces that fallback).
   int pairsPerDisc = 8;
   if (const char* t = std::getenv("FEMXDEM_PAIRS_PER_DISC")) pairsPerDisc = std::atoi(t);
@@ -481,14 +481,7 @@ template <class ExecSpace> AdvanceReport RevBatch<ExecSpace>::advance(std::int64
                                           config_.numRevs, pairSlots);
     };
     alloc(cur.pairIJ, "pairIJ"), alloc(cur.pairK, "pairK"), alloc(cur.pairFt, "pairFt");
-    alloc(cur.pairFlag, "pairFlag"), alloc(cur.pairFjx, "pairFjx"), alloc(cur.pairFjy, "pairFjy");
-    alloc(cur.partnerPairs, "partnerPairs");
-    const auto perDisc = [&](auto& view, const char* label) {
-      view = std::decay_t<decltype(view)>(std::string("femxdem::RevBatch::") + label,
-                                          config_.numRevs, config_.maxParticles + 1);
-    };
-    perDisc(cur.pairStart, "pairStart"), perDisc(cur.partnerStart, "partnerStart");
-    perDisc(cur.partnerFill, "partnerFill");
+    alloc(cur.pairFlag, "pairFlag");
     k.v = cur;
   }
   k.pairCapacity = static_cast<int>(pairSlots);

@@ -45,11 +45,6 @@ template <class MemSpace, class Real> struct RevBatchViews {
   PerItem<std::uint8_t> pairK;    // the pair's slot k in i's list: slot(i, k)
   PerItem<Real> pairFt;           // nbFt of the pair during the launch
   PerItem<std::uint8_t> pairFlag; // nbFlag of the pair during the launch
-  PerItem<Real> pairFjx, pairFjy; // the force on j of pair q in this step (0 when open)
-  // Each disc's pairs, so that a disc gathers its force from them without atomics: as i,
-  // q in [pairStart(i), pairStart(i + 1)); as j, partnerPairs(e) for e in
-  // [partnerStart(j), partnerStart(j + 1)), ascending. (rev, disc + 1) and (rev, pair).
-  PerItem<int> pairStart, partnerStart, partnerFill, partnerPairs;
 
   // Per REV.
   PerRev<int> numParticles;
@@ -100,9 +95,7 @@ void RevBatchViews<MemSpace, Real>::allocate(int numRevs, int maxParticles, int 
   item(nbCount, "nbCount", p), item(nbJ, "nbJ", s), item(nbFt, "nbFt", s);
   item(nbFlag, "nbFlag", s);
   item(pairIJ, "pairIJ", 0), item(pairK, "pairK", 0), item(pairFt, "pairFt", 0);
-  item(pairFlag, "pairFlag", 0), item(pairFjx, "pairFjx", 0), item(pairFjy, "pairFjy", 0);
-  item(pairStart, "pairStart", 0), item(partnerStart, "partnerStart", 0);
-  item(partnerFill, "partnerFill", 0), item(partnerPairs, "partnerPairs", 0);
+  item(pairFlag, "pairFlag", 0);
   rev(numParticles, "numParticles"), rev(maxRadius, "maxRadius");
   rev(timeStep, "timeStep"), rev(servoGain, "servoGain");
   item(cellF, "cellF", 4), item(cellH0, "cellH0", 4), item(cellHBuild, "cellHBuild", 4);

@@ -317,15 +317,4 @@ TEST_CASE("Cuda and the host agree on the same REVs and increments") {
   }
   ::unsetenv("FEMXDEM_PAIR_LOOP");
 }
-
-TEST_CASE("Cuda with the pair loop gives the same bits on every run") {
-  // Each disc gathers its force from its pairs in a fixed order (no atomics), and the
-  // team reductions have a fixed order: nothing depends on thread timing. (The disc loop
-  // adds the partners' forces by atomics, in whatever order the threads arrive.)
-  ::setenv("FEMXDEM_PAIR_LOOP", "1", 1);
-  const auto first = deformFour<Kokkos::Cuda>(batch::ContactPrecision::fp64);
-  const auto second = deformFour<Kokkos::Cuda>(batch::ContactPrecision::fp64);
-  ::unsetenv("FEMXDEM_PAIR_LOOP");
-  CHECK(largestDifference(first, second) == 0);
-}
 #endif
