@@ -50,7 +50,8 @@ for path in sorted(glob.glob(os.path.join(here, "data", "bench_rev_gpu*.csv"))):
         pts = sorted((int(r["batch"]), float(r["particle_steps_per_s"])) for r in rows
                      if r["state"] == state and r["particle_steps_per_s"])
         if pts:
-            ax.plot(*zip(*pts), "s-", ms=4, label=f"Cuda fp64, {state} ({rows[0]['machine']})")
+            ax.plot(*zip(*pts), "s-", ms=4,
+                    label=f"Cuda fp64, {state} ({rows[0]['machine']}, {os.path.basename(path)})")
 ax.axhline(3e10, color="k", lw=0.8, ls=":")
 ax.text(1.1, 3.3e10, "issue 7 target, H100 fp64 (3e10)", fontsize=8)
 ax.axhline(4e7, color="gray", lw=0.8, ls=":")
