@@ -73,6 +73,7 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
   int checkEvery;
   int stepsPerLaunch;
   bool pairLoop = false; // threads take listed pairs (false: discs); RevBatch::advance sets it
+  bool warpSumsI = true; // Cuda pair loop: i's share summed over a warp's lanes first
   int pairCapacity = 0;  // pair loop: the compact pair arrays' length per REV (pairIJ's)
   bool hostSimd = true;  // host: pair forces in vector lanes (false: the scalar disc loop)
 
@@ -84,7 +85,8 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
         damping(o.damping), skin(o.skin), servoMaxRate(o.servoMaxRate),
         unbalancedTol(o.unbalancedTol), stressTolAbs(o.stressTolAbs),
         maxNeighbours(o.maxNeighbours), checkEvery(o.checkEvery), stepsPerLaunch(o.stepsPerLaunch),
-        pairLoop(o.pairLoop), pairCapacity(o.pairCapacity), hostSimd(o.hostSimd) {}
+        pairLoop(o.pairLoop), warpSumsI(o.warpSumsI), pairCapacity(o.pairCapacity),
+        hostSimd(o.hostSimd) {}
 
   // The particle fields of the REV a team works on. On the host they point straight into
   // the REV's rows of the global Views (one thread, cache-resident); on Cuda they live in
@@ -114,6 +116,41 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
     } else {
       Kokkos::atomic_add(&dst, val);
     }
+  }
+
+  // Pair loop: disc i's share (fx, fy, torque) of pair q. On Cuda the lanes of a warp hold
+  // consecutive pairs (Kokkos 3.4's TeamThreadRange gives thread t the items t, t + team
+  // size, ...; one thread per team row), and pairs are sorted by i, so about 3.5 adjacent
+  // lanes share one i: their shares are summed by shuffles (a segmented sum, 5 rounds), and
+  // only the first lane of each run of equal i adds it to the disc. An fp64 atomic add into
+  // shared memory is a compare-and-swap loop on sm_90, and lanes that hit the same address
+  // retry one after another (docs/performance.md). `items` is the loop's length: the lanes
+  // past it in the last pass take no part.
+  KOKKOS_INLINE_FUNCTION void addShareOfI(const Local& p, int i, Real fx, Real fy, Real tq, int q,
+                                          int items) const {
+#if defined(__CUDA_ARCH__)
+    if constexpr (!kSerialTeam) {
+      if (warpSumsI) {
+        const int lane = static_cast<int>((threadIdx.x + blockDim.x * threadIdx.y) & 31u);
+        const int lanes = items - (q - lane) < 32 ? items - (q - lane) : 32;
+        const unsigned mask = lanes == 32 ? 0xFFFFFFFFu : (1u << lanes) - 1u;
+        for (int offset = 1; offset < 32; offset <<= 1) {
+          const int iOther = __shfl_down_sync(mask, i, offset);
+          const Real fxOther = __shfl_down_sync(mask, fx, offset);
+          const Real fyOther = __shfl_down_sync(mask, fy, offset);
+          const Real tqOther = __shfl_down_sync(mask, tq, offset);
+          if (lane + offset < lanes && iOther == i) fx += fxOther, fy += fyOther, tq += tqOther;
+        }
+        const int iBefore = __shfl_up_sync(mask, i, 1);
+        if (lane == 0 || iBefore != i) add(p.fx[i], fx), add(p.fy[i], fy), add(p.torque[i], tq);
+        return;
+      }
+    }
+#endif
+    (void)q, (void)items;
+    add(p.fx[i], fx);
+    add(p.fy[i], fy);
+    add(p.torque[i], tq);
   }
 
   KOKKOS_INLINE_FUNCTION M2 load(const typename Views::template PerItem<Real>& a, int rev) const {
@@ -509,22 +546,24 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
       };
       // Pairs: every thread one pair, the same work for each, atomics on both discs (on the
       // host, one thread: plain adds; a test path there, checked against the disc loop).
+      const bool pairs = pairLoop && flags[kFlagPairs] <= pairCapacity;
+      const int items = pairs ? flags[kFlagPairs] : n;
       const auto pairForces = [&](int q, StepSums<Real>& acc) {
         const std::uint32_t ij = v.pairIJ(rev, q);
         const int i = static_cast<int>(ij & 0xFFFFu), j = static_cast<int>(ij >> 16);
         PairForce f;
-        if (!pairForce(i, j, v.pairFt(rev, q), v.pairFlag(rev, q), Hp, Hdotp, dt, p, f)) return;
-        add(p.fx[i], -f.fjx);
-        add(p.fy[i], -f.fjy);
-        add(p.torque[i], p.radius[i] * f.ft);
+        const bool touching =
+            pairForce(i, j, v.pairFt(rev, q), v.pairFlag(rev, q), Hp, Hdotp, dt, p, f);
+        // Every lane takes part in i's warp sum, an open pair with a zero share.
+        addShareOfI(p, i, touching ? -f.fjx : Real(0), touching ? -f.fjy : Real(0),
+                    touching ? p.radius[i] * f.ft : Real(0), q, items);
+        if (!touching) return;
         add(p.fx[j], f.fjx);
         add(p.fy[j], f.fjy);
         add(p.torque[j], p.radius[j] * f.ft);
         if (measure) addToSums(f, acc);
       };
       // A team reduction costs shuffles and barriers: only on the steps that use the sums.
-      const bool pairs = pairLoop && flags[kFlagPairs] <= pairCapacity;
-      const int items = pairs ? flags[kFlagPairs] : n;
       const auto forces = [&](int q, StepSums<Real>& acc) {
         if (pairs)
           pairForces(q, acc);

@@ -485,6 +485,8 @@ template <class ExecSpace> AdvanceReport RevBatch<ExecSpace>::advance(std::int64
     k.v = cur;
   }
   k.pairCapacity = static_cast<int>(pairSlots);
+  // FEMXDEM_WARP_SUMS=0: on Cuda, every pair adds its share to disc i by an atomic (to time it).
+  if (const char* t = std::getenv("FEMXDEM_WARP_SUMS")) k.warpSumsI = std::atoi(t) != 0;
   // Host: FEMXDEM_HOST_SIMD=0 runs the scalar contact loop instead of the SIMD pass (same
   // bits; for benchmarks and the test that compares them).
   if (const char* t = std::getenv("FEMXDEM_HOST_SIMD")) k.hostSimd = std::atoi(t) != 0;
