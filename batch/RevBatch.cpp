@@ -826,20 +826,28 @@ void RevBatch<ExecSpace>::writeCheckpoint(io::Hdf5File& f, const std::string& gr
   put("phase", v.phase), put("error_flags", v.errorFlags);
   // Neighbour slots packed in their slot order (REV, particle, k < nbCount): the entries past
   // nbCount are never read (a rebuild looks only at k < nbCount), so they are not stored.
-  const auto count = flat(v.nbCount), nbJ = flat(v.nbJ);
-  const auto nbFt = flat(v.nbFt);
-  const auto nbFlag = flat(v.nbFlag);
-  const auto np = flat(v.numParticles);
+  // The slot Views are read through host mirrors (on the host backends the Views
+  // themselves), not copied into vectors: at 80,000 REVs they are about 10 GB, of which
+  // the used slots are a sixth.
+  const auto count = flat(v.nbCount), np = flat(v.numParticles);
+  const auto nbJ = downloadAll(v.nbJ);
+  const auto nbFt = downloadAll(v.nbFt);
+  const auto nbFlag = downloadAll(v.nbFlag);
   const int P = config_.maxParticles, cap = config_.maxNeighbours;
   const std::size_t slots = static_cast<std::size_t>(P) * cap;
-  std::vector<std::int32_t> j;
-  std::vector<double> ft;
-  std::vector<std::uint8_t> flag;
+  std::size_t used = 0;
   for (int r = 0; r < config_.numRevs; ++r)
     for (int i = 0; i < np[r]; ++i)
-      for (int k = 0; k < count[static_cast<std::size_t>(r) * P + i]; ++k) {
+      used += static_cast<std::size_t>(count[static_cast<std::size_t>(r) * P + i]);
+  std::vector<std::int32_t> j(used);
+  std::vector<double> ft(used);
+  std::vector<std::uint8_t> flag(used);
+  std::size_t e = 0;
+  for (int r = 0; r < config_.numRevs; ++r)
+    for (int i = 0; i < np[r]; ++i)
+      for (int k = 0; k < count[static_cast<std::size_t>(r) * P + i]; ++k, ++e) {
         const std::size_t s = r * slots + Impl::Views::slotIndex(i, k, P, cap);
-        j.push_back(nbJ[s]), ft.push_back(nbFt[s]), flag.push_back(nbFlag[s]);
+        j[e] = nbJ.data()[s], ft[e] = nbFt.data()[s], flag[e] = nbFlag.data()[s];
       }
   f.write(g + "nb_j", j), f.write(g + "nb_ft", ft), f.write(g + "nb_flag", flag);
 }
