@@ -74,6 +74,8 @@ struct BiaxialArgs {
   int testKillRank = 0; // the MPI rank that kills itself
   std::string linearSolver = "eigen-lu";
   std::string residualScale = "reactions";
+  // Relative residual of the frozen-contact tangent's CG (batch::FrozenTangentOptions).
+  double frozenTol = 1e-10;
 };
 
 // Every setting that decides the result of a run, by option name (or, for DEM controls
@@ -89,6 +91,7 @@ template <class Visit> void visitRunSettings(BiaxialArgs& a, Visit&& v) {
   v("--max-iterations", a.maxIterations), v("--rev", a.rev), v("--save-revs", a.saveRevs);
   v("--newton-tol", a.newtonTol), v("--rev-seeds", a.revSeeds);
   v("--linear-solver", a.linearSolver), v("--residual-scale", a.residualScale);
+  v("--frozen-tol", a.frozenTol);
   auto& c = a.dem.controls;
   v("--dt-factor", c.dtFactor), v("--damping", c.localDamping), v("--inertial", c.inertialNumber);
   v("--tol-unbalanced", c.unbalancedTol), v("--tol-stress", c.stressTol), v("--skin", c.skin);
@@ -193,13 +196,13 @@ constexpr const char* kNewtonLog = "newton.csv";
 // then differ from those of the uninterrupted run, by the user's choice.
 bool changeableOnResume(const std::string& key) {
   return key == "--newton-tol" || key == "--max-iterations" || key == "--max-cuts" ||
-         key == "--residual-scale";
+         key == "--residual-scale" || key == "--frozen-tol";
 }
 
 // Settings added after checkpoints were first written: a checkpoint without one comes from
 // a run that had the option's default.
 bool defaultWhereNotRecorded(const std::string& key) {
-  return key == "--residual-scale";
+  return key == "--residual-scale" || key == "--frozen-tol";
 }
 
 // --resume DIR: the settings of the run in DIR replace the defaults; an option given again
@@ -328,6 +331,13 @@ int runBiaxialCommand(BiaxialArgs& a, const CLI::App& cmd) {
     checkpoint = a.resume.empty() ? "" : resumeSettings(a, cmd);
     dem = !a.rev.empty();
     if (a.out.empty()) throw std::invalid_argument("--out DIR (or --resume DIR) is required");
+    if (!(a.frozenTol > 0 && a.frozenTol < 1)) {
+      char given[32];
+      std::snprintf(given, sizeof given, "%g", a.frozenTol);
+      throw std::invalid_argument(std::string("--frozen-tol ") + given +
+                                  ": the relative residual of the frozen tangent's CG, in "
+                                  "(0, 1) (e.g. 1e-6)");
+    }
     if (a.checkpointEvery < 1)
       throw std::invalid_argument("--checkpoint-every " + std::to_string(a.checkpointEvery) +
                                   ": a number of steps, at least 1");
@@ -372,6 +382,7 @@ int runBiaxialCommand(BiaxialArgs& a, const CLI::App& cmd) {
       coupling::DemMaterialOptions mo;
       mo.controls = a.dem.controls;
       mo.maxStepsPerRev = a.dem.maxSteps;
+      mo.frozen.tolerance = a.frozenTol;
       mo.numericalCopies = a.tangent == "numerical" || a.tangent == "auto";
       // Only this rank's REVs exist here (80,000 REVs of 400 discs would be ~4 GB per rank).
       std::vector<batch::RevState> revs(slice.size(), rev);
@@ -802,6 +813,12 @@ void addFemCommands(CLI::App& root) {
                 "max(|f_int|, |f_ext|)) or nodal-forces (|q|, q the sum of the elements' "
                 "absolute nodal forces at each free DOF: a mesh-independent measure of REV "
                 "noise, docs/validation.md); may change on --resume")
+      ->capture_default_str();
+  b->add_option("--frozen-tol", args->frozenTol,
+                "relative residual of the CG of the frozen-contact tangent (frozen, auto, "
+                "initial). The tangent only steers Newton: at 1e-4 the CG of a 100-disc REV "
+                "takes 39 iterations instead of 92 and the tangent moves by 5e-6 "
+                "(docs/tangents.md); may change on --resume")
       ->capture_default_str();
   addDemOptions(b, args->dem);
   b->callback([args, b]() {

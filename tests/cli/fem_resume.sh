@@ -83,6 +83,8 @@ for odd in 1 3 5; do
   [ -e "k5/checkpoint/$(printf 'step_%05d' $odd)" ] && fail "k5: a checkpoint after step $odd with --checkpoint-every 2"
 done
 resume_and_compare k5
+out=$("$exe" "${run[@]}" --out k7 --frozen-tol 0 2>&1) && fail "--frozen-tol 0 accepted"
+grep -q -- "--frozen-tol 0: the relative residual of the frozen tangent's CG" <<<"$out" || fail "message: $out"
 out=$("$exe" "${run[@]}" --out k6 --checkpoint-every 0 2>&1) && fail "--checkpoint-every 0 accepted"
 grep -q -- "--checkpoint-every 0: a number of steps, at least 1" <<<"$out" || fail "message: $out"
 
@@ -95,7 +97,7 @@ grep -q -- "checkpoint of an unfinished run.*--resume k3" <<<"$out" || fail "mes
 # Newton's own controls may change on resume (the way on from a step stuck at the REVs'
 # noise floor): the run goes on from its checkpoint with them, to the end.
 cp -r k3 k4
-"$exe" fem biaxial --resume k4 --newton-tol 5e-3 --max-iterations 8 --threads 2 > k4.log 2>&1 || fail "resume with a new --newton-tol: $(cat k4.log)"
+"$exe" fem biaxial --resume k4 --newton-tol 5e-3 --max-iterations 8 --frozen-tol 1e-6 --threads 2 > k4.log 2>&1 || fail "resume with a new --newton-tol and --frozen-tol: $(cat k4.log)"
 [ -f k4/curve.csv ] || fail "k4: no curve after the resume with a new --newton-tol"
 "$exe" rev prepare --particles 30 --seed 2 --out rev.h5 --threads 1 > prep2.log 2>&1 || fail "prepare 2"
 out=$("$exe" fem biaxial --resume k3 2>&1) && fail "resume with a changed REV file accepted"

@@ -160,6 +160,31 @@ TEST_CASE("frozen-contact tangent: dP/dF major-symmetric, positive definite in s
   CHECK(e < 1e-3 * scale);
 }
 
+TEST_CASE("frozen-contact tangent: a looser CG tolerance costs fewer iterations, changes little") {
+  // fem biaxial --frozen-tol: the CG stops at |r| <= tol |b|. The tangent is then wrong by
+  // about tol times the condition number of K over its smallest eigenvalue's share of b;
+  // at 1e-4 the change must stay far below the frozen tangent's own error against the
+  // REV's response (42 % median past the peak, docs/tangents.md) and below the 1.5e-3 by
+  // which it differs from the numerical tangent at small strain (test above): 1e-3.
+  const auto s = preparedRev();
+  auto b = batchFor(s, 1);
+  b.load(0, s);
+  const auto tight = batch::frozenTangent(b, {0});
+  batch::FrozenTangentOptions loose;
+  loose.tolerance = 1e-4;
+  const auto res = batch::frozenTangent(b, {0}, loose);
+  CHECK(res.residual[0] <= 1e-4);
+  MESSAGE("CG iterations: " << tight.iterations[0] << " at 1e-10, " << res.iterations[0]
+                            << " at 1e-4");
+  CHECK(res.iterations[0] < tight.iterations[0] * 3 / 4);
+  double diff = 0;
+  for (int c = 0; c < 16; ++c)
+    diff = std::max(diff, std::abs(res.dPdF[0][c] - tight.dPdF[0][c]));
+  MESSAGE("largest |dP/dF(1e-4) - dP/dF(1e-10)| / |dP/dF| = "
+          << diff / batch::frobenius(tight.dPdF[0]));
+  CHECK(diff <= 1e-3 * batch::frobenius(tight.dPdF[0]));
+}
+
 TEST_CASE("Piola -> Cauchy tangent conversion matches a finite difference of sigma = P F^T / J") {
   // A linear P(F) = P0 + A (F - F0) with an arbitrary non-symmetric A; sigma(F) by formula.
   batch::Tangent A;
