@@ -125,9 +125,10 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
   // only the first lane of each run of equal i adds it to the disc. An fp64 atomic add into
   // shared memory is a compare-and-swap loop on sm_90, and lanes that hit the same address
   // retry one after another (docs/performance.md). `items` is the loop's length: the lanes
-  // past it in the last pass take no part.
-  KOKKOS_INLINE_FUNCTION void addShareOfI(const Local& p, int i, Real fx, Real fy, Real tq, int q,
-                                          int items) const {
+  // past it in the last pass take no part. An open pair (touching false) joins the warp sum
+  // with a zero share; without the warp sum it adds nothing.
+  KOKKOS_INLINE_FUNCTION void addShareOfI(const Local& p, int i, Real fx, Real fy, Real tq,
+                                          bool touching, int q, int items) const {
 #if defined(__CUDA_ARCH__)
     if constexpr (!kSerialTeam) {
       if (warpSumsI) {
@@ -148,6 +149,7 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
     }
 #endif
     (void)q, (void)items;
+    if (!touching) return;
     add(p.fx[i], fx);
     add(p.fy[i], fy);
     add(p.torque[i], tq);
@@ -544,8 +546,9 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
         add(p.fy[i], fyi);
         add(p.torque[i], tqi);
       };
-      // Pairs: every thread one pair, the same work for each, atomics on both discs (on the
-      // host, one thread: plain adds; a test path there, checked against the disc loop).
+      // Pairs: every thread one pair, the same work for each; j's share by atomics, i's by
+      // addShareOfI (on the host, one thread: plain adds; a test path there, checked against
+      // the disc loop).
       const bool pairs = pairLoop && flags[kFlagPairs] <= pairCapacity;
       const int items = pairs ? flags[kFlagPairs] : n;
       const auto pairForces = [&](int q, StepSums<Real>& acc) {
@@ -554,9 +557,8 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
         PairForce f;
         const bool touching =
             pairForce(i, j, v.pairFt(rev, q), v.pairFlag(rev, q), Hp, Hdotp, dt, p, f);
-        // Every lane takes part in i's warp sum, an open pair with a zero share.
         addShareOfI(p, i, touching ? -f.fjx : Real(0), touching ? -f.fjy : Real(0),
-                    touching ? p.radius[i] * f.ft : Real(0), q, items);
+                    touching ? p.radius[i] * f.ft : Real(0), touching, q, items);
         if (!touching) return;
         add(p.fx[j], f.fjx);
         add(p.fy[j], f.fjy);
