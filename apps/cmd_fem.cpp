@@ -530,16 +530,15 @@ int runBiaxialCommand(BiaxialArgs& a, const CLI::App& cmd) {
   // checkpoint of a step is written after its line: it shows in the next one).
   double outputSeconds = 0;
   auto writeCheckpoint = [&](const fem::BiaxialState& st) {
-    const auto started = std::chrono::steady_clock::now();
-    struct AddTime {
+    const int step = st.solver.totalSteps;
+    if (step % a.checkpointEvery != 0) return; // every rank skips the same steps
+    struct AddTime { // into outputSeconds on every way out, exceptions too
       std::chrono::steady_clock::time_point from;
       double& to;
       ~AddTime() {
         to += std::chrono::duration<double>(std::chrono::steady_clock::now() - from).count();
       }
-    } addTime{started, outputSeconds};
-    const int step = st.solver.totalSteps;
-    if (step % a.checkpointEvery != 0) return; // every rank skips the same steps
+    } addTime{std::chrono::steady_clock::now(), outputSeconds};
     // Every rank writes its REVs into the directory rank 0 fills; rank 0 publishes it (an
     // atomic rename) only once all files are there, so a published checkpoint is complete
     // whichever rank dies when.

@@ -12,8 +12,7 @@
 # Knobs: MESH (100x200), STEPS (1 axial step), ISO_STEPS (4, the isotropic stage's steps), STRAIN (5e-4 in all), INERTIAL (1e-4, the
 # paper's quasi-static bound, as the demo), TANGENT (frozen), LIMIT (540 s: the command
 # limit is 600 s; whatever converged by then is reported). EXTRA: more fem biaxial options
-# ("--linear-solver umfpack": SuiteSparse on OpenBLAS, docs/performance.md). NSYS=1: traced
-# by Nsight Systems. Why these defaults: on the CPU
+# ("--linear-solver umfpack": SuiteSparse on OpenBLAS, docs/performance.md). Why these defaults: on the CPU
 # a 400-disc REV took 2.1e4 DEM steps per evaluation at I = 1e-5 and 1e-3 strain steps
 # (perf/data/rev_iteration.csv); 80,000 of them at the H100's 4.8e9 particle-steps/s would
 # be ~140 s per Newton iteration, ~7 min per step. I = 1e-4 and half the strain step cut
@@ -42,25 +41,12 @@ nvidia-smi --query-gpu=memory.used --format=csv,noheader,nounits -lms 500 > "$OU
 sampler=$!
 log=$OUT/large_mesh.log
 SECONDS=0
-# NSYS=1: under Nsight Systems (CUDA API and kernel trace): where an evaluation's time goes
-# (DEM kernel, tangent kernel, copies, host gaps); the summary tables into $OUT/nsys_stats.txt.
-wrap=()
-if [ "${NSYS:-0}" = 1 ]; then
-  nsys=$(command -v nsys || ls /usr/local/cuda*/bin/nsys /opt/nvidia/nsight-systems/*/bin/nsys 2>/dev/null | head -1)
-  [ -n "$nsys" ] && wrap=("$nsys" profile -t cuda -s none --cpuctxsw=none -o /tmp/large_mesh_nsys -f true)
-  [ -n "$nsys" ] || echo "nsys: not found on this machine"
-fi
-timeout "$limit" "${wrap[@]}" "$bin" fem biaxial --mesh "$mesh" --rev "$rev" --tangent "$tangent" \
+timeout "$limit" "$bin" fem biaxial --mesh "$mesh" --rev "$rev" --tangent "$tangent" \
   --strain "$strain" --steps "$steps" --iso-steps "$iso" --inertial "$inertial" --out "$run" \
   --overwrite ${EXTRA:-} 2>&1 |
   tee "$log"
 rc=${PIPESTATUS[0]}
 wall=$SECONDS
-if [ ${#wrap[@]} -gt 0 ] && [ -f /tmp/large_mesh_nsys.nsys-rep ]; then
-  "${wrap[0]}" stats -r cuda_gpu_kern_sum,cuda_api_sum,cuda_gpu_mem_time_sum -f column \
-    /tmp/large_mesh_nsys.nsys-rep > "$OUT/nsys_stats.txt" 2>&1
-  cut -c1-220 "$OUT/nsys_stats.txt" | grep -v "^ *$" | head -60
-fi
 kill "$sampler" 2>/dev/null
 peak=$(sort -n "$OUT/memory_mib.log" | tail -1)
 points=$(sed -n 's/.* \([0-9]*\) Gauss points.*/\1/p' "$log" | head -1)

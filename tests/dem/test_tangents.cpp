@@ -161,11 +161,10 @@ TEST_CASE("frozen-contact tangent: dP/dF major-symmetric, positive definite in s
 }
 
 TEST_CASE("frozen-contact tangent: a looser CG tolerance costs fewer iterations, changes little") {
-  // fem biaxial --frozen-tol: the CG stops at |r| <= tol |b|. The tangent is then wrong by
-  // about tol times the condition number of K over its smallest eigenvalue's share of b;
-  // at 1e-4 the change must stay far below the frozen tangent's own error against the
-  // REV's response (42 % median past the peak, docs/tangents.md) and below the 1.5e-3 by
-  // which it differs from the numerical tangent at small strain (test above): 1e-3.
+  // fem biaxial --frozen-tol: the CG stops at |r| <= tol |b|. At 1e-4 the tangent's change
+  // must stay below what would matter to Newton: the frozen tangent is itself 42 % (median)
+  // off the REV's response past the peak (docs/tangents.md) and 1.5e-3 off the numerical
+  // tangent at small strain (test above). Bound: 1e-3 of its norm (measured: 4.6e-6).
   const auto s = preparedRev();
   auto b = batchFor(s, 1);
   b.load(0, s);
