@@ -29,9 +29,9 @@ ldd /usr/bin/orterun build/cuda-mpi/apps/femxdem /usr/lib/x86_64-linux-gnu/openm
 cp build/cuda/apps/femxdem "$src/bin/femxdem"
 cp build/cuda-mpi/apps/femxdem "$src/bin/femxdem-mpi"
 cp build/cuda/tests/coupling/femxdem_coupling_tests build/cuda/tests/dem/femxdem_dem_tests "$src/bin/"
-# BASELINE=path, BASELINE2=path: older Cuda femxdem binaries, timed against the new one
+# BASELINE=path, BASELINE2=path, BASELINE3=path: older Cuda femxdem binaries, timed against the new one
 # in the same call (perf/gpu/kernel_profile.sh), packed as bin/femxdem_<their file name>.
-for base in ${BASELINE:-} ${BASELINE2:-}; do cp "$base" "$src/bin/femxdem_$(basename "$base" | sed 's/^femxdem_//')"; done
+for base in ${BASELINE:-} ${BASELINE2:-} ${BASELINE3:-}; do cp "$base" "$src/bin/femxdem_$(basename "$base" | sed 's/^femxdem_//')"; done
 cp .carry/rev400_s1.h5 "$src/"
 # The sheared bench state of perf/gpu/session_scan.sh (docs/performance.md says how it is made).
 [ -f .carry/sheared400.h5 ] && cp .carry/sheared400.h5 "$src/"
