@@ -74,8 +74,18 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
   int stepsPerLaunch;
   bool pairLoop = false; // threads take listed pairs (false: discs); RevBatch::advance sets it
   bool warpSumsI = true; // Cuda pair loop: i's share summed over a warp's lanes first
-  int pairCapacity = 0;  // pair loop: the compact pair arrays' length per REV (pairIJ's)
-  bool hostSimd = true;  // host: pair forces in vector lanes (false: the scalar disc loop)
+  bool warpSumsEarlyStop = false; // ... in as many shuffle rounds as the longest run needs
+  int pairCapacity = 0;           // pair loop: the compact pair arrays' length per REV (pairIJ's)
+  bool hostSimd = true;           // host: pair forces in vector lanes (false: the scalar disc loop)
+  // Cuda: the discs' force and torque sums are fixed-point integers (addFixed), so that the
+  // contact loop's atomics are native 32-bit integer adds instead of fp64 compare-and-swap
+  // loops; forceScale / torqueScale map a force / torque to its integer units (powers of
+  // two, set by RevBatch::advance from the batch's bound on a contact force).
+  bool fixedForces = false;
+  Real forceScale = 1, torqueScale = 1;
+  // Cuda: the contact normal from one reciprocal square root (d = d2 / sqrt(d2), n = l /
+  // sqrt(d2)) instead of a square root and two divisions, software sequences in fp64 there.
+  bool rsqrtNormal = false;
 
   DemAdvanceKernel() = default;
   // The same settings with another pair precision (RevBatch::advance configures one).
@@ -85,8 +95,9 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
         damping(o.damping), skin(o.skin), servoMaxRate(o.servoMaxRate),
         unbalancedTol(o.unbalancedTol), stressTolAbs(o.stressTolAbs),
         maxNeighbours(o.maxNeighbours), checkEvery(o.checkEvery), stepsPerLaunch(o.stepsPerLaunch),
-        pairLoop(o.pairLoop), warpSumsI(o.warpSumsI), pairCapacity(o.pairCapacity),
-        hostSimd(o.hostSimd) {}
+        pairLoop(o.pairLoop), warpSumsI(o.warpSumsI), warpSumsEarlyStop(o.warpSumsEarlyStop),
+        pairCapacity(o.pairCapacity), hostSimd(o.hostSimd), fixedForces(o.fixedForces),
+        forceScale(o.forceScale), torqueScale(o.torqueScale), rsqrtNormal(o.rsqrtNormal) {}
 
   // The particle fields of the REV a team works on. On the host they point straight into
   // the REV's rows of the global Views (one thread, cache-resident); on Cuda they live in
@@ -95,6 +106,10 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
   struct Local {
     Real *sx, *sy, *vx, *vy, *omega, *fx, *fy, *torque, *radius, *invMass, *invInertia;
   };
+  // (The positions at the last rebuild, sxBuild and syBuild, stay in global memory: two
+  // more arrays of 400 doubles take the REV's scratch past the 40 KB that Kokkos 3.4 gives
+  // a Cuda team in shared memory, and the whole REV then runs from global scratch, 1.7x
+  // slower: measured on an H100, docs/performance.md.)
   static constexpr int kLocalArrays = 11;
   // The particle arrays, then the team's step flags (kFlagRebuild, kFlagRunaway,
   // kFlagPairs) in the 64 bytes of slack.
@@ -118,6 +133,66 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
     }
   }
 
+  // Fixed-point sums of the discs' forces and torques (Cuda, fixedForces). A share x =
+  // round(value * scale), |x| < 2^48 by the choice of scale, is split as x = hi * 2^24 + lo
+  // with 0 <= lo < 2^24, and hi and lo are added by two native 32-bit integer atomics into
+  // the two halves of the disc's 64-bit word (no carry between them: 256 adds of lo fit in
+  // 32 bits, and a disc takes one add per listed pair, at most a few dozen). The word's
+  // value is hi_sum * 2^24 + lo_sum, exact: integer sums do not depend on the order of the
+  // adds. Resolution: 2^-48 of the bound on one contact's force (RevBatch::advance). In
+  // global scratch the word is the plain 64-bit sum instead (fixedValue reads either).
+  KOKKOS_INLINE_FUNCTION void addFixed(Real& word, Real value, Real scale) const {
+#if defined(__CUDA_ARCH__)
+    const long long x = __double2ll_rn(value * scale);
+    if (scratchLevel == 0) {
+      const unsigned lo = static_cast<unsigned>(x) & 0xFFFFFFu;
+      const unsigned hi = static_cast<unsigned>(static_cast<int>(x >> 24)); // floor(x / 2^24)
+      const unsigned a = static_cast<unsigned>(__cvta_generic_to_shared(&word));
+      asm volatile("red.shared.add.u32 [%0], %1;" ::"r"(a), "r"(lo) : "memory");
+      asm volatile("red.shared.add.u32 [%0], %1;" ::"r"(a + 4u), "r"(hi) : "memory");
+    } else { // global scratch (REVs too large for shared memory): the plain 64-bit integer,
+             // whose atomic add is native in global memory
+      atomicAdd(reinterpret_cast<unsigned long long*>(&word), static_cast<unsigned long long>(x));
+    }
+#else
+    (void)word, (void)value, (void)scale;
+#endif
+  }
+  // The value of a word that addFixed summed into, in force (or torque) units.
+  KOKKOS_INLINE_FUNCTION Real fixedValue(Real word, Real scale) const {
+#if defined(__CUDA_ARCH__)
+    const long long whole = __double_as_longlong(word);
+    if (scratchLevel != 0) return static_cast<Real>(whole) / scale;
+    const unsigned long long w = static_cast<unsigned long long>(whole);
+    const long long hi = static_cast<int>(static_cast<unsigned>(w >> 32));
+    const long long total = hi * (1LL << 24) + static_cast<long long>(w & 0xFFFFFFFFull);
+    return static_cast<Real>(total) / scale; // scale is a power of two: exact
+#else
+    (void)scale;
+    return word;
+#endif
+  }
+  // Disc d's share of a contact: force (fx, fy) and torque tq.
+  KOKKOS_INLINE_FUNCTION void addToDisc(const Local& p, int d, Real fx, Real fy, Real tq) const {
+    if constexpr (!kSerialTeam) {
+      if (fixedForces) {
+        addFixed(p.fx[d], fx, forceScale);
+        addFixed(p.fy[d], fy, forceScale);
+        addFixed(p.torque[d], tq, torqueScale);
+        return;
+      }
+    }
+    add(p.fx[d], fx);
+    add(p.fy[d], fy);
+    add(p.torque[d], tq);
+  }
+  KOKKOS_INLINE_FUNCTION Real discForce(Real word) const {
+    return !kSerialTeam && fixedForces ? fixedValue(word, forceScale) : word;
+  }
+  KOKKOS_INLINE_FUNCTION Real discTorque(Real word) const {
+    return !kSerialTeam && fixedForces ? fixedValue(word, torqueScale) : word;
+  }
+
   // Pair loop: disc i's share (fx, fy, torque) of pair q. On Cuda the lanes of a warp hold
   // consecutive pairs (Kokkos 3.4's TeamThreadRange gives thread t the items t, t + team
   // size, ...; one thread per team row), and pairs are sorted by i, so about 3.5 adjacent
@@ -135,24 +210,27 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
         const int lane = static_cast<int>((threadIdx.x + blockDim.x * threadIdx.y) & 31u);
         const int lanes = items - (q - lane) < 32 ? items - (q - lane) : 32;
         const unsigned mask = lanes == 32 ? 0xFFFFFFFFu : (1u << lanes) - 1u;
+        // warpSumsEarlyStop: the rounds stop once no lane has a partner of the same i at the
+        // offset; every run is then shorter than it, so its first lane holds the whole sum
+        // (runs are 3.5 pairs long on average: 2 or 3 rounds instead of 5).
         for (int offset = 1; offset < 32; offset <<= 1) {
           const int iOther = __shfl_down_sync(mask, i, offset);
+          const bool same = lane + offset < lanes && iOther == i;
+          if (warpSumsEarlyStop && !__any_sync(mask, same)) break;
           const Real fxOther = __shfl_down_sync(mask, fx, offset);
           const Real fyOther = __shfl_down_sync(mask, fy, offset);
           const Real tqOther = __shfl_down_sync(mask, tq, offset);
-          if (lane + offset < lanes && iOther == i) fx += fxOther, fy += fyOther, tq += tqOther;
+          if (same) fx += fxOther, fy += fyOther, tq += tqOther;
         }
         const int iBefore = __shfl_up_sync(mask, i, 1);
-        if (lane == 0 || iBefore != i) add(p.fx[i], fx), add(p.fy[i], fy), add(p.torque[i], tq);
+        if (lane == 0 || iBefore != i) addToDisc(p, i, fx, fy, tq);
         return;
       }
     }
 #endif
     (void)q, (void)items;
     if (!touching) return;
-    add(p.fx[i], fx);
-    add(p.fy[i], fy);
-    add(p.torque[i], tq);
+    addToDisc(p, i, fx, fy, tq);
   }
 
   KOKKOS_INLINE_FUNCTION M2 load(const typename Views::template PerItem<Real>& a, int rev) const {
@@ -219,6 +297,22 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
       v.binList(rev, v.binStart(rev, b) + slot) = i;
     });
     team.team_barrier();
+    if constexpr (!kSerialTeam) {
+      // Each bin's discs in ascending order, as one thread lists them: the neighbour lists,
+      // and so the pairs' order and every sum over them, do not depend on the order in
+      // which the atomics above ran (with fixed-point forces a Cuda run repeats bitwise).
+      Kokkos::parallel_for(Kokkos::TeamThreadRange(team, nbins), [&](int b) {
+        const int start = v.binStart(rev, b), end = start + v.binCount(rev, b);
+        for (int q = start + 1; q < end; ++q) {
+          const int d = v.binList(rev, q);
+          int r = q - 1;
+          for (; r >= start && v.binList(rev, r) > d; --r)
+            v.binList(rev, r + 1) = v.binList(rev, r);
+          v.binList(rev, r + 1) = d;
+        }
+      });
+      team.team_barrier();
+    }
     Kokkos::parallel_for(Kokkos::TeamThreadRange(team, n), [&](int i) {
       int oldJ[kMaxNeighbours];
       Real oldFt[kMaxNeighbours];
@@ -313,9 +407,18 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
       }
       return false;
     }
-    const P d = sqrt(d2);
-    const P delta = d - reach;
-    const P nx = lx / d, ny = ly / d, tx = -ny, ty = nx;
+    P d, nx, ny;
+#if defined(__CUDA_ARCH__)
+    if (rsqrtNormal) {
+      const P inv = rsqrt(d2);
+      d = d2 * inv, nx = lx * inv, ny = ly * inv;
+    } else
+#endif
+    {
+      d = sqrt(d2);
+      nx = lx / d, ny = ly / d;
+    }
+    const P delta = d - reach, tx = -ny, ty = nx;
     // Relative velocity of j's contact point w.r.t. i's: fluctuations, the affine field
     // Hdot ds across the branch, and the spins (omega x r).
     P ax, ay;
@@ -537,14 +640,10 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
           PairForce f;
           if (!pairForce(i, j, v.nbFt(rev, sk), v.nbFlag(rev, sk), Hp, Hdotp, dt, p, f)) continue;
           fxi -= f.fjx, fyi -= f.fjy, tqi += ri * f.ft;
-          add(p.fx[j], f.fjx);
-          add(p.fy[j], f.fjy);
-          add(p.torque[j], p.radius[j] * f.ft);
+          addToDisc(p, j, f.fjx, f.fjy, p.radius[j] * f.ft);
           if (measure) addToSums(f, acc);
         }
-        add(p.fx[i], fxi);
-        add(p.fy[i], fyi);
-        add(p.torque[i], tqi);
+        addToDisc(p, i, fxi, fyi, tqi);
       };
       // Pairs: every thread one pair, the same work for each; j's share by atomics, i's by
       // addShareOfI (on the host, one thread: plain adds; a test path there, checked against
@@ -560,9 +659,7 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
         addShareOfI(p, i, touching ? -f.fjx : Real(0), touching ? -f.fjy : Real(0),
                     touching ? p.radius[i] * f.ft : Real(0), touching, q, items);
         if (!touching) return;
-        add(p.fx[j], f.fjx);
-        add(p.fy[j], f.fjy);
-        add(p.torque[j], p.radius[j] * f.ft);
+        addToDisc(p, j, f.fjx, f.fjy, p.radius[j] * f.ft);
         if (measure) addToSums(f, acc);
       };
       // A team reduction costs shuffles and barriers: only on the steps that use the sums.
@@ -598,7 +695,7 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
 
       StepSums<Real> motion;
       const auto integrate = [&](int i, StepSums<Real>& acc) {
-        Real Fx = p.fx[i], Fy = p.fy[i], T = p.torque[i];
+        Real Fx = discForce(p.fx[i]), Fy = discForce(p.fy[i]), T = discTorque(p.torque[i]);
         p.fx[i] = 0, p.fy[i] = 0, p.torque[i] = 0; // ready for the next step's sums
         const Real ri = p.radius[i];
         if (atCheck) acc.netForce += sqrt(Fx * Fx + Fy * Fy) + fabs(T) / ri;
@@ -700,7 +797,8 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
       Kokkos::parallel_for(Kokkos::TeamThreadRange(team, n), [&](int i) {
         v.sx(rev, i) = p.sx[i], v.sy(rev, i) = p.sy[i];
         v.vx(rev, i) = p.vx[i], v.vy(rev, i) = p.vy[i], v.omega(rev, i) = p.omega[i];
-        v.fx(rev, i) = p.fx[i], v.fy(rev, i) = p.fy[i], v.torque(rev, i) = p.torque[i];
+        v.fx(rev, i) = discForce(p.fx[i]), v.fy(rev, i) = discForce(p.fy[i]);
+        v.torque(rev, i) = discTorque(p.torque[i]);
       });
     }
     Kokkos::single(Kokkos::PerTeam(team), [&]() {

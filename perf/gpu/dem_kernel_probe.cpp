@@ -11,5 +11,9 @@ template <class K> void launch(K& k, int revs) {
 }
 } // namespace
 
-void probeFp64(femxdem::batch::DemAdvanceKernel<Kokkos::Cuda, double>& k) { launch(k, 16); }
-void probeFp32(femxdem::batch::DemAdvanceKernel<Kokkos::Cuda, double, float>& k) { launch(k, 16); }
+void probeFp64(femxdem::batch::DemAdvanceKernel<Kokkos::Cuda, double>& k) {
+  launch(k, 16);
+}
+void probeFp32(femxdem::batch::DemAdvanceKernel<Kokkos::Cuda, double, float>& k) {
+  launch(k, 16);
+}

@@ -303,18 +303,63 @@ TEST_CASE("a REV listing more pairs than the compact pair arrays hold runs the d
 TEST_CASE("Cuda and the host agree on the same REVs and increments") {
   // The Cuda team sums contact forces with atomics in another order (and, with the pair
   // loop, both discs of a pair by atomics).
+  // With FEMXDEM_FIXED_FORCES=1 the disc sums are fixed-point integers (default: fp64
+  // atomics), and the contact normal comes from a reciprocal square root: round-off, like
+  // the order of the sums, and within the same tolerance.
   const auto cpu = deformFour<Host>(batch::ContactPrecision::fp64);
-  for (const char* pairLoop : {"0", "1"}) {
-    ::setenv("FEMXDEM_PAIR_LOOP", pairLoop, 1);
-    const auto gpu = deformFour<Kokkos::Cuda>(batch::ContactPrecision::fp64);
-    const auto gpu32 = deformFour<Kokkos::Cuda>(batch::ContactPrecision::fp32);
-    const double worst = largestDifference(gpu, cpu), worst32 = largestDifference(gpu32, cpu);
-    MESSAGE("pair loop " << std::string(pairLoop)
-                         << ": largest |sigma_cuda - sigma_host| / sigma0 = " << worst
-                         << " (fp64), " << worst32 << " (fp32 contacts)");
-    CHECK(worst < 2e-3);
-    CHECK(worst32 < 2e-3);
-  }
+  for (const char* fixed : {"1", "0"})
+    for (const char* pairLoop : {"0", "1"}) {
+      ::setenv("FEMXDEM_FIXED_FORCES", fixed, 1);
+      ::setenv("FEMXDEM_PAIR_LOOP", pairLoop, 1);
+      const auto gpu = deformFour<Kokkos::Cuda>(batch::ContactPrecision::fp64);
+      const auto gpu32 = deformFour<Kokkos::Cuda>(batch::ContactPrecision::fp32);
+      const double worst = largestDifference(gpu, cpu), worst32 = largestDifference(gpu32, cpu);
+      MESSAGE("fixed-point forces " << std::string(fixed) << ", pair loop " << std::string(pairLoop)
+                                    << ": largest |sigma_cuda - sigma_host| / sigma0 = " << worst
+                                    << " (fp64), " << worst32 << " (fp32 contacts)");
+      CHECK(worst < 2e-3);
+      CHECK(worst32 < 2e-3);
+    }
   ::unsetenv("FEMXDEM_PAIR_LOOP");
+  ::unsetenv("FEMXDEM_FIXED_FORCES");
+}
+
+TEST_CASE("Cuda with fixed-point force sums repeats a run bitwise") {
+  // Integer sums do not depend on the order of the atomics, and the cell lists are sorted,
+  // so the pairs' order and the team reductions are fixed: two runs give the same bits
+  // (with fp64 atomics they differ by round-off, amplified by the dynamics), with the warp
+  // sums of disc i's share (in 5 rounds and stopping early) and without them, in both
+  // contact precisions.
+  // Also with the REVs in global scratch (REVs too large for shared memory), where the
+  // sums are plain 64-bit integers of the same shares: the same values as the split sums
+  // in shared memory, so the same bits are expected; asserted within the tolerance of the
+  // tests above until a GPU run has shown it.
+  ::setenv("FEMXDEM_FIXED_FORCES", "1", 1);
+  for (const char* warpSums : {"1", "early", "0"}) {
+    ::setenv("FEMXDEM_WARP_SUMS", std::string(warpSums) == "0" ? "0" : "1", 1);
+    ::setenv("FEMXDEM_WARP_SUMS_EARLY_STOP", std::string(warpSums) == "early" ? "1" : "0", 1);
+    for (auto precision : {batch::ContactPrecision::fp64, batch::ContactPrecision::fp32}) {
+      const auto first = deformFour<Kokkos::Cuda>(precision);
+      const auto second = deformFour<Kokkos::Cuda>(precision);
+      CHECK(largestDifference(first, second) == 0);
+    }
+  }
+  ::unsetenv("FEMXDEM_WARP_SUMS");
+  ::unsetenv("FEMXDEM_WARP_SUMS_EARLY_STOP");
+  const auto inShared = deformFour<Kokkos::Cuda>(batch::ContactPrecision::fp64);
+  ::setenv("FEMXDEM_CUDA_GLOBAL_SCRATCH", "1", 1);
+  const auto inGlobal = deformFour<Kokkos::Cuda>(batch::ContactPrecision::fp64);
+  const auto inGlobalAgain = deformFour<Kokkos::Cuda>(batch::ContactPrecision::fp64);
+  ::unsetenv("FEMXDEM_CUDA_GLOBAL_SCRATCH");
+  ::unsetenv("FEMXDEM_FIXED_FORCES");
+  CHECK(largestDifference(inGlobal, inGlobalAgain) == 0);
+  MESSAGE("global against shared scratch: " << largestDifference(inGlobal, inShared) << " sigma0");
+  CHECK(largestDifference(inGlobal, inShared) < 2e-3);
+  ::setenv("FEMXDEM_FIXED_FORCES", "0", 1);
+  const auto a = deformFour<Kokkos::Cuda>(batch::ContactPrecision::fp64);
+  const auto b = deformFour<Kokkos::Cuda>(batch::ContactPrecision::fp64);
+  ::unsetenv("FEMXDEM_FIXED_FORCES");
+  MESSAGE("fp64 atomics: two runs differ by " << largestDifference(a, b) << " sigma0");
+  CHECK(largestDifference(a, b) < 2e-3); // the tolerance of the test above, same reason
 }
 #endif
