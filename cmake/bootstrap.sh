@@ -57,7 +57,13 @@ SRC
       apt-get update -qq
     fi
     log "downloading trilinos source package (Kokkos 3.4.1 lives in it)"
-    (cd "$deps/src" && apt-get source --download-only -qq trilinos >/dev/null)
+    # A deb-src entry whose index is missing or stale (another tool ran apt-get update
+    # on other lists) fails here: refresh the indexes once and try again.
+    if ! (cd "$deps/src" && apt-get source --download-only -qq trilinos >/dev/null 2>&1); then
+      log "apt-get source failed; refreshing the package indexes and trying again"
+      apt-get update -qq
+      (cd "$deps/src" && apt-get source --download-only -qq trilinos >/dev/null)
+    fi
   fi
   tarball=$(ls "$deps"/src/trilinos_*.orig.tar.* | head -n1)
   top=$( (tar -tf "$tarball" || true) | head -n1 | cut -d/ -f1)

@@ -15,12 +15,16 @@ out=${1:-/tmp/femxdem-sass}
 tools=/tmp/femxdem-cuda118
 mkdir -p "$out"
 if [ ! -x "$tools/usr/bin/ptxas" ]; then
-  list=/etc/apt/sources.list.d/femxdem-nonfree-tmp.sources
+  # A private apt state (source list, indexes, cache) under $tools: the system's own
+  # package indexes are neither read nor replaced (an `apt-get update` on another source
+  # list would drop theirs).
+  mkdir -p "$tools/apt/lists/partial" "$tools/apt/cache/archives/partial" "$tools/deb"
+  list=$tools/apt/nonfree.sources
   printf 'Types: deb\nURIs: http://deb.debian.org/debian\nSuites: bookworm\nComponents: contrib non-free\nSigned-By: /usr/share/keyrings/debian-archive-keyring.gpg\n' > "$list"
-  apt-get update -qq -o Dir::Etc::sourcelist="$list" -o Dir::Etc::sourceparts=- || true
-  (mkdir -p "$tools/deb" && cd "$tools/deb" && apt-get download -o Dir::Etc::sourcelist="$list" \
-    -o Dir::Etc::sourceparts=- nvidia-cuda-toolkit)
-  rm -f "$list"
+  apt=(-o Dir::Etc::sourcelist="$list" -o Dir::Etc::sourceparts=- -o Dir::State::Lists="$tools/apt/lists"
+    -o Dir::Cache="$tools/apt/cache" -o Dir::State::status=/var/lib/dpkg/status)
+  apt-get "${apt[@]}" update -qq
+  (cd "$tools/deb" && apt-get "${apt[@]}" download nvidia-cuda-toolkit)
   dpkg-deb -x "$tools"/deb/nvidia-cuda-toolkit_*.deb "$tools"
 fi
 flags=(-x cu -ccbin g++ -DKOKKOS_DEPENDENCE -I. -isystem .deps/kokkos-cuda/include -O3 -DNDEBUG
