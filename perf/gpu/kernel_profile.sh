@@ -6,7 +6,8 @@
 #   2. 4096 sheared 400-disc REVs, 500 steps, median of 3, alternating the new binary
 #      (.carry/bin/femxdem) and every .carry/bin/femxdem_<name> baseline that stage_pack.sh
 #      packed (BASELINE=path, BASELINE2=path), and the new binary under each environment
-#      setting of VARIANTS ("FEMXDEM_WARP_SUMS=0 ..."), fp64 and fp32 contacts, ROUNDS times;
+#      setting of VARIANTS ("FEMXDEM_WARP_SUMS=0 A=1,B=0 ...": a space between variants, a
+#      comma between the settings of one), fp64 and fp32 contacts, ROUNDS times;
 #   3. SCAN_BLOCKS (default "3 5"): the new binary under other launch bounds;
 #   4. NCU=1 (default): ncu on one launch of 200 steps of the new binary: speed of light,
 #      occupancy, warp states, launch statistics, memory workload, instruction mix and the
@@ -33,8 +34,9 @@ bench() { # binary precision
 for round in $(seq 1 "${ROUNDS:-2}"); do
   for prec in fp64 fp32; do
     echo "round $round new $prec: $(bench $b/femxdem $prec)"
-    for var in ${VARIANTS:-}; do # environment settings of the new binary, e.g. FEMXDEM_WARP_SUMS=0
-      echo "round $round new $var $prec: $(export "$var"; bench $b/femxdem $prec)"
+    for var in ${VARIANTS:-}; do # environment settings of the new binary, e.g. FEMXDEM_WARP_SUMS=0;
+      # several in one variant joined by commas: FEMXDEM_FIXED_FORCES=1,FEMXDEM_WARP_SUMS=0
+      echo "round $round new $var $prec: $(IFS=,; for kv in $var; do export "$kv"; done; bench $b/femxdem $prec)"
     done
     for base in $b/femxdem_*; do
       case "$base" in *_tests) continue ;; esac
