@@ -496,18 +496,17 @@ template <class ExecSpace> AdvanceReport RevBatch<ExecSpace>::advance(std::int64
   // (1 + mu) k_n 2 r_max + |f_c| (an overlap can not exceed the two radii, Coulomb caps f_t
   // at mu f_el) and its torque r_max times that; the scales map those bounds below 2^48,
   // so a share's integer fits the split of addFixed and a disc's sum of up to 128 such
-  // shares stays below 2^55. Resolution: 2^-48 of the bound, about 1e-14 of it; a
-  // quasi-static contact force is 1e-4 to 1e-3 of the bound (overlaps of 1e-4 to 1e-3 of
-  // a diameter), so about 1e-11 to 1e-10 of the force itself (docs/performance.md, and
-  // the Cuda-vs-host test). Opt-in for now, FEMXDEM_FIXED_FORCES=1: its tests passed on an
-  // H100 with the REVs in global scratch, but its shared-memory path has not yet run on a
-  // GPU, nor been timed there (docs/performance.md). FEMXDEM_CUDA_RSQRT=0: the contact
-  // normal from sqrt and two divisions again.
+  // shares stays below 2^55. Resolution: 2^-48 (3.6e-15) of the bound, about 5e-12 of a
+  // quasi-static contact force with Table 1's k_n (docs/performance.md). Opt-in for now,
+  // FEMXDEM_FIXED_FORCES=1: its tests passed on an H100 with the REVs in global scratch,
+  // but its shared-memory path has not yet run on a GPU, nor been timed there.
+  // FEMXDEM_CUDA_RSQRT=0: the contact normal from sqrt and two divisions again.
   if (!Kernel::kSerialTeam) {
-    k.fixedForces = false;
     if (const char* t = std::getenv("FEMXDEM_FIXED_FORCES")) k.fixedForces = std::atoi(t) != 0;
     k.rsqrtNormal = true;
     if (const char* t = std::getenv("FEMXDEM_CUDA_RSQRT")) k.rsqrtNormal = std::atoi(t) != 0;
+  }
+  if (k.fixedForces) {
     auto rmaxHost = Kokkos::create_mirror_view(impl_->cur.maxRadius);
     Kokkos::deep_copy(rmaxHost, impl_->cur.maxRadius);
     double rmax = 0;
@@ -519,7 +518,7 @@ template <class ExecSpace> AdvanceReport RevBatch<ExecSpace>::advance(std::int64
       std::frexp(bound, &e); // bound < 2^e
       return std::ldexp(1.0, 48 - e);
     };
-    if (!std::isfinite(forceBound) || forceBound < 0)
+    if (!std::isfinite(forceBound))
       throw RevBatchError("advance: the contact force bound (1 + mu) k_n 2 r_max + |f_c| is " +
                           std::to_string(forceBound) + "; check k_n, mu and the radii");
     if (forceBound > 0 && rmax > 0) { // else no REV has discs: nothing to sum
@@ -564,7 +563,7 @@ template <class ExecSpace> AdvanceReport RevBatch<ExecSpace>::advance(std::int64
         kernel.scratchLevel =
             bytes <= static_cast<std::size_t>(decltype(policy)::scratch_size_max(0)) ? 0 : 1;
         // FEMXDEM_CUDA_GLOBAL_SCRATCH=1: the REVs' particles in global scratch even when they
-        // fit in shared memory (what REVs over about 450 discs get), to test that path.
+        // fit in shared memory (what REVs over about 460 discs get), to test that path.
         if (const char* t = std::getenv("FEMXDEM_CUDA_GLOBAL_SCRATCH"))
           if (std::atoi(t) != 0) kernel.scratchLevel = 1;
         policy = policy.set_scratch_size(kernel.scratchLevel, Kokkos::PerTeam(bytes));

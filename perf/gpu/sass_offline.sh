@@ -22,7 +22,7 @@ if [ ! -x "$tools/usr/bin/ptxas" ]; then
   list=$tools/apt/nonfree.sources
   printf 'Types: deb\nURIs: http://deb.debian.org/debian\nSuites: bookworm\nComponents: contrib non-free\nSigned-By: /usr/share/keyrings/debian-archive-keyring.gpg\n' > "$list"
   apt=(-o Dir::Etc::sourcelist="$list" -o Dir::Etc::sourceparts=- -o Dir::State::Lists="$tools/apt/lists"
-    -o Dir::Cache="$tools/apt/cache" -o Dir::State::status=/var/lib/dpkg/status)
+    -o Dir::Cache="$tools/apt/cache")
   apt-get "${apt[@]}" update -qq
   (cd "$tools/deb" && apt-get "${apt[@]}" download nvidia-cuda-toolkit)
   dpkg-deb -x "$tools"/deb/nvidia-cuda-toolkit_*.deb "$tools"
