@@ -166,11 +166,13 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
   // added by two native 32-bit integer atomics into the two halves of the disc's 64-bit
   // word; the word's value is hi_sum * 2^24 + lo_sum, exact and independent of the order of
   // the adds. Resolution: 2^-48 of the bound on one contact's force (RevBatch::advance). In
-  // global scratch the word is the plain 64-bit sum instead (fixedValue reads either).
+  // global scratch (Level 1, the launch's work tag) the word is the plain 64-bit sum
+  // instead (fixedValue reads either).
+  template <int Level>
   KOKKOS_INLINE_FUNCTION void addFixed(Real& word, Real value, Real scale) const {
 #if defined(__CUDA_ARCH__)
-    const long long x = __double2ll_rn(value * scale);
-    if (scratchLevel == 0) {
+    const long long x = kernels::roundToInt64ByShift(value * scale); // (= __double2ll_rn's)
+    if constexpr (Level == 0) {
       const kernels::FixedSplit part = kernels::splitFixed(x);
       const unsigned a = static_cast<unsigned>(__cvta_generic_to_shared(&word));
       asm volatile("red.shared.add.u32 [%0], %1;" ::"r"(a), "r"(part.lo) : "memory");
@@ -185,23 +187,26 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
   }
   // The value of a word that addFixed summed into, in force (or torque) units: times the
   // inverse of the scale (a power of two, so the product is the exact quotient).
-  KOKKOS_INLINE_FUNCTION Real fixedValue(Real word, Real invScale) const {
+  template <int Level> KOKKOS_INLINE_FUNCTION Real fixedValue(Real word, Real invScale) const {
 #if defined(__CUDA_ARCH__)
     const long long whole = __double_as_longlong(word);
-    if (scratchLevel != 0) return static_cast<Real>(whole) * invScale;
-    return static_cast<Real>(kernels::joinFixed(static_cast<std::uint64_t>(whole))) * invScale;
+    if constexpr (Level != 0)
+      return static_cast<Real>(whole) * invScale;
+    else
+      return static_cast<Real>(kernels::joinFixed(static_cast<std::uint64_t>(whole))) * invScale;
 #else
     (void)invScale;
     return word;
 #endif
   }
   // Disc d's share of a contact: force (fx, fy) and torque tq.
+  template <int Level>
   KOKKOS_INLINE_FUNCTION void addToDisc(const Local& p, int d, Real fx, Real fy, Real tq) const {
     if constexpr (!kSerialTeam) {
       if (fixedForces) {
-        addFixed(p.fx[d], fx, forceScale);
-        addFixed(p.fy[d], fy, forceScale);
-        addFixed(p.torque[d], tq, torqueScale);
+        addFixed<Level>(p.fx[d], fx, forceScale);
+        addFixed<Level>(p.fy[d], fy, forceScale);
+        addFixed<Level>(p.torque[d], tq, torqueScale);
         return;
       }
     }
@@ -209,11 +214,11 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
     add(p.fy[d], fy);
     add(p.torque[d], tq);
   }
-  KOKKOS_INLINE_FUNCTION Real discForce(Real word) const {
-    return !kSerialTeam && fixedForces ? fixedValue(word, invForceScale) : word;
+  template <int Level> KOKKOS_INLINE_FUNCTION Real discForce(Real word) const {
+    return !kSerialTeam && fixedForces ? fixedValue<Level>(word, invForceScale) : word;
   }
-  KOKKOS_INLINE_FUNCTION Real discTorque(Real word) const {
-    return !kSerialTeam && fixedForces ? fixedValue(word, invTorqueScale) : word;
+  template <int Level> KOKKOS_INLINE_FUNCTION Real discTorque(Real word) const {
+    return !kSerialTeam && fixedForces ? fixedValue<Level>(word, invTorqueScale) : word;
   }
 
   // Pair loop: disc i's share (fx, fy, torque) of pair q. On Cuda the lanes of a warp hold
@@ -227,6 +232,7 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
   // share itself, which is faster there. `items` is the loop's length: the lanes
   // past it in the last pass take no part. An open pair (touching false) joins the warp sum
   // with a zero share; without the warp sum it adds nothing.
+  template <int Level>
   KOKKOS_INLINE_FUNCTION void addShareOfI(const Local& p, int i, Real fx, Real fy, Real tq,
                                           bool touching, int q, int items) const {
 #if defined(__CUDA_ARCH__)
@@ -248,14 +254,14 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
           if (same) fx += fxOther, fy += fyOther, tq += tqOther;
         }
         const int iBefore = __shfl_up_sync(mask, i, 1);
-        if (lane == 0 || iBefore != i) addToDisc(p, i, fx, fy, tq);
+        if (lane == 0 || iBefore != i) addToDisc<Level>(p, i, fx, fy, tq);
         return;
       }
     }
 #endif
     (void)q, (void)items;
     if (!touching) return;
-    addToDisc(p, i, fx, fy, tq);
+    addToDisc<Level>(p, i, fx, fy, tq);
   }
 
   KOKKOS_INLINE_FUNCTION M2 load(const typename Views::template PerItem<Real>& a, int rev) const {
@@ -580,7 +586,9 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
     const int mask = v.stressMask(rev);
     const bool relax = v.relaxAfter(rev) != 0;
     M2 F = load(v.cellF, rev);
-    M2 HBuild = load(v.cellHBuild, rev);
+    // The cell at the last rebuild enters each step only through its inverse (the cell's
+    // deformation since then); it goes to memory when a rebuild changes it.
+    M2 HBuildInv = load(v.cellHBuild, rev).inverse();
     M2 sigma = load(v.stress, rev);
     std::int64_t stepsLeft = v.stepsLeft(rev), taken = v.stepsTaken(rev);
     Real unbalanced = v.unbalanced(rev);
@@ -656,21 +664,23 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
 
       // Neighbour list: rebuilt when a particle moved more than the skin allows, or when
       // the cell deformed enough to change pair distances by that much.
-      const M2 relCell = H * HBuild.inverse() - M2::identity();
-      const Real cellShift = relCell.frobenius() * (2 * v.maxRadius(rev) + skin);
+      const Real reachMax = 2 * v.maxRadius(rev) + skin;
+      Real cellShift = (H * HBuildInv - M2::identity()).frobenius() * reachMax;
       if (flags[kFlagRebuild] || cellShift > Real(0.5) * skin) {
         if (pairLoop) storePairs(team, rev, flags);
         rebuild(team, rev, n, H, p);
-        HBuild = H;
-        Kokkos::single(Kokkos::PerTeam(team), [&]() { flags[kFlagRebuild] = 0; });
+        HBuildInv = Hinv;
+        cellShift = (H * HBuildInv - M2::identity()).frobenius() * reachMax; // (about 0)
+        Kokkos::single(Kokkos::PerTeam(team), [&]() {
+          store(v.cellHBuild, rev, H);
+          flags[kFlagRebuild] = 0;
+        });
         team.team_barrier();
         if (v.errorFlags(rev) != 0) break;
         if (pairLoop) listPairs(team, rev, n, flags);
       }
-      const Real cellShiftNow =
-          (H * HBuild.inverse() - M2::identity()).frobenius() * (2 * v.maxRadius(rev) + skin);
-      const Real dispLimit2 = (Real(0.45) * skin - Real(0.5) * cellShiftNow) *
-                              (Real(0.45) * skin - Real(0.5) * cellShiftNow);
+      const Real dispLimit2 =
+          (Real(0.45) * skin - Real(0.5) * cellShift) * (Real(0.45) * skin - Real(0.5) * cellShift);
 
       // The stress is needed every step only by the servo; otherwise at equilibrium checks
       // and when the launch ends (it is what the REV reports).
@@ -687,34 +697,57 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
           PairForce f;
           if (!pairForce(i, j, v.nbFt(rev, sk), v.nbFlag(rev, sk), Hp, Hdotp, dt, p, f)) continue;
           fxi -= f.fjx, fyi -= f.fjy, tqi += ri * f.ft;
-          addToDisc(p, j, f.fjx, f.fjy, p.radius[j] * f.ft);
+          addToDisc<Level>(p, j, f.fjx, f.fjy, p.radius[j] * f.ft);
           if (measure) addToSums(f, acc);
         }
-        addToDisc(p, i, fxi, fyi, tqi);
+        addToDisc<Level>(p, i, fxi, fyi, tqi);
       };
       // Pairs: every thread one pair, the same work for each; j's share by atomics, i's by
       // addShareOfI (on the host, one thread: plain adds; a test path there, checked against
       // the disc loop).
       const bool pairs = pairLoop && flags[kFlagPairs] <= pairCapacity;
       const int items = pairs ? flags[kFlagPairs] : n;
-      const auto pairForces = [&](int q, StepSums<Real>& acc) {
-        const std::uint32_t ij = v.pairIJ(rev, q);
+      // Pair q (record ij, history ft and flag, updated in place): returns whether it touches.
+      const auto pairWork = [&](int q, std::uint32_t ij, Real& ft, std::uint8_t& flag,
+                                StepSums<Real>& acc) {
         const int i = static_cast<int>(ij & 0xFFFFu), j = static_cast<int>(ij >> 16);
         PairForce f;
-        const bool touching =
-            pairForce(i, j, v.pairFt(rev, q), v.pairFlag(rev, q), Hp, Hdotp, dt, p, f);
-        addShareOfI(p, i, touching ? -f.fjx : Real(0), touching ? -f.fjy : Real(0),
-                    touching ? p.radius[i] * f.ft : Real(0), touching, q, items);
-        if (!touching) return;
-        addToDisc(p, j, f.fjx, f.fjy, p.radius[j] * f.ft);
+        const bool touching = pairForce(i, j, ft, flag, Hp, Hdotp, dt, p, f);
+        addShareOfI<Level>(p, i, touching ? -f.fjx : Real(0), touching ? -f.fjy : Real(0),
+                           touching ? p.radius[i] * f.ft : Real(0), touching, q, items);
+        if (!touching) return false;
+        addToDisc<Level>(p, j, f.fjx, f.fjy, p.radius[j] * f.ft);
         if (measure) addToSums(f, acc);
+        return true;
       };
-      // A team reduction costs shuffles and barriers: only on the steps that use the sums.
-      const auto forces = [&](int q, StepSums<Real>& acc) {
-        if (pairs)
-          pairForces(q, acc);
-        else
-          discForces(q, acc);
+      // Thread t takes the pairs t, t + T, t + 2T, ... (T threads: the order TeamThreadRange
+      // would give it) and loads pair q + T's record (i | j << 16, f_t, flag) before it
+      // computes pair q, so that the loads' latency (L1 or L2) overlaps with pair q's work:
+      // +34 % on an H100 (1.585e10 against 1.181e10 particle-steps/s, docs/performance.md).
+      // The history goes back as pairForce writes it: f_t of a touching pair, f_t of an open
+      // one that was reset, the flag where it changed.
+      const int teamThreads = team.team_size();
+      const auto pairStrip = [&](int t, StepSums<Real>& acc) {
+        int q = t;
+        std::uint32_t ij = v.pairIJ(rev, q);
+        Real ft = v.pairFt(rev, q);
+        std::uint8_t flag = v.pairFlag(rev, q);
+        for (;;) {
+          const int next = q + teamThreads;
+          std::uint32_t ijNext = 0;
+          Real ftNext = 0;
+          std::uint8_t flagNext = 0;
+          if (next < items)
+            ijNext = v.pairIJ(rev, next), ftNext = v.pairFt(rev, next),
+            flagNext = v.pairFlag(rev, next);
+          Real ftNew = ft;
+          std::uint8_t flagNew = flag;
+          const bool touching = pairWork(q, ij, ftNew, flagNew, acc);
+          if (touching || flag != 0 || ft != Real(0)) v.pairFt(rev, q) = ftNew; // (pairForce's)
+          if (flagNew != flag) v.pairFlag(rev, q) = flagNew;
+          if (next >= items) break;
+          q = next, ij = ijNext, ft = ftNext, flag = flagNext;
+        }
       };
       bool forcesDone = false; // by the host SIMD pass
 #if FEMXDEM_HOST_SIMD && !defined(__CUDA_ARCH__)
@@ -725,13 +758,23 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
 #endif
       if (forcesDone) {
         // sums and forces are in place
+      } else if (pairs) { // (a team reduction costs shuffles and barriers: only when measuring)
+        const int strips = items < teamThreads ? items : teamThreads;
+        if (measure)
+          Kokkos::parallel_reduce(Kokkos::TeamThreadRange(team, strips), pairStrip,
+                                  Kokkos::Sum<StepSums<Real>>(sums));
+        else
+          Kokkos::parallel_for(Kokkos::TeamThreadRange(team, strips), [&](int t) {
+            StepSums<Real> unused;
+            pairStrip(t, unused);
+          });
       } else if (measure) {
-        Kokkos::parallel_reduce(Kokkos::TeamThreadRange(team, items), forces,
+        Kokkos::parallel_reduce(Kokkos::TeamThreadRange(team, n), discForces,
                                 Kokkos::Sum<StepSums<Real>>(sums));
       } else {
-        Kokkos::parallel_for(Kokkos::TeamThreadRange(team, items), [&](int q) {
+        Kokkos::parallel_for(Kokkos::TeamThreadRange(team, n), [&](int i) {
           StepSums<Real> unused;
-          forces(q, unused);
+          discForces(i, unused);
         });
       }
       team.team_barrier();
@@ -742,7 +785,8 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
 
       StepSums<Real> motion;
       const auto integrate = [&](int i, StepSums<Real>& acc) {
-        Real Fx = discForce(p.fx[i]), Fy = discForce(p.fy[i]), T = discTorque(p.torque[i]);
+        Real Fx = discForce<Level>(p.fx[i]), Fy = discForce<Level>(p.fy[i]),
+             T = discTorque<Level>(p.torque[i]);
         p.fx[i] = 0, p.fy[i] = 0, p.torque[i] = 0; // ready for the next step's sums
         const Real ri = p.radius[i];
         if (atCheck) acc.netForce += sqrt(Fx * Fx + Fy * Fy) + fabs(T) / ri;
@@ -845,13 +889,12 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
       Kokkos::parallel_for(Kokkos::TeamThreadRange(team, n), [&](int i) {
         v.sx(rev, i) = p.sx[i], v.sy(rev, i) = p.sy[i];
         v.vx(rev, i) = p.vx[i], v.vy(rev, i) = p.vy[i], v.omega(rev, i) = p.omega[i];
-        v.fx(rev, i) = discForce(p.fx[i]), v.fy(rev, i) = discForce(p.fy[i]);
-        v.torque(rev, i) = discTorque(p.torque[i]);
+        v.fx(rev, i) = discForce<Level>(p.fx[i]), v.fy(rev, i) = discForce<Level>(p.fy[i]);
+        v.torque(rev, i) = discTorque<Level>(p.torque[i]);
       });
     }
     Kokkos::single(Kokkos::PerTeam(team), [&]() {
       store(v.cellF, rev, F);
-      store(v.cellHBuild, rev, HBuild);
       store(v.stress, rev, sigma);
       v.phase(rev) = phase;
       v.stepsLeft(rev) = stepsLeft;

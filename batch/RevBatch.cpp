@@ -501,14 +501,18 @@ template <class ExecSpace> AdvanceReport RevBatch<ExecSpace>::advance(std::int64
     k.rsqrtNormal = true;
     if (const char* t = std::getenv("FEMXDEM_CUDA_RSQRT")) k.rsqrtNormal = std::atoi(t) != 0;
   }
-  // FEMXDEM_CUDA_SHARED_CARVEOUT=P (1..100): the DEM kernel keeps P % of the largest shared
-  // memory as shared memory and the rest as L1 (setSharedMemoryCarveout), so that the
-  // pair records of the REVs resident on an SM can stay in L1; 0 (default) leaves Kokkos'
-  // choice, the most shared memory. 70 % of the H100's 228 KB holds 4 blocks of 39.5 KB.
-  int sharedCarveout = 0;
+  // Cuda: the share of shared memory in the SM's on-chip memory for the DEM kernel
+  // (setSharedMemoryCarveout); the rest is L1, which then holds the pair records of the
+  // REVs resident on an SM. Default (-1): the smallest share that still holds as many
+  // blocks as the registers allow (400 discs: 4 blocks of 40.8 KB, 164 of 228 KB, L1 92
+  // KB instead of 28; +4.2 %, 1.652e10 against 1.585e10 particle-steps/s, and +15 % without
+  // the pair-record load-ahead, on an H100, docs/performance.md).
+  // FEMXDEM_CUDA_SHARED_CARVEOUT=P: P % (1..100); 0: Kokkos' choice, the most shared memory.
+  int sharedCarveout = -1;
   if (const char* t = std::getenv("FEMXDEM_CUDA_SHARED_CARVEOUT")) sharedCarveout = std::atoi(t);
-  if (sharedCarveout < 0 || sharedCarveout > 100)
-    throw RevBatchError("FEMXDEM_CUDA_SHARED_CARVEOUT must be a percentage in [0, 100]");
+  if (sharedCarveout < -1 || sharedCarveout > 100)
+    throw RevBatchError("FEMXDEM_CUDA_SHARED_CARVEOUT must be a percentage in [0, 100] "
+                        "(or -1: fitted to the resident blocks)");
   // Warp sums of i's shares (addShareOfI): they pay off only against compare-and-swap
   // loops, i.e. with fp64 atomics; with the native integer adds of the fixed-point sums
   // they cost 22 % (7.19e9 against 9.27e9 particle-steps/s, H100). Default: on exactly
@@ -600,9 +604,14 @@ template <class ExecSpace> AdvanceReport RevBatch<ExecSpace>::advance(std::int64
       using Functor = std::decay_t<decltype(kernel)>;
       // Before the launch, and after it: Kokkos sets its cache preference at a kernel's
       // first launch, which may replace the carveout set before.
-      if (sharedCarveout > 0) setSharedMemoryCarveout<Policy, Functor>(sharedCarveout);
+      // (At level 1 the team scratch is in global memory, and the L1 gets nearly all.)
+      int carveout = sharedCarveout;
+      const std::size_t dynamicBytes =
+          (kernel.scratchLevel == 0 ? bytes : 0) + sizeof(double) * (teamSize + 2); // (Kokkos')
+      if (carveout != 0)
+        carveout = setSharedMemoryCarveout<Policy, Functor>(carveout, teamSize, dynamicBytes);
       Kokkos::parallel_for("femxdem::RevBatch::advance::dem_steps", policy, kernel);
-      if (sharedCarveout > 0) setSharedMemoryCarveout<Policy, Functor>(sharedCarveout);
+      if (carveout != 0) setSharedMemoryCarveout<Policy, Functor>(carveout);
     };
     const auto launchBounded = [&](auto& kernel) {
       if constexpr (Kernel::kSerialTeam) {

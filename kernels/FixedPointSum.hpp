@@ -13,6 +13,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 
 namespace femxdem::kernels {
 
@@ -20,6 +21,25 @@ struct FixedSplit {
   std::uint32_t lo; // x mod 2^24
   std::uint32_t hi; // floor(x / 2^24) as a two's-complement 32-bit word
 };
+
+// round(v) as an integer for |v| < 2^51, half to even (as __double2ll_rn, and std::llrint
+// in the default rounding mode): v + 1.5 * 2^52 lies in [2^52, 2^53), where the doubles are
+// the integers, so its bit pattern minus that of 1.5 * 2^52 is round(v). One fp64 add and
+// one 64-bit integer subtraction instead of a conversion (Cuda: F2I.S64.F64, one per
+// share, 6 per pair and step in the contact loop). A share is value * scale with scale a
+// power of two, so the product is exact and a fused multiply-add gives the same integer.
+KOKKOS_INLINE_FUNCTION std::int64_t roundToInt64ByShift(double v) {
+  constexpr double c = 6755399441055744.0; // 1.5 * 2^52
+  constexpr std::int64_t cBits = 0x4338000000000000;
+  const double shifted = v + c;
+#if defined(__CUDA_ARCH__)
+  return __double_as_longlong(shifted) - cBits;
+#else
+  std::int64_t bits;
+  std::memcpy(&bits, &shifted, sizeof bits);
+  return bits - cBits;
+#endif
+}
 
 KOKKOS_INLINE_FUNCTION FixedSplit splitFixed(std::int64_t x) {
   return {static_cast<std::uint32_t>(x) & 0xFFFFFFu,

@@ -5,6 +5,8 @@
 // are the fluctuations about the affine field.
 #include "kernels/Mat2.hpp"
 
+#include <type_traits>
+
 namespace femxdem::kernels {
 
 // Nearest periodic image of a reduced-coordinate difference of two wrapped positions
@@ -13,8 +15,28 @@ namespace femxdem::kernels {
 // (two conversions instead of two compares and two conversions). Valid as the physical
 // minimum image while the interaction range stays below half the cell's perpendicular
 // widths (checked where neighbour lists are built).
-template <class Real> KOKKOS_INLINE_FUNCTION Real minimumImage(Real d) {
+template <class Real> KOKKOS_INLINE_FUNCTION Real minimumImageByTruncation(Real d) {
   return d - Real(static_cast<int>(d + Real(1.5)) - 1);
+}
+// The same by rounding to the nearest integer with the shift c = 1.5 * 2^52 (double; 1.5 *
+// 2^23 float): d + c rounds to an integer plus c, so (d + c) - c = rint(d), in two adds
+// (the fp64 pipe) instead of a conversion to int and back (Cuda: F2I and I2F, 4 per pair).
+// The two differ only within an ulp of |d| = 1/2 (which of the two images at distance
+// 1/2 is taken); for the differences that matter, pairs within reach and displacements,
+// |d| is far from 1/2 and both give the same bits (tests/dem/test_fixed_point_sum.cpp).
+template <class Real> KOKKOS_INLINE_FUNCTION Real minimumImageByShift(Real d) {
+  constexpr Real c = std::is_same<Real, float>::value ? Real(12582912.0)          // 1.5 * 2^23
+                                                      : Real(6755399441055744.0); // 1.5 * 2^52
+  return d - ((d + c) - c); // (IEEE order: no fast-math flag in any build)
+}
+// Cuda: by the shift; the host backends keep the truncation, as their SIMD passes do
+// (kernels/PairForcesSimd.hpp, MotionSimd.hpp: scalar and vector loops give the same bits).
+template <class Real> KOKKOS_INLINE_FUNCTION Real minimumImage(Real d) {
+#if defined(__CUDA_ARCH__)
+  return minimumImageByShift(d);
+#else
+  return minimumImageByTruncation(d);
+#endif
 }
 
 // Wrap a reduced coordinate that left [0, 1) by less than one period back into it. The

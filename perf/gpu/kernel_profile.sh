@@ -7,7 +7,8 @@
 #      (.carry/bin/femxdem) and every .carry/bin/femxdem_<name> baseline that stage_pack.sh
 #      packed (BASELINE=path, BASELINE2=path), and the new binary under each environment
 #      setting of VARIANTS ("FEMXDEM_WARP_SUMS=0 A=1,B=0 ...": a space between variants, a
-#      comma between the settings of one), fp64 and fp32 contacts, ROUNDS times;
+#      comma between the settings of one), in each of PRECISIONS (default "fp64 fp32"),
+#      ROUNDS times;
 #   3. SCAN_BLOCKS (default "3 5"): the new binary under other launch bounds;
 #   4. NCU=1 (default): ncu on one launch of 200 steps of the new binary: speed of light,
 #      occupancy, warp states, launch statistics, memory workload, instruction mix and the
@@ -33,7 +34,7 @@ bench() { # binary precision
     --repeats 3 --precision "$2" 2>&1 | grep -E "particle_steps|rror" | tr '\n' ' '
 }
 for round in $(seq 1 "${ROUNDS:-2}"); do
-  for prec in fp64 fp32; do
+  for prec in ${PRECISIONS:-fp64 fp32}; do
     echo "round $round new $prec: $(bench $b/femxdem $prec)"
     for var in ${VARIANTS:-}; do # environment settings of the new binary, e.g. FEMXDEM_WARP_SUMS=0;
       # several in one variant joined by commas: FEMXDEM_FIXED_FORCES=1,FEMXDEM_WARP_SUMS=0

@@ -2,10 +2,12 @@
 // the split, the two 32-bit sums with their wrap-around, and the join must give the exact
 // 64-bit sum of the shares in any order. Integers: exact equality is the only right test.
 #include "kernels/FixedPointSum.hpp"
+#include "kernels/PeriodicCell.hpp"
 
 #include <doctest/doctest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <random>
 #include <vector>
@@ -66,4 +68,43 @@ TEST_CASE("the scale maps the bound below 2^48 and has an exact inverse") {
     CHECK(bound * scale >= 0x1p47); // the resolution is not wasted: within a factor 2
     CHECK((1 / scale) * scale == 1.0);
   }
+}
+
+TEST_CASE("the shift rounds a share as the conversion does, ties to even") {
+  // The kernel's shares are value * scale with |value * scale| < 2^48 (the bound); the
+  // shift is exact up to 2^51. std::llrint rounds half to even in the default mode, as
+  // __double2ll_rn does on the GPU.
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> wide(-0x1p48, 0x1p48), narrow(-4.0, 4.0);
+  for (int trial = 0; trial < 20000; ++trial) {
+    const double v = trial % 2 ? wide(rng) : narrow(rng);
+    CHECK(roundToInt64ByShift(v) == std::llrint(v));
+  }
+  for (double v : {0.0, -0.0, 0.5, -0.5, 1.5, -1.5, 2.5, -2.5, 0x1p48 - 0.5, -(0x1p48 - 0.5),
+                   0x1p48 - 1, -(0x1p48 - 1), 0x1p51 - 1, -(0x1p51 - 1), 1e-300, -1e-300,
+                   0.49999999999999994, -0.49999999999999994}) {
+    CHECK(roundToInt64ByShift(v) == std::llrint(v));
+  }
+  CHECK(roundToInt64ByShift(2.5) == 2); // ties to even, not away from zero
+  CHECK(roundToInt64ByShift(-3.5) == -4);
+}
+
+TEST_CASE("the minimum image by the shift gives the truncation's bits away from 1/2") {
+  // Differences of two wrapped reduced coordinates lie in (-1, 1). Pairs within reach and
+  // per-step displacements are far from |d| = 1/2 (a cell is wider than twice the reach,
+  // RevBatch checks it); there the two must agree bitwise, and everywhere both must be a
+  // nearest image, |result| <= 1/2, differing from d by an integer.
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> d(-1.0, 1.0);
+  for (int trial = 0; trial < 20000; ++trial) {
+    const double x = trial < 10 ? std::nextafter(1.0, 0.0) * (trial % 2 ? 1 : -1) : d(rng);
+    const double shift = minimumImageByShift(x), trunc = minimumImageByTruncation(x);
+    CHECK(std::fabs(shift) <= 0.5);
+    CHECK(std::fabs(trunc) <= 0.5);
+    CHECK(x - shift == std::round(x - shift));
+    if (std::fabs(std::fabs(x) - 0.5) > 1e-9) CHECK(shift == trunc);
+  }
+  const float xf = 0.75f; // the float shift (fp32 contacts take double differences, but
+                          // the function is a template)
+  CHECK(minimumImageByShift(xf) == -0.25f);
 }
