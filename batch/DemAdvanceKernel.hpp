@@ -47,7 +47,15 @@ template <class Real> struct StepSums {
 // compiler knows the particle arrays' address space: with it a level-0 kernel reads them by
 // 32-bit shared-memory loads (LDS) instead of generic 64-bit ones, which also frees
 // registers (sm_90, CUDA 13 ptxas: stack frame 512 -> 416 bytes, spill stores 456 -> 196).
-template <int Level> struct InScratchLevel {};
+//
+// FixedSums: the discs' force sums are fixed-point integers (fixedForces, the Cuda default)
+// or fp64 atomics; a compile-time choice too, so that the default kernel carries no code of
+// the other (measured: 4 convergence instructions per warp and pair from the dead
+// compare-and-swap loops, and the branches around them).
+template <int Level, bool FixedSums = true> struct InScratchLevel {
+  static constexpr int level = Level;
+  static constexpr bool fixedSums = FixedSums;
+};
 
 // On the CPU backends a team is one thread: plain adds; on Cuda, atomics.
 template <class Exec> struct TeamIsOneThread : std::true_type {};
@@ -168,17 +176,18 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
   // the adds. Resolution: 2^-48 of the bound on one contact's force (RevBatch::advance). In
   // global scratch (Level 1, the launch's work tag) the word is the plain 64-bit sum
   // instead (fixedValue reads either).
-  template <int Level>
+  template <class Tag>
   KOKKOS_INLINE_FUNCTION void addFixed(Real& word, Real value, Real scale) const {
 #if defined(__CUDA_ARCH__)
-    const long long x = kernels::roundToInt64ByShift(value * scale); // (= __double2ll_rn's)
-    if constexpr (Level == 0) {
-      const kernels::FixedSplit part = kernels::splitFixed(x);
+    if constexpr (Tag::level == 0) {
+      // = splitFixed(__double2ll_rn(value * scale)), tests/dem/test_fixed_point_sum.cpp
+      const kernels::FixedSplit part = kernels::splitRoundedByShift(value * scale);
       const unsigned a = static_cast<unsigned>(__cvta_generic_to_shared(&word));
       asm volatile("red.shared.add.u32 [%0], %1;" ::"r"(a), "r"(part.lo) : "memory");
       asm volatile("red.shared.add.u32 [%0], %1;" ::"r"(a + 4u), "r"(part.hi) : "memory");
     } else { // global scratch (REVs too large for shared memory): the plain 64-bit integer,
              // whose atomic add is native in global memory
+      const long long x = kernels::roundToInt64ByShift(value * scale); // (= __double2ll_rn's)
       atomicAdd(reinterpret_cast<unsigned long long*>(&word), static_cast<unsigned long long>(x));
     }
 #else
@@ -187,10 +196,10 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
   }
   // The value of a word that addFixed summed into, in force (or torque) units: times the
   // inverse of the scale (a power of two, so the product is the exact quotient).
-  template <int Level> KOKKOS_INLINE_FUNCTION Real fixedValue(Real word, Real invScale) const {
+  template <class Tag> KOKKOS_INLINE_FUNCTION Real fixedValue(Real word, Real invScale) const {
 #if defined(__CUDA_ARCH__)
     const long long whole = __double_as_longlong(word);
-    if constexpr (Level != 0)
+    if constexpr (Tag::level != 0)
       return static_cast<Real>(whole) * invScale;
     else
       return static_cast<Real>(kernels::joinFixed(static_cast<std::uint64_t>(whole))) * invScale;
@@ -200,25 +209,29 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
 #endif
   }
   // Disc d's share of a contact: force (fx, fy) and torque tq.
-  template <int Level>
+  template <class Tag>
   KOKKOS_INLINE_FUNCTION void addToDisc(const Local& p, int d, Real fx, Real fy, Real tq) const {
-    if constexpr (!kSerialTeam) {
-      if (fixedForces) {
-        addFixed<Level>(p.fx[d], fx, forceScale);
-        addFixed<Level>(p.fy[d], fy, forceScale);
-        addFixed<Level>(p.torque[d], tq, torqueScale);
-        return;
-      }
+    if constexpr (!kSerialTeam && Tag::fixedSums) {
+      addFixed<Tag>(p.fx[d], fx, forceScale);
+      addFixed<Tag>(p.fy[d], fy, forceScale);
+      addFixed<Tag>(p.torque[d], tq, torqueScale);
+      return;
     }
     add(p.fx[d], fx);
     add(p.fy[d], fy);
     add(p.torque[d], tq);
   }
-  template <int Level> KOKKOS_INLINE_FUNCTION Real discForce(Real word) const {
-    return !kSerialTeam && fixedForces ? fixedValue<Level>(word, invForceScale) : word;
+  template <class Tag> KOKKOS_INLINE_FUNCTION Real discForce(Real word) const {
+    if constexpr (!kSerialTeam && Tag::fixedSums)
+      return fixedValue<Tag>(word, invForceScale);
+    else
+      return word;
   }
-  template <int Level> KOKKOS_INLINE_FUNCTION Real discTorque(Real word) const {
-    return !kSerialTeam && fixedForces ? fixedValue<Level>(word, invTorqueScale) : word;
+  template <class Tag> KOKKOS_INLINE_FUNCTION Real discTorque(Real word) const {
+    if constexpr (!kSerialTeam && Tag::fixedSums)
+      return fixedValue<Tag>(word, invTorqueScale);
+    else
+      return word;
   }
 
   // Pair loop: disc i's share (fx, fy, torque) of pair q. On Cuda the lanes of a warp hold
@@ -232,7 +245,7 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
   // share itself, which is faster there. `items` is the loop's length: the lanes
   // past it in the last pass take no part. An open pair (touching false) joins the warp sum
   // with a zero share; without the warp sum it adds nothing.
-  template <int Level>
+  template <class Tag>
   KOKKOS_INLINE_FUNCTION void addShareOfI(const Local& p, int i, Real fx, Real fy, Real tq,
                                           bool touching, int q, int items) const {
 #if defined(__CUDA_ARCH__)
@@ -254,14 +267,14 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
           if (same) fx += fxOther, fy += fyOther, tq += tqOther;
         }
         const int iBefore = __shfl_up_sync(mask, i, 1);
-        if (lane == 0 || iBefore != i) addToDisc<Level>(p, i, fx, fy, tq);
+        if (lane == 0 || iBefore != i) addToDisc<Tag>(p, i, fx, fy, tq);
         return;
       }
     }
 #endif
     (void)q, (void)items;
     if (!touching) return;
-    addToDisc<Level>(p, i, fx, fy, tq);
+    addToDisc<Tag>(p, i, fx, fy, tq);
   }
 
   KOKKOS_INLINE_FUNCTION M2 load(const typename Views::template PerItem<Real>& a, int rev) const {
@@ -566,16 +579,17 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
 
   // The host backends (a team is one thread; no team scratch).
   KOKKOS_INLINE_FUNCTION void operator()(const Member& team) const {
-    run<0>(team);
+    run<InScratchLevel<0, false>>(team);
   }
-  // Cuda: the launch's scratch level as a work tag (RevBatch::advance sets scratchLevel to
-  // the same value; addFixed and fixedValue read that).
-  template <int Level>
-  KOKKOS_INLINE_FUNCTION void operator()(InScratchLevel<Level>, const Member& team) const {
-    run<Level>(team);
+  // Cuda: the launch's scratch level and force sums as a work tag (RevBatch::advance sets
+  // scratchLevel and fixedForces to the same).
+  template <int Level, bool FixedSums>
+  KOKKOS_INLINE_FUNCTION void operator()(InScratchLevel<Level, FixedSums>,
+                                         const Member& team) const {
+    run<InScratchLevel<Level, FixedSums>>(team);
   }
 
-  template <int Level> KOKKOS_INLINE_FUNCTION void run(const Member& team) const {
+  template <class Tag> KOKKOS_INLINE_FUNCTION void run(const Member& team) const {
     using Kokkos::Experimental::fabs;
     using Kokkos::Experimental::sqrt;
     const int rev = team.league_rank();
@@ -603,7 +617,7 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
            &v.radius(rev, 0), &v.invMass(rev, 0), &v.invInertia(rev, 0)};
     } else {
       char* bytes = static_cast<char*>(
-          team.team_scratch(Level).get_shmem(scratchBytes(maxParticles, buildInScratch)));
+          team.team_scratch(int{Tag::level}).get_shmem(scratchBytes(maxParticles, buildInScratch)));
       Real* base = reinterpret_cast<Real*>(bytes);
       Real* a[kLocalArrays];
       for (int k = 0; k < kLocalArrays; ++k)
@@ -697,10 +711,10 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
           PairForce f;
           if (!pairForce(i, j, v.nbFt(rev, sk), v.nbFlag(rev, sk), Hp, Hdotp, dt, p, f)) continue;
           fxi -= f.fjx, fyi -= f.fjy, tqi += ri * f.ft;
-          addToDisc<Level>(p, j, f.fjx, f.fjy, p.radius[j] * f.ft);
+          addToDisc<Tag>(p, j, f.fjx, f.fjy, p.radius[j] * f.ft);
           if (measure) addToSums(f, acc);
         }
-        addToDisc<Level>(p, i, fxi, fyi, tqi);
+        addToDisc<Tag>(p, i, fxi, fyi, tqi);
       };
       // Pairs: every thread one pair, the same work for each; j's share by atomics, i's by
       // addShareOfI (on the host, one thread: plain adds; a test path there, checked against
@@ -713,10 +727,10 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
         const int i = static_cast<int>(ij & 0xFFFFu), j = static_cast<int>(ij >> 16);
         PairForce f;
         const bool touching = pairForce(i, j, ft, flag, Hp, Hdotp, dt, p, f);
-        addShareOfI<Level>(p, i, touching ? -f.fjx : Real(0), touching ? -f.fjy : Real(0),
-                           touching ? p.radius[i] * f.ft : Real(0), touching, q, items);
+        addShareOfI<Tag>(p, i, touching ? -f.fjx : Real(0), touching ? -f.fjy : Real(0),
+                         touching ? p.radius[i] * f.ft : Real(0), touching, q, items);
         if (!touching) return false;
-        addToDisc<Level>(p, j, f.fjx, f.fjy, p.radius[j] * f.ft);
+        addToDisc<Tag>(p, j, f.fjx, f.fjy, p.radius[j] * f.ft);
         if (measure) addToSums(f, acc);
         return true;
       };
@@ -785,8 +799,8 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
 
       StepSums<Real> motion;
       const auto integrate = [&](int i, StepSums<Real>& acc) {
-        Real Fx = discForce<Level>(p.fx[i]), Fy = discForce<Level>(p.fy[i]),
-             T = discTorque<Level>(p.torque[i]);
+        Real Fx = discForce<Tag>(p.fx[i]), Fy = discForce<Tag>(p.fy[i]),
+             T = discTorque<Tag>(p.torque[i]);
         p.fx[i] = 0, p.fy[i] = 0, p.torque[i] = 0; // ready for the next step's sums
         const Real ri = p.radius[i];
         if (atCheck) acc.netForce += sqrt(Fx * Fx + Fy * Fy) + fabs(T) / ri;
@@ -889,8 +903,8 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
       Kokkos::parallel_for(Kokkos::TeamThreadRange(team, n), [&](int i) {
         v.sx(rev, i) = p.sx[i], v.sy(rev, i) = p.sy[i];
         v.vx(rev, i) = p.vx[i], v.vy(rev, i) = p.vy[i], v.omega(rev, i) = p.omega[i];
-        v.fx(rev, i) = discForce<Level>(p.fx[i]), v.fy(rev, i) = discForce<Level>(p.fy[i]);
-        v.torque(rev, i) = discTorque<Level>(p.torque[i]);
+        v.fx(rev, i) = discForce<Tag>(p.fx[i]), v.fy(rev, i) = discForce<Tag>(p.fy[i]);
+        v.torque(rev, i) = discTorque<Tag>(p.torque[i]);
       });
     }
     Kokkos::single(Kokkos::PerTeam(team), [&]() {

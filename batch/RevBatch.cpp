@@ -619,11 +619,23 @@ template <class ExecSpace> AdvanceReport RevBatch<ExecSpace>::advance(std::int64
         Kokkos::parallel_for("femxdem::RevBatch::advance::dem_steps", policy, kernel);
       } else {
         const std::size_t bytes = placeInScratch(kernel);
-        if (kernel.scratchLevel == 1) { // large REVs: the default register budget only
+        // The force sums are part of the work tag: fp64 atomics (FEMXDEM_FIXED_FORCES=0, a
+        // slower path kept for comparison) run with the default register budget only.
+        const auto fallback = [&](auto tag) {
           if (teamSize <= 128)
-            launch(Kokkos::LaunchBounds<128, 4>{}, InScratchLevel<1>{}, kernel, bytes);
+            launch(Kokkos::LaunchBounds<128, 4>{}, tag, kernel, bytes);
           else
-            launch(Kokkos::LaunchBounds<>{}, InScratchLevel<1>{}, kernel, bytes);
+            launch(Kokkos::LaunchBounds<>{}, tag, kernel, bytes);
+        };
+        if (!kernel.fixedForces) {
+          if (kernel.scratchLevel == 1)
+            fallback(InScratchLevel<1, false>{});
+          else
+            fallback(InScratchLevel<0, false>{});
+          return;
+        }
+        if (kernel.scratchLevel == 1) { // large REVs: the default register budget only
+          fallback(InScratchLevel<1>{});
           return;
         }
         const InScratchLevel<0> shared;

@@ -85,6 +85,14 @@ TEST_CASE("the shift rounds a share as the conversion does, ties to even") {
                    0.49999999999999994, -0.49999999999999994}) {
     CHECK(roundToInt64ByShift(v) == std::llrint(v));
   }
+  // The split taken straight from the shifted double's words (the kernel's addFixed).
+  for (int trial = 0; trial < 20000; ++trial) {
+    const double v = trial % 3 == 0 ? (trial % 2 ? 0x1p48 - 1 : -(0x1p48 - 1))
+                                    : (trial % 2 ? wide(rng) : narrow(rng));
+    const FixedSplit a = splitRoundedByShift(v), b = splitFixed(std::llrint(v));
+    CHECK(a.lo == b.lo);
+    CHECK(a.hi == b.hi);
+  }
   CHECK(roundToInt64ByShift(2.5) == 2); // ties to even, not away from zero
   CHECK(roundToInt64ByShift(-3.5) == -4);
 }
