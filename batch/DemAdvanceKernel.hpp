@@ -136,17 +136,24 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
   struct Local {
     Real *sx, *sy, *vx, *vy, *omega, *fx, *fy, *torque, *radius, *invMass, *invInertia;
     float *sxBuild = nullptr, *syBuild = nullptr; // buildInScratch only
+    // Cuda: the REV's loading, H0, dF/dt and the target stress (row-major, 4 each), read
+    // every step by every warp: from team scratch a shared-memory load, where the global
+    // loads and their address arithmetic stalled each warp's per-step code (ncu).
+    Real* loading = nullptr;
   };
+  static constexpr int kLoadingValues = 12;
   // (The fp64 positions at the last rebuild, sxBuild and syBuild, stay in global memory:
   // two more arrays of 400 doubles take the REV's scratch past the 40 KB that Kokkos 3.4
   // gives a Cuda team in shared memory, and the whole REV then runs from global scratch,
   // 1.7x slower: measured on an H100, docs/performance.md. As floats they fit.)
   static constexpr int kLocalArrays = 11;
-  // The particle arrays, the float build positions (buildInScratch), then the team's step
-  // flags (kFlagRebuild, kFlagRunaway, kFlagPairs) in the last 64 bytes.
+  // The particle arrays, the float build positions (buildInScratch), the loading (Local::
+  // loading), then the team's step flags (kFlagRebuild, kFlagRunaway, kFlagPairs) in the
+  // last 64 bytes.
   KOKKOS_INLINE_FUNCTION static std::size_t arrayBytes(int maxParticles, bool buildInScratch) {
     const std::size_t n = static_cast<std::size_t>(maxParticles);
-    return kLocalArrays * n * sizeof(Real) + (buildInScratch ? 2 * n * sizeof(float) : 0);
+    return kLocalArrays * n * sizeof(Real) + (buildInScratch ? 2 * n * sizeof(float) : 0) +
+           kLoadingValues * sizeof(Real);
   }
   KOKKOS_INLINE_FUNCTION static std::size_t scratchBytes(int maxParticles, bool buildInScratch) {
     return arrayBytes(maxParticles, buildInScratch) + 64;
@@ -605,6 +612,9 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
     M2 HBuildInv = load(v.cellHBuild, rev).inverse();
     M2 sigma = load(v.stress, rev);
     std::int64_t stepsLeft = v.stepsLeft(rev), taken = v.stepsTaken(rev);
+    // (taken + 1) mod checkEvery, carried along: a 64-bit remainder per step is a software
+    // division on Cuda (measured: 2.8 % of the stall samples, in every warp's per-step code).
+    int checkPhase = static_cast<int>((taken + 1) % checkEvery);
     Real unbalanced = v.unbalanced(rev);
     int errors = 0;
 
@@ -628,6 +638,11 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
         p.syBuild = p.sxBuild + maxParticles;
       }
       flags = reinterpret_cast<int*>(bytes + arrayBytes(maxParticles, buildInScratch));
+      p.loading = reinterpret_cast<Real*>(flags) - kLoadingValues;
+      Kokkos::parallel_for(Kokkos::TeamThreadRange(team, kLoadingValues), [&](int k) {
+        p.loading[k] =
+            k < 4 ? v.cellH0(rev, k) : (k < 8 ? v.rateF(rev, k - 4) : v.targetStress(rev, k - 8));
+      });
       Kokkos::parallel_for(Kokkos::TeamThreadRange(team, n), [&](int i) {
         p.sx[i] = v.sx(rev, i), p.sy[i] = v.sy(rev, i);
         p.vx[i] = v.vx(rev, i), p.vy[i] = v.vy(rev, i), p.omega[i] = v.omega(rev, i);
@@ -653,10 +668,17 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
       // Cell: imposed rate on strain-controlled components while deforming, a first-order
       // servo on stress-controlled ones (compression positive: too little compression,
       // sigma < target, shrinks the cell).
-      // The REV's loading is read from memory every step (a few cached loads) rather than
-      // kept in registers across the loop: on Cuda registers limit the resident blocks.
-      const M2 H0 = load(v.cellH0, rev), rate = load(v.rateF, rev);
-      const M2 target = load(v.targetStress, rev);
+      // The REV's loading is read from memory every step rather than kept in registers
+      // across the loop: on Cuda registers limit the resident blocks (there it is in team
+      // scratch).
+      M2 H0, rate, target;
+      if constexpr (kSerialTeam) {
+        H0 = load(v.cellH0, rev), rate = load(v.rateF, rev), target = load(v.targetStress, rev);
+      } else {
+        const Real* u = p.loading;
+        H0 = {u[0], u[1], u[2], u[3]}, rate = {u[4], u[5], u[6], u[7]};
+        target = {u[8], u[9], u[10], u[11]};
+      }
       M2 Fdot;
       for (int c = 0; c < 4; ++c) {
         if (mask & (1 << c)) {
@@ -698,7 +720,7 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
 
       // The stress is needed every step only by the servo; otherwise at equilibrium checks
       // and when the launch ends (it is what the REV reports).
-      const bool atCheck = (taken + 1) % checkEvery == 0;
+      const bool atCheck = checkPhase == 0; // (taken + 1) % checkEvery == 0
       const bool measure = mask != 0 || atCheck || step == stepsPerLaunch - 1;
       StepSums<Real> sums;
       // Discs: thread i sums its own pairs in registers, atomics only on the partners.
@@ -742,23 +764,29 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
       // one that was reset, the flag where it changed.
       const int teamThreads = team.team_size();
       const auto pairStrip = [&](int t, StepSums<Real>& acc) {
+        // The REV's row of the pair arrays (the three have the same extents, so the same
+        // LayoutRight offsets), once per strip: the five view accesses of the loop cost 45
+        // instructions per warp and pair (ncu), most of them recomputing rev * stride.
+        const std::uint32_t* const ijAll = v.pairIJ.data();
+        Real* const ftAll = v.pairFt.data();
+        std::uint8_t* const flagAll = v.pairFlag.data();
+        const std::size_t row = static_cast<std::size_t>(rev) * v.pairIJ.stride_0();
         int q = t;
-        std::uint32_t ij = v.pairIJ(rev, q);
-        Real ft = v.pairFt(rev, q);
-        std::uint8_t flag = v.pairFlag(rev, q);
+        std::uint32_t ij = ijAll[row + q];
+        Real ft = ftAll[row + q];
+        std::uint8_t flag = flagAll[row + q];
         for (;;) {
           const int next = q + teamThreads;
           std::uint32_t ijNext = 0;
           Real ftNext = 0;
           std::uint8_t flagNext = 0;
           if (next < items)
-            ijNext = v.pairIJ(rev, next), ftNext = v.pairFt(rev, next),
-            flagNext = v.pairFlag(rev, next);
+            ijNext = ijAll[row + next], ftNext = ftAll[row + next], flagNext = flagAll[row + next];
           Real ftNew = ft;
           std::uint8_t flagNew = flag;
           const bool touching = pairWork(q, ij, ftNew, flagNew, acc);
-          if (touching || flag != 0 || ft != Real(0)) v.pairFt(rev, q) = ftNew; // (pairForce's)
-          if (flagNew != flag) v.pairFlag(rev, q) = flagNew;
+          if (touching || flag != 0 || ft != Real(0)) ftAll[row + q] = ftNew; // (pairForce's)
+          if (flagNew != flag) flagAll[row + q] = flagNew;
           if (next >= items) break;
           q = next, ij = ijNext, ft = ftNext, flag = flagNext;
         }
@@ -876,6 +904,7 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
       // Every thread's flag writes and positions are visible after this barrier.
       team.team_barrier();
       ++taken;
+      checkPhase = checkPhase + 1 == checkEvery ? 0 : checkPhase + 1;
       if (atCheck) {
         const Real meanFn = sums.contacts > 0 ? sums.sumFn / sums.contacts : Real(0);
         unbalanced = meanFn > 0 ? (motion.netForce / n) / meanFn : Real(1e30);
