@@ -749,9 +749,14 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
         const int i = static_cast<int>(ij & 0xFFFFu), j = static_cast<int>(ij >> 16);
         PairForce f;
         const bool touching = pairForce(i, j, ft, flag, Hp, Hdotp, dt, p, f);
-        addShareOfI<Tag>(p, i, touching ? -f.fjx : Real(0), touching ? -f.fjy : Real(0),
-                         touching ? p.radius[i] * f.ft : Real(0), touching, q, items);
-        if (!touching) return false;
+        if constexpr (!kSerialTeam && !Tag::fixedSums) { // (warp sums: every lane takes part)
+          addShareOfI<Tag>(p, i, touching ? -f.fjx : Real(0), touching ? -f.fjy : Real(0),
+                           touching ? p.radius[i] * f.ft : Real(0), touching, q, items);
+          if (!touching) return false;
+        } else { // (no selects: an open pair adds nothing)
+          if (!touching) return false;
+          addToDisc<Tag>(p, i, -f.fjx, -f.fjy, p.radius[i] * f.ft);
+        }
         addToDisc<Tag>(p, j, f.fjx, f.fjy, p.radius[j] * f.ft);
         if (measure) addToSums(f, acc);
         return true;

@@ -515,10 +515,16 @@ template <class ExecSpace> AdvanceReport RevBatch<ExecSpace>::advance(std::int64
                         "(or -1: fitted to the resident blocks)");
   // Warp sums of i's shares (addShareOfI): they pay off only against compare-and-swap
   // loops, i.e. with fp64 atomics; with the native integer adds of the fixed-point sums
-  // they cost 22 % (7.19e9 against 9.27e9 particle-steps/s, H100). Default: on exactly
-  // when the fixed-point sums are off. FEMXDEM_WARP_SUMS=0/1 sets them either way.
+  // they cost 22 % (7.19e9 against 9.27e9 particle-steps/s, H100), and the fixed-point
+  // kernel has none (its pair loop then adds i's share without selects). Default: on with
+  // fp64 atomics; FEMXDEM_WARP_SUMS=0 turns them off there.
   k.warpSumsI = !k.fixedForces;
-  if (const char* t = std::getenv("FEMXDEM_WARP_SUMS")) k.warpSumsI = std::atoi(t) != 0;
+  if (const char* t = std::getenv("FEMXDEM_WARP_SUMS")) {
+    k.warpSumsI = std::atoi(t) != 0;
+    if (k.warpSumsI && k.fixedForces && !Kernel::kSerialTeam)
+      throw RevBatchError("FEMXDEM_WARP_SUMS=1 needs FEMXDEM_FIXED_FORCES=0: the kernel with "
+                          "fixed-point force sums has no warp sums (they were slower there)");
+  }
   // FEMXDEM_WARP_SUMS_EARLY_STOP=1: those sums in as many shuffle rounds as the warp's
   // longest run of equal i needs (a vote per round) instead of 5 (7.54e9 against 7.19e9
   // with the fixed-point sums, H100).

@@ -327,9 +327,9 @@ TEST_CASE("Cuda and the host agree on the same REVs and increments") {
 TEST_CASE("Cuda with fixed-point force sums repeats a run bitwise") {
   // Integer sums do not depend on the order of the atomics, and the cell lists are sorted,
   // so the pairs' order and the team reductions are fixed: two runs give the same bits
-  // (with fp64 atomics they differ by round-off, amplified by the dynamics), with the warp
-  // sums of disc i's share (in 5 rounds and stopping early) and without them, in both
-  // contact precisions.
+  // (with fp64 atomics they differ by round-off, amplified by the dynamics), in both
+  // contact precisions. (The fixed-point kernel has no warp sums of disc i's share since
+  // 2026-12-14: they were slower there; asking for them is an error.)
   // Also with the REVs in global scratch (REVs too large for shared memory), where the
   // sums are plain 64-bit integers of the same shares: the same values as the split sums
   // in shared memory, so the same bits (an H100 run showed 0 difference, 2026-12-14). And
@@ -337,17 +337,15 @@ TEST_CASE("Cuda with fixed-point force sums repeats a run bitwise") {
   // in scratch: the list is then rebuilt at other steps, which integer sums of the same
   // contact forces do not see.
   ::setenv("FEMXDEM_FIXED_FORCES", "1", 1);
-  for (const char* warpSums : {"1", "early", "0"}) {
-    ::setenv("FEMXDEM_WARP_SUMS", std::string(warpSums) == "0" ? "0" : "1", 1);
-    ::setenv("FEMXDEM_WARP_SUMS_EARLY_STOP", std::string(warpSums) == "early" ? "1" : "0", 1);
-    for (auto precision : {batch::ContactPrecision::fp64, batch::ContactPrecision::fp32}) {
-      const auto first = deformFour<Kokkos::Cuda>(precision);
-      const auto second = deformFour<Kokkos::Cuda>(precision);
-      CHECK(largestDifference(first, second) == 0);
-    }
+  for (auto precision : {batch::ContactPrecision::fp64, batch::ContactPrecision::fp32}) {
+    const auto first = deformFour<Kokkos::Cuda>(precision);
+    const auto second = deformFour<Kokkos::Cuda>(precision);
+    CHECK(largestDifference(first, second) == 0);
   }
+  ::setenv("FEMXDEM_WARP_SUMS", "1", 1);
+  CHECK_THROWS_WITH_AS(deformFour<Kokkos::Cuda>(batch::ContactPrecision::fp64),
+                       doctest::Contains("FEMXDEM_FIXED_FORCES=0"), batch::RevBatchError);
   ::unsetenv("FEMXDEM_WARP_SUMS");
-  ::unsetenv("FEMXDEM_WARP_SUMS_EARLY_STOP");
   const auto inShared = deformFour<Kokkos::Cuda>(batch::ContactPrecision::fp64);
   ::setenv("FEMXDEM_CUDA_GLOBAL_SCRATCH", "1", 1);
   const auto inGlobal = deformFour<Kokkos::Cuda>(batch::ContactPrecision::fp64);
