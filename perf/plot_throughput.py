@@ -36,6 +36,9 @@ if os.path.exists(sheared):
         if pts:
             ax.plot(*zip(*pts), marker, ms=5,
                     label=f"CPU {threads} thr, sheared, {precision} {path}")
+# The sweep of the Cuda kernel that is the default now (perf/gpu/bench_gpu.sh).
+CURRENT_GPU = "bench_rev_gpu_h100_lean.csv"
+earlier_labelled = False
 for path in sorted(glob.glob(os.path.join(here, "data", "bench_rev_gpu*.csv"))):
     rows = list(csv.DictReader(open(path)))
     if "pair_loop" in rows[0]:  # perf/gpu/session_scan.sh sets: one batch size, several kernels
@@ -46,15 +49,23 @@ for path in sorted(glob.glob(os.path.join(here, "data", "bench_rev_gpu*.csv"))):
                     ms=8, color="tab:red" if loop == "pairs" else "tab:gray",
                     label=f"Cuda {r['precision']}, sheared, over {loop} ({r['machine']})")
         continue
+    # The current kernel's sweep in colour, the earlier kernels' in gray.
+    current = os.path.basename(path) == CURRENT_GPU
     for state in ("sheared", "isotropic"):
         for precision in ("fp64", "fp32"):  # older CSVs have no precision column: fp64
             pts = sorted((int(r["batch"]), float(r["particle_steps_per_s"])) for r in rows
                          if r["state"] == state and r.get("precision", "fp64") == precision
                          and r["particle_steps_per_s"])
-            if pts:
-                ax.plot(*zip(*pts), "s-" if precision == "fp64" else "^-", ms=4,
-                        label=f"Cuda {precision}, {state} ({rows[0]['machine']}, "
-                        f"{os.path.basename(path)})")
+            if not pts:
+                continue
+            style = dict(ms=4, lw=1.6) if current else dict(ms=2, lw=0.7, color="0.6", alpha=0.7)
+            if current:
+                label = f"Cuda {precision}, {state} ({rows[0]['machine']}, {CURRENT_GPU})"
+            else:  # one legend entry for all of them
+                label = None if earlier_labelled else "Cuda, earlier kernels (perf/data)"
+                earlier_labelled = True
+            ax.plot(*zip(*pts), ("s" if precision == "fp64" else "^") +
+                    ("-" if state == "sheared" else ":"), **style, label=label)
 ax.axhline(3e10, color="k", lw=0.8, ls=":")
 ax.text(1.1, 3.3e10, "issue 7 target, H100 fp64 (3e10)", fontsize=8)
 ax.axhline(5e10, color="k", lw=0.8, ls="--")
