@@ -770,30 +770,35 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
       const int teamThreads = team.team_size();
       const auto pairStrip = [&](int t, StepSums<Real>& acc) {
         // The REV's row of the pair arrays (the three have the same extents, so the same
-        // LayoutRight offsets), once per strip: the five view accesses of the loop cost 45
-        // instructions per warp and pair (ncu), most of them recomputing rev * stride.
+        // LayoutRight offsets) as a 32-bit element index, once per strip: a view access
+        // recomputes rev * stride and forms a 64-bit address in each access (ncu: 45
+        // instructions per warp and pair for the loop's five; 39 with a 64-bit row offset).
+        // RevBatch::advance checks that the arrays have fewer than 2^32 elements.
         const std::uint32_t* const ijAll = v.pairIJ.data();
         Real* const ftAll = v.pairFt.data();
         std::uint8_t* const flagAll = v.pairFlag.data();
-        const std::size_t row = static_cast<std::size_t>(rev) * v.pairIJ.stride_0();
+        const std::uint32_t row =
+            static_cast<std::uint32_t>(rev) * static_cast<std::uint32_t>(v.pairIJ.stride_0());
         int q = t;
-        std::uint32_t ij = ijAll[row + q];
-        Real ft = ftAll[row + q];
-        std::uint8_t flag = flagAll[row + q];
+        std::uint32_t at = row + static_cast<std::uint32_t>(q); // pair q's element
+        std::uint32_t ij = ijAll[at];
+        Real ft = ftAll[at];
+        std::uint8_t flag = flagAll[at];
         for (;;) {
           const int next = q + teamThreads;
+          const std::uint32_t atNext = at + static_cast<std::uint32_t>(teamThreads);
           std::uint32_t ijNext = 0;
           Real ftNext = 0;
           std::uint8_t flagNext = 0;
           if (next < items)
-            ijNext = ijAll[row + next], ftNext = ftAll[row + next], flagNext = flagAll[row + next];
+            ijNext = ijAll[atNext], ftNext = ftAll[atNext], flagNext = flagAll[atNext];
           Real ftNew = ft;
           std::uint8_t flagNew = flag;
           const bool touching = pairWork(q, ij, ftNew, flagNew, acc);
-          if (touching || flag != 0 || ft != Real(0)) ftAll[row + q] = ftNew; // (pairForce's)
-          if (flagNew != flag) flagAll[row + q] = flagNew;
+          if (touching || flag != 0 || ft != Real(0)) ftAll[at] = ftNew; // (pairForce's)
+          if (flagNew != flag) flagAll[at] = flagNew;
           if (next >= items) break;
-          q = next, ij = ijNext, ft = ftNext, flag = flagNext;
+          q = next, at = atNext, ij = ijNext, ft = ftNext, flag = flagNext;
         }
       };
       bool forcesDone = false; // by the host SIMD pass

@@ -474,6 +474,12 @@ template <class ExecSpace> AdvanceReport RevBatch<ExecSpace>::advance(std::int64
     throw RevBatchError("FEMXDEM_PAIRS_PER_DISC must be in [1, the neighbour capacity " +
                         std::to_string(config_.maxNeighbours) + "]");
   const std::size_t pairSlots = static_cast<std::size_t>(config_.maxParticles) * pairsPerDisc;
+  // The Cuda pair loop indexes the pair arrays with 32-bit element indices.
+  if (k.pairLoop &&
+      static_cast<double>(config_.numRevs) * static_cast<double>(pairSlots) >= 4294967296.0)
+    throw RevBatchError("advance: the pair loop's arrays would hold " +
+                        std::to_string(config_.numRevs) + " x " + std::to_string(pairSlots) +
+                        " pairs, over 2^32; split the batch or lower FEMXDEM_PAIRS_PER_DISC");
   if (k.pairLoop && impl_->cur.pairIJ.extent(1) != pairSlots) {
     auto& cur = impl_->cur;
     const auto alloc = [&](auto& view, const char* label) {
