@@ -501,11 +501,11 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
         if (start + count <= pairCapacity)
           for (int k = 0; k < count; ++k) {
             const int sk = slot(i, k), q = start + k;
-            v.pairIJ(rev, q) =
-                static_cast<std::uint32_t>(i) | (static_cast<std::uint32_t>(v.nbJ(rev, sk)) << 16);
+            v.pairIJ(rev, q) = static_cast<std::uint32_t>(i) |
+                               (static_cast<std::uint32_t>(v.nbJ(rev, sk)) << 16) |
+                               (static_cast<std::uint32_t>(v.nbFlag(rev, sk) & 1) << 31);
             v.pairK(rev, q) = static_cast<std::uint8_t>(k);
             v.pairFt(rev, q) = v.nbFt(rev, sk);
-            v.pairFlag(rev, q) = v.nbFlag(rev, sk);
           }
         if (i == n - 1) flags[kFlagPairs] = start + count;
       }
@@ -519,9 +519,10 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
     const int count = flags[kFlagPairs];
     if (count > pairCapacity) return; // the disc loop ran on the slots
     Kokkos::parallel_for(Kokkos::TeamThreadRange(team, count), [&](int q) {
-      const int sk = slot(static_cast<int>(v.pairIJ(rev, q) & 0xFFFFu), v.pairK(rev, q));
+      const std::uint32_t ij = v.pairIJ(rev, q);
+      const int sk = slot(static_cast<int>(ij & 0xFFFFu), v.pairK(rev, q));
       v.nbFt(rev, sk) = v.pairFt(rev, q);
-      v.nbFlag(rev, sk) = v.pairFlag(rev, q);
+      v.nbFlag(rev, sk) = static_cast<std::uint8_t>(ij >> 31);
     });
     team.team_barrier();
     Kokkos::single(Kokkos::PerTeam(team), [&]() { flags[kFlagPairs] = 0; });
@@ -746,7 +747,7 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
       // Pair q (record ij, history ft and flag, updated in place): returns whether it touches.
       const auto pairWork = [&](int q, std::uint32_t ij, Real& ft, std::uint8_t& flag,
                                 StepSums<Real>& acc) {
-        const int i = static_cast<int>(ij & 0xFFFFu), j = static_cast<int>(ij >> 16);
+        const int i = static_cast<int>(ij & 0xFFFFu), j = static_cast<int>((ij >> 16) & 0x7FFFu);
         PairForce f;
         const bool touching = pairForce(i, j, ft, flag, Hp, Hdotp, dt, p, f);
         if constexpr (!kSerialTeam && !Tag::fixedSums) { // (warp sums: every lane takes part)
@@ -762,43 +763,40 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
         return true;
       };
       // Thread t takes the pairs t, t + T, t + 2T, ... (T threads: the order TeamThreadRange
-      // would give it) and loads pair q + T's record (i | j << 16, f_t, flag) before it
+      // would give it) and loads pair q + T's record (i | j << 16 | flag << 31, f_t) before it
       // computes pair q, so that the loads' latency (L1 or L2) overlaps with pair q's work:
       // +34 % on an H100 (1.585e10 against 1.181e10 particle-steps/s, docs/performance.md).
       // The history goes back as pairForce writes it: f_t of a touching pair, f_t of an open
       // one that was reset, the flag where it changed.
       const int teamThreads = team.team_size();
       const auto pairStrip = [&](int t, StepSums<Real>& acc) {
-        // The REV's row of the pair arrays (the three have the same extents, so the same
+        // The REV's row of the pair arrays (the two have the same extents, so the same
         // LayoutRight offsets) as a 32-bit element index, once per strip: a view access
         // recomputes rev * stride and forms a 64-bit address in each access (ncu: 45
         // instructions per warp and pair for the loop's five; 39 with a 64-bit row offset).
         // RevBatch::advance checks that the arrays have fewer than 2^32 elements.
-        const std::uint32_t* const ijAll = v.pairIJ.data();
+        std::uint32_t* const ijAll = v.pairIJ.data();
         Real* const ftAll = v.pairFt.data();
-        std::uint8_t* const flagAll = v.pairFlag.data();
         const std::uint32_t row =
             static_cast<std::uint32_t>(rev) * static_cast<std::uint32_t>(v.pairIJ.stride_0());
         int q = t;
         std::uint32_t at = row + static_cast<std::uint32_t>(q); // pair q's element
         std::uint32_t ij = ijAll[at];
         Real ft = ftAll[at];
-        std::uint8_t flag = flagAll[at];
         for (;;) {
           const int next = q + teamThreads;
           const std::uint32_t atNext = at + static_cast<std::uint32_t>(teamThreads);
           std::uint32_t ijNext = 0;
           Real ftNext = 0;
-          std::uint8_t flagNext = 0;
-          if (next < items)
-            ijNext = ijAll[atNext], ftNext = ftAll[atNext], flagNext = flagAll[atNext];
+          if (next < items) ijNext = ijAll[atNext], ftNext = ftAll[atNext];
           Real ftNew = ft;
+          const std::uint8_t flag = static_cast<std::uint8_t>(ij >> 31);
           std::uint8_t flagNew = flag;
           const bool touching = pairWork(q, ij, ftNew, flagNew, acc);
           if (touching || flag != 0 || ft != Real(0)) ftAll[at] = ftNew; // (pairForce's)
-          if (flagNew != flag) flagAll[at] = flagNew;
+          if (flagNew != flag) ijAll[at] = (ij & 0x7FFFFFFFu) | (std::uint32_t(flagNew) << 31);
           if (next >= items) break;
-          q = next, at = atNext, ij = ijNext, ft = ftNext, flag = flagNext;
+          q = next, at = atNext, ij = ijNext, ft = ftNext;
         }
       };
       bool forcesDone = false; // by the host SIMD pass

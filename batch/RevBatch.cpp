@@ -464,9 +464,12 @@ template <class ExecSpace> AdvanceReport RevBatch<ExecSpace>::advance(std::int64
   // runs the pair loop there instead, to test it.
   k.pairLoop = !Kernel::kSerialTeam;
   if (const char* t = std::getenv("FEMXDEM_PAIR_LOOP")) k.pairLoop = std::atoi(t) != 0;
+  // The pair word holds j in 15 bits (RevBatchViews::pairIJ): REVs of more discs run the
+  // disc loop (the same physics).
+  if (config_.maxParticles > 32768) k.pairLoop = false;
   // The compact pair arrays hold pairsPerDisc pairs per disc of the REV: half lists of a
   // dense packing list about 3.5 (docs/performance.md), so the default 8 leaves a margin
-  // of 2 and costs 8 x 14 bytes per disc; a REV that lists more runs the disc loop until
+  // of 2 and costs 8 x 13 bytes per disc; a REV that lists more runs the disc loop until
   // its next rebuild. FEMXDEM_PAIRS_PER_DISC changes it (a test forces that fallback).
   int pairsPerDisc = 8;
   if (const char* t = std::getenv("FEMXDEM_PAIRS_PER_DISC")) pairsPerDisc = std::atoi(t);
@@ -487,7 +490,6 @@ template <class ExecSpace> AdvanceReport RevBatch<ExecSpace>::advance(std::int64
                                           config_.numRevs, pairSlots);
     };
     alloc(cur.pairIJ, "pairIJ"), alloc(cur.pairK, "pairK"), alloc(cur.pairFt, "pairFt");
-    alloc(cur.pairFlag, "pairFlag");
     k.v = cur;
   }
   k.pairCapacity = static_cast<int>(pairSlots);

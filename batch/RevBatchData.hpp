@@ -41,10 +41,12 @@ template <class MemSpace, class Real> struct RevBatchViews {
   // take pairs rather than discs and read and write each pair's history coalesced. Filled
   // from the slots at every launch start and rebuild, written back to them before a rebuild
   // and at the launch end; never copied or stored. Capacity: pairIJ.extent(1) per REV.
-  PerItem<std::uint32_t> pairIJ;  // i | (j << 16)
-  PerItem<std::uint8_t> pairK;    // the pair's slot k in i's list: slot(i, k)
-  PerItem<Real> pairFt;           // nbFt of the pair during the launch
-  PerItem<std::uint8_t> pairFlag; // nbFlag of the pair during the launch
+  // i | (j << 16) | (cohesion flag << 31): j < 2^15 (RevBatch::advance runs the disc loop
+  // for REVs of more discs), and the flag, nbFlag's bit 0, rides in the word the pair loop
+  // reads anyway (one load per pair and step fewer than a byte array of its own).
+  PerItem<std::uint32_t> pairIJ;
+  PerItem<std::uint8_t> pairK; // the pair's slot k in i's list: slot(i, k)
+  PerItem<Real> pairFt;        // nbFt of the pair during the launch
 
   // Per REV.
   PerRev<int> numParticles;
@@ -95,7 +97,6 @@ void RevBatchViews<MemSpace, Real>::allocate(int numRevs, int maxParticles, int 
   item(nbCount, "nbCount", p), item(nbJ, "nbJ", s), item(nbFt, "nbFt", s);
   item(nbFlag, "nbFlag", s);
   item(pairIJ, "pairIJ", 0), item(pairK, "pairK", 0), item(pairFt, "pairFt", 0);
-  item(pairFlag, "pairFlag", 0);
   rev(numParticles, "numParticles"), rev(maxRadius, "maxRadius");
   rev(timeStep, "timeStep"), rev(servoGain, "servoGain");
   item(cellF, "cellF", 4), item(cellH0, "cellH0", 4), item(cellHBuild, "cellHBuild", 4);
