@@ -772,8 +772,9 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
       const auto pairStrip = [&](int t, StepSums<Real>& acc) {
         // The REV's row of the pair arrays (the two have the same extents, so the same
         // LayoutRight offsets) as a 32-bit element index, once per strip: a view access
-        // recomputes rev * stride and forms a 64-bit address in each access (ncu: 45
-        // instructions per warp and pair for the loop's five; 39 with a 64-bit row offset).
+        // recomputes rev * stride and forms a 64-bit address in each access (ncu: 47
+        // instructions per warp and pair for the loop's five; 40 with a 64-bit row offset;
+        // about 20 now, perf/data/ncu_be1b0c7).
         // RevBatch::advance checks that the arrays have fewer than 2^32 elements.
         std::uint32_t* const ijAll = v.pairIJ.data();
         Real* const ftAll = v.pairFt.data();

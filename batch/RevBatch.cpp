@@ -534,8 +534,8 @@ template <class ExecSpace> AdvanceReport RevBatch<ExecSpace>::advance(std::int64
                           "fixed-point force sums has no warp sums (they were slower there)");
   }
   // FEMXDEM_WARP_SUMS_EARLY_STOP=1: those sums in as many shuffle rounds as the warp's
-  // longest run of equal i needs (a vote per round) instead of 5 (7.54e9 against 7.19e9
-  // with the fixed-point sums, H100).
+  // longest run of equal i needs (a vote per round) instead of 5 (6.49e9 against 6.23e9
+  // with fp64 atomics, H100, dc5d473).
   if (const char* t = std::getenv("FEMXDEM_WARP_SUMS_EARLY_STOP"))
     k.warpSumsEarlyStop = std::atoi(t) != 0;
   // Cuda: float build positions in team scratch where they fit (-1, the default: 9.10e9

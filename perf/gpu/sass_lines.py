@@ -3,6 +3,11 @@
 stall samples (kernel_profile.sh's sass.csv.gz) with nvdisasm's line table of the same
 machine code (sass_lines.sh's dem_lines.sass.gz).
     /usr/bin/python3 perf/gpu/sass_lines.py dem_lines.sass.gz sass.csv.gz
+Prints the 60 lines with the most stall samples, then the instructions and samples by
+execution-count class (pair loop, motion update, per-step code, rarer paths), the fp64
+arithmetic executed, and the opcodes of the busiest lines per warp-iteration of the pair
+loop. perf/data/ncu_be1b0c7/ holds the two files of the profile docs/performance.md
+quotes (the fp64 kernel's section only).
 """
 import collections, csv, gzip, re, sys
 # The kernel's section in nvdisasm's listing of the whole cubin: .text.<mangled name>.
@@ -35,6 +40,7 @@ ix = {h: i for i, h in enumerate(hdr)}
 base = int(data[0][ix['Address']], 16)
 stalls = [h for h in hdr if h.startswith('stall_') and 'Not Issued' not in h]
 samp, execd, why = collections.Counter(), collections.Counter(), collections.defaultdict(collections.Counter)
+rows_by_count = []  # (instructions executed, samples, line, opcode) per instruction
 total = 0
 for r in data:
     off = int(r[ix['Address']], 16) - base
@@ -42,10 +48,46 @@ for r in data:
     s = int(r[ix['Warp Stall Sampling (All Samples)']] or 0)
     total += s
     samp[key] += s
-    execd[key] += int(r[ix['Instructions Executed']] or 0)
+    e = int(r[ix['Instructions Executed']] or 0)
+    execd[key] += e
+    src = r[ix['Source']].split()
+    op = (src[1] if src and src[0].startswith('@') else (src[0] if src else '?'))
+    rows_by_count.append((e, s, key, op))
     for h in stalls:
         why[key][h] += int(r[ix[h]] or 0)
 print(f'{len(line_of)} instructions with a line, {len(data)} in the profile, {total} samples')
 for key, s in samp.most_common(60):
     top = ', '.join(f'{h[6:]} {c / max(s, 1) * 100:.0f}%' for h, c in why[key].most_common(3))
     print(f'{s / total * 100:5.1f}%  {execd[key] / 1e6:9.1f}M inst  {key:34s} {top}')
+
+# Classes by how often an instruction ran, against the pair loop's body: the execution
+# count that the most instructions share among the frequent ones (over 0.3 of the largest
+# count): once per warp and 32 pairs (a few instructions run more often, in short inner
+# loops; the rebuild's many share a small count). In a launch of S steps of R REVs with teams of W warps
+# and about P pairs per REV, the pair loop runs R S P / 32 times, the motion update about
+# R S n / 32 (n discs: 0.37-0.48 of it for 400 discs and P of about 1000), the per-step
+# code R S W (0.12 of it); the bounds below sit between those ratios.
+largest = max(e for e, _, _, _ in rows_by_count)
+top = collections.Counter(e for e, _, _, _ in rows_by_count
+                          if e > 0.3 * largest).most_common(1)[0][0]
+def kind(e):
+    return ('pair loop' if e >= 0.52 * top else 'motion update' if e >= 0.22 * top
+            else 'per-step code' if e >= 0.09 * top else 'rarer paths')
+inst, smp = collections.Counter(), collections.Counter()
+for e, s_, _, _ in rows_by_count:
+    inst[kind(e)] += e
+    smp[kind(e)] += s_
+all_inst = sum(inst.values())
+print(f'by execution class (per warp-iteration of the pair loop: {top / 1e6:.2f}M of them):')
+for k in ('pair loop', 'motion update', 'per-step code', 'rarer paths'):
+    print(f'  {k:14s} {inst[k] / all_inst * 100:5.1f}% of {all_inst / 1e9:.2f}e9 instructions, '
+          f'{smp[k] / max(total, 1) * 100:5.1f}% of samples, {inst[k] / top:6.1f} per iteration')
+fp64 = sum(e for e, _, _, op in rows_by_count if op.split('.')[0] in ('DFMA', 'DMUL', 'DADD'))
+print(f'fp64 DFMA + DMUL + DADD: {fp64 / 1e9:.2f}e9 warp instructions')
+ops = collections.defaultdict(collections.Counter)
+for e, _, key, op in rows_by_count:
+    ops[key][op] += e
+print('busiest lines, instructions per warp-iteration of the pair loop:')
+for key, e in execd.most_common(30):
+    mix = ' '.join(f'{o}:{c / top:.1f}' for o, c in ops[key].most_common(6))
+    print(f'  {key:34s} {e / top:6.1f}  {mix}')

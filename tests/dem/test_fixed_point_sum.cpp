@@ -110,6 +110,8 @@ TEST_CASE("the minimum image by the shift gives the truncation's bits away from 
     CHECK(std::fabs(shift) <= 0.5);
     CHECK(std::fabs(trunc) <= 0.5);
     CHECK(x - shift == std::round(x - shift));
+    // (the truncation's d + 1.5 rounds up to the next integer only within an ulp of 2,
+    // 4.4e-16, of |d| = 1/2; 1e-9 keeps the comparison far from that)
     if (std::fabs(std::fabs(x) - 0.5) > 1e-9) CHECK(shift == trunc);
   }
   const float xf = 0.75f; // the float shift (fp32 contacts take double differences, but
