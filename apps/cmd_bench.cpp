@@ -29,6 +29,7 @@ struct BenchOptions {
   double shearStrain = 0.02;
   unsigned long long seed = 1;
   batch::ContactPrecision precision = batch::ContactPrecision::fp64;
+  double skin = batch::DemControls{}.skin; // Verlet skin / mean diameter
 };
 
 // The sheared, cohesive state of a biaxial test (issue 7): the REV compressed vertically at
@@ -54,6 +55,7 @@ template <class Exec> void runBench(const BenchOptions& o, const batch::RevState
   cfg.maxParticles = base.numParticles();
   cfg.params = base.params;
   cfg.controls.contactPrecision = o.precision;
+  cfg.controls.skin = o.skin;
   batch::RevBatch<Exec> b(cfg);
   for (int r = 0; r < o.batchSize; ++r)
     b.load(r, base);
@@ -136,6 +138,10 @@ void addBenchCommands(CLI::App& root) {
   r->add_option("--shear-strain", o->shearStrain, "axial strain of the sheared state")
       ->capture_default_str();
   r->add_option("--seed", o->seed, "seed of the prepared REV")->capture_default_str();
+  r->add_option("--skin", o->skin,
+                "Verlet skin / mean diameter (a speed knob: it changes which pairs are listed "
+                "and how often, not the contact forces)")
+      ->capture_default_str();
   addPrecisionOption(r, o->precision);
   r->callback(guarded([o]() { bench(*o); }));
 }
