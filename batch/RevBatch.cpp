@@ -462,11 +462,17 @@ template <class ExecSpace> AdvanceReport RevBatch<ExecSpace>::advance(std::int64
   // 4.7e9 particle-steps/s over discs on an H200, docs/performance.md) or over discs
   // (FEMXDEM_PAIR_LOOP=0). On the host the SIMD pass is the default; FEMXDEM_PAIR_LOOP=1
   // runs the pair loop there instead, to test it.
-  k.pairLoop = !Kernel::kSerialTeam;
-  if (const char* t = std::getenv("FEMXDEM_PAIR_LOOP")) k.pairLoop = std::atoi(t) != 0;
   // The pair word holds j in 15 bits (RevBatchViews::pairIJ): REVs of more discs run the
-  // disc loop (the same physics).
-  if (config_.maxParticles > 32768) k.pairLoop = false;
+  // disc loop (the same physics), and asking for the pair loop there is an error.
+  k.pairLoop = !Kernel::kSerialTeam && config_.maxParticles <= 32768;
+  if (const char* t = std::getenv("FEMXDEM_PAIR_LOOP")) {
+    k.pairLoop = std::atoi(t) != 0;
+    if (k.pairLoop && config_.maxParticles > 32768)
+      throw RevBatchError("FEMXDEM_PAIR_LOOP=1: the pair loop holds disc indices below 32768, "
+                          "and this batch has REVs of up to " +
+                          std::to_string(config_.maxParticles) +
+                          " discs; unset it (the disc loop runs them)");
+  }
   // The compact pair arrays hold pairsPerDisc pairs per disc of the REV: half lists of a
   // dense packing list about 3.5 (docs/performance.md), so the default 8 leaves a margin
   // of 2 and costs 8 x 13 bytes per disc; a REV that lists more runs the disc loop until

@@ -284,6 +284,19 @@ TEST_CASE("the pair loop (threads over listed pairs) agrees with the disc loop")
   CHECK(worst > 0); // the pair loop did run: its summation order changes the trajectory
 }
 
+TEST_CASE("the pair loop asked for where disc indices pass 15 bits is an error") {
+  // The pair word holds j in 15 bits: a batch sized for REVs of 32769 discs runs the disc
+  // loop by itself, and FEMXDEM_PAIR_LOOP=1 there is refused with a message, not ignored.
+  auto b = test::makeBatch<Host>(1, 32769, test::tableOne(), batch::DemControls{});
+  b.load(0, preparedHundred());
+  b.imposeIncrement({kFourIncrements[0]});
+  ::setenv("FEMXDEM_PAIR_LOOP", "1", 1);
+  CHECK_THROWS_WITH_AS(b.advance(10), doctest::Contains("FEMXDEM_PAIR_LOOP=1"),
+                       batch::RevBatchError);
+  ::unsetenv("FEMXDEM_PAIR_LOOP");
+  CHECK(b.advance(10).particleSteps > 0);
+}
+
 TEST_CASE("a REV listing more pairs than the compact pair arrays hold runs the disc loop") {
   // One pair per disc of capacity: every REV lists about 3.5 per disc, so the pair loop
   // falls back to the disc loop on the slots for the whole run, with the disc loop's bits.
