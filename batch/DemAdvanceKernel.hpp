@@ -96,17 +96,14 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
   bool hostSimd = true;           // host: pair forces in vector lanes (false: the scalar disc loop)
   // Cuda: the discs' force and torque sums are fixed-point integers (addFixed), so that the
   // contact loop's atomics are native 32-bit integer adds instead of fp64 compare-and-swap
-  // loops; forceScale maps a force to its integer units (a power of two, set by
-  // RevBatch::advance from the batch's bound on a contact force). A disc's torque word sums
-  // the tangential forces f_t of its contacts in those units: every contact turns disc d by
-  // +r_d f_t, so its torque is r_d times that sum (discTorque), and one rounded share of f_t
-  // serves both discs of a pair.
+  // loops; forceScale / torqueScale map a force / torque to its integer units (powers of
+  // two, set by RevBatch::advance from the batch's bound on a contact force).
   bool fixedForces = false;
-  Real forceScale = 1;
-  // Its inverse, exact (a power of two): the motion update multiplies by it, where a
+  Real forceScale = 1, torqueScale = 1;
+  // Their inverses, exact (powers of two): the motion update multiplies by them, where a
   // division would cost a software sequence with a slow path per disc and sum (measured:
   // three of them in the H100 profile of the motion update, 2026-12-14).
-  Real invForceScale = 1;
+  Real invForceScale = 1, invTorqueScale = 1;
   // Cuda: the contact normal from one reciprocal square root (d = d2 / sqrt(d2), n = l /
   // sqrt(d2)) instead of a square root and two divisions, software sequences in fp64 there.
   bool rsqrtNormal = false;
@@ -128,7 +125,8 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
         maxNeighbours(o.maxNeighbours), checkEvery(o.checkEvery), stepsPerLaunch(o.stepsPerLaunch),
         pairLoop(o.pairLoop), warpSumsI(o.warpSumsI), warpSumsEarlyStop(o.warpSumsEarlyStop),
         pairCapacity(o.pairCapacity), hostSimd(o.hostSimd), fixedForces(o.fixedForces),
-        forceScale(o.forceScale), invForceScale(o.invForceScale), rsqrtNormal(o.rsqrtNormal),
+        forceScale(o.forceScale), torqueScale(o.torqueScale), invForceScale(o.invForceScale),
+        invTorqueScale(o.invTorqueScale), rsqrtNormal(o.rsqrtNormal),
         buildInScratch(o.buildInScratch) {}
 
   // The particle fields of the REV a team works on. On the host they point straight into
@@ -190,7 +188,10 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
 #if defined(__CUDA_ARCH__)
     if constexpr (Tag::level == 0) {
       // = splitFixed(__double2ll_rn(value * scale)), tests/dem/test_fixed_point_sum.cpp
-      addSplit(word, kernels::splitRoundedByShift(value * scale));
+      const kernels::FixedSplit part = kernels::splitRoundedByShift(value * scale);
+      const unsigned a = static_cast<unsigned>(__cvta_generic_to_shared(&word));
+      asm volatile("red.shared.add.u32 [%0], %1;" ::"r"(a), "r"(part.lo) : "memory");
+      asm volatile("red.shared.add.u32 [%0], %1;" ::"r"(a + 4u), "r"(part.hi) : "memory");
     } else { // global scratch (REVs too large for shared memory): the plain 64-bit integer,
              // whose atomic add is native in global memory
       const long long x = kernels::roundToInt64ByShift(value * scale); // (= __double2ll_rn's)
@@ -198,46 +199,6 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
     }
 #else
     (void)word, (void)value, (void)scale;
-#endif
-  }
-#if defined(__CUDA_ARCH__)
-  // A split share into a shared-memory word: two native 32-bit atomic adds.
-  KOKKOS_INLINE_FUNCTION static void addSplit(Real& word, kernels::FixedSplit part) {
-    const unsigned a = static_cast<unsigned>(__cvta_generic_to_shared(&word));
-    asm volatile("red.shared.add.u32 [%0], %1;" ::"r"(a), "r"(part.lo) : "memory");
-    asm volatile("red.shared.add.u32 [%0], %1;" ::"r"(a + 4u), "r"(part.hi) : "memory");
-  }
-#endif
-  // Pair loop, fixed-point sums: a touching pair's shares, force (fjx, fjy) on j and its
-  // opposite on i, and the tangential force ft on both (their torque words). Three
-  // roundings instead of six: i's share is the exact negative of j's integer (round half to
-  // even is odd-symmetric, so it is also round(-f * scale)), taken from j's split by
-  // negatedSplit; the torque words sum f_t itself (forceScale's comment).
-  template <class Tag>
-  KOKKOS_INLINE_FUNCTION void addPairFixed(const Local& p, int i, int j, Real fjx, Real fjy,
-                                           Real ft) const {
-#if defined(__CUDA_ARCH__)
-    if constexpr (Tag::level == 0) {
-      const kernels::FixedSplit x = kernels::splitRoundedByShift(fjx * forceScale);
-      const kernels::FixedSplit y = kernels::splitRoundedByShift(fjy * forceScale);
-      const kernels::FixedSplit t = kernels::splitRoundedByShift(ft * forceScale);
-      addSplit(p.fx[j], x), addSplit(p.fy[j], y), addSplit(p.torque[j], t);
-      addSplit(p.fx[i], kernels::negatedSplit(x)), addSplit(p.fy[i], kernels::negatedSplit(y));
-      addSplit(p.torque[i], t);
-    } else { // global scratch: plain 64-bit integers (addFixed)
-      using U = unsigned long long;
-      const long long x = kernels::roundToInt64ByShift(fjx * forceScale);
-      const long long y = kernels::roundToInt64ByShift(fjy * forceScale);
-      const long long t = kernels::roundToInt64ByShift(ft * forceScale);
-      atomicAdd(reinterpret_cast<U*>(&p.fx[j]), static_cast<U>(x));
-      atomicAdd(reinterpret_cast<U*>(&p.fy[j]), static_cast<U>(y));
-      atomicAdd(reinterpret_cast<U*>(&p.torque[j]), static_cast<U>(t));
-      atomicAdd(reinterpret_cast<U*>(&p.fx[i]), static_cast<U>(-x));
-      atomicAdd(reinterpret_cast<U*>(&p.fy[i]), static_cast<U>(-y));
-      atomicAdd(reinterpret_cast<U*>(&p.torque[i]), static_cast<U>(t));
-    }
-#else
-    (void)p, (void)i, (void)j, (void)fjx, (void)fjy, (void)ft;
 #endif
   }
   // The value of a word that addFixed summed into, in force (or torque) units: times the
@@ -254,21 +215,13 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
     return word;
 #endif
   }
-  // What disc d's torque word sums for a contact of tangential force ft: r_d ft, or with
-  // the fixed-point sums ft itself (forceScale's comment).
-  template <class Tag> KOKKOS_INLINE_FUNCTION static Real torqueShare(Real rd, Real ft) {
-    if constexpr (!kSerialTeam && Tag::fixedSums)
-      return (void)rd, ft;
-    else
-      return rd * ft;
-  }
-  // Disc d's share of a contact: force (fx, fy) and tq (torqueShare) into its torque word.
+  // Disc d's share of a contact: force (fx, fy) and torque tq.
   template <class Tag>
   KOKKOS_INLINE_FUNCTION void addToDisc(const Local& p, int d, Real fx, Real fy, Real tq) const {
     if constexpr (!kSerialTeam && Tag::fixedSums) {
       addFixed<Tag>(p.fx[d], fx, forceScale);
       addFixed<Tag>(p.fy[d], fy, forceScale);
-      addFixed<Tag>(p.torque[d], tq, forceScale);
+      addFixed<Tag>(p.torque[d], tq, torqueScale);
       return;
     }
     add(p.fx[d], fx);
@@ -281,12 +234,11 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
     else
       return word;
   }
-  // The torque of disc d (radius rd) from its torque word.
-  template <class Tag> KOKKOS_INLINE_FUNCTION Real discTorque(Real word, Real rd) const {
+  template <class Tag> KOKKOS_INLINE_FUNCTION Real discTorque(Real word) const {
     if constexpr (!kSerialTeam && Tag::fixedSums)
-      return rd * fixedValue<Tag>(word, invForceScale);
+      return fixedValue<Tag>(word, invTorqueScale);
     else
-      return (void)rd, word;
+      return word;
   }
 
   // Pair loop: disc i's share (fx, fy, torque) of pair q. On Cuda the lanes of a warp hold
@@ -781,8 +733,8 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
           const int sk = slot(i, k), j = v.nbJ(rev, sk);
           PairForce f;
           if (!pairForce(i, j, v.nbFt(rev, sk), v.nbFlag(rev, sk), Hp, Hdotp, dt, p, f)) continue;
-          fxi -= f.fjx, fyi -= f.fjy, tqi += torqueShare<Tag>(ri, f.ft);
-          addToDisc<Tag>(p, j, f.fjx, f.fjy, torqueShare<Tag>(p.radius[j], f.ft));
+          fxi -= f.fjx, fyi -= f.fjy, tqi += ri * f.ft;
+          addToDisc<Tag>(p, j, f.fjx, f.fjy, p.radius[j] * f.ft);
           if (measure) addToSums(f, acc);
         }
         addToDisc<Tag>(p, i, fxi, fyi, tqi);
@@ -804,11 +756,6 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
           if (!touching) return false;
         } else { // (no selects: an open pair adds nothing)
           if (!touching) return false;
-          if constexpr (!kSerialTeam && Tag::fixedSums) {
-            addPairFixed<Tag>(p, i, j, f.fjx, f.fjy, f.ft);
-            if (measure) addToSums(f, acc);
-            return true;
-          }
           addToDisc<Tag>(p, i, -f.fjx, -f.fjy, p.radius[i] * f.ft);
         }
         addToDisc<Tag>(p, j, f.fjx, f.fjy, p.radius[j] * f.ft);
@@ -833,34 +780,24 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
         Real* const ftAll = v.pairFt.data();
         const std::uint32_t row =
             static_cast<std::uint32_t>(rev) * static_cast<std::uint32_t>(v.pairIJ.stride_0());
-        const std::uint32_t T = static_cast<std::uint32_t>(teamThreads);
-        const std::uint32_t last = row + static_cast<std::uint32_t>(items - 1); // (items >= 1)
-        // Pair at's work and its history written back.
-        const auto onePair = [&](std::uint32_t at, std::uint32_t ij, Real ft) {
-          Real ftNew = ft;
-          const std::uint8_t flag = static_cast<std::uint8_t>(ij >> 31);
-          std::uint8_t flagNew = flag;
-          const bool touching = pairWork(static_cast<int>(at - row), ij, ftNew, flagNew, acc);
-          if (touching || flag != 0 || ft != Real(0)) ftAll[at] = ftNew; // (pairForce's)
-          if (flagNew != flag) ijAll[at] = (ij & 0x7FFFFFFFu) | (std::uint32_t(flagNew) << 31);
-        };
-        // Unrolled by two, so that the record loaded ahead need not move into the current
-        // one's registers; past the last pair the thread reloads its own record (always in
-        // bounds, read before its own store) instead of branching around the loads.
-        std::uint32_t at = row + static_cast<std::uint32_t>(t); // pair t's element
+        int q = t;
+        std::uint32_t at = row + static_cast<std::uint32_t>(q); // pair q's element
         std::uint32_t ij = ijAll[at];
         Real ft = ftAll[at];
         for (;;) {
-          const std::uint32_t atB = at + T, loadB = atB <= last ? atB : at;
-          const std::uint32_t ijB = ijAll[loadB];
-          const Real ftB = ftAll[loadB];
-          onePair(at, ij, ft);
-          if (atB > last) break;
-          const std::uint32_t atA = atB + T, loadA = atA <= last ? atA : atB;
-          ij = ijAll[loadA], ft = ftAll[loadA];
-          onePair(atB, ijB, ftB);
-          if (atA > last) break;
-          at = atA;
+          const int next = q + teamThreads;
+          const std::uint32_t atNext = at + static_cast<std::uint32_t>(teamThreads);
+          std::uint32_t ijNext = 0;
+          Real ftNext = 0;
+          if (next < items) ijNext = ijAll[atNext], ftNext = ftAll[atNext];
+          Real ftNew = ft;
+          const std::uint8_t flag = static_cast<std::uint8_t>(ij >> 31);
+          std::uint8_t flagNew = flag;
+          const bool touching = pairWork(q, ij, ftNew, flagNew, acc);
+          if (touching || flag != 0 || ft != Real(0)) ftAll[at] = ftNew; // (pairForce's)
+          if (flagNew != flag) ijAll[at] = (ij & 0x7FFFFFFFu) | (std::uint32_t(flagNew) << 31);
+          if (next >= items) break;
+          q = next, at = atNext, ij = ijNext, ft = ftNext;
         }
       };
       bool forcesDone = false; // by the host SIMD pass
@@ -900,7 +837,7 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
       StepSums<Real> motion;
       const auto integrate = [&](int i, StepSums<Real>& acc) {
         Real Fx = discForce<Tag>(p.fx[i]), Fy = discForce<Tag>(p.fy[i]),
-             T = discTorque<Tag>(p.torque[i], p.radius[i]);
+             T = discTorque<Tag>(p.torque[i]);
         p.fx[i] = 0, p.fy[i] = 0, p.torque[i] = 0; // ready for the next step's sums
         const Real ri = p.radius[i];
         if (atCheck) acc.netForce += sqrt(Fx * Fx + Fy * Fy) + fabs(T) / ri;
@@ -1005,7 +942,7 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
         v.sx(rev, i) = p.sx[i], v.sy(rev, i) = p.sy[i];
         v.vx(rev, i) = p.vx[i], v.vy(rev, i) = p.vy[i], v.omega(rev, i) = p.omega[i];
         v.fx(rev, i) = discForce<Tag>(p.fx[i]), v.fy(rev, i) = discForce<Tag>(p.fy[i]);
-        v.torque(rev, i) = discTorque<Tag>(p.torque[i], p.radius[i]);
+        v.torque(rev, i) = discTorque<Tag>(p.torque[i]);
       });
     }
     Kokkos::single(Kokkos::PerTeam(team), [&]() {
