@@ -12,6 +12,7 @@ for exe in build/cuda/apps/femxdem build/cuda/tests/dem/femxdem_dem_tests; do
     esac
   done
 done
+mkdir -p out/prep
 [ -f out/prep/rev400_s1.h5 ] || build/release/apps/femxdem rev prepare --particles 400 --seed 1 --out out/prep/rev400_s1.h5
 cp out/prep/rev400_s1.h5 .carry/
 du -sh .carry

@@ -35,6 +35,7 @@ for base in ${BASELINE:-} ${BASELINE2:-} ${BASELINE3:-}; do cp "$base" "$src/bin
 cp .carry/rev400_s1.h5 "$src/"
 # The sheared bench state of perf/gpu/session_scan.sh (docs/performance.md says how it is made).
 [ -f .carry/sheared400.h5 ] && cp .carry/sheared400.h5 "$src/"
+mkdir -p out/demo
 [ -f out/demo/rev.h5 ] || build/release/apps/femxdem rev prepare --particles 100 --seed 1 --out out/demo/rev.h5
 cp out/demo/rev.h5 "$src/rev.h5"
 tar cJf .gpu/pack.tar.xz -C "$src" .
