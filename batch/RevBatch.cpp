@@ -464,12 +464,13 @@ template <class ExecSpace> AdvanceReport RevBatch<ExecSpace>::advance(std::int64
   // runs the pair loop there instead, to test it.
   // The pair word holds j in 15 bits (RevBatchViews::pairIJ): REVs of more discs run the
   // disc loop (the same physics), and asking for the pair loop there is an error.
-  k.pairLoop = !Kernel::kSerialTeam && config_.maxParticles <= 32768;
+  constexpr int kPairWordDiscs = 1 << 15; // j's 15 bits in the pair word
+  k.pairLoop = !Kernel::kSerialTeam && config_.maxParticles <= kPairWordDiscs;
   if (const char* t = std::getenv("FEMXDEM_PAIR_LOOP")) {
     k.pairLoop = std::atoi(t) != 0;
-    if (k.pairLoop && config_.maxParticles > 32768)
-      throw RevBatchError("FEMXDEM_PAIR_LOOP=1: the pair loop holds disc indices below 32768, "
-                          "and this batch has REVs of up to " +
+    if (k.pairLoop && config_.maxParticles > kPairWordDiscs)
+      throw RevBatchError("FEMXDEM_PAIR_LOOP=1: the pair loop holds disc indices below " +
+                          std::to_string(kPairWordDiscs) + ", and this batch has REVs of up to " +
                           std::to_string(config_.maxParticles) +
                           " discs; unset it (the disc loop runs them)");
   }
