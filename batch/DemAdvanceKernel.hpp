@@ -96,17 +96,17 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
   bool hostSimd = true;           // host: pair forces in vector lanes (false: the scalar disc loop)
   // Cuda: the discs' force and torque sums are fixed-point integers (addFixed), so that the
   // contact loop's atomics are native 32-bit integer adds instead of fp64 compare-and-swap
-  // loops; forceScale / torqueScale map a force / torque to its integer units (powers of
-  // two, set by RevBatch::advance from the batch's bound on a contact force).
+  // loops; forceScale maps a force to its integer units (a power of two, set by
+  // RevBatch::advance from the batch's bound on a contact force). A disc's torque word sums
+  // the tangential forces f_t of its contacts in those units: every contact turns disc d by
+  // +r_d f_t, so its torque is r_d times that sum (discTorque), and one rounded share of f_t
+  // serves both discs of a pair.
   bool fixedForces = false;
-  Real forceScale = 1, torqueScale = 1;
-  // Their inverses, exact (powers of two): the motion update multiplies by them, where a
+  Real forceScale = 1;
+  // Its inverse, exact (a power of two): the motion update multiplies by it, where a
   // division would cost a software sequence with a slow path per disc and sum (measured:
   // three of them in the H100 profile of the motion update, 2026-12-14).
-  Real invForceScale = 1, invTorqueScale = 1;
-  // Cuda: the contact normal from one reciprocal square root (d = d2 / sqrt(d2), n = l /
-  // sqrt(d2)) instead of a square root and two divisions, software sequences in fp64 there.
-  bool rsqrtNormal = false;
+  Real invForceScale = 1;
   // Cuda: float copies of the positions at the last rebuild in team scratch, for the
   // motion update's displacement check (the fp64 ones stay in global memory, written at
   // each rebuild and saved in checkpoints). A float reduced coordinate is off by at most
@@ -125,17 +125,93 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
         maxNeighbours(o.maxNeighbours), checkEvery(o.checkEvery), stepsPerLaunch(o.stepsPerLaunch),
         pairLoop(o.pairLoop), warpSumsI(o.warpSumsI), warpSumsEarlyStop(o.warpSumsEarlyStop),
         pairCapacity(o.pairCapacity), hostSimd(o.hostSimd), fixedForces(o.fixedForces),
-        forceScale(o.forceScale), torqueScale(o.torqueScale), invForceScale(o.invForceScale),
-        invTorqueScale(o.invTorqueScale), rsqrtNormal(o.rsqrtNormal),
-        buildInScratch(o.buildInScratch) {}
+        forceScale(o.forceScale), invForceScale(o.invForceScale), buildInScratch(o.buildInScratch) {
+  }
 
   // The particle fields of the REV a team works on. On the host they point straight into
   // the REV's rows of the global Views (one thread, cache-resident); on Cuda they live in
   // team scratch (shared memory when it fits), copied in at the start of a launch and out
   // at its end, so that the per-step traffic and the force atomics stay on chip.
   struct Local {
-    Real *sx, *sy, *vx, *vy, *omega, *fx, *fy, *torque, *radius, *invMass, *invInertia;
+    // Host: the REV's rows of the global Views, one per field.
+    Real *sxRow = nullptr, *syRow = nullptr, *vxRow = nullptr, *vyRow = nullptr,
+         *omegaRow = nullptr, *fxRow = nullptr, *fyRow = nullptr, *torqueRow = nullptr,
+         *radiusRow = nullptr;
+    // Cuda: records in team scratch. Disc i's state at disc[6 i] = (sx, sy, vx, vy, omega,
+    // radius), 16-byte aligned: the pair loop reads a disc in three 16-byte loads from one
+    // address (immediate offsets) where six 8-byte loads from six arrays took an address
+    // computation each (ncu on be1b0c7: about 25 instructions per warp and 32 pairs for
+    // the two discs' loads, and bank conflicts on the partner's six); its force words at
+    // force[3 i] = (fx, fy, torque), one address for the three atomics of a share.
+    Real* disc = nullptr;
+    Real* force = nullptr;
+    Real *invMass = nullptr, *invInertia = nullptr;
     float *sxBuild = nullptr, *syBuild = nullptr; // buildInScratch only
+    static constexpr int kDisc = 6, kForce = 3;
+    KOKKOS_INLINE_FUNCTION Real& sx(int i) const { return field(sxRow, i, 0); }
+    KOKKOS_INLINE_FUNCTION Real& sy(int i) const { return field(syRow, i, 1); }
+    KOKKOS_INLINE_FUNCTION Real& vx(int i) const { return field(vxRow, i, 2); }
+    KOKKOS_INLINE_FUNCTION Real& vy(int i) const { return field(vyRow, i, 3); }
+    KOKKOS_INLINE_FUNCTION Real& omega(int i) const { return field(omegaRow, i, 4); }
+    KOKKOS_INLINE_FUNCTION Real& radius(int i) const { return field(radiusRow, i, 5); }
+    KOKKOS_INLINE_FUNCTION Real& fx(int i) const { return forceWord(fxRow, i, 0); }
+    KOKKOS_INLINE_FUNCTION Real& fy(int i) const { return forceWord(fyRow, i, 1); }
+    KOKKOS_INLINE_FUNCTION Real& torque(int i) const { return forceWord(torqueRow, i, 2); }
+    // Two neighbouring fields of disc i: (sx, sy), (vx, vy), (omega, radius); one 16-byte
+    // shared-memory access each on Cuda.
+    struct Two {
+      Real a, b;
+    };
+    KOKKOS_INLINE_FUNCTION Two reduced(int i) const { return two(sxRow, syRow, i, 0); }
+    KOKKOS_INLINE_FUNCTION Two velocity(int i) const { return two(vxRow, vyRow, i, 2); }
+    KOKKOS_INLINE_FUNCTION Two spinRadius(int i) const { return two(omegaRow, radiusRow, i, 4); }
+    KOKKOS_INLINE_FUNCTION void setReduced(int i, Real a, Real b) const {
+      setTwo(sxRow, syRow, i, 0, a, b);
+    }
+    KOKKOS_INLINE_FUNCTION void setVelocity(int i, Real a, Real b) const {
+      setTwo(vxRow, vyRow, i, 2, a, b);
+    }
+
+  private:
+    KOKKOS_INLINE_FUNCTION Real& field(Real* row, int i, int k) const {
+      if constexpr (kSerialTeam)
+        return (void)k, row[i];
+      else
+        return (void)row, disc[kDisc * i + k];
+    }
+    KOKKOS_INLINE_FUNCTION Real& forceWord(Real* row, int i, int k) const {
+      if constexpr (kSerialTeam)
+        return (void)k, row[i];
+      else
+        return (void)row, force[kForce * i + k];
+    }
+    KOKKOS_INLINE_FUNCTION Two two(Real* rowA, Real* rowB, int i, int k) const {
+      if constexpr (kSerialTeam) {
+        return (void)k, Two{rowA[i], rowB[i]};
+      } else {
+        (void)rowA, (void)rowB;
+#if defined(__CUDA_ARCH__)
+        const double2 t = *reinterpret_cast<const double2*>(disc + kDisc * i + k);
+        return {t.x, t.y};
+#else
+        return {disc[kDisc * i + k], disc[kDisc * i + k + 1]};
+#endif
+      }
+    }
+    KOKKOS_INLINE_FUNCTION void setTwo(Real* rowA, Real* rowB, int i, int k, Real a, Real b) const {
+      if constexpr (kSerialTeam) {
+        (void)k, rowA[i] = a, rowB[i] = b;
+      } else {
+        (void)rowA, (void)rowB;
+#if defined(__CUDA_ARCH__)
+        *reinterpret_cast<double2*>(disc + kDisc * i + k) = double2{a, b};
+#else
+        disc[kDisc * i + k] = a, disc[kDisc * i + k + 1] = b;
+#endif
+      }
+    }
+
+  public:
     // Cuda: the REV's loading, H0, dF/dt and the target stress (row-major, 4 each), read
     // every step by every warp: from team scratch a shared-memory load, where the global
     // loads and their address arithmetic stalled each warp's per-step code (ncu).
@@ -155,8 +231,9 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
     return kLocalArrays * n * sizeof(Real) + (buildInScratch ? 2 * n * sizeof(float) : 0) +
            kLoadingValues * sizeof(Real);
   }
+  // (+ 16: room for get_shmem_aligned to align the disc records to 16 bytes)
   KOKKOS_INLINE_FUNCTION static std::size_t scratchBytes(int maxParticles, bool buildInScratch) {
-    return arrayBytes(maxParticles, buildInScratch) + 64;
+    return arrayBytes(maxParticles, buildInScratch) + 64 + 16;
   }
   // Written by any thread during the motion update, read by all after the next barrier:
   // [0] the neighbour list must be rebuilt, [1] a disc ran away (the run stops); [2] the
@@ -188,10 +265,7 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
 #if defined(__CUDA_ARCH__)
     if constexpr (Tag::level == 0) {
       // = splitFixed(__double2ll_rn(value * scale)), tests/dem/test_fixed_point_sum.cpp
-      const kernels::FixedSplit part = kernels::splitRoundedByShift(value * scale);
-      const unsigned a = static_cast<unsigned>(__cvta_generic_to_shared(&word));
-      asm volatile("red.shared.add.u32 [%0], %1;" ::"r"(a), "r"(part.lo) : "memory");
-      asm volatile("red.shared.add.u32 [%0], %1;" ::"r"(a + 4u), "r"(part.hi) : "memory");
+      addSplit(word, kernels::splitRoundedByShift(value * scale));
     } else { // global scratch (REVs too large for shared memory): the plain 64-bit integer,
              // whose atomic add is native in global memory
       const long long x = kernels::roundToInt64ByShift(value * scale); // (= __double2ll_rn's)
@@ -199,6 +273,46 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
     }
 #else
     (void)word, (void)value, (void)scale;
+#endif
+  }
+#if defined(__CUDA_ARCH__)
+  // A split share into a shared-memory word: two native 32-bit atomic adds.
+  KOKKOS_INLINE_FUNCTION static void addSplit(Real& word, kernels::FixedSplit part) {
+    const unsigned a = static_cast<unsigned>(__cvta_generic_to_shared(&word));
+    asm volatile("red.shared.add.u32 [%0], %1;" ::"r"(a), "r"(part.lo) : "memory");
+    asm volatile("red.shared.add.u32 [%0], %1;" ::"r"(a + 4u), "r"(part.hi) : "memory");
+  }
+#endif
+  // Pair loop, fixed-point sums: a touching pair's shares, force (fjx, fjy) on j and its
+  // opposite on i, and the tangential force ft on both (their torque words). Three
+  // roundings instead of six: i's share is the exact negative of j's integer (round half to
+  // even is odd-symmetric, so it is also round(-f * scale)), taken from j's split by
+  // negatedSplit; the torque words sum f_t itself (forceScale's comment).
+  template <class Tag>
+  KOKKOS_INLINE_FUNCTION void addPairFixed(const Local& p, int i, int j, Real fjx, Real fjy,
+                                           Real ft) const {
+#if defined(__CUDA_ARCH__)
+    if constexpr (Tag::level == 0) {
+      const kernels::FixedSplit x = kernels::splitRoundedByShift(fjx * forceScale);
+      const kernels::FixedSplit y = kernels::splitRoundedByShift(fjy * forceScale);
+      const kernels::FixedSplit t = kernels::splitRoundedByShift(ft * forceScale);
+      addSplit(p.fx(j), x), addSplit(p.fy(j), y), addSplit(p.torque(j), t);
+      addSplit(p.fx(i), kernels::negatedSplit(x)), addSplit(p.fy(i), kernels::negatedSplit(y));
+      addSplit(p.torque(i), t);
+    } else { // global scratch: plain 64-bit integers (addFixed)
+      using U = unsigned long long;
+      const long long x = kernels::roundToInt64ByShift(fjx * forceScale);
+      const long long y = kernels::roundToInt64ByShift(fjy * forceScale);
+      const long long t = kernels::roundToInt64ByShift(ft * forceScale);
+      atomicAdd(reinterpret_cast<U*>(&p.fx(j)), static_cast<U>(x));
+      atomicAdd(reinterpret_cast<U*>(&p.fy(j)), static_cast<U>(y));
+      atomicAdd(reinterpret_cast<U*>(&p.torque(j)), static_cast<U>(t));
+      atomicAdd(reinterpret_cast<U*>(&p.fx(i)), static_cast<U>(-x));
+      atomicAdd(reinterpret_cast<U*>(&p.fy(i)), static_cast<U>(-y));
+      atomicAdd(reinterpret_cast<U*>(&p.torque(i)), static_cast<U>(t));
+    }
+#else
+    (void)p, (void)i, (void)j, (void)fjx, (void)fjy, (void)ft;
 #endif
   }
   // The value of a word that addFixed summed into, in force (or torque) units: times the
@@ -215,18 +329,26 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
     return word;
 #endif
   }
-  // Disc d's share of a contact: force (fx, fy) and torque tq.
+  // What disc d's torque word sums for a contact of tangential force ft: r_d ft, or with
+  // the fixed-point sums ft itself (forceScale's comment).
+  template <class Tag> KOKKOS_INLINE_FUNCTION static Real torqueShare(Real rd, Real ft) {
+    if constexpr (!kSerialTeam && Tag::fixedSums)
+      return (void)rd, ft;
+    else
+      return rd * ft;
+  }
+  // Disc d's share of a contact: force (fx, fy) and tq (torqueShare) into its torque word.
   template <class Tag>
   KOKKOS_INLINE_FUNCTION void addToDisc(const Local& p, int d, Real fx, Real fy, Real tq) const {
     if constexpr (!kSerialTeam && Tag::fixedSums) {
-      addFixed<Tag>(p.fx[d], fx, forceScale);
-      addFixed<Tag>(p.fy[d], fy, forceScale);
-      addFixed<Tag>(p.torque[d], tq, torqueScale);
+      addFixed<Tag>(p.fx(d), fx, forceScale);
+      addFixed<Tag>(p.fy(d), fy, forceScale);
+      addFixed<Tag>(p.torque(d), tq, forceScale);
       return;
     }
-    add(p.fx[d], fx);
-    add(p.fy[d], fy);
-    add(p.torque[d], tq);
+    add(p.fx(d), fx);
+    add(p.fy(d), fy);
+    add(p.torque(d), tq);
   }
   template <class Tag> KOKKOS_INLINE_FUNCTION Real discForce(Real word) const {
     if constexpr (!kSerialTeam && Tag::fixedSums)
@@ -234,11 +356,12 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
     else
       return word;
   }
-  template <class Tag> KOKKOS_INLINE_FUNCTION Real discTorque(Real word) const {
+  // The torque of disc d (radius rd) from its torque word.
+  template <class Tag> KOKKOS_INLINE_FUNCTION Real discTorque(Real word, Real rd) const {
     if constexpr (!kSerialTeam && Tag::fixedSums)
-      return fixedValue<Tag>(word, invTorqueScale);
+      return rd * fixedValue<Tag>(word, invForceScale);
     else
-      return word;
+      return (void)rd, word;
   }
 
   // Pair loop: disc i's share (fx, fy, torque) of pair q. On Cuda the lanes of a warp hold
@@ -320,7 +443,7 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
                          [&](int b) { v.binCount(rev, b) = 0; });
     team.team_barrier();
     Kokkos::parallel_for(Kokkos::TeamThreadRange(team, n), [&](int i) {
-      int b1 = static_cast<int>(p.sx[i] * nb1), b2 = static_cast<int>(p.sy[i] * nb2);
+      int b1 = static_cast<int>(p.sx(i) * nb1), b2 = static_cast<int>(p.sy(i) * nb2);
       b1 = b1 >= nb1 ? nb1 - 1 : b1;
       b2 = b2 >= nb2 ? nb2 - 1 : b2;
       const int b = b1 + nb1 * b2;
@@ -374,7 +497,7 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
         oldFt[k] = v.nbFt(rev, slot(i, k));
         oldFlag[k] = v.nbFlag(rev, slot(i, k));
       }
-      const Real si = p.sx[i], ti = p.sy[i], ri = p.radius[i];
+      const Real si = p.sx(i), ti = p.sy(i), ri = p.radius(i);
       const int b = v.binOf(rev, i), b1 = b % nb1, b2 = b / nb1;
       const int lo1 = nb1 == 1 ? 0 : -1, hi1 = nb1 == 1 ? 0 : 1;
       const int lo2 = nb2 == 1 ? 0 : -1, hi2 = nb2 == 1 ? 0 : 1;
@@ -388,11 +511,11 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
           for (int q = start; q < end; ++q) {
             const int j = v.binList(rev, q);
             if (j <= i) continue;
-            const Real dsx = kernels::minimumImage(p.sx[j] - si);
-            const Real dsy = kernels::minimumImage(p.sy[j] - ti);
+            const Real dsx = kernels::minimumImage(p.sx(j) - si);
+            const Real dsy = kernels::minimumImage(p.sy(j) - ti);
             Real lx, ly;
             H.apply(dsx, dsy, lx, ly);
-            const Real reach = ri + p.radius[j] + skin;
+            const Real reach = ri + p.radius(j) + skin;
             if (lx * lx + ly * ly >= reach * reach) continue;
             if (count >= maxNeighbours) {
               overflow = true;
@@ -447,11 +570,13 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
                                         const P2& H, const P2& Hdot, Real dt, const Local& p,
                                         PairForce& out) const {
     using Kokkos::Experimental::sqrt;
-    const P dsx = P(kernels::minimumImage(p.sx[j] - p.sx[i]));
-    const P dsy = P(kernels::minimumImage(p.sy[j] - p.sy[i]));
+    const auto si = p.reduced(i), sj = p.reduced(j);
+    const auto wi = p.spinRadius(i), wj = p.spinRadius(j); // (omega, radius)
+    const P dsx = P(kernels::minimumImage(sj.a - si.a));
+    const P dsy = P(kernels::minimumImage(sj.b - si.b));
     P lx, ly;
     H.apply(dsx, dsy, lx, ly);
-    const P ri = P(p.radius[i]), rj = P(p.radius[j]);
+    const P ri = P(wi.b), rj = P(wj.b);
     const P d2 = lx * lx + ly * ly, reach = ri + rj;
     if (d2 > reach * reach) { // open: history and cohesion lost for good
       if (flagHist != 0 || ftHist != Real(0)) {
@@ -462,22 +587,25 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
     }
     P d, nx, ny;
 #if defined(__CUDA_ARCH__)
-    if (rsqrtNormal) {
-      const P inv = rsqrt(d2);
-      d = d2 * inv, nx = lx * inv, ny = ly * inv;
-    } else
+    // Cuda: the normal from one reciprocal square root (d = d2 / sqrt(d2), n = l / sqrt(d2))
+    // instead of a square root and two divisions, software sequences in fp64 there. (It
+    // was a run-time choice, FEMXDEM_CUDA_RSQRT, until 2026-12-17: the kernel then carried
+    // both sequences and their registers; the divisions' path had not been the default
+    // since 2026-12-13, docs/performance.md.)
+    const P inv = rsqrt(d2);
+    d = d2 * inv, nx = lx * inv, ny = ly * inv;
+#else
+    d = sqrt(d2);
+    nx = lx / d, ny = ly / d;
 #endif
-    {
-      d = sqrt(d2);
-      nx = lx / d, ny = ly / d;
-    }
     const P delta = d - reach, tx = -ny, ty = nx;
     // Relative velocity of j's contact point w.r.t. i's: fluctuations, the affine field
     // Hdot ds across the branch, and the spins (omega x r).
     P ax, ay;
     Hdot.apply(dsx, dsy, ax, ay);
-    const P rvx = P(p.vx[j] - p.vx[i]) + ax, rvy = P(p.vy[j] - p.vy[i]) + ay;
-    const P vt = rvx * tx + rvy * ty - P(p.omega[i]) * ri - P(p.omega[j]) * rj;
+    const auto vi = p.velocity(i), vj = p.velocity(j);
+    const P rvx = P(vj.a - vi.a) + ax, rvy = P(vj.b - vi.b) + ay;
+    const P vt = rvx * tx + rvy * ty - P(wi.a) * ri - P(wj.a) * rj;
     const auto res = law(Real(delta), Real(vt) * dt, ftHist, (flagHist & 1) != 0);
     ftHist = res.ft;
     const std::uint8_t flag = res.cohesive ? 1 : 0;
@@ -539,7 +667,8 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
     constexpr int W = static_cast<int>(xsimd::batch<Real>::size);
     Block b;
     int sk[Block::kSize];
-    const kernels::DiscArrays<Real> discs{p.sx, p.sy, p.vx, p.vy, p.omega, p.radius};
+    const kernels::DiscArrays<Real> discs{p.sxRow, p.syRow,    p.vxRow,
+                                          p.vyRow, p.omegaRow, p.radiusRow};
     // The REV's rows of the neighbour slots (host: one REV's slots are contiguous).
     Real* ftRow = &v.nbFt(rev, 0);
     std::uint8_t* flagRow = &v.nbFlag(rev, 0);
@@ -547,7 +676,7 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
     Real fxi = 0, fyi = 0, tqi = 0;
     const auto flush = [&]() {
       if (owner < 0) return;
-      p.fx[owner] += fxi, p.fy[owner] += fyi, p.torque[owner] += tqi;
+      p.fx(owner) += fxi, p.fy(owner) += fyi, p.torque(owner) += tqi;
       fxi = fyi = tqi = 0;
     };
     const auto scatter = [&](int count) {
@@ -563,8 +692,8 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
         flagRow[sk[q]] = b.cohesive[q] != Real(0) ? 1 : 0;
         if (b.active[q] == Real(0)) continue;
         const Real fjx = b.fjx[q], fjy = b.fjy[q], ft = b.ft[q];
-        fxi -= fjx, fyi -= fjy, tqi += p.radius[i] * ft;
-        p.fx[j] += fjx, p.fy[j] += fjy, p.torque[j] += p.radius[j] * ft;
+        fxi -= fjx, fyi -= fjy, tqi += p.radius(i) * ft;
+        p.fx(j) += fjx, p.fy(j) += fjy, p.torque(j) += p.radius(j) * ft;
         if (measure) addToSums({fjx, fjy, ft, b.fn[q], b.lx[q], b.ly[q]}, acc);
       }
     };
@@ -623,17 +752,20 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
     int hostFlags[3] = {0, 0, 0};
     int* flags = hostFlags;
     if constexpr (kSerialTeam) {
-      p = {&v.sx(rev, 0),     &v.sy(rev, 0),      &v.vx(rev, 0),        &v.vy(rev, 0),
-           &v.omega(rev, 0),  &v.fx(rev, 0),      &v.fy(rev, 0),        &v.torque(rev, 0),
-           &v.radius(rev, 0), &v.invMass(rev, 0), &v.invInertia(rev, 0)};
+      p.sxRow = &v.sx(rev, 0), p.syRow = &v.sy(rev, 0), p.vxRow = &v.vx(rev, 0);
+      p.vyRow = &v.vy(rev, 0), p.omegaRow = &v.omega(rev, 0), p.fxRow = &v.fx(rev, 0);
+      p.fyRow = &v.fy(rev, 0), p.torqueRow = &v.torque(rev, 0), p.radiusRow = &v.radius(rev, 0);
+      p.invMass = &v.invMass(rev, 0), p.invInertia = &v.invInertia(rev, 0);
     } else {
+      // (16-byte aligned for the records' 16-byte accesses: scratchBytes leaves room)
       char* bytes = static_cast<char*>(
-          team.team_scratch(int{Tag::level}).get_shmem(scratchBytes(maxParticles, buildInScratch)));
+          team.team_scratch(int{Tag::level})
+              .get_shmem_aligned(arrayBytes(maxParticles, buildInScratch) + 64, 16));
       Real* base = reinterpret_cast<Real*>(bytes);
-      Real* a[kLocalArrays];
-      for (int k = 0; k < kLocalArrays; ++k)
-        a[k] = base + k * maxParticles;
-      p = {a[0], a[1], a[2], a[3], a[4], a[5], a[6], a[7], a[8], a[9], a[10]};
+      p.disc = base;
+      p.force = base + Local::kDisc * maxParticles;
+      p.invMass = p.force + Local::kForce * maxParticles;
+      p.invInertia = p.invMass + maxParticles;
       if (buildInScratch) {
         p.sxBuild = reinterpret_cast<float*>(base + kLocalArrays * maxParticles);
         p.syBuild = p.sxBuild + maxParticles;
@@ -645,9 +777,9 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
             k < 4 ? v.cellH0(rev, k) : (k < 8 ? v.rateF(rev, k - 4) : v.targetStress(rev, k - 8));
       });
       Kokkos::parallel_for(Kokkos::TeamThreadRange(team, n), [&](int i) {
-        p.sx[i] = v.sx(rev, i), p.sy[i] = v.sy(rev, i);
-        p.vx[i] = v.vx(rev, i), p.vy[i] = v.vy(rev, i), p.omega[i] = v.omega(rev, i);
-        p.radius[i] = v.radius(rev, i), p.invMass[i] = v.invMass(rev, i);
+        p.setReduced(i, v.sx(rev, i), v.sy(rev, i));
+        p.setVelocity(i, v.vx(rev, i), v.vy(rev, i)), p.omega(i) = v.omega(rev, i);
+        p.radius(i) = v.radius(rev, i), p.invMass[i] = v.invMass(rev, i);
         p.invInertia[i] = v.invInertia(rev, i);
         if (buildInScratch)
           p.sxBuild[i] = static_cast<float>(v.sxBuild(rev, i)),
@@ -657,7 +789,7 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
     // Forces start at zero; from then on the motion update zeroes each disc's force once it
     // has used it, which saves a pass and a barrier per step.
     Kokkos::parallel_for(Kokkos::TeamThreadRange(team, n),
-                         [&](int i) { p.fx[i] = 0, p.fy[i] = 0, p.torque[i] = 0; });
+                         [&](int i) { p.fx(i) = 0, p.fy(i) = 0, p.torque(i) = 0; });
     Kokkos::single(Kokkos::PerTeam(team), [&]() {
       flags[kFlagRebuild] = v.rebuildFlag(rev);
       flags[kFlagRunaway] = 0;
@@ -727,14 +859,14 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
       // Discs: thread i sums its own pairs in registers, atomics only on the partners.
       const auto discForces = [&](int i, StepSums<Real>& acc) {
         const int count = v.nbCount(rev, i);
-        const Real ri = p.radius[i];
+        const Real ri = p.radius(i);
         Real fxi = 0, fyi = 0, tqi = 0;
         for (int k = 0; k < count; ++k) {
           const int sk = slot(i, k), j = v.nbJ(rev, sk);
           PairForce f;
           if (!pairForce(i, j, v.nbFt(rev, sk), v.nbFlag(rev, sk), Hp, Hdotp, dt, p, f)) continue;
-          fxi -= f.fjx, fyi -= f.fjy, tqi += ri * f.ft;
-          addToDisc<Tag>(p, j, f.fjx, f.fjy, p.radius[j] * f.ft);
+          fxi -= f.fjx, fyi -= f.fjy, tqi += torqueShare<Tag>(ri, f.ft);
+          addToDisc<Tag>(p, j, f.fjx, f.fjy, torqueShare<Tag>(p.radius(j), f.ft));
           if (measure) addToSums(f, acc);
         }
         addToDisc<Tag>(p, i, fxi, fyi, tqi);
@@ -752,13 +884,18 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
         const bool touching = pairForce(i, j, ft, flag, Hp, Hdotp, dt, p, f);
         if constexpr (!kSerialTeam && !Tag::fixedSums) { // (warp sums: every lane takes part)
           addShareOfI<Tag>(p, i, touching ? -f.fjx : Real(0), touching ? -f.fjy : Real(0),
-                           touching ? p.radius[i] * f.ft : Real(0), touching, q, items);
+                           touching ? p.radius(i) * f.ft : Real(0), touching, q, items);
           if (!touching) return false;
         } else { // (no selects: an open pair adds nothing)
           if (!touching) return false;
-          addToDisc<Tag>(p, i, -f.fjx, -f.fjy, p.radius[i] * f.ft);
+          if constexpr (!kSerialTeam && Tag::fixedSums) {
+            addPairFixed<Tag>(p, i, j, f.fjx, f.fjy, f.ft);
+            if (measure) addToSums(f, acc);
+            return true;
+          }
+          addToDisc<Tag>(p, i, -f.fjx, -f.fjy, p.radius(i) * f.ft);
         }
-        addToDisc<Tag>(p, j, f.fjx, f.fjy, p.radius[j] * f.ft);
+        addToDisc<Tag>(p, j, f.fjx, f.fjy, p.radius(j) * f.ft);
         if (measure) addToSums(f, acc);
         return true;
       };
@@ -780,24 +917,34 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
         Real* const ftAll = v.pairFt.data();
         const std::uint32_t row =
             static_cast<std::uint32_t>(rev) * static_cast<std::uint32_t>(v.pairIJ.stride_0());
-        int q = t;
-        std::uint32_t at = row + static_cast<std::uint32_t>(q); // pair q's element
-        std::uint32_t ij = ijAll[at];
-        Real ft = ftAll[at];
-        for (;;) {
-          const int next = q + teamThreads;
-          const std::uint32_t atNext = at + static_cast<std::uint32_t>(teamThreads);
-          std::uint32_t ijNext = 0;
-          Real ftNext = 0;
-          if (next < items) ijNext = ijAll[atNext], ftNext = ftAll[atNext];
+        const std::uint32_t T = static_cast<std::uint32_t>(teamThreads);
+        const std::uint32_t last = row + static_cast<std::uint32_t>(items - 1); // (items >= 1)
+        // Pair at's work and its history written back.
+        const auto onePair = [&](std::uint32_t at, std::uint32_t ij, Real ft) {
           Real ftNew = ft;
           const std::uint8_t flag = static_cast<std::uint8_t>(ij >> 31);
           std::uint8_t flagNew = flag;
-          const bool touching = pairWork(q, ij, ftNew, flagNew, acc);
+          const bool touching = pairWork(static_cast<int>(at - row), ij, ftNew, flagNew, acc);
           if (touching || flag != 0 || ft != Real(0)) ftAll[at] = ftNew; // (pairForce's)
           if (flagNew != flag) ijAll[at] = (ij & 0x7FFFFFFFu) | (std::uint32_t(flagNew) << 31);
-          if (next >= items) break;
-          q = next, at = atNext, ij = ijNext, ft = ftNext;
+        };
+        // Unrolled by two, so that the record loaded ahead need not move into the current
+        // one's registers; past the last pair the thread reloads its own record (always in
+        // bounds, read before its own store) instead of branching around the loads.
+        std::uint32_t at = row + static_cast<std::uint32_t>(t); // pair t's element
+        std::uint32_t ij = ijAll[at];
+        Real ft = ftAll[at];
+        for (;;) {
+          const std::uint32_t atB = at + T, loadB = atB <= last ? atB : at;
+          const std::uint32_t ijB = ijAll[loadB];
+          const Real ftB = ftAll[loadB];
+          onePair(at, ij, ft);
+          if (atB > last) break;
+          const std::uint32_t atA = atB + T, loadA = atA <= last ? atA : atB;
+          ij = ijAll[loadA], ft = ftAll[loadA];
+          onePair(atB, ijB, ftB);
+          if (atA > last) break;
+          at = atA;
         }
       };
       bool forcesDone = false; // by the host SIMD pass
@@ -836,12 +983,14 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
 
       StepSums<Real> motion;
       const auto integrate = [&](int i, StepSums<Real>& acc) {
-        Real Fx = discForce<Tag>(p.fx[i]), Fy = discForce<Tag>(p.fy[i]),
-             T = discTorque<Tag>(p.torque[i]);
-        p.fx[i] = 0, p.fy[i] = 0, p.torque[i] = 0; // ready for the next step's sums
-        const Real ri = p.radius[i];
+        const auto wr = p.spinRadius(i); // (omega, radius)
+        const Real ri = wr.b;
+        Real Fx = discForce<Tag>(p.fx(i)), Fy = discForce<Tag>(p.fy(i)),
+             T = discTorque<Tag>(p.torque(i), ri);
+        p.fx(i) = 0, p.fy(i) = 0, p.torque(i) = 0; // ready for the next step's sums
         if (atCheck) acc.netForce += sqrt(Fx * Fx + Fy * Fy) + fabs(T) / ri;
-        Real vxi = p.vx[i], vyi = p.vy[i], wi = p.omega[i];
+        const auto vel = p.velocity(i);
+        Real vxi = vel.a, vyi = vel.b, wi = wr.a;
         // Cundall local damping: each generalised force loses the fraction `damping` of
         // its magnitude against the current velocity (no effect on static states).
         Fx -= damping * fabs(Fx) * (vxi > 0 ? Real(1) : (vxi < 0 ? Real(-1) : Real(0)));
@@ -850,7 +999,7 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
         vxi += Fx * p.invMass[i] * dt;
         vyi += Fy * p.invMass[i] * dt;
         wi += T * p.invInertia[i] * dt;
-        p.vx[i] = vxi, p.vy[i] = vyi, p.omega[i] = wi;
+        p.setVelocity(i, vxi, vyi), p.omega(i) = wi;
         // A quasi-static disc never moves a tenth of its radius in one step: if it does,
         // the explicit scheme is unstable (time step) or the loading is far too fast.
         const Real step2 = (vxi * vxi + vyi * vyi) * dt * dt;
@@ -860,9 +1009,10 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
         }
         Real dsx, dsy;
         Hinv.apply(vxi * dt, vyi * dt, dsx, dsy);
-        const Real sxi = kernels::wrapUnit(p.sx[i] + dsx);
-        const Real syi = kernels::wrapUnit(p.sy[i] + dsy);
-        p.sx[i] = sxi, p.sy[i] = syi;
+        const auto s = p.reduced(i);
+        const Real sxi = kernels::wrapUnit(s.a + dsx);
+        const Real syi = kernels::wrapUnit(s.b + dsy);
+        p.setReduced(i, sxi, syi);
         const Real sxb = buildInScratch ? Real(p.sxBuild[i]) : v.sxBuild(rev, i);
         const Real syb = buildInScratch ? Real(p.syBuild[i]) : v.syBuild(rev, i);
         Real mx, my;
@@ -875,18 +1025,10 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
         if (hostSimd) { // whole vectors in lanes, the last few discs by the scalar update
           const int whole = n / static_cast<int>(xsimd::batch<Real>::size) *
                             static_cast<int>(xsimd::batch<Real>::size);
-          const kernels::DiscMotion<Real> discs{p.sx,
-                                                p.sy,
-                                                p.vx,
-                                                p.vy,
-                                                p.omega,
-                                                p.fx,
-                                                p.fy,
-                                                p.torque,
-                                                p.radius,
-                                                p.invMass,
-                                                p.invInertia,
-                                                &v.sxBuild(rev, 0),
+          const kernels::DiscMotion<Real> discs{p.sxRow,           p.syRow,      p.vxRow,
+                                                p.vyRow,           p.omegaRow,   p.fxRow,
+                                                p.fyRow,           p.torqueRow,  p.radiusRow,
+                                                p.invMass,         p.invInertia, &v.sxBuild(rev, 0),
                                                 &v.syBuild(rev, 0)};
           kernels::MotionFlags<Real> mf;
           kernels::integrateSimd(discs, 0, whole, damping, dt, H, Hinv, dispLimit2,
@@ -939,10 +1081,10 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
     if (pairLoop) storePairs(team, rev, flags);
     if constexpr (!kSerialTeam) {
       Kokkos::parallel_for(Kokkos::TeamThreadRange(team, n), [&](int i) {
-        v.sx(rev, i) = p.sx[i], v.sy(rev, i) = p.sy[i];
-        v.vx(rev, i) = p.vx[i], v.vy(rev, i) = p.vy[i], v.omega(rev, i) = p.omega[i];
-        v.fx(rev, i) = discForce<Tag>(p.fx[i]), v.fy(rev, i) = discForce<Tag>(p.fy[i]);
-        v.torque(rev, i) = discTorque<Tag>(p.torque[i]);
+        v.sx(rev, i) = p.sx(i), v.sy(rev, i) = p.sy(i);
+        v.vx(rev, i) = p.vx(i), v.vy(rev, i) = p.vy(i), v.omega(rev, i) = p.omega(i);
+        v.fx(rev, i) = discForce<Tag>(p.fx(i)), v.fy(rev, i) = discForce<Tag>(p.fy(i));
+        v.torque(rev, i) = discTorque<Tag>(p.torque(i), p.radius(i));
       });
     }
     Kokkos::single(Kokkos::PerTeam(team), [&]() {

@@ -503,18 +503,15 @@ template <class ExecSpace> AdvanceReport RevBatch<ExecSpace>::advance(std::int64
   // Cuda: the discs' force sums in fixed point (DemAdvanceKernel::addFixed; native integer
   // atomics instead of fp64 compare-and-swap loops). One contact's force is at most
   // (1 + mu) k_n 2 r_max + |f_c| (an overlap can not exceed the two radii, Coulomb caps f_t
-  // at mu f_el) and its torque r_max times that; the scales map those bounds below 2^48,
-  // so a share's integer fits the split of addFixed and a disc's sum of up to 128 such
-  // shares stays below 2^55. Resolution: 2^-48 (3.6e-15) of the bound, about 5e-12 of a
-  // quasi-static contact force with Table 1's k_n (docs/performance.md). The Cuda default
-  // (7.19e9 against 6.23e9 particle-steps/s with fp64 atomics on an H100, 9.27e9 without
-  // the warp sums); FEMXDEM_FIXED_FORCES=0 turns it off.
-  // FEMXDEM_CUDA_RSQRT=0: the contact normal from sqrt and two divisions again.
+  // at mu f_el, so |f_t| is under it too: the torque words sum f_t, DemAdvanceKernel::
+  // forceScale); the scale maps that bound below 2^48, so a share's integer fits the split
+  // of addFixed and a disc's sum of up to 128 such shares stays below 2^55. Resolution: 2^-48
+  // (3.6e-15) of the bound, about 5e-12 of a quasi-static contact force with Table 1's k_n
+  // (docs/performance.md). The Cuda default (7.19e9 against 6.23e9 particle-steps/s with fp64
+  // atomics on an H100, 9.27e9 without the warp sums); FEMXDEM_FIXED_FORCES=0 turns it off.
   if (!Kernel::kSerialTeam) {
     k.fixedForces = true;
     if (const char* t = std::getenv("FEMXDEM_FIXED_FORCES")) k.fixedForces = std::atoi(t) != 0;
-    k.rsqrtNormal = true;
-    if (const char* t = std::getenv("FEMXDEM_CUDA_RSQRT")) k.rsqrtNormal = std::atoi(t) != 0;
   }
   // Cuda: the share of shared memory in the SM's on-chip memory for the DEM kernel
   // (setSharedMemoryCarveout); the rest is L1, which then holds the pair records of the
@@ -562,8 +559,7 @@ template <class ExecSpace> AdvanceReport RevBatch<ExecSpace>::advance(std::int64
                           std::to_string(forceBound) + "; check k_n, mu and the radii");
     if (forceBound > 0 && rmax > 0) { // else no REV has discs: nothing to sum
       k.forceScale = kernels::fixedScaleBelow2To48(forceBound);
-      k.torqueScale = kernels::fixedScaleBelow2To48(forceBound * rmax);
-      k.invForceScale = 1 / k.forceScale, k.invTorqueScale = 1 / k.torqueScale; // exact
+      k.invForceScale = 1 / k.forceScale; // exact
     }
   }
   // Host: FEMXDEM_HOST_SIMD=0 runs the scalar contact loop instead of the SIMD pass (same

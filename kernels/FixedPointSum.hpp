@@ -67,6 +67,15 @@ KOKKOS_INLINE_FUNCTION FixedSplit splitRoundedByShift(double v) {
 #endif
 }
 
+// The split of -x from that of x = hi * 2^24 + lo: -x = (-hi - 1) * 2^24 + (2^24 - lo), so
+// lo' = 2^24 - lo in (0, 2^24] (2^24 where lo = 0) and hi' = ~hi; two integer operations
+// instead of a second rounding. A lo' of 2^24 keeps the word's bound: 255 such parts still
+// fit the low half's 32 bits, and a disc takes at most 128 shares (the header comment);
+// |hi'| <= 2^24 + 1, so 128 hi' parts stay in int32.
+KOKKOS_INLINE_FUNCTION FixedSplit negatedSplit(FixedSplit s) {
+  return {0x1000000u - s.lo, ~s.hi};
+}
+
 // The sum held by a word whose low half summed lo parts and whose high half hi parts.
 KOKKOS_INLINE_FUNCTION std::int64_t joinFixed(std::uint64_t word) {
   const std::int64_t hi = static_cast<std::int32_t>(static_cast<std::uint32_t>(word >> 32));

@@ -9,7 +9,7 @@
 #      setting of VARIANTS ("FEMXDEM_WARP_SUMS=0 A=1,B=0 ...": a space between variants, a
 #      comma between the settings of one), in each of PRECISIONS (default "fp64 fp32"),
 #      ROUNDS times;
-#   3. SCAN_BLOCKS (default "3 5"): the new binary under other launch bounds;
+#   3. SCAN_BLOCKS (default "3 5"; "" for none): the new binary under other launch bounds;
 #   4. NCU=1 (default): ncu on one launch of 200 steps of the new binary: speed of light,
 #      occupancy, warp states, launch statistics, memory workload, instruction mix and the
 #      per-instruction stall samples (the build compiles the kernels with -lineinfo), the
@@ -46,7 +46,7 @@ for round in $(seq 1 "${ROUNDS:-2}"); do
     done
   done
 done
-for mb in ${SCAN_BLOCKS:-3 5}; do # the register budget of the new kernel (launch bounds)
+for mb in ${SCAN_BLOCKS-3 5}; do # the register budget of the new kernel (launch bounds)
   echo "new, FEMXDEM_CUDA_MIN_BLOCKS=$mb fp64: $(FEMXDEM_CUDA_MIN_BLOCKS=$mb bench $b/femxdem fp64)"
 done
 if [ "${NCU:-1}" = 1 ]; then

@@ -2,21 +2,23 @@
 """Where the DEM kernel's time goes, by source line (issue 7): joins ncu's per-instruction
 stall samples (kernel_profile.sh's sass.csv.gz) with nvdisasm's line table of the same
 machine code (sass_lines.sh's dem_lines.sass.gz).
-    /usr/bin/python3 perf/gpu/sass_lines.py dem_lines.sass.gz sass.csv.gz
+    /usr/bin/python3 perf/gpu/sass_lines.py dem_lines.sass.gz sass.csv.gz [KEPT.sass.gz]
 Prints the 60 lines with the most stall samples, then the instructions and samples by
 execution-count class (pair loop, motion update, per-step code, rarer paths), the fp64
 arithmetic executed, and the opcodes of the busiest lines per warp-iteration of the pair
-loop. perf/data/ncu_be1b0c7/ holds the two files of the profile docs/performance.md
-quotes (the fp64 kernel's section only).
+loop. perf/data/ncu_be1b0c7/ and perf/data/ncu_disc_records/ hold the two files of the
+profiles docs/performance.md quotes (the fp64 kernel's section only: the third argument
+writes it).
 """
 import collections, csv, gzip, re, sys
 # The kernel's section in nvdisasm's listing of the whole cubin: .text.<mangled name>.
 WANT = ('DemAdvanceKernel', 'CudaEddE', 'LaunchBoundsILj128ELj4EE')
-sections, name = {}, None
+sections, sections_head, name = {}, {}, None
 for text in gzip.open(sys.argv[1], 'rt'):
     if text.lstrip().startswith('.section') and '.text.' in text:
         name = text.split('.text.', 1)[1].split(',')[0].strip().strip('"')
         sections[name] = []
+        sections_head[name] = text
     elif name:
         sections[name].append(text)
 fit = [n for n in sections if all(w in n for w in WANT) and 'InScratchLevelILi1' not in n]
@@ -24,6 +26,9 @@ fit.sort(key=lambda n: ('constant_memory' not in n, len(n)))
 if not fit:
     sys.exit('sass_lines.py: no section of the fp64 DEM kernel in ' + sys.argv[1])
 print('kernel:', fit[0][:140])
+if len(sys.argv) > 3:  # keep that section only (what perf/data/ncu_*/ hold)
+    with gzip.open(sys.argv[3], 'wt') as keep:
+        keep.write(sections_head[fit[0]] + ''.join(sections[fit[0]]))
 line_of, cur = {}, None
 for text in sections[fit[0]]:
     m = re.search(r'line (\d+)', text) if '##' in text else None
@@ -52,7 +57,7 @@ for r in data:
     execd[key] += e
     src = r[ix['Source']].split()
     op = (src[1] if src and src[0].startswith('@') else (src[0] if src else '?'))
-    rows_by_count.append((e, s, key, op))
+    rows_by_count.append((e, s, key, op, off))
     for h in stalls:
         why[key][h] += int(r[ix[h]] or 0)
 print(f'{len(line_of)} instructions with a line, {len(data)} in the profile, {total} samples')
@@ -60,32 +65,62 @@ for key, s in samp.most_common(60):
     top = ', '.join(f'{h[6:]} {c / max(s, 1) * 100:.0f}%' for h, c in why[key].most_common(3))
     print(f'{s / total * 100:5.1f}%  {execd[key] / 1e6:9.1f}M inst  {key:34s} {top}')
 
-# Classes by how often an instruction ran, against the pair loop's body: the execution
-# count that the most instructions share among the frequent ones (over 0.3 of the largest
-# count): once per warp and 32 pairs (a few instructions run more often, in short inner
-# loops; the rebuild's many share a small count). In a launch of S steps of R REVs with teams of W warps
-# and about P pairs per REV, the pair loop runs R S P / 32 times, the motion update about
-# R S n / 32 (n discs: 0.37-0.48 of it for 400 discs and P of about 1000), the per-step
-# code R S W (0.12 of it); the bounds below sit between those ratios.
-largest = max(e for e, _, _, _ in rows_by_count)
-top = collections.Counter(e for e, _, _, _ in rows_by_count
-                          if e > 0.3 * largest).most_common(1)[0][0]
-def kind(e):
-    return ('pair loop' if e >= 0.52 * top else 'motion update' if e >= 0.22 * top
-            else 'per-step code' if e >= 0.09 * top else 'rarer paths')
+# Classes. The pair loop: the instructions of every innermost loop (a backward branch and its
+# target in the listing) that holds shared-memory atomics, as perf/gpu/sass_loops.py finds
+# them (the pair strips, and the disc loop, which runs only where the pair arrays
+# overflow). The rest by execution count against the team barriers' (BAR.SYNC: once per
+# warp and step at each of the step's barriers, the largest BAR count: R S W for S steps of R REVs with
+# teams of W warps): the motion update runs about n / (32 W) times as often per warp (n discs:
+# 3.1 for 400 discs and W = 4, four passes), the rarer paths (rebuild, checks) less often.
+# "Per iteration" divides by the count that most pair-loop instructions share: one pass
+# of a warp through its strip, one pair per lane (two since the load-ahead was unrolled by
+# two, 2026-12-17).
+label, addr_at, pos = {}, {}, 0
+listing = sections[fit[0]]
+for n, text in enumerate(listing):
+    m = re.match(r'\s*(\.L_x_\d+):', text)
+    if m:
+        label[m.group(1)] = n
+    a = re.match(r'\s*/\*([0-9a-f]{4,})\*/', text)
+    if a:
+        addr_at[n] = int(a.group(1), 16)
+loops = []
+for n, text in enumerate(listing):
+    m = re.search(r'BRA[^`]*`\((\.L_x_\d+)\)', text)
+    if m and m.group(1) in label and label[m.group(1)] < n:
+        loops.append((label[m.group(1)], n))
+def has_atoms(l):
+    return any('ATOMS.' in listing[i] for i in range(l[0], l[1] + 1))
+with_atoms = [l for l in loops if has_atoms(l)]
+innermost = [l for l in with_atoms
+             if not any(o != l and l[0] <= o[0] and o[1] <= l[1] for o in with_atoms)]
+count_at = {off: e for e, _, _, _, off in rows_by_count}
+largest = max(count_at.values())
+# Of those loops, the ones that run often: the rebuild's cell-list loops hold atomics too.
+in_pair_loop = set()
+for a, b in innermost:
+    offs = {addr_at[i] for i in range(a, b + 1) if i in addr_at}
+    if max(count_at.get(o, 0) for o in offs) > 0.3 * largest:
+        in_pair_loop |= offs
+stepc = max([e for e, _, _, op, _ in rows_by_count if op.startswith('BAR')] or [1])
+top = collections.Counter(e for e, _, _, _, off in rows_by_count
+                          if off in in_pair_loop and e > 0.3 * largest).most_common(1)[0][0]
+def kind(e, off):
+    return ('pair loop' if off in in_pair_loop else 'motion update' if e >= 2 * stepc
+            else 'per-step code' if e >= 0.5 * stepc else 'rarer paths')
 inst, smp = collections.Counter(), collections.Counter()
-for e, s_, _, _ in rows_by_count:
-    inst[kind(e)] += e
-    smp[kind(e)] += s_
+for e, s_, _, _, off in rows_by_count:
+    inst[kind(e, off)] += e
+    smp[kind(e, off)] += s_
 all_inst = sum(inst.values())
 print(f'by execution class (per warp-iteration of the pair loop: {top / 1e6:.2f}M of them):')
 for k in ('pair loop', 'motion update', 'per-step code', 'rarer paths'):
     print(f'  {k:14s} {inst[k] / all_inst * 100:5.1f}% of {all_inst / 1e9:.2f}e9 instructions, '
           f'{smp[k] / max(total, 1) * 100:5.1f}% of samples, {inst[k] / top:6.1f} per iteration')
-fp64 = sum(e for e, _, _, op in rows_by_count if op.split('.')[0] in ('DFMA', 'DMUL', 'DADD'))
+fp64 = sum(e for e, _, _, op, _ in rows_by_count if op.split('.')[0] in ('DFMA', 'DMUL', 'DADD'))
 print(f'fp64 DFMA + DMUL + DADD: {fp64 / 1e9:.2f}e9 warp instructions')
 ops = collections.defaultdict(collections.Counter)
-for e, _, key, op in rows_by_count:
+for e, _, key, op, _ in rows_by_count:
     ops[key][op] += e
 print('busiest lines, instructions per warp-iteration of the pair loop:')
 for key, e in execd.most_common(30):

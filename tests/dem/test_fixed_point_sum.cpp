@@ -97,6 +97,40 @@ TEST_CASE("the shift rounds a share as the conversion does, ties to even") {
   CHECK(roundToInt64ByShift(-3.5) == -4);
 }
 
+TEST_CASE("a negated split is the split of the negative share, also in the sums") {
+  // The Cuda pair loop adds negatedSplit of j's share to i (addPairFixed) instead of a
+  // second rounding: its join must be -x exactly, and 128 such parts (lo' up to 2^24) must
+  // still sum exactly next to plain ones. Integers: exact equality.
+  std::mt19937_64 rng(13);
+  std::uniform_int_distribution<std::int64_t> share(-(k2To48 - 1), k2To48 - 1);
+  for (std::int64_t x : {std::int64_t(0), std::int64_t(1), std::int64_t(-1), std::int64_t(1) << 24,
+                         -(std::int64_t(1) << 24), k2To48 - 1, -(k2To48 - 1)}) {
+    const FixedSplit n = negatedSplit(splitFixed(x));
+    CHECK(n.lo <= (1u << 24));
+    CHECK(joinFixed((static_cast<std::uint64_t>(n.hi) << 32) | n.lo) == -x);
+  }
+  for (int trial = 0; trial < 200; ++trial) {
+    std::vector<std::int64_t> shares(1 + trial % 128);
+    std::uint32_t lo = 0, hi = 0;
+    std::int64_t exact = 0;
+    for (std::size_t k = 0; k < shares.size(); ++k) {
+      // every lo part 0 in a third of the trials: the largest lo' (2^24) each time
+      const std::int64_t x =
+          trial % 3 == 0 ? (share(rng) >> 24) * (std::int64_t(1) << 24) : share(rng);
+      const FixedSplit s = (trial + k) % 2 ? negatedSplit(splitFixed(x)) : splitFixed(x);
+      exact += (trial + k) % 2 ? -x : x;
+      lo += s.lo, hi += s.hi;
+    }
+    CHECK(joinFixed((static_cast<std::uint64_t>(hi) << 32) | lo) == exact);
+  }
+  // From the shifted double, as the kernel takes it: round(-v) = -round(v), ties to even.
+  for (double v : {0.5, 1.5, 2.5, -2.5, 12345.5, 0x1p48 - 1, -(0x1p48 - 1), 3.25}) {
+    const FixedSplit a = negatedSplit(splitRoundedByShift(v)), b = splitFixed(std::llrint(-v));
+    CHECK(joinFixed((static_cast<std::uint64_t>(a.hi) << 32) | a.lo) ==
+          joinFixed((static_cast<std::uint64_t>(b.hi) << 32) | b.lo));
+  }
+}
+
 TEST_CASE("the minimum image by the shift gives the truncation's bits away from 1/2") {
   // Differences of two wrapped reduced coordinates lie in (-1, 1). Pairs within reach and
   // per-step displacements are far from |d| = 1/2 (a cell is wider than twice the reach,
