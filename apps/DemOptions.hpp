@@ -50,7 +50,9 @@ inline void addDemOptions(CLI::App* cmd, DemOptions& o) {
       ->capture_default_str();
   cmd->add_option("--tol-stress", c.stressTol, "equilibrium: |sigma - target| / sigma0")
       ->capture_default_str();
-  cmd->add_option("--skin", c.skin, "Verlet skin / mean diameter")->capture_default_str();
+  cmd->add_option("--skin", c.skin,
+                  "Verlet skin / mean diameter (0: the backend's, 0.15 on the host, 0.03 on Cuda)")
+      ->capture_default_str();
   cmd->add_option("--max-steps", o.maxSteps, "DEM steps allowed per stage and REV")
       ->capture_default_str();
   cmd->add_option("--threads", o.threads, "OpenMP threads (0: Kokkos default)");

@@ -122,7 +122,7 @@ BiaxialResult runBiaxial(const RevState& start, const BiaxialOptions& o, const D
   double rmax = 0;
   for (double r : start.r)
     rmax = std::max(rmax, r);
-  const double reach = 2 * rmax + ctl.skin * p.meanDiameter; // the kernel's interaction range
+  const double reach = 2 * rmax + batch.skin() * p.meanDiameter; // the kernel's interaction range
   const double a = p.meanDiameter, rateScale = a * std::sqrt(p.density / p.sigma0);
   const double dt = batch.timeStep(0);
   const auto t0 = std::chrono::steady_clock::now();

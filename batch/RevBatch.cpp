@@ -138,9 +138,16 @@ RevBatch<ExecSpace>::RevBatch(const Config& config, ExecSpace space)
   if (!positive(c.inertialNumber) || c.inertialNumber > 1e-2)
     throw RevBatchError("inertial number must be in (0, 1e-2]; quasi-static needs < 1e-4");
   if (!positive(c.unbalancedTol) || !positive(c.stressTol) || c.checkEvery < 1 ||
-      c.stepsPerLaunch < 1 || !positive(c.skin) || !positive(c.servoTransits) ||
-      !positive(c.maxServoInertial))
-    throw RevBatchError("DEM controls: tolerances, skin, servo and step counts must be positive");
+      c.stepsPerLaunch < 1 || !positive(c.servoTransits) || !positive(c.maxServoInertial))
+    throw RevBatchError("DEM controls: tolerances, servo and step counts must be positive");
+  if (!(std::isfinite(c.skin) && c.skin >= 0)) {
+    std::ostringstream m;
+    m << "DEM controls: Verlet skin " << c.skin
+      << " is not a number >= 0; give the skin in mean diameters (--skin), or 0 for the "
+         "backend's default ("
+      << defaultSkin() << " here)";
+    throw RevBatchError(m.str());
+  }
   impl_->mu = p.mu;
   impl_->servoInertialCap = c.maxServoInertial;
   impl_->unbalancedTol = c.unbalancedTol;
@@ -168,6 +175,14 @@ template <class ExecSpace> double RevBatch<ExecSpace>::timeStep(int rev) const {
 template <class ExecSpace> double RevBatch<ExecSpace>::strainRate() const {
   const auto& p = config_.params;
   return config_.controls.inertialNumber * std::sqrt(p.sigma0 / p.density) / p.meanDiameter;
+}
+
+template <class ExecSpace> double RevBatch<ExecSpace>::defaultSkin() {
+  return TeamIsOneThread<ExecSpace>::value ? 0.15 : 0.03;
+}
+
+template <class ExecSpace> double RevBatch<ExecSpace>::skin() const {
+  return config_.controls.skin > 0 ? config_.controls.skin : defaultSkin();
 }
 
 template <class ExecSpace> void RevBatch<ExecSpace>::checkRev(int rev) const {
@@ -439,7 +454,7 @@ template <class ExecSpace> AdvanceReport RevBatch<ExecSpace>::advance(std::int64
   k.v = impl_->cur;
   k.law = {p.kn(), p.kt(), impl_->mu, p.fc(), impl_->cohesionOnNew};
   k.damping = c.localDamping;
-  k.skin = c.skin * p.meanDiameter;
+  k.skin = skin() * p.meanDiameter;
   k.servoMaxRate = impl_->servoInertialCap * std::sqrt(p.sigma0 / p.density) / p.meanDiameter;
   k.unbalancedTol = impl_->unbalancedTol;
   k.stressTolAbs = impl_->stressTol * p.sigma0;

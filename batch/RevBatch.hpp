@@ -81,6 +81,11 @@ public:
   double timeStep(int rev = 0) const; // each REV's own, from its smallest disc
   double strainRate() const;          // the quasi-static rate of imposed increments, 1/time
   double inertialNumber() const { return config_.controls.inertialNumber; }
+  // The Verlet skin in mean diameters: controls.skin, or defaultSkin() where that is 0.
+  double skin() const;
+  // 0.15 on the host backends; 0.03 on Cuda, the fastest of a scan on an H100 (smaller skins
+  // list fewer open pairs and rebuild more often: docs/performance.md, "The skin on Cuda").
+  static double defaultSkin();
 
   // Host <-> device, one REV at a time. A loaded REV counts as not yet at equilibrium: the
   // next advance relaxes it (a few check intervals if it was at equilibrium already).

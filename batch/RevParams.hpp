@@ -42,7 +42,11 @@ struct DemControls {
   double stressTol = 1e-4;
   int checkEvery = 25;       // steps between equilibrium checks
   int stepsPerLaunch = 2000; // DEM steps in one kernel launch
-  double skin = 0.15;        // Verlet skin as a fraction of the mean diameter
+  // Verlet skin as a fraction of the mean diameter; 0: the backend's own (RevBatch::
+  // defaultSkin). It sets which pairs are listed and how often the list is rebuilt, not the
+  // contact forces; on the host it also sets the cell-list bins, so the order of each disc's
+  // sums (and the last bits of a run) depend on it.
+  double skin = 0;
   // Stress servo: eps_dot = (sigma - target) / (E_est * servoTime), E_est = k_n / 2,
   // servoTime in units of the shear-wave transit time of the cell.
   double servoTransits = 1.0;

@@ -4,6 +4,7 @@
 
 #include <doctest/doctest.h>
 
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 
@@ -87,6 +88,22 @@ TEST_CASE("a compaction band that makes the servo overshoot is refused") {
   b2.load(0, s);
   CHECK_THROWS_WITH_AS(batch::prepareIsotropic(b2, 1000), doctest::Contains("[0, 1)"),
                        batch::RevBatchError);
+}
+
+TEST_CASE("the Verlet skin: 0 is the backend's default, a negative or NaN skin is an error") {
+  batch::DemControls c;
+  CHECK(c.skin == 0);
+  auto def = test::makeBatch<Host>(1, 60, test::tableOne(), c);
+  // The host's default is the skin every stored reference curve (docs/data) was run with.
+  CHECK(def.skin() == 0.15);
+  CHECK(batch::RevBatch<Host>::defaultSkin() == 0.15);
+  c.skin = 0.1;
+  CHECK(test::makeBatch<Host>(1, 60, test::tableOne(), c).skin() == 0.1);
+  for (double bad : {-0.1, std::nan("")}) {
+    c.skin = bad;
+    CHECK_THROWS_WITH_AS(test::makeBatch<Host>(1, 60, test::tableOne(), c),
+                         doctest::Contains("--skin"), batch::RevBatchError);
+  }
 }
 
 TEST_CASE("state file round trip keeps every field, and the reloaded REV is at equilibrium") {
