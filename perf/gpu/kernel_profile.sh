@@ -29,10 +29,8 @@ if [ "${CHECK:-1}" = 1 ]; then
   timeout 120 $b/femxdem_coupling_tests > $OUT/coupling.log 2>&1
   echo "coupling tests rc=$?"; grep -E "ERROR|test cases|assertions" $OUT/coupling.log | head -20
 fi
-bench() { # binary precision
-  timeout 60 "$1" bench rev --rev .carry/sheared400.h5 --batch ${BATCH:-4096} --steps 500 \
-    --repeats 3 --precision "$2" 2>&1 | grep -E "particle_steps|rror" | tr '\n' ' '
-}
+. "$(dirname "${BASH_SOURCE[0]}")/bench_sheared.sh"
+bench() { bench_sheared "$@"; } # binary precision
 for round in $(seq 1 "${ROUNDS:-2}"); do
   for prec in ${PRECISIONS:-fp64 fp32}; do
     echo "round $round new $prec: $(bench $b/femxdem $prec)"

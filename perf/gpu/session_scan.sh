@@ -17,10 +17,9 @@ if [ "${CHECK:-1}" = 1 ]; then
   timeout 60 $b/femxdem rev deform --rev .carry/rev400_s1.h5 --grad 0.0002,0.0001,0,-0.001 \
     --out $OUT/d.h5 | grep -E "DEM steps|stress|unbal"
 fi
+. "$(dirname "${BASH_SOURCE[0]}")/bench_sheared.sh"
 bench() { # pair team minblocks precision
-  FEMXDEM_PAIR_LOOP=$1 FEMXDEM_CUDA_TEAM_SIZE=$2 FEMXDEM_CUDA_MIN_BLOCKS=$3 timeout 60 \
-    $b/femxdem bench rev --rev .carry/sheared400.h5 --batch ${BATCH:-4096} --steps 500 \
-    --repeats 3 --precision $4 2>&1 | grep -E "particle_steps|error" | tr '\n' ' '
+  FEMXDEM_PAIR_LOOP=$1 FEMXDEM_CUDA_TEAM_SIZE=$2 FEMXDEM_CUDA_MIN_BLOCKS=$3 bench_sheared $b/femxdem $4
 }
 for cfg in ${SCAN:-0,128,4,fp64 1,128,4,fp64 0,128,4,fp32 1,128,4,fp32 1,128,6,fp64 1,64,6,fp64 1,256,2,fp64 1,128,6,fp32}; do
   set -- ${cfg//,/ }
