@@ -83,8 +83,10 @@ public:
   double inertialNumber() const { return config_.controls.inertialNumber; }
   // The Verlet skin in mean diameters: controls.skin, or defaultSkin() where that is 0.
   double skin() const;
-  // 0.15 on the host backends; 0.03 on Cuda, the fastest of a scan on an H100 (smaller skins
-  // list fewer open pairs and rebuild more often: docs/performance.md, "The skin on Cuda").
+  // 0.03 on Cuda, the fastest of a scan on an H100 (smaller skins list fewer open pairs and
+  // rebuild more often: docs/performance.md, "The skin on Cuda"); 0.15 on the host, where
+  // the skin also sets the cell bins and so the bits of the stored reference runs (0.03 is
+  // faster there too; moving it means rerunning them).
   static double defaultSkin();
 
   // Host <-> device, one REV at a time. A loaded REV counts as not yet at equilibrium: the
