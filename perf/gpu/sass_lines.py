@@ -10,7 +10,9 @@ loop. perf/data/ncu_be1b0c7/ and perf/data/ncu_disc_records/ hold the two files 
 profiles docs/performance.md quotes (the fp64 kernel's section only: the third argument
 writes it).
 """
-import collections, csv, gzip, re, sys
+import collections, csv, gzip, os, re, sys
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from sass_loops import atomic_loops  # the innermost loops with shared-memory atomics
 # The kernel's section in nvdisasm's listing of the whole cubin: .text.<mangled name>.
 WANT = ('DemAdvanceKernel', 'CudaEddE', 'LaunchBoundsILj128ELj4EE')
 sections, sections_head, name = {}, {}, None
@@ -75,25 +77,13 @@ for key, s in samp.most_common(60):
 # "Per iteration" divides by the count that most pair-loop instructions share: one pass
 # of a warp through its strip, one pair per lane (two since the load-ahead was unrolled by
 # two, 2026-12-17).
-label, addr_at, pos = {}, {}, 0
 listing = sections[fit[0]]
+addr_at = {}
 for n, text in enumerate(listing):
-    m = re.match(r'\s*(\.L_x_\d+):', text)
-    if m:
-        label[m.group(1)] = n
     a = re.match(r'\s*/\*([0-9a-f]{4,})\*/', text)
     if a:
         addr_at[n] = int(a.group(1), 16)
-loops = []
-for n, text in enumerate(listing):
-    m = re.search(r'BRA[^`]*`\((\.L_x_\d+)\)', text)
-    if m and m.group(1) in label and label[m.group(1)] < n:
-        loops.append((label[m.group(1)], n))
-def has_atoms(l):
-    return any('ATOMS.' in listing[i] for i in range(l[0], l[1] + 1))
-with_atoms = [l for l in loops if has_atoms(l)]
-innermost = [l for l in with_atoms
-             if not any(o != l and l[0] <= o[0] and o[1] <= l[1] for o in with_atoms)]
+innermost = atomic_loops(listing)
 count_at = {off: e for e, _, _, _, off in rows_by_count}
 largest = max(count_at.values())
 # Of those loops, the ones that run often: the rebuild's cell-list loops hold atomics too.
