@@ -9,6 +9,7 @@
 #include <exception>
 #include <functional>
 #include <map>
+#include <sstream>
 #include <stdexcept>
 #include <string>
 
@@ -38,6 +39,14 @@ inline void addPrecisionOption(CLI::App* cmd, batch::ContactPrecision& p) {
       ->default_str("fp64");
 }
 
+// --skin's help: what 0 means on each backend (RevBatch::defaultSkin).
+inline std::string skinHelp() {
+  std::ostringstream m;
+  m << "Verlet skin / mean diameter (0: the backend's, " << batch::DemControls::kHostSkin
+    << " on the host, " << batch::DemControls::kCudaSkin << " on Cuda)";
+  return m.str();
+}
+
 inline void addDemOptions(CLI::App* cmd, DemOptions& o) {
   auto& c = o.controls;
   cmd->add_option("--dt-factor", c.dtFactor, "time step / sqrt(m_min/k)")->capture_default_str();
@@ -50,9 +59,7 @@ inline void addDemOptions(CLI::App* cmd, DemOptions& o) {
       ->capture_default_str();
   cmd->add_option("--tol-stress", c.stressTol, "equilibrium: |sigma - target| / sigma0")
       ->capture_default_str();
-  cmd->add_option("--skin", c.skin,
-                  "Verlet skin / mean diameter (0: the backend's, 0.15 on the host, 0.03 on Cuda)")
-      ->capture_default_str();
+  cmd->add_option("--skin", c.skin, skinHelp())->capture_default_str();
   cmd->add_option("--max-steps", o.maxSteps, "DEM steps allowed per stage and REV")
       ->capture_default_str();
   cmd->add_option("--threads", o.threads, "OpenMP threads (0: Kokkos default)");

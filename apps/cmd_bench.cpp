@@ -139,9 +139,8 @@ void addBenchCommands(CLI::App& root) {
       ->capture_default_str();
   r->add_option("--seed", o->seed, "seed of the prepared REV")->capture_default_str();
   r->add_option("--skin", o->skin,
-                "Verlet skin / mean diameter (a speed knob: it changes which pairs are listed "
-                "and how often, not the contact forces; 0: the backend's, 0.15 on the host, "
-                "0.03 on Cuda)")
+                skinHelp() + "; a speed knob: it changes which pairs are listed and how often, "
+                             "not the contact forces")
       ->capture_default_str();
   addPrecisionOption(r, o->precision);
   r->callback(guarded([o]() { bench(*o); }));

@@ -178,7 +178,7 @@ template <class ExecSpace> double RevBatch<ExecSpace>::strainRate() const {
 }
 
 template <class ExecSpace> double RevBatch<ExecSpace>::defaultSkin() {
-  return TeamIsOneThread<ExecSpace>::value ? 0.15 : 0.03;
+  return TeamIsOneThread<ExecSpace>::value ? DemControls::kHostSkin : DemControls::kCudaSkin;
 }
 
 template <class ExecSpace> double RevBatch<ExecSpace>::skin() const {

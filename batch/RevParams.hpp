@@ -47,6 +47,7 @@ struct DemControls {
   // contact forces; on the host it also sets the cell-list bins, so the order of each disc's
   // sums (and the last bits of a run) depend on it.
   double skin = 0;
+  static constexpr double kHostSkin = 0.15, kCudaSkin = 0.03; // RevBatch::defaultSkin's
   // Stress servo: eps_dot = (sigma - target) / (E_est * servoTime), E_est = k_n / 2,
   // servoTime in units of the shear-wave transit time of the cell.
   double servoTransits = 1.0;
