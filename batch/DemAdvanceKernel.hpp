@@ -107,13 +107,14 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
   // division would cost a software sequence with a slow path per disc and sum (measured:
   // three of them in the H100 profile of the motion update, 2026-12-14).
   Real invForceScale = 1;
-  // Cuda: float copies of the positions at the last rebuild in team scratch, for the
-  // motion update's displacement check (the fp64 ones stay in global memory, written at
-  // each rebuild and saved in checkpoints). A float reduced coordinate is off by at most
-  // 2^-25 of the cell (about 6e-7 mean diameters for 400 discs), far inside the check's
-  // margin of 0.05 skin; with fixed-point sums the forces do not depend on when the list
-  // is rebuilt, so a run gives the same bits either way (the DEM tests check it).
-  bool buildInScratch = false;
+  // (Cuda: the motion update's displacement check reads float copies of the positions at
+  // the last rebuild from team scratch, Local::sxBuild; the fp64 ones stay in global memory,
+  // written at each rebuild and saved in checkpoints. A float reduced coordinate is off by
+  // at most 2^-25 of the cell, about 6e-7 mean diameters for 400 discs, far inside the
+  // check's margin of 0.05 skin. Until 2026-12-17 a run-time choice that also read the fp64
+  // ones, FEMXDEM_CUDA_BUILD_IN_SCRATCH: the kernel then issued that path's address
+  // arithmetic, predicated off, for every disc and step; ncu: 21 of the motion update's 163
+  // instructions per disc.)
 
   DemAdvanceKernel() = default;
   // The same settings with another pair precision (RevBatch::advance configures one).
@@ -125,8 +126,7 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
         maxNeighbours(o.maxNeighbours), checkEvery(o.checkEvery), stepsPerLaunch(o.stepsPerLaunch),
         pairLoop(o.pairLoop), warpSumsI(o.warpSumsI), warpSumsEarlyStop(o.warpSumsEarlyStop),
         pairCapacity(o.pairCapacity), hostSimd(o.hostSimd), fixedForces(o.fixedForces),
-        forceScale(o.forceScale), invForceScale(o.invForceScale), buildInScratch(o.buildInScratch) {
-  }
+        forceScale(o.forceScale), invForceScale(o.invForceScale) {}
 
   // The particle fields of the REV a team works on. On the host they point straight into
   // the REV's rows of the global Views (one thread, cache-resident); on Cuda they live in
@@ -146,7 +146,7 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
     Real* disc = nullptr;
     Real* force = nullptr;
     Real *invMass = nullptr, *invInertia = nullptr;
-    float *sxBuild = nullptr, *syBuild = nullptr; // buildInScratch only
+    float *sxBuild = nullptr, *syBuild = nullptr; // Cuda only
     static constexpr int kDisc = 6, kForce = 3;
     KOKKOS_INLINE_FUNCTION Real& sx(int i) const { return field(sxRow, i, 0); }
     KOKKOS_INLINE_FUNCTION Real& sy(int i) const { return field(syRow, i, 1); }
@@ -223,17 +223,17 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
   // gives a Cuda team in shared memory, and the whole REV then runs from global scratch,
   // 1.7x slower: measured on an H100, docs/performance.md. As floats they fit.)
   static constexpr int kLocalArrays = 11;
-  // The particle arrays, the float build positions (buildInScratch), the loading (Local::
-  // loading), then the team's step flags (kFlagRebuild, kFlagRunaway, kFlagPairs) in the
-  // last 64 bytes.
-  KOKKOS_INLINE_FUNCTION static std::size_t arrayBytes(int maxParticles, bool buildInScratch) {
+  // The particle arrays, the float build positions, the loading (Local::loading), the two
+  // step cells and the cell owner's state (StepCell), then the team's step flags
+  // (kFlagRebuild, kFlagRunaway, kFlagPairs) in the last 64 bytes.
+  KOKKOS_INLINE_FUNCTION static std::size_t arrayBytes(int maxParticles) {
     const std::size_t n = static_cast<std::size_t>(maxParticles);
-    return kLocalArrays * n * sizeof(Real) + (buildInScratch ? 2 * n * sizeof(float) : 0) +
-           kLoadingValues * sizeof(Real);
+    return kLocalArrays * n * sizeof(Real) + 2 * n * sizeof(float) + kLoadingValues * sizeof(Real) +
+           kCellBytes;
   }
   // (+ 16: room for get_shmem_aligned to align the disc records to 16 bytes)
-  KOKKOS_INLINE_FUNCTION static std::size_t scratchBytes(int maxParticles, bool buildInScratch) {
-    return arrayBytes(maxParticles, buildInScratch) + 64 + 16;
+  KOKKOS_INLINE_FUNCTION static std::size_t scratchBytes(int maxParticles) {
+    return arrayBytes(maxParticles) + 64 + 16;
   }
   // Written by any thread during the motion update, read by all after the next barrier:
   // [0] the neighbour list must be rebuilt, [1] a disc ran away (the run stops); [2] the
@@ -539,7 +539,7 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
       v.nbCount(rev, i) = count;
       v.sxBuild(rev, i) = si;
       v.syBuild(rev, i) = ti;
-      if (buildInScratch)
+      if constexpr (!kSerialTeam)
         p.sxBuild[i] = static_cast<float>(si), p.syBuild[i] = static_cast<float>(ti);
       if (overflow) v.errorFlags(rev) |= kNeighbourOverflow; // benign race: same value
     });
@@ -566,6 +566,24 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
     acc.sumFn += Kokkos::Experimental::fabs(f.fn);
     acc.contacts += 1;
   }
+#if defined(__CUDA_ARCH__)
+  // 1/sqrt(x) of a pair's squared distance x: the hardware's approximation (MUFU.RSQ64H) and
+  // one third-order Newton step y (1 + e/2 + 3e^2/8), e = 1 - x y^2, i.e. the fast path of
+  // CUDA's rsqrt(double), the same instructions and bits, without its test for a zero,
+  // subnormal, infinite or NaN x and the branch to the slow path (5 instructions per pair;
+  // the SASS of a test kernel, CUDA 13 PTX and 11.8's ptxas). A pair within reach has x of
+  // order of the squared radii; x = 0 (two discs at one place) gives NaN here, where the
+  // slow path's infinity gave a NaN normal: the run stops as diverged either way.
+  KOKKOS_INLINE_FUNCTION static double pairRsqrt(double x) {
+    double y;
+    asm("rsqrt.approx.ftz.f64 %0, %1;" : "=d"(y) : "d"(x));
+    const double e = fma(-x, y * y, 1.0);
+    return fma(fma(0.375, e, 0.5), y * e, y);
+  }
+  KOKKOS_INLINE_FUNCTION static float pairRsqrt(float x) {
+    return rsqrtf(x);
+  }
+#endif
   KOKKOS_INLINE_FUNCTION bool pairForce(int i, int j, Real& ftHist, std::uint8_t& flagHist,
                                         const P2& H, const P2& Hdot, Real dt, const Local& p,
                                         PairForce& out) const {
@@ -592,7 +610,7 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
     // was a run-time choice, FEMXDEM_CUDA_RSQRT, until 2026-12-17: the kernel then carried
     // both sequences and their registers; the divisions' path had not been the default
     // since 2026-12-13, docs/performance.md.)
-    const P inv = rsqrt(d2);
+    const P inv = pairRsqrt(d2);
     d = d2 * inv, nx = lx * inv, ny = ly * inv;
 #else
     d = sqrt(d2);
@@ -726,31 +744,99 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
     run<InScratchLevel<Level, FixedSums>>(team);
   }
 
+  // The cell of one step, as the team's cell owner computes it (updateCell): F, the cell H
+  // = F H0 with its inverse and rate Hdot = dF/dt H0, how far the cell has deformed since
+  // the last rebuild (cellShift, |H HBuild^-1 - I| times the largest reach), and the
+  // loading's phase, steps left and check phase after the step's update. On Cuda two of
+  // them in team scratch, by step parity: the owner, one thread, writes step n + 1's during
+  // step n's motion update (after the contact sums, which its servo needs) while the other
+  // threads read step n's. Until 2026-12-17 every thread of the team did this arithmetic
+  // each step (ncu: 12 % of the kernel's instructions, the four warps of a team each 270 per
+  // step), and held F, the stress and the rebuild cell in registers across the contact
+  // loop. Two buffers and the barriers a step has already: no barrier is added.
+  struct StepCell {
+    Real F[4], H[4], Hinv[4], Hdot[4];
+    Real cellShift;
+    std::int64_t stepsLeft;
+    int phase, checkPhase;
+  };
+  // The owner's state across steps, read by the team after the step's last barrier: the
+  // stress of the last measured step (eq. 2; the servo's input, the divergence and
+  // equilibrium checks, what the REV reports) and the inverse of the cell at the last rebuild.
+  struct CellOwnerState {
+    Real sigma[4], HBuildInv[4];
+  };
+  static constexpr std::size_t kCellBytes = 2 * sizeof(StepCell) + sizeof(CellOwnerState);
+  KOKKOS_INLINE_FUNCTION static M2 cellMatrix(const Real* m) {
+    return {m[0], m[1], m[2], m[3]};
+  }
+  KOKKOS_INLINE_FUNCTION static void setCellMatrix(Real* dst, const M2& m) {
+    dst[0] = m.xx, dst[1] = m.xy, dst[2] = m.yx, dst[3] = m.yy;
+  }
+  // The owner: the cell of a step (`next`) from the previous step's F, phase and steps left
+  // (at a launch's start the REV's saved ones), the step's check phase and the owner's
+  // state. Imposed rate on strain-controlled components while deforming, a first-order
+  // servo on stress-controlled ones (compression positive: too little compression, sigma <
+  // target, shrinks the cell).
+  KOKKOS_INLINE_FUNCTION void updateCell(StepCell& next, const M2& Fprev, int phase,
+                                         std::int64_t stepsLeft, int checkPhase,
+                                         const CellOwnerState& own, const Local& p, int rev,
+                                         Real dt, Real servoGain, int mask, bool relax) const {
+    // The REV's loading is read from memory at each update rather than kept in registers
+    // (on Cuda from team scratch).
+    M2 H0, rate, target;
+    if constexpr (kSerialTeam) {
+      (void)p;
+      H0 = load(v.cellH0, rev), rate = load(v.rateF, rev), target = load(v.targetStress, rev);
+    } else {
+      const Real* u = p.loading;
+      H0 = {u[0], u[1], u[2], u[3]}, rate = {u[4], u[5], u[6], u[7]};
+      target = {u[8], u[9], u[10], u[11]};
+    }
+    M2 Fdot;
+    for (int c = 0; c < 4; ++c) {
+      if (mask & (1 << c)) {
+        Real r = servoGain * (own.sigma[c] - target[c]);
+        r = r > servoMaxRate ? servoMaxRate : (r < -servoMaxRate ? -servoMaxRate : r);
+        Fdot[c] = r;
+      } else {
+        Fdot[c] = phase == 1 ? rate[c] : Real(0);
+      }
+    }
+    M2 F = Fprev + Fdot * dt;
+    if (phase == 1 && --stepsLeft <= 0) {
+      for (int c = 0; c < 4; ++c)
+        if (!(mask & (1 << c))) F[c] = v.targetF(rev, c); // land exactly on the target
+      phase = relax ? 2 : 0; // without relaxation: idle after this step (constant-rate runs)
+    }
+    const M2 H = F * H0;
+    // Neighbour list: rebuilt when a particle moved more than the skin allows, or when the
+    // cell deformed enough to change pair distances by that much (run).
+    const Real reachMax = 2 * v.maxRadius(rev) + skin;
+    next.cellShift = (H * cellMatrix(own.HBuildInv) - M2::identity()).frobenius() * reachMax;
+    setCellMatrix(next.F, F), setCellMatrix(next.H, H), setCellMatrix(next.Hinv, H.inverse());
+    setCellMatrix(next.Hdot, Fdot * H0);
+    next.stepsLeft = stepsLeft, next.phase = phase, next.checkPhase = checkPhase;
+  }
+
   template <class Tag> KOKKOS_INLINE_FUNCTION void run(const Member& team) const {
     using Kokkos::Experimental::fabs;
     using Kokkos::Experimental::sqrt;
     const int rev = team.league_rank();
-    int phase = v.phase(rev);
-    if (phase <= 0 || v.errorFlags(rev) != 0) return; // at equilibrium or halted
+    if (v.phase(rev) <= 0 || v.errorFlags(rev) != 0) return; // at equilibrium or halted
     const int n = v.numParticles(rev);
-    const Real dt = v.timeStep(rev), servoGain = v.servoGain(rev);
+    const Real dt = v.timeStep(rev);
     const int mask = v.stressMask(rev);
-    const bool relax = v.relaxAfter(rev) != 0;
-    M2 F = load(v.cellF, rev);
-    // The cell at the last rebuild enters each step only through its inverse (the cell's
-    // deformation since then); it goes to memory when a rebuild changes it.
-    M2 HBuildInv = load(v.cellHBuild, rev).inverse();
-    M2 sigma = load(v.stress, rev);
-    std::int64_t stepsLeft = v.stepsLeft(rev), taken = v.stepsTaken(rev);
-    // (taken + 1) mod checkEvery, carried along: a 64-bit remainder per step is a software
-    // division on Cuda (measured: 2.8 % of the stall samples, in every warp's per-step code).
-    int checkPhase = static_cast<int>((taken + 1) % checkEvery);
     Real unbalanced = v.unbalanced(rev);
     int errors = 0;
 
     Local p;
     int hostFlags[3] = {0, 0, 0};
     int* flags = hostFlags;
+    StepCell hostCells[2];
+    CellOwnerState hostOwner;
+    StepCell* cells = hostCells;
+    CellOwnerState* own = &hostOwner;
     if constexpr (kSerialTeam) {
       p.sxRow = &v.sx(rev, 0), p.syRow = &v.sy(rev, 0), p.vxRow = &v.vx(rev, 0);
       p.vyRow = &v.vy(rev, 0), p.omegaRow = &v.omega(rev, 0), p.fxRow = &v.fx(rev, 0);
@@ -759,19 +845,18 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
     } else {
       // (16-byte aligned for the records' 16-byte accesses: scratchBytes leaves room)
       char* bytes = static_cast<char*>(
-          team.team_scratch(int{Tag::level})
-              .get_shmem_aligned(arrayBytes(maxParticles, buildInScratch) + 64, 16));
+          team.team_scratch(int{Tag::level}).get_shmem_aligned(arrayBytes(maxParticles) + 64, 16));
       Real* base = reinterpret_cast<Real*>(bytes);
       p.disc = base;
       p.force = base + Local::kDisc * maxParticles;
       p.invMass = p.force + Local::kForce * maxParticles;
       p.invInertia = p.invMass + maxParticles;
-      if (buildInScratch) {
-        p.sxBuild = reinterpret_cast<float*>(base + kLocalArrays * maxParticles);
-        p.syBuild = p.sxBuild + maxParticles;
-      }
-      flags = reinterpret_cast<int*>(bytes + arrayBytes(maxParticles, buildInScratch));
-      p.loading = reinterpret_cast<Real*>(flags) - kLoadingValues;
+      p.sxBuild = reinterpret_cast<float*>(base + kLocalArrays * maxParticles);
+      p.syBuild = p.sxBuild + maxParticles;
+      flags = reinterpret_cast<int*>(bytes + arrayBytes(maxParticles));
+      cells = reinterpret_cast<StepCell*>(reinterpret_cast<char*>(flags) - kCellBytes);
+      own = reinterpret_cast<CellOwnerState*>(cells + 2);
+      p.loading = reinterpret_cast<Real*>(cells) - kLoadingValues;
       Kokkos::parallel_for(Kokkos::TeamThreadRange(team, kLoadingValues), [&](int k) {
         p.loading[k] =
             k < 4 ? v.cellH0(rev, k) : (k < 8 ? v.rateF(rev, k - 4) : v.targetStress(rev, k - 8));
@@ -781,9 +866,8 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
         p.setVelocity(i, v.vx(rev, i), v.vy(rev, i)), p.omega(i) = v.omega(rev, i);
         p.radius(i) = v.radius(rev, i), p.invMass[i] = v.invMass(rev, i);
         p.invInertia[i] = v.invInertia(rev, i);
-        if (buildInScratch)
-          p.sxBuild[i] = static_cast<float>(v.sxBuild(rev, i)),
-          p.syBuild[i] = static_cast<float>(v.syBuild(rev, i));
+        p.sxBuild[i] = static_cast<float>(v.sxBuild(rev, i));
+        p.syBuild[i] = static_cast<float>(v.syBuild(rev, i));
       });
     }
     // Forces start at zero; from then on the motion update zeroes each disc's force once it
@@ -794,52 +878,44 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
       flags[kFlagRebuild] = v.rebuildFlag(rev);
       flags[kFlagRunaway] = 0;
     });
+    // The cell owner: on Cuda the first thread of the team's last warp, whose share of the
+    // motion update is the smallest (TeamThreadRange deals discs out in team-size strides:
+    // 400 discs over 128 threads leave the fourth pass to the first warp only).
+    const int cellOwner = team.team_size() > 32 ? team.team_size() - 32 : 0;
+    const bool isCellOwner = team.team_rank() == cellOwner;
+    team.team_barrier(); // (the loading in scratch)
+    if (isCellOwner) {
+      const M2 sigma = load(v.stress, rev), HBuildInv = load(v.cellHBuild, rev).inverse();
+      setCellMatrix(own->sigma, sigma), setCellMatrix(own->HBuildInv, HBuildInv);
+      // (taken + 1) mod checkEvery, carried along: a 64-bit remainder per step is a
+      // software division on Cuda (measured: 2.8 % of the stall samples).
+      const int checkPhase = static_cast<int>((v.stepsTaken(rev) + 1) % checkEvery);
+      if (stepsPerLaunch > 0)
+        updateCell(cells[0], load(v.cellF, rev), v.phase(rev), v.stepsLeft(rev), checkPhase, *own,
+                   p, rev, dt, v.servoGain(rev), mask, v.relaxAfter(rev) != 0);
+    }
     team.team_barrier();
     if (pairLoop) listPairs(team, rev, n, flags);
 
+    int lastStep = -1; // the last step begun: its cell is the REV's at the launch's end
+    int completed = 0; // steps taken
+    bool done = false; // at equilibrium: the relaxation phase ends
     for (int step = 0; step < stepsPerLaunch; ++step) {
-      // Cell: imposed rate on strain-controlled components while deforming, a first-order
-      // servo on stress-controlled ones (compression positive: too little compression,
-      // sigma < target, shrinks the cell).
-      // The REV's loading is read from memory every step rather than kept in registers
-      // across the loop: on Cuda registers limit the resident blocks (there it is in team
-      // scratch).
-      M2 H0, rate, target;
-      if constexpr (kSerialTeam) {
-        H0 = load(v.cellH0, rev), rate = load(v.rateF, rev), target = load(v.targetStress, rev);
-      } else {
-        const Real* u = p.loading;
-        H0 = {u[0], u[1], u[2], u[3]}, rate = {u[4], u[5], u[6], u[7]};
-        target = {u[8], u[9], u[10], u[11]};
-      }
-      M2 Fdot;
-      for (int c = 0; c < 4; ++c) {
-        if (mask & (1 << c)) {
-          Real r = servoGain * (sigma[c] - target[c]);
-          r = r > servoMaxRate ? servoMaxRate : (r < -servoMaxRate ? -servoMaxRate : r);
-          Fdot[c] = r;
-        } else {
-          Fdot[c] = phase == 1 ? rate[c] : Real(0);
-        }
-      }
-      F = F + Fdot * dt;
-      if (phase == 1 && --stepsLeft <= 0) {
-        for (int c = 0; c < 4; ++c)
-          if (!(mask & (1 << c))) F[c] = v.targetF(rev, c); // land exactly on the target
-        phase = relax ? 2 : 0; // without relaxation: idle after this step (constant-rate runs)
-      }
-      const M2 H = F * H0, Hinv = H.inverse(), Hdot = Fdot * H0;
+      lastStep = step;
+      const StepCell& cell = cells[step & 1];
+      const M2 H = cellMatrix(cell.H), Hdot = cellMatrix(cell.Hdot);
       const P2 Hp = pairMatrix(H), Hdotp = pairMatrix(Hdot);
+      Real cellShift = cell.cellShift;
+      const int checkPhase = cell.checkPhase;
 
       // Neighbour list: rebuilt when a particle moved more than the skin allows, or when
       // the cell deformed enough to change pair distances by that much.
-      const Real reachMax = 2 * v.maxRadius(rev) + skin;
-      Real cellShift = (H * HBuildInv - M2::identity()).frobenius() * reachMax;
       if (flags[kFlagRebuild] || cellShift > Real(0.5) * skin) {
         if (pairLoop) storePairs(team, rev, flags);
         rebuild(team, rev, n, H, p);
-        HBuildInv = Hinv;
-        cellShift = (H * HBuildInv - M2::identity()).frobenius() * reachMax; // (about 0)
+        const M2 Hinv = cellMatrix(cell.Hinv);
+        cellShift = (H * Hinv - M2::identity()).frobenius() * (2 * v.maxRadius(rev) + skin);
+        if (isCellOwner) setCellMatrix(own->HBuildInv, Hinv); // (about 0 above)
         Kokkos::single(Kokkos::PerTeam(team), [&]() {
           store(v.cellHBuild, rev, H);
           flags[kFlagRebuild] = 0;
@@ -976,11 +1052,10 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
         });
       }
       team.team_barrier();
-      const Real area = fabs(H.det());
-      if (measure)
-        for (int c = 0; c < 4; ++c)
-          sigma[c] = sums.s[c] / area; // eq. (2)
 
+      // The cell read again from scratch: kept in registers across the contact loop, H and
+      // its inverse would hold 16 of them there.
+      const M2 Hm = cellMatrix(cell.H), Hinv = cellMatrix(cell.Hinv);
       StepSums<Real> motion;
       const auto integrate = [&](int i, StepSums<Real>& acc) {
         const auto wr = p.spinRadius(i); // (omega, radius)
@@ -1013,10 +1088,13 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
         const Real sxi = kernels::wrapUnit(s.a + dsx);
         const Real syi = kernels::wrapUnit(s.b + dsy);
         p.setReduced(i, sxi, syi);
-        const Real sxb = buildInScratch ? Real(p.sxBuild[i]) : v.sxBuild(rev, i);
-        const Real syb = buildInScratch ? Real(p.syBuild[i]) : v.syBuild(rev, i);
+        Real sxb, syb;
+        if constexpr (kSerialTeam)
+          sxb = v.sxBuild(rev, i), syb = v.syBuild(rev, i);
+        else
+          sxb = Real(p.sxBuild[i]), syb = Real(p.syBuild[i]);
         Real mx, my;
-        H.apply(kernels::minimumImage(sxi - sxb), kernels::minimumImage(syi - syb), mx, my);
+        Hm.apply(kernels::minimumImage(sxi - sxb), kernels::minimumImage(syi - syb), mx, my);
         if (mx * mx + my * my > dispLimit2) flags[kFlagRebuild] = 1;
       };
       bool moved = false;
@@ -1031,7 +1109,7 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
                                                 p.invMass,         p.invInertia, &v.sxBuild(rev, 0),
                                                 &v.syBuild(rev, 0)};
           kernels::MotionFlags<Real> mf;
-          kernels::integrateSimd(discs, 0, whole, damping, dt, H, Hinv, dispLimit2,
+          kernels::integrateSimd(discs, 0, whole, damping, dt, Hm, Hinv, dispLimit2,
                                  atCheck ? &motion.netForce : nullptr, mf);
           if (mf.runaway) flags[kFlagRunaway] = 1;
           if (mf.rebuild) flags[kFlagRebuild] = 1;
@@ -1052,27 +1130,40 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
           integrate(i, unused);
         });
       }
-      // Every thread's flag writes and positions are visible after this barrier.
+      // The owner: the stress of this step where it was measured (eq. 2), and the next
+      // step's cell, which the barrier below hands to the team.
+      if (isCellOwner) {
+        if (measure) {
+          const Real area = fabs(Hm.det());
+          for (int c = 0; c < 4; ++c)
+            own->sigma[c] = sums.s[c] / area;
+        }
+        if (step + 1 < stepsPerLaunch)
+          updateCell(cells[(step + 1) & 1], cellMatrix(cell.F), cell.phase, cell.stepsLeft,
+                     checkPhase + 1 == checkEvery ? 0 : checkPhase + 1, *own, p, rev, dt,
+                     v.servoGain(rev), mask, v.relaxAfter(rev) != 0);
+      }
+      // Every thread's flag writes and positions, and the owner's writes, are visible after
+      // this barrier.
       team.team_barrier();
-      ++taken;
-      checkPhase = checkPhase + 1 == checkEvery ? 0 : checkPhase + 1;
+      ++completed;
       if (atCheck) {
         const Real meanFn = sums.contacts > 0 ? sums.sumFn / sums.contacts : Real(0);
         unbalanced = meanFn > 0 ? (motion.netForce / n) / meanFn : Real(1e30);
       }
       // NaN velocities count as runaway (the comparison fails), so they stop every step.
-      if (flags[kFlagRunaway] || !(unbalanced == unbalanced) || !(sigma.xx == sigma.xx)) {
+      if (flags[kFlagRunaway] || !(unbalanced == unbalanced) || !(own->sigma[0] == own->sigma[0])) {
         errors |= kDiverged;
         break;
       }
-      if (phase == 0) break; // deformation phase ended, no relaxation asked
-      if (phase == 2 && atCheck && unbalanced < unbalancedTol) {
+      if (cell.phase == 0) break; // deformation phase ended, no relaxation asked
+      if (cell.phase == 2 && atCheck && unbalanced < unbalancedTol) {
         bool ok = true;
         for (int c = 0; c < 4; ++c)
-          if ((mask & (1 << c)) && fabs(sigma[c] - v.targetStress(rev, c)) > stressTolAbs)
+          if ((mask & (1 << c)) && fabs(own->sigma[c] - v.targetStress(rev, c)) > stressTolAbs)
             ok = false;
         if (ok) {
-          phase = 0;
+          done = true;
           break;
         }
       }
@@ -1088,11 +1179,14 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
       });
     }
     Kokkos::single(Kokkos::PerTeam(team), [&]() {
-      store(v.cellF, rev, F);
-      store(v.stress, rev, sigma);
-      v.phase(rev) = phase;
-      v.stepsLeft(rev) = stepsLeft;
-      v.stepsTaken(rev) = taken;
+      if (lastStep >= 0) { // (no step begun: the REV's cell and loading are unchanged)
+        const StepCell& cell = cells[lastStep & 1];
+        store(v.cellF, rev, cellMatrix(cell.F));
+        v.phase(rev) = done ? 0 : cell.phase;
+        v.stepsLeft(rev) = cell.stepsLeft;
+      }
+      store(v.stress, rev, cellMatrix(own->sigma));
+      v.stepsTaken(rev) += completed;
       v.unbalanced(rev) = unbalanced;
       v.rebuildFlag(rev) = flags[kFlagRebuild];
       v.errorFlags(rev) |= errors;

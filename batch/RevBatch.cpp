@@ -557,11 +557,6 @@ template <class ExecSpace> AdvanceReport RevBatch<ExecSpace>::advance(std::int64
   // with fp64 atomics, H100, dc5d473).
   if (const char* t = std::getenv("FEMXDEM_WARP_SUMS_EARLY_STOP"))
     k.warpSumsEarlyStop = std::atoi(t) != 0;
-  // Cuda: float build positions in team scratch where they fit (-1, the default: 9.10e9
-  // against 8.87e9 particle-steps/s on an H100, and the same bits, DEM tests), never (0),
-  // always (1).
-  int buildInScratch = -1;
-  if (const char* t = std::getenv("FEMXDEM_CUDA_BUILD_IN_SCRATCH")) buildInScratch = std::atoi(t);
   if (k.fixedForces) {
     auto rmaxHost = Kokkos::create_mirror_view(impl_->cur.maxRadius);
     Kokkos::deep_copy(rmaxHost, impl_->cur.maxRadius);
@@ -609,17 +604,12 @@ template <class ExecSpace> AdvanceReport RevBatch<ExecSpace>::advance(std::int64
       active += phase(r) > 0;
     if (active == 0) break;
     // Cuda: where a REV's particles live (team scratch level 0, shared memory, where they
-    // fit) and whether the float build positions join them; the team's scratch bytes.
+    // fit: 400 discs take 35.2 KB of records, 3.2 KB of float build positions and 0.5 KB of
+    // loading, step cells and flags of the 40 KB); the team's scratch bytes.
     const auto placeInScratch = [&](auto& kernel) {
       const auto sharedMax =
           static_cast<std::size_t>(Kokkos::TeamPolicy<ExecSpace>::scratch_size_max(0));
-      // The float build positions join the team's scratch where they still fit in shared
-      // memory (400 discs: 35.3 + 3.2 KB of the 40 KB); FEMXDEM_CUDA_BUILD_IN_SCRATCH=0
-      // reads the fp64 ones from global memory instead, =1 asks for them in any case.
-      kernel.buildInScratch =
-          buildInScratch == 1 ||
-          (buildInScratch < 0 && Kernel::scratchBytes(config_.maxParticles, true) <= sharedMax);
-      const std::size_t bytes = Kernel::scratchBytes(config_.maxParticles, kernel.buildInScratch);
+      const std::size_t bytes = Kernel::scratchBytes(config_.maxParticles);
       kernel.scratchLevel = bytes <= sharedMax ? 0 : 1;
       // FEMXDEM_CUDA_GLOBAL_SCRATCH=1: the REVs' particles in global scratch even when they
       // fit in shared memory (what REVs over about 460 discs get), to test that path.
@@ -698,7 +688,7 @@ template <class ExecSpace> AdvanceReport RevBatch<ExecSpace>::advance(std::int64
     if (c.contactPrecision == ContactPrecision::fp32) {
       DemAdvanceKernel<ExecSpace, double, float> k32(k);
       launchBounded(k32);
-      k.scratchLevel = k32.scratchLevel, k.buildInScratch = k32.buildInScratch;
+      k.scratchLevel = k32.scratchLevel;
     } else {
       launchBounded(k);
     }
@@ -721,9 +711,8 @@ template <class ExecSpace> AdvanceReport RevBatch<ExecSpace>::advance(std::int64
       Kokkos::Profiling::popRegion();
       std::ostringstream m;
       m << "advance: a kernel launch advanced no REV (the backend did not run the DEM kernel; "
-        << Kernel::scratchBytes(config_.maxParticles, k.buildInScratch)
-        << " bytes of team scratch at level " << k.scratchLevel << ", team size " << teamSize
-        << "); nothing can converge";
+        << Kernel::scratchBytes(config_.maxParticles) << " bytes of team scratch at level "
+        << k.scratchLevel << ", team size " << teamSize << "); nothing can converge";
       throw RevBatchError(m.str());
     }
     for (int r = 0; r < n; ++r) {

@@ -37,7 +37,7 @@ if os.path.exists(sheared):
             ax.plot(*zip(*pts), marker, ms=5,
                     label=f"CPU {threads} thr, sheared, {precision} {path}")
 # The sweep of the Cuda kernel that is the default now (perf/gpu/bench_gpu.sh).
-CURRENT_GPU = "bench_rev_gpu_h100_lean.csv"
+CURRENT_GPU = "bench_rev_gpu_h100_owner.csv"
 earlier_labelled = False
 for path in sorted(glob.glob(os.path.join(here, "data", "bench_rev_gpu*.csv"))):
     rows = list(csv.DictReader(open(path)))

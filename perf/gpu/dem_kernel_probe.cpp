@@ -7,7 +7,7 @@ namespace {
 template <class K> void launch(K& k, int revs) {
   Kokkos::TeamPolicy<Kokkos::Cuda, Kokkos::LaunchBounds<128, 4>, femxdem::batch::InScratchLevel<0>>
       policy(revs, 128);
-  policy = policy.set_scratch_size(0, Kokkos::PerTeam(K::scratchBytes(400, true)));
+  policy = policy.set_scratch_size(0, Kokkos::PerTeam(K::scratchBytes(400)));
   Kokkos::parallel_for("dem", policy, k);
 }
 } // namespace

@@ -345,10 +345,7 @@ TEST_CASE("Cuda with fixed-point force sums repeats a run bitwise") {
   // 2026-12-14: they were slower there; asking for them is an error.)
   // Also with the REVs in global scratch (REVs too large for shared memory), where the
   // sums are plain 64-bit integers of the same shares: the same values as the split sums
-  // in shared memory, so the same bits (an H100 run showed 0 difference, 2026-12-14). And
-  // with the fp64 build positions read from global memory instead of their float copies
-  // in scratch: the list is then rebuilt at other steps, which integer sums of the same
-  // contact forces do not see.
+  // in shared memory, so the same bits (an H100 run showed 0 difference, 2026-12-14).
   ::setenv("FEMXDEM_FIXED_FORCES", "1", 1);
   for (auto precision : {batch::ContactPrecision::fp64, batch::ContactPrecision::fp32}) {
     const auto first = deformFour<Kokkos::Cuda>(precision);
@@ -364,18 +361,10 @@ TEST_CASE("Cuda with fixed-point force sums repeats a run bitwise") {
   const auto inGlobal = deformFour<Kokkos::Cuda>(batch::ContactPrecision::fp64);
   const auto inGlobalAgain = deformFour<Kokkos::Cuda>(batch::ContactPrecision::fp64);
   ::unsetenv("FEMXDEM_CUDA_GLOBAL_SCRATCH");
-  ::setenv("FEMXDEM_CUDA_BUILD_IN_SCRATCH", "0", 1);
-  const auto buildInGlobal = deformFour<Kokkos::Cuda>(batch::ContactPrecision::fp64);
-  ::setenv("FEMXDEM_CUDA_BUILD_IN_SCRATCH", "1", 1);
-  const auto buildInScratch = deformFour<Kokkos::Cuda>(batch::ContactPrecision::fp64);
-  ::unsetenv("FEMXDEM_CUDA_BUILD_IN_SCRATCH");
   ::unsetenv("FEMXDEM_FIXED_FORCES");
   CHECK(largestDifference(inGlobal, inGlobalAgain) == 0);
-  MESSAGE("global against shared scratch: " << largestDifference(inGlobal, inShared)
-                                            << " sigma0; fp64 against float build positions: "
-                                            << largestDifference(buildInGlobal, buildInScratch));
+  MESSAGE("global against shared scratch: " << largestDifference(inGlobal, inShared) << " sigma0");
   CHECK(largestDifference(inGlobal, inShared) == 0);
-  CHECK(largestDifference(buildInGlobal, buildInScratch) == 0);
   ::setenv("FEMXDEM_FIXED_FORCES", "0", 1);
   const auto a = deformFour<Kokkos::Cuda>(batch::ContactPrecision::fp64);
   const auto b = deformFour<Kokkos::Cuda>(batch::ContactPrecision::fp64);
