@@ -2,9 +2,10 @@
 """Where the DEM kernel's time goes, by source line (issue 7): joins ncu's per-instruction
 stall samples (kernel_profile.sh's sass.csv.gz) with nvdisasm's line table of the same
 machine code (sass_lines.sh's dem_lines.sass.gz).
-    /usr/bin/python3 perf/gpu/sass_lines.py dem_lines.sass.gz sass.csv.gz [KEPT.sass.gz]
+    /usr/bin/python3 perf/gpu/sass_lines.py dem_lines.sass.gz sass.csv.gz [KEPT.sass.gz] [--classes]
 Prints the 60 lines with the most stall samples, then the instructions and samples by
-execution-count class (pair loop, motion update, per-step code, rarer paths), the fp64
+execution-count class (pair loop, motion update, per-step code, the cell owner's update,
+rarer paths; --classes: the busiest lines of each), the fp64
 arithmetic executed, and the opcodes of the busiest lines per warp-iteration of the pair
 loop. perf/data/ncu_be1b0c7/ and perf/data/ncu_disc_records/ hold the two files of the
 profiles docs/performance.md quotes (the fp64 kernel's section only: the third argument
@@ -13,10 +14,11 @@ writes it).
 import collections, csv, gzip, os, re, sys
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from sass_loops import atomic_loops  # the innermost loops with shared-memory atomics
+args = [a for a in sys.argv[1:] if not a.startswith('--')]  # (the files; --classes apart)
 # The kernel's section in nvdisasm's listing of the whole cubin: .text.<mangled name>.
 WANT = ('DemAdvanceKernel', 'CudaEddE', 'LaunchBoundsILj128ELj4EE')
 sections, sections_head, name = {}, {}, None
-for text in gzip.open(sys.argv[1], 'rt'):
+for text in gzip.open(args[0], 'rt'):
     if text.lstrip().startswith('.section') and '.text.' in text:
         name = text.split('.text.', 1)[1].split(',')[0].strip().strip('"')
         sections[name] = []
@@ -26,10 +28,10 @@ for text in gzip.open(sys.argv[1], 'rt'):
 fit = [n for n in sections if all(w in n for w in WANT) and 'InScratchLevelILi1' not in n]
 fit.sort(key=lambda n: ('constant_memory' not in n, len(n)))
 if not fit:
-    sys.exit('sass_lines.py: no section of the fp64 DEM kernel in ' + sys.argv[1])
+    sys.exit('sass_lines.py: no section of the fp64 DEM kernel in ' + args[0])
 print('kernel:', fit[0][:140])
-if len(sys.argv) > 3:  # keep that section only (what perf/data/ncu_*/ hold)
-    with gzip.open(sys.argv[3], 'wt') as keep:
+if len(args) > 2:  # keep that section only (what perf/data/ncu_*/ hold)
+    with gzip.open(args[2], 'wt') as keep:
         keep.write(sections_head[fit[0]] + ''.join(sections[fit[0]]))
 line_of, cur = {}, None
 for text in sections[fit[0]]:
@@ -41,7 +43,7 @@ for text in sections[fit[0]]:
     a = re.match(r'\s*/\*([0-9a-f]{4,})\*/', text)
     if a and cur:
         line_of[int(a.group(1), 16)] = cur
-rows = list(csv.reader(gzip.open(sys.argv[2], 'rt')))
+rows = list(csv.reader(gzip.open(args[1], 'rt')))
 hdr, data = rows[1], rows[2:]
 ix = {h: i for i, h in enumerate(hdr)}
 base = int(data[0][ix['Address']], 16)
@@ -95,16 +97,20 @@ for a, b in innermost:
 stepc = max([e for e, _, _, op, _ in rows_by_count if op.startswith('BAR')] or [1])
 top = collections.Counter(e for e, _, _, _, off in rows_by_count
                           if off in in_pair_loop and e > 0.3 * largest).most_common(1)[0][0]
+# Per-step code runs in every warp once a step (the barriers' count); the cell owner's update
+# (DemAdvanceKernel::updateCell, since 2026-12-17) in one warp of the team: a quarter of that
+# with 128 threads; equilibrium checks every 25 steps and rebuilds fall below both.
 def kind(e, off):
     return ('pair loop' if off in in_pair_loop else 'motion update' if e >= 2 * stepc
-            else 'per-step code' if e >= 0.5 * stepc else 'rarer paths')
+            else 'per-step code' if e >= 0.5 * stepc
+            else "owner's update" if e >= 0.15 * stepc else 'rarer paths')
 inst, smp = collections.Counter(), collections.Counter()
 for e, s_, _, _, off in rows_by_count:
     inst[kind(e, off)] += e
     smp[kind(e, off)] += s_
 all_inst = sum(inst.values())
 print(f'by execution class (per warp-iteration of the pair loop: {top / 1e6:.2f}M of them):')
-for k in ('pair loop', 'motion update', 'per-step code', 'rarer paths'):
+for k in ('pair loop', 'motion update', 'per-step code', "owner's update", 'rarer paths'):
     print(f'  {k:14s} {inst[k] / all_inst * 100:5.1f}% of {all_inst / 1e9:.2f}e9 instructions, '
           f'{smp[k] / max(total, 1) * 100:5.1f}% of samples, {inst[k] / top:6.1f} per iteration')
 fp64 = sum(e for e, _, _, op, _ in rows_by_count if op.split('.')[0] in ('DFMA', 'DMUL', 'DADD'))
@@ -116,3 +122,13 @@ print('busiest lines, instructions per warp-iteration of the pair loop:')
 for key, e in execd.most_common(30):
     mix = ' '.join(f'{o}:{c / top:.1f}' for o, c in ops[key].most_common(6))
     print(f'  {key:34s} {e / top:6.1f}  {mix}')
+if '--classes' in sys.argv:  # the lines with the most samples in each class
+    per, per_s = collections.defaultdict(collections.Counter), collections.defaultdict(collections.Counter)
+    for e, s_, key, _, off in rows_by_count:
+        per[kind(e, off)][key] += e
+        per_s[kind(e, off)][key] += s_
+    for k in ('pair loop', 'motion update', 'per-step code', "owner's update", 'rarer paths'):
+        print(f'{k}: lines with the most samples')
+        for key, s_ in per_s[k].most_common(12):
+            print(f'  {key:34s} {s_ / max(total, 1) * 100:5.2f}% of samples, '
+                  f'{per[k][key] / all_inst * 100:5.2f}% of instructions')
