@@ -4,8 +4,8 @@ stall samples (kernel_profile.sh's sass.csv.gz) with nvdisasm's line table of th
 machine code (sass_lines.sh's dem_lines.sass.gz).
     /usr/bin/python3 perf/gpu/sass_lines.py dem_lines.sass.gz sass.csv.gz [KEPT.sass.gz] [--classes]
 Prints the 60 lines with the most stall samples, then the instructions and samples by
-execution-count class (pair loop, motion update, per-step code, the cell owner's update,
-rarer paths; --classes: the busiest lines of each), the fp64
+execution-count class (pair loop, motion update, per-step code, one warp a step: mostly the
+cell owner's update, rarer paths; --classes: the busiest lines of each), the fp64
 arithmetic executed, and the opcodes of the busiest lines per warp-iteration of the pair
 loop. perf/data/ncu_be1b0c7/ and perf/data/ncu_disc_records/ hold the two files of the
 profiles docs/performance.md quotes (the fp64 kernel's section only: the third argument
@@ -97,21 +97,23 @@ for a, b in innermost:
 stepc = max([e for e, _, _, op, _ in rows_by_count if op.startswith('BAR')] or [1])
 top = collections.Counter(e for e, _, _, _, off in rows_by_count
                           if off in in_pair_loop and e > 0.3 * largest).most_common(1)[0][0]
-# Per-step code runs in every warp once a step (the barriers' count); the cell owner's update
-# (DemAdvanceKernel::updateCell, since 2026-12-17) in one warp of the team: a quarter of that
-# with 128 threads; equilibrium checks every 25 steps and rebuilds fall below both.
+# Per-step code runs in every warp once a step (the barriers' count); code that one warp of the
+# team runs once a step, a quarter of that with 128 threads, is mostly the cell owner's update
+# (DemAdvanceKernel::updateCell, since 2026-12-17); equilibrium checks every 25 steps and
+# rebuilds fall below both. (docs/performance.md quotes the profiles before the cell owner,
+# ncu_be1b0c7 and ncu_disc_records, with this class inside "rarer paths".)
 def kind(e, off):
     return ('pair loop' if off in in_pair_loop else 'motion update' if e >= 2 * stepc
             else 'per-step code' if e >= 0.5 * stepc
-            else "owner's update" if e >= 0.15 * stepc else 'rarer paths')
+            else "one warp a step" if e >= 0.15 * stepc else 'rarer paths')
 inst, smp = collections.Counter(), collections.Counter()
 for e, s_, _, _, off in rows_by_count:
     inst[kind(e, off)] += e
     smp[kind(e, off)] += s_
 all_inst = sum(inst.values())
 print(f'by execution class (per warp-iteration of the pair loop: {top / 1e6:.2f}M of them):')
-for k in ('pair loop', 'motion update', 'per-step code', "owner's update", 'rarer paths'):
-    print(f'  {k:14s} {inst[k] / all_inst * 100:5.1f}% of {all_inst / 1e9:.2f}e9 instructions, '
+for k in ('pair loop', 'motion update', 'per-step code', "one warp a step", 'rarer paths'):
+    print(f'  {k:15s} {inst[k] / all_inst * 100:5.1f}% of {all_inst / 1e9:.2f}e9 instructions, '
           f'{smp[k] / max(total, 1) * 100:5.1f}% of samples, {inst[k] / top:6.1f} per iteration')
 fp64 = sum(e for e, _, _, op, _ in rows_by_count if op.split('.')[0] in ('DFMA', 'DMUL', 'DADD'))
 print(f'fp64 DFMA + DMUL + DADD: {fp64 / 1e9:.2f}e9 warp instructions')
@@ -127,7 +129,7 @@ if '--classes' in sys.argv:  # the lines with the most samples in each class
     for e, s_, key, _, off in rows_by_count:
         per[kind(e, off)][key] += e
         per_s[kind(e, off)][key] += s_
-    for k in ('pair loop', 'motion update', 'per-step code', "owner's update", 'rarer paths'):
+    for k in ('pair loop', 'motion update', 'per-step code', "one warp a step", 'rarer paths'):
         print(f'{k}: lines with the most samples')
         for key, s_ in per_s[k].most_common(12):
             print(f'  {key:34s} {s_ / max(total, 1) * 100:5.2f}% of samples, '
