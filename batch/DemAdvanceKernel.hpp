@@ -415,6 +415,13 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
     a(rev, 0) = m.xx, a(rev, 1) = m.xy, a(rev, 2) = m.yx, a(rev, 3) = m.yy;
   }
 
+  // The largest distance at which the REV's pairs are listed: two of its largest radii and
+  // the skin (the cell list's bin width; with the cell's deformation, what the rebuild
+  // criterion scales).
+  KOKKOS_INLINE_FUNCTION Real largestReach(int rev) const {
+    return 2 * v.maxRadius(rev) + skin;
+  }
+
   // Cell list in reduced coordinates, then each particle's half list (j > i) with the
   // history of pairs that were already listed carried over (DESIGN §2: f_t and the
   // cohesion flag survive rebuilds).
@@ -423,7 +430,7 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
     using Kokkos::Experimental::sqrt;
     Real w1, w2;
     kernels::perpendicularWidths(H, w1, w2);
-    const Real rc = 2 * v.maxRadius(rev) + skin;
+    const Real rc = largestReach(rev);
     if (rc > Real(0.5) * (w1 < w2 ? w1 : w2)) {
       Kokkos::single(Kokkos::PerTeam(team), [&]() { v.errorFlags(rev) |= kCellTooSmall; });
       team.team_barrier(); // every thread has read the rebuild flag before it is reset
@@ -812,7 +819,7 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
     const M2 H = F * H0;
     // Neighbour list: rebuilt when a particle moved more than the skin allows, or when the
     // cell deformed enough to change pair distances by that much (run).
-    const Real reachMax = 2 * v.maxRadius(rev) + skin;
+    const Real reachMax = largestReach(rev);
     next.cellShift = (H * cellMatrix(own.HBuildInv) - M2::identity()).frobenius() * reachMax;
     setCellMatrix(next.F, F), setCellMatrix(next.H, H), setCellMatrix(next.Hinv, H.inverse());
     setCellMatrix(next.Hdot, Fdot * H0);
@@ -914,7 +921,7 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
         if (pairLoop) storePairs(team, rev, flags);
         rebuild(team, rev, n, H, p);
         const M2 Hinv = cellMatrix(cell.Hinv);
-        cellShift = (H * Hinv - M2::identity()).frobenius() * (2 * v.maxRadius(rev) + skin);
+        cellShift = (H * Hinv - M2::identity()).frobenius() * largestReach(rev);
         if (isCellOwner) setCellMatrix(own->HBuildInv, Hinv); // (about 0 above)
         Kokkos::single(Kokkos::PerTeam(team), [&]() {
           store(v.cellHBuild, rev, H);
