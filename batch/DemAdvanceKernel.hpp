@@ -94,6 +94,10 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
   bool warpSumsEarlyStop = false; // ... in as many shuffle rounds as the longest run needs
   int pairCapacity = 0;           // pair loop: the compact pair arrays' length per REV (pairIJ's)
   bool hostSimd = true;           // host: pair forces in vector lanes (false: the scalar disc loop)
+  // Host, fp64 contacts: the SIMD pass reads the listed pairs from the compact pair arrays of
+  // the pair loop (listPairs, storePairs) instead of walking the discs' slots each step; set
+  // by RevBatch::advance only where that pass runs.
+  bool hostCompactPairs = false;
   // Cuda: the discs' force and torque sums are fixed-point integers (addFixed), so that the
   // contact loop's atomics are native 32-bit integer adds instead of fp64 compare-and-swap
   // loops; forceScale maps a force to its integer units (a power of two, set by
@@ -125,8 +129,8 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
         unbalancedTol(o.unbalancedTol), stressTolAbs(o.stressTolAbs),
         maxNeighbours(o.maxNeighbours), checkEvery(o.checkEvery), stepsPerLaunch(o.stepsPerLaunch),
         pairLoop(o.pairLoop), warpSumsI(o.warpSumsI), warpSumsEarlyStop(o.warpSumsEarlyStop),
-        pairCapacity(o.pairCapacity), hostSimd(o.hostSimd), fixedForces(o.fixedForces),
-        forceScale(o.forceScale), invForceScale(o.invForceScale) {}
+        pairCapacity(o.pairCapacity), hostSimd(o.hostSimd), hostCompactPairs(o.hostCompactPairs),
+        fixedForces(o.fixedForces), forceScale(o.forceScale), invForceScale(o.invForceScale) {}
 
   // The particle fields of the REV a team works on. On the host they point straight into
   // the REV's rows of the global Views (one thread, cache-resident); on Cuda they live in
@@ -641,6 +645,15 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
     return true;
   }
 
+  // Whether the compact pair arrays hold the REV's listed pairs during a launch (listed at
+  // its start and after each rebuild, stored back into the slots before a rebuild and at
+  // its end): for the pair loop, and on the host for the SIMD pass (hostCompactPairs).
+  KOKKOS_INLINE_FUNCTION bool pairArrays() const {
+    if constexpr (kSerialTeam)
+      return pairLoop || hostCompactPairs;
+    else
+      return pairLoop;
+  }
   // Pair loop: the listed pairs of the REV, compact in disc order (a team scan of the
   // counts), with their history copied out of the slots, so that each step reads one
   // packed (i, j) and the history of pair q at index q (coalesced over a warp) instead of
@@ -685,18 +698,27 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
 #if FEMXDEM_HOST_SIMD
   // Host: the REV's listed pairs in blocks, their forces in vector lanes
   // (kernels/PairForcesSimd.hpp), then a scalar scatter that adds them to the discs and to
-  // the sums in the order of discForces, so the two give the same bits.
-  void hostForces(int rev, int n, const M2& H, const M2& Hdot, Real dt, const Local& p,
-                  bool measure, StepSums<Real>& acc) const {
+  // the sums in the order of discForces, so the two give the same bits. The pairs come from
+  // the compact pair arrays when they hold the REV's (compactCount of them, listPairs'
+  // order: disc i ascending, then i's slots, the disc loop's order), else from a walk over
+  // the discs' slots (compactCount < 0). The compact arrays make the block's inputs one
+  // linear copy and its history one linear store: the walk over the slots and the stores
+  // back into them held 28 % of a host profile, the vector pass 35 % (perf record,
+  // docs/performance.md).
+  void hostForces(int rev, int n, int compactCount, const M2& H, const M2& Hdot, Real dt,
+                  const Local& p, bool measure, StepSums<Real>& acc) const {
     using Block = kernels::PairBlock<Real, 64>;
     constexpr int W = static_cast<int>(xsimd::batch<Real>::size);
     Block b;
     int sk[Block::kSize];
     const kernels::DiscArrays<Real> discs{p.sxRow, p.syRow,    p.vxRow,
                                           p.vyRow, p.omegaRow, p.radiusRow};
-    // The REV's rows of the neighbour slots (host: one REV's slots are contiguous).
+    // The REV's rows of the neighbour slots and of the compact pair arrays (host: one REV's
+    // items are contiguous).
     Real* ftRow = &v.nbFt(rev, 0);
     std::uint8_t* flagRow = &v.nbFlag(rev, 0);
+    std::uint32_t* ijPairs = compactCount >= 0 ? &v.pairIJ(rev, 0) : nullptr;
+    Real* ftPairs = compactCount >= 0 ? &v.pairFt(rev, 0) : nullptr;
     int owner = -1; // the disc whose own sums fxi, fyi, tqi are open
     Real fxi = 0, fyi = 0, tqi = 0;
     const auto flush = [&]() {
@@ -704,17 +726,28 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
       p.fx(owner) += fxi, p.fy(owner) += fyi, p.torque(owner) += tqi;
       fxi = fyi = tqi = 0;
     };
-    const auto scatter = [&](int count) {
+    // The block's pairs [0, count); from the compact arrays, starting at pair `first`.
+    const auto scatter = [&](int count, int first) {
       int padded = (count + W - 1) / W * W;
       for (int q = count; q < padded; ++q) // a repeated real pair, its result unused
         b.i[q] = b.i[count - 1], b.j[q] = b.j[count - 1], b.ftPrev[q] = b.ftPrev[count - 1],
         b.cohesivePrev[q] = b.cohesivePrev[count - 1];
       kernels::pairForcesSimd(b, padded, discs, H, Hdot, dt, law);
+      // The history of every listed pair (an open pair's is reset to zero): in the compact
+      // arrays by one linear loop, in the slots as the scatter passes them.
+      if (ijPairs)
+        for (int q = 0; q < count; ++q) {
+          const std::uint32_t flag = b.cohesive[q] != Real(0) ? 1u : 0u;
+          ftPairs[first + q] = b.ft[q];
+          ijPairs[first + q] = (ijPairs[first + q] & 0x7FFFFFFFu) | (flag << 31);
+        }
       for (int q = 0; q < count; ++q) {
         const int i = static_cast<int>(b.i[q]), j = static_cast<int>(b.j[q]);
         if (i != owner) flush(), owner = i;
-        ftRow[sk[q]] = b.ft[q];
-        flagRow[sk[q]] = b.cohesive[q] != Real(0) ? 1 : 0;
+        if (!ijPairs) {
+          ftRow[sk[q]] = b.ft[q];
+          flagRow[sk[q]] = b.cohesive[q] != Real(0) ? 1 : 0;
+        }
         if (b.active[q] == Real(0)) continue;
         const Real fjx = b.fjx[q], fjy = b.fjy[q], ft = b.ft[q];
         fxi -= fjx, fyi -= fjy, tqi += p.radius(i) * ft;
@@ -722,6 +755,19 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
         if (measure) addToSums({fjx, fjy, ft, b.fn[q], b.lx[q], b.ly[q]}, acc);
       }
     };
+    if (ijPairs) {
+      for (int first = 0; first < compactCount; first += Block::kSize) {
+        const int count = compactCount - first < Block::kSize ? compactCount - first : Block::kSize;
+        for (int q = 0; q < count; ++q) { // (the pair word: i | j << 16 | cohesive << 31)
+          const std::uint32_t ij = ijPairs[first + q];
+          b.i[q] = ij & 0xFFFFu, b.j[q] = (ij >> 16) & 0x7FFFu;
+          b.ftPrev[q] = ftPairs[first + q], b.cohesivePrev[q] = Real(ij >> 31);
+        }
+        scatter(count, first);
+      }
+      flush();
+      return;
+    }
     int count = 0;
     const int* countRow = &v.nbCount(rev, 0);
     const int* jRow = &v.nbJ(rev, 0);
@@ -731,10 +777,10 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
         const int s = slot(i, k);
         b.i[count] = i, b.j[count] = jRow[s], sk[count] = s;
         b.ftPrev[count] = ftRow[s], b.cohesivePrev[count] = (flagRow[s] & 1) ? 1 : 0;
-        if (++count == Block::kSize) scatter(count), count = 0;
+        if (++count == Block::kSize) scatter(count, 0), count = 0;
       }
     }
-    if (count > 0) scatter(count);
+    if (count > 0) scatter(count, 0);
     flush();
   }
 #endif
@@ -902,7 +948,7 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
                    p, rev, dt, v.servoGain(rev), mask, v.relaxAfter(rev) != 0);
     }
     team.team_barrier();
-    if (pairLoop) listPairs(team, rev, n, flags);
+    if (pairArrays()) listPairs(team, rev, n, flags);
 
     int lastStep = -1; // the last step begun: its cell is the REV's at the launch's end
     int completed = 0; // steps taken
@@ -918,7 +964,7 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
       // Neighbour list: rebuilt when a particle moved more than the skin allows, or when
       // the cell deformed enough to change pair distances by that much.
       if (flags[kFlagRebuild] || cellShift > Real(0.5) * skin) {
-        if (pairLoop) storePairs(team, rev, flags);
+        if (pairArrays()) storePairs(team, rev, flags);
         rebuild(team, rev, n, H, p);
         const M2 Hinv = cellMatrix(cell.Hinv);
         cellShift = (H * Hinv - M2::identity()).frobenius() * largestReach(rev);
@@ -929,7 +975,7 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
         });
         team.team_barrier();
         if (v.errorFlags(rev) != 0) break;
-        if (pairLoop) listPairs(team, rev, n, flags);
+        if (pairArrays()) listPairs(team, rev, n, flags);
       }
       const Real dispLimit2 =
           (Real(0.45) * skin - Real(0.5) * cellShift) * (Real(0.45) * skin - Real(0.5) * cellShift);
@@ -1033,8 +1079,12 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
       bool forcesDone = false; // by the host SIMD pass
 #if FEMXDEM_HOST_SIMD && !defined(__CUDA_ARCH__)
       if constexpr (kSerialTeam && std::is_same<PairReal, Real>::value) {
-        if (hostSimd && !pairLoop)
-          hostForces(rev, n, H, Hdot, dt, p, measure, sums), forcesDone = true;
+        if (hostSimd && !pairLoop) {
+          const int compact = hostCompactPairs && flags[kFlagPairs] <= pairCapacity
+                                  ? flags[kFlagPairs]
+                                  : -1; // (more than the arrays hold: the slots, until a rebuild)
+          hostForces(rev, n, compact, H, Hdot, dt, p, measure, sums), forcesDone = true;
+        }
       }
 #endif
       if (forcesDone) {
@@ -1176,7 +1226,7 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
       }
     }
     team.team_barrier();
-    if (pairLoop) storePairs(team, rev, flags);
+    if (pairArrays()) storePairs(team, rev, flags);
     if constexpr (!kSerialTeam) {
       Kokkos::parallel_for(Kokkos::TeamThreadRange(team, n), [&](int i) {
         v.sx(rev, i) = p.sx(i), v.sy(rev, i) = p.sy(i);

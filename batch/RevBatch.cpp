@@ -489,6 +489,18 @@ template <class ExecSpace> AdvanceReport RevBatch<ExecSpace>::advance(std::int64
                           std::to_string(config_.maxParticles) +
                           " discs; unset it (the disc loop runs them)");
   }
+  // Host: FEMXDEM_HOST_SIMD=0 runs the scalar contact loop instead of the SIMD pass (same
+  // bits; for benchmarks and the test that compares them).
+  if (const char* t = std::getenv("FEMXDEM_HOST_SIMD")) k.hostSimd = std::atoi(t) != 0;
+  // Host, fp64 contacts: the SIMD pass takes the listed pairs from the compact pair arrays
+  // (the pair loop's, listed at each rebuild) instead of walking the discs' slots each step
+  // (docs/performance.md); FEMXDEM_HOST_COMPACT_PAIRS=0 walks the slots (same bits; for
+  // benchmarks and the test that compares them).
+  k.hostCompactPairs = Kernel::kSerialTeam && k.hostSimd && !k.pairLoop &&
+                       c.contactPrecision == ContactPrecision::fp64 &&
+                       config_.maxParticles <= kPairWordDiscs;
+  if (const char* t = std::getenv("FEMXDEM_HOST_COMPACT_PAIRS"))
+    k.hostCompactPairs = k.hostCompactPairs && std::atoi(t) != 0;
   // The compact pair arrays hold pairsPerDisc pairs per disc of the REV: half lists of a
   // dense packing list about 3.5 (docs/performance.md), so the default 8 leaves a margin
   // of 2 and costs 8 x 13 bytes per disc; a REV that lists more runs the disc loop until
@@ -505,7 +517,7 @@ template <class ExecSpace> AdvanceReport RevBatch<ExecSpace>::advance(std::int64
     throw RevBatchError("advance: the pair loop's arrays would hold " +
                         std::to_string(config_.numRevs) + " x " + std::to_string(pairSlots) +
                         " pairs, over 2^32; split the batch or lower FEMXDEM_PAIRS_PER_DISC");
-  if (k.pairLoop && impl_->cur.pairIJ.extent(1) != pairSlots) {
+  if ((k.pairLoop || k.hostCompactPairs) && impl_->cur.pairIJ.extent(1) != pairSlots) {
     auto& cur = impl_->cur;
     const auto alloc = [&](auto& view, const char* label) {
       view = std::decay_t<decltype(view)>(std::string("femxdem::RevBatch::") + label,
@@ -572,9 +584,6 @@ template <class ExecSpace> AdvanceReport RevBatch<ExecSpace>::advance(std::int64
       k.invForceScale = 1 / k.forceScale; // exact
     }
   }
-  // Host: FEMXDEM_HOST_SIMD=0 runs the scalar contact loop instead of the SIMD pass (same
-  // bits; for benchmarks and the test that compares them).
-  if (const char* t = std::getenv("FEMXDEM_HOST_SIMD")) k.hostSimd = std::atoi(t) != 0;
   // Cuda register budget (a tuning knob, like the team size): FEMXDEM_CUDA_MIN_BLOCKS = b
   // asks the compiler for at least b resident blocks of 128 threads per SM (launch bounds),
   // i.e. at most 65536 / (128 b) registers per thread (b = 2: blocks of up to 256 threads,

@@ -155,18 +155,30 @@ TEST_CASE("the host SIMD contact and motion passes give the scalar loop's bits")
   // FEMXDEM_HOST_SIMD=0 selects the scalar loop. Each vector lane does the scalar
   // operations in the same order and the build turns FMA contraction off, so preparation
   // and deformation must agree to the bit (40 and 50 discs: vector tails and padded blocks).
+  // The SIMD pass takes its pairs from the compact pair arrays by default, from a walk
+  // over the discs' slots with FEMXDEM_HOST_COMPACT_PAIRS=0, and falls back to that walk
+  // for a REV that lists more pairs than the arrays hold (one pair per disc of capacity:
+  // every REV here lists more): the same pairs in the same order, so all four agree.
   const auto start = threeRevs();
   ::setenv("FEMXDEM_HOST_SIMD", "0", 1);
   const auto scalar = prepareAndDeform<Host>(start, {0, 1, 2});
   ::unsetenv("FEMXDEM_HOST_SIMD");
   const auto simd = prepareAndDeform<Host>(start, {0, 1, 2});
-  for (int k = 0; k < 3; ++k) {
-    checkIdentical(simd[k], scalar[k]);
-    REQUIRE(simd[k].ft.size() == scalar[k].ft.size());
-    for (std::size_t c = 0; c < simd[k].ft.size(); ++c)
-      CHECK(simd[k].ft[c] == scalar[k].ft[c]);
-    CHECK(simd[k].vx == scalar[k].vx);
-  }
+  ::setenv("FEMXDEM_HOST_COMPACT_PAIRS", "0", 1);
+  const auto walk = prepareAndDeform<Host>(start, {0, 1, 2});
+  ::unsetenv("FEMXDEM_HOST_COMPACT_PAIRS");
+  ::setenv("FEMXDEM_PAIRS_PER_DISC", "1", 1);
+  const auto fallback = prepareAndDeform<Host>(start, {0, 1, 2});
+  ::unsetenv("FEMXDEM_PAIRS_PER_DISC");
+  for (const auto* other : {&simd, &walk, &fallback})
+    for (int k = 0; k < 3; ++k) {
+      const auto& x = (*other)[k];
+      checkIdentical(x, scalar[k]);
+      REQUIRE(x.ft.size() == scalar[k].ft.size());
+      for (std::size_t c = 0; c < x.ft.size(); ++c)
+        CHECK(x.ft[c] == scalar[k].ft[c]);
+      CHECK(x.vx == scalar[k].vx);
+    }
 }
 
 TEST_CASE("restore goes back to the committed state exactly") {
