@@ -16,15 +16,38 @@ export OMP_PROC_BIND=false OMP_WAIT_POLICY=passive
 sheared=out/bench/sheared400.h5
 [ -f "$sheared" ] || "$exe" dem biaxial --rev "$rev" --strain 0.02 --inertial 1e-4 \
   --csv out/bench/sheared400.csv --out "$sheared" --threads 1 >/dev/null
-echo "backend,threads,batch,particles,steps,state,precision,path,particle_steps_per_s,machine" > "$csv"
-machine="$(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //; s/,/ /g')"
-for batch in ${BATCHES:-1 8 64}; do
-  steps=$(( batch >= 64 ? 1000 : 2000 ))
-  for cfg in "1 fp64 1 simd" "1 fp64 0 scalar" "2 fp64 1 simd" "1 fp32 1 scalar" "2 fp32 1 scalar"; do
-    set -- $cfg
-    rate=$(OMP_NUM_THREADS=$1 FEMXDEM_HOST_SIMD=$3 "$exe" bench rev --rev "$sheared" \
-             --batch "$batch" --steps "$steps" --repeats 3 --threads "$1" --precision "$2" |
-           sed -n 's/^particle_steps_per_s=//p')
-    echo "OpenMP,$1,$batch,400,$steps,sheared,$2,$4,$rate,$machine" | tee -a "$csv"
+# RUNS=k (default 1): the whole sweep k times, one configuration after another within each
+# pass, then each row's median over the passes with every pass's value in `runs` (this
+# machine is shared: its single-core speed moves between passes).
+machine="$(nproc) cores $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //; s/,/ /g')"
+raw=$(mktemp)
+for run in $(seq 1 "${RUNS:-1}"); do
+  for batch in ${BATCHES:-1 8 64}; do
+    steps=$(( batch >= 64 ? 1000 : 2000 ))
+    for cfg in "1 fp64 1 simd" "1 fp64 0 scalar" "2 fp64 1 simd" "1 fp32 1 scalar" "2 fp32 1 scalar"; do
+      set -- $cfg
+      rate=$(OMP_NUM_THREADS=$1 FEMXDEM_HOST_SIMD=$3 "$exe" bench rev --rev "$sheared" \
+               --batch "$batch" --steps "$steps" --repeats 3 --threads "$1" --precision "$2" |
+             sed -n 's/^particle_steps_per_s=//p')
+      echo "pass $run: threads $1, batch $batch, $2 $4: $rate"
+      echo "$1,$batch,$steps,$2,$4,$rate" >> "$raw"
+    done
   done
 done
+/usr/bin/python3 - "$raw" "$csv" "$machine" <<'PY'
+import statistics, sys
+raw, out, machine = sys.argv[1:]
+rows = {}
+for line in open(raw):
+    threads, batch, steps, precision, path, rate = line.strip().split(",")
+    rows.setdefault((threads, batch, steps, precision, path), []).append(rate)
+with open(out, "w") as f:
+    f.write("backend,threads,batch,particles,steps,state,precision,path,particle_steps_per_s,machine,runs\n")
+    for (threads, batch, steps, precision, path), rates in rows.items():
+        values = [float(r) for r in rates if r]
+        median = f"{statistics.median(values):.4e}" if values else ""
+        f.write(f"OpenMP,{threads},{batch},400,{steps},sheared,{precision},{path},{median},{machine},"
+                + ";".join(f"{float(r):.3e}" if r else "" for r in rates) + "\n")
+PY
+rm -f "$raw"
+cat "$csv"
