@@ -741,19 +741,27 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
           ftPairs[first + q] = b.ft[q];
           ijPairs[first + q] = (ijPairs[first + q] & 0x7FFFFFFFu) | (flag << 31);
         }
+      // The open disc's sums in locals through the block: the lambdas' captures by
+      // reference kept them in memory, a store and a reload per pair (perf annotate).
+      int own = owner;
+      Real sx = fxi, sy = fyi, st = tqi;
       for (int q = 0; q < count; ++q) {
         const int i = static_cast<int>(b.i[q]), j = static_cast<int>(b.j[q]);
-        if (i != owner) flush(), owner = i;
+        if (i != own) {
+          if (own >= 0) p.fx(own) += sx, p.fy(own) += sy, p.torque(own) += st;
+          sx = sy = st = 0, own = i;
+        }
         if (!ijPairs) {
           ftRow[sk[q]] = b.ft[q];
           flagRow[sk[q]] = b.cohesive[q] != Real(0) ? 1 : 0;
         }
         if (b.active[q] == Real(0)) continue;
         const Real fjx = b.fjx[q], fjy = b.fjy[q], ft = b.ft[q];
-        fxi -= fjx, fyi -= fjy, tqi += p.radius(i) * ft;
+        sx -= fjx, sy -= fjy, st += p.radius(i) * ft;
         p.fx(j) += fjx, p.fy(j) += fjy, p.torque(j) += p.radius(j) * ft;
         if (measure) addToSums({fjx, fjy, ft, b.fn[q], b.lx[q], b.ly[q]}, acc);
       }
+      owner = own, fxi = sx, fyi = sy, tqi = st;
     };
     if (ijPairs) {
       for (int first = 0; first < compactCount; first += Block::kSize) {
