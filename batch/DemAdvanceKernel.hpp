@@ -743,12 +743,16 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
         }
       // The open disc's sums in locals through the block: the lambdas' captures by
       // reference kept them in memory, a store and a reload per pair (perf annotate).
+      // So are the disc rows and the measure flag, which it reloaded after each force store.
       int own = owner;
       Real sx = fxi, sy = fyi, st = tqi;
+      Real *const fx = p.fxRow, *const fy = p.fyRow, *const tq = p.torqueRow;
+      const Real* const radius = p.radiusRow;
+      const bool sums = measure;
       for (int q = 0; q < count; ++q) {
         const int i = static_cast<int>(b.i[q]), j = static_cast<int>(b.j[q]);
         if (i != own) {
-          if (own >= 0) p.fx(own) += sx, p.fy(own) += sy, p.torque(own) += st;
+          if (own >= 0) fx[own] += sx, fy[own] += sy, tq[own] += st;
           sx = sy = st = 0, own = i;
         }
         if (!ijPairs) {
@@ -757,9 +761,9 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
         }
         if (b.active[q] == Real(0)) continue;
         const Real fjx = b.fjx[q], fjy = b.fjy[q], ft = b.ft[q];
-        sx -= fjx, sy -= fjy, st += p.radius(i) * ft;
-        p.fx(j) += fjx, p.fy(j) += fjy, p.torque(j) += p.radius(j) * ft;
-        if (measure) addToSums({fjx, fjy, ft, b.fn[q], b.lx[q], b.ly[q]}, acc);
+        sx -= fjx, sy -= fjy, st += radius[i] * ft;
+        fx[j] += fjx, fy[j] += fjy, tq[j] += radius[j] * ft;
+        if (sums) addToSums({fjx, fjy, ft, b.fn[q], b.lx[q], b.ly[q]}, acc);
       }
       owner = own, fxi = sx, fyi = sy, tqi = st;
     };
