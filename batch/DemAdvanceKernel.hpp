@@ -702,9 +702,9 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
   // the compact pair arrays when they hold the REV's (compactCount of them, listPairs'
   // order: disc i ascending, then i's slots, the disc loop's order), else from a walk over
   // the discs' slots (compactCount < 0). The compact arrays make the block's inputs one
-  // linear copy and its history one linear store: the walk over the slots and the stores
-  // back into them held 28 % of a host profile, the vector pass 35 % (perf record,
-  // docs/performance.md).
+  // linear copy and its history one linear store (perf record, docs/performance.md: the
+  // walk, the scatter and the history stores held 28.5 % of the step, the vector pass 35 %;
+  // with the compact arrays and the scatter's sums in locals, 19 % and 44 %).
   void hostForces(int rev, int n, int compactCount, const M2& H, const M2& Hdot, Real dt,
                   const Local& p, bool measure, StepSums<Real>& acc) const {
     using Block = kernels::PairBlock<Real, 64>;
@@ -719,12 +719,11 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
     std::uint8_t* flagRow = &v.nbFlag(rev, 0);
     std::uint32_t* ijPairs = compactCount >= 0 ? &v.pairIJ(rev, 0) : nullptr;
     Real* ftPairs = compactCount >= 0 ? &v.pairFt(rev, 0) : nullptr;
-    int owner = -1; // the disc whose own sums fxi, fyi, tqi are open
+    int owner = -1; // the disc whose own sums fxi, fyi, tqi are open, across blocks
     Real fxi = 0, fyi = 0, tqi = 0;
+    // The last open disc's sums, once every block has passed.
     const auto flush = [&]() {
-      if (owner < 0) return;
-      p.fx(owner) += fxi, p.fy(owner) += fyi, p.torque(owner) += tqi;
-      fxi = fyi = tqi = 0;
+      if (owner >= 0) p.fx(owner) += fxi, p.fy(owner) += fyi, p.torque(owner) += tqi;
     };
     // The block's pairs [0, count); from the compact arrays, starting at pair `first`.
     const auto scatter = [&](int count, int first) {

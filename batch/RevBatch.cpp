@@ -517,7 +517,7 @@ template <class ExecSpace> AdvanceReport RevBatch<ExecSpace>::advance(std::int64
     throw RevBatchError("advance: the pair loop's arrays would hold " +
                         std::to_string(config_.numRevs) + " x " + std::to_string(pairSlots) +
                         " pairs, over 2^32; split the batch or lower FEMXDEM_PAIRS_PER_DISC");
-  if ((k.pairLoop || k.hostCompactPairs) && impl_->cur.pairIJ.extent(1) != pairSlots) {
+  if (k.pairArrays() && impl_->cur.pairIJ.extent(1) != pairSlots) {
     auto& cur = impl_->cur;
     const auto alloc = [&](auto& view, const char* label) {
       view = std::decay_t<decltype(view)>(std::string("femxdem::RevBatch::") + label,

@@ -158,7 +158,8 @@ TEST_CASE("the host SIMD contact and motion passes give the scalar loop's bits")
   // The SIMD pass takes its pairs from the compact pair arrays by default, from a walk
   // over the discs' slots with FEMXDEM_HOST_COMPACT_PAIRS=0, and falls back to that walk
   // for a REV that lists more pairs than the arrays hold (one pair per disc of capacity:
-  // every REV here lists more): the same pairs in the same order, so all four agree.
+  // a packed REV's half lists hold about 2 to 3.5 per disc): the same pairs in the same
+  // order, so all four agree.
   const auto start = threeRevs();
   ::setenv("FEMXDEM_HOST_SIMD", "0", 1);
   const auto scalar = prepareAndDeform<Host>(start, {0, 1, 2});
