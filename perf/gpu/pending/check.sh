@@ -9,6 +9,7 @@
 #   3. the same pure-DEM biaxial run by each binary: the CSVs' md5 should all agree;
 #   4. fp32 contacts of the winner and main, the coupling tests, the fp64 sheared sweep.
 #   device tool, carry [".gpu"]: bash perf/gpu/pending/check.sh
+# QUICK=1 stops after step 3 (about 2 minutes instead of 4), for a session short of device time.
 set -u
 mkdir -p .carry && tar xJf .gpu/pack.tar.xz -C .carry
 export LD_LIBRARY_PATH=$PWD/.carry/lib
@@ -30,6 +31,7 @@ for x in femxdem femxdem_main femxdem_wrap femxdem_motion; do
   echo "$x rc=$?"
 done
 md5sum "$OUT"/*.csv
+[ "${QUICK:-0}" = 1 ] && exit 0
 . perf/gpu/bench_sheared.sh
 echo "$win fp32: $(bench_sheared $b/$win fp32)"
 echo "main fp32: $(bench_sheared $b/femxdem_main fp32)"
