@@ -12,14 +12,14 @@
 #      main's in sigma0 (touching_first changes the order of the stress sum, so its last bits);
 #   4. fp32 contacts of the winner and main, the coupling tests, the fp64 sheared sweep.
 #   device tool, carry [".gpu"]: bash perf/gpu/pending/check.sh
-# QUICK=1 stops after step 3, for a session short of device time.
+# QUICK=1 stops after step 3, for a session short of device time; ROUNDS=1 times once.
 set -u
 mkdir -p .carry && tar xJf .gpu/pack.tar.xz -C .carry
 [ -f .gpu/extra.tar.xz ] && tar xJf .gpu/extra.tar.xz -C .carry
 export LD_LIBRARY_PATH=$PWD/.carry/lib
 OUT=${OUT:-/tmp/out}
 b=.carry/bin
-CHECK=0 ROUNDS=2 PRECISIONS=fp64 SCAN_BLOCKS="" NCU=0 timeout 150 bash perf/gpu/kernel_profile.sh |
+CHECK=0 ROUNDS=${ROUNDS:-2} PRECISIONS=fp64 SCAN_BLOCKS="" NCU=0 timeout 150 bash perf/gpu/kernel_profile.sh |
   tee "$OUT/timing.txt"
 avg() { grep "round [0-9]* $1 fp64:" "$OUT/timing.txt" | sed 's/.*=//' | awk '{s+=$1;n++} END{if(n)print s/n; else print 0}'; }
 win="" tests="" best=0
