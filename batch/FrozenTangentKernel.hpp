@@ -53,26 +53,36 @@ template <class Exec> struct FrozenTangentKernel {
     }
   }
 
+  // Calls f(j, nx, ny, Lx, Ly) for every touching pair (i, j), i < j, of an active disc i
+  // with an active listed neighbour j: (nx, ny) the unit branch i -> j in the current
+  // cell H, (Lx, Ly) the branch in the reference cell H0.
+  template <class F>
+  KOKKOS_INLINE_FUNCTION void contactsOf(int rev, int slot, int i, const M2& H, const M2& H0,
+                                         const F& f) const {
+    const int count = v.nbCount(rev, i);
+    const Real si = v.sx(rev, i), ti = v.sy(rev, i), ri = v.radius(rev, i);
+    for (int k = 0; k < count; ++k) {
+      const int j = v.nbJ(rev, Views::slotIndex(i, k, maxParticles, maxNeighbours));
+      if (!active(slot, j)) continue;
+      const Real dsx = kernels::minimumImage(v.sx(rev, j) - si);
+      const Real dsy = kernels::minimumImage(v.sy(rev, j) - ti);
+      Real lx, ly, Lx, Ly;
+      H.apply(dsx, dsy, lx, ly);
+      const Real d = Kokkos::Experimental::sqrt(lx * lx + ly * ly);
+      if (d - ri - v.radius(rev, j) > Real(0)) continue; // open: not a contact
+      H0.apply(dsx, dsy, Lx, Ly);
+      f(j, lx / d, ly / d, Lx, Ly);
+    }
+  }
+
   // Calls f(i, j, nx, ny, Lx, Ly) for every touching pair i < j with both ends active.
   template <class F>
   KOKKOS_INLINE_FUNCTION void forEachContact(const Member& team, int rev, int slot, int n,
                                              const M2& H, const M2& H0, const F& f) const {
     Kokkos::parallel_for(Kokkos::TeamThreadRange(team, n), [&](int i) {
       if (!active(slot, i)) return;
-      const int count = v.nbCount(rev, i);
-      const Real si = v.sx(rev, i), ti = v.sy(rev, i), ri = v.radius(rev, i);
-      for (int k = 0; k < count; ++k) {
-        const int j = v.nbJ(rev, Views::slotIndex(i, k, maxParticles, maxNeighbours));
-        if (!active(slot, j)) continue;
-        const Real dsx = kernels::minimumImage(v.sx(rev, j) - si);
-        const Real dsy = kernels::minimumImage(v.sy(rev, j) - ti);
-        Real lx, ly, Lx, Ly;
-        H.apply(dsx, dsy, lx, ly);
-        const Real d = Kokkos::Experimental::sqrt(lx * lx + ly * ly);
-        if (d - ri - v.radius(rev, j) > Real(0)) continue; // open: not a contact
-        H0.apply(dsx, dsy, Lx, Ly);
-        f(i, j, lx / d, ly / d, Lx, Ly);
-      }
+      contactsOf(rev, slot, i, H, H0,
+                 [&](int j, Real nx, Real ny, Real Lx, Real Ly) { f(i, j, nx, ny, Lx, Ly); });
     });
     team.team_barrier();
   }
@@ -238,26 +248,17 @@ template <class Exec> struct FrozenTangentKernel {
           Kokkos::TeamThreadRange(team, n),
           [&](int i, StepSums<Real>& acc) {
             if (!active(slot, i)) return;
-            const int count = v.nbCount(rev, i);
-            const Real si = v.sx(rev, i), ti = v.sy(rev, i), ri = v.radius(rev, i);
-            for (int k = 0; k < count; ++k) {
-              const int j = v.nbJ(rev, Views::slotIndex(i, k, maxParticles, maxNeighbours));
-              if (!active(slot, j)) continue;
-              const Real dsx = kernels::minimumImage(v.sx(rev, j) - si);
-              const Real dsy = kernels::minimumImage(v.sy(rev, j) - ti);
-              Real lx, ly, Lx, Ly, ax, ay;
-              H.apply(dsx, dsy, lx, ly);
-              const Real d = Kokkos::Experimental::sqrt(lx * lx + ly * ly);
-              if (d - ri - v.radius(rev, j) > Real(0)) continue;
-              H0.apply(dsx, dsy, Lx, Ly);
+            const Real ri = v.radius(rev, i);
+            contactsOf(rev, slot, i, H, H0, [&](int j, Real nx, Real ny, Real Lx, Real Ly) {
+              Real ax, ay;
               dF.apply(Lx, Ly, ax, ay);
-              const auto f = springs(lx / d, ly / d, ri, v.radius(rev, j),
-                                     ax + x(slot, 3 * j) - x(slot, 3 * i),
-                                     ay + x(slot, 3 * j + 1) - x(slot, 3 * i + 1),
-                                     x(slot, 3 * i + 2), x(slot, 3 * j + 2));
+              const auto f =
+                  springs(nx, ny, ri, v.radius(rev, j), ax + x(slot, 3 * j) - x(slot, 3 * i),
+                          ay + x(slot, 3 * j + 1) - x(slot, 3 * i + 1), x(slot, 3 * i + 2),
+                          x(slot, 3 * j + 2));
               acc.s[0] += f.fjx * Lx, acc.s[1] += f.fjx * Ly;
               acc.s[2] += f.fjy * Lx, acc.s[3] += f.fjy * Ly;
-            }
+            });
           },
           Kokkos::Sum<StepSums<Real>>(sums));
       Kokkos::single(Kokkos::PerTeam(team), [&]() {
