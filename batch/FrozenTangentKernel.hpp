@@ -53,9 +53,9 @@ template <class Exec> struct FrozenTangentKernel {
     }
   }
 
-  // Calls f(j, nx, ny, Lx, Ly) for every touching pair (i, j), i < j, of an active disc i
-  // with an active listed neighbour j: (nx, ny) the unit branch i -> j in the current
-  // cell H, (Lx, Ly) the branch in the reference cell H0.
+  // Calls f(j, nx, ny, Lx, Ly) for every touching pair (i, j), i < j, of disc i with an
+  // active listed neighbour j (the caller checks that i is active): (nx, ny) the unit
+  // branch i -> j in the current cell H, (Lx, Ly) the branch in the reference cell H0.
   template <class F>
   KOKKOS_INLINE_FUNCTION void contactsOf(int rev, int slot, int i, const M2& H, const M2& H0,
                                          const F& f) const {
