@@ -16,6 +16,7 @@
 set -u
 mkdir -p .carry && tar xJf .gpu/pack.tar.xz -C .carry
 [ -f .gpu/extra.tar.xz ] && tar xJf .gpu/extra.tar.xz -C .carry
+[ -f .gpu/head.tar.xz ] && tar xJf .gpu/head.tar.xz -C .carry
 export LD_LIBRARY_PATH=$PWD/.carry/lib
 OUT=${OUT:-/tmp/out}
 b=.carry/bin
@@ -41,6 +42,13 @@ for x in femxdem_main femxdem femxdem_wrap femxdem_motion femxdem_part femxdem_a
     awk -F, 'NR > 1 {for (c = 7; c <= 9; ++c) {d = $c - $(c + 15); if (d < 0) d = -d; if (d > m) m = d}} END {print m + 0}')"
 done
 md5sum "$OUT"/*.csv
+# main's own Cuda test programs (.gpu/head.tar.xz, built at d81c116 + comments): the tangent
+# cases, whose frozen-tangent kernel changed there after the packs above were built.
+for t in dem coupling; do
+  [ -x .carry/tests/head_${t}_tests ] || continue
+  timeout 60 .carry/tests/head_${t}_tests -tc="*tangent*" > "$OUT/head_$t.log" 2>&1
+  echo "main's $t tangent tests rc=$? $(grep -E 'test cases' "$OUT/head_$t.log")"
+done
 [ "${QUICK:-0}" = 1 ] && exit 0
 . perf/gpu/bench_sheared.sh
 echo "$win fp32: $(bench_sheared $b/$win fp32)"
