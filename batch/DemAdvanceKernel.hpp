@@ -708,8 +708,12 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
   void hostForces(int rev, int n, int compactCount, const M2& H, const M2& Hdot, Real dt,
                   const Local& p, bool measure, StepSums<Real>& acc) const {
     using Block = kernels::PairBlock<Real, 64>;
-    constexpr int W = static_cast<int>(xsimd::batch<Real>::size);
+    constexpr int W = kernels::pairBlockLanes<Real, PairReal>();
     Block b;
+    // fp32 contacts: the float copies of the pass's stages (kernels/PairForcesSimd.hpp).
+    using Scratch = std::conditional_t<std::is_same<PairReal, Real>::value, char,
+                                       kernels::PairScratchFloat<Block::kSize>>;
+    Scratch floats;
     int sk[Block::kSize];
     const kernels::DiscArrays<Real> discs{p.sxRow, p.syRow,    p.vxRow,
                                           p.vyRow, p.omegaRow, p.radiusRow};
@@ -731,7 +735,10 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
       for (int q = count; q < padded; ++q) // a repeated real pair, its result unused
         b.i[q] = b.i[count - 1], b.j[q] = b.j[count - 1], b.ftPrev[q] = b.ftPrev[count - 1],
         b.cohesivePrev[q] = b.cohesivePrev[count - 1];
-      kernels::pairForcesSimd(b, padded, discs, H, Hdot, dt, law);
+      if constexpr (std::is_same<PairReal, Real>::value)
+        kernels::pairForcesSimd(b, padded, discs, H, Hdot, dt, law);
+      else
+        kernels::pairForcesSimd(b, floats, padded, discs, H, Hdot, dt, law);
       // The history of every listed pair (an open pair's is reset to zero): in the compact
       // arrays by one linear loop, in the slots as the scatter passes them.
       if (ijPairs)
@@ -1089,7 +1096,8 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
       };
       bool forcesDone = false; // by the host SIMD pass
 #if FEMXDEM_HOST_SIMD && !defined(__CUDA_ARCH__)
-      if constexpr (kSerialTeam && std::is_same<PairReal, Real>::value) {
+      if constexpr (kSerialTeam &&
+                    (std::is_same<PairReal, Real>::value || std::is_same<Real, double>::value)) {
         if (hostSimd && !pairLoop) {
           const int compact = hostCompactPairs && flags[kFlagPairs] <= pairCapacity
                                   ? flags[kFlagPairs]

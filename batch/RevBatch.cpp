@@ -492,13 +492,12 @@ template <class ExecSpace> AdvanceReport RevBatch<ExecSpace>::advance(std::int64
   // Host: FEMXDEM_HOST_SIMD=0 runs the scalar contact loop instead of the SIMD pass (same
   // bits; for benchmarks and the test that compares them).
   if (const char* t = std::getenv("FEMXDEM_HOST_SIMD")) k.hostSimd = std::atoi(t) != 0;
-  // Host, fp64 contacts: the SIMD pass takes the listed pairs from the compact pair arrays
-  // (the pair loop's, listed at each rebuild) instead of walking the discs' slots each step
-  // (docs/performance.md); FEMXDEM_HOST_COMPACT_PAIRS=0 walks the slots (same bits; for
+  // Host: the SIMD pass (fp64 or fp32 contacts) takes the listed pairs from the compact pair
+  // arrays (the pair loop's, listed at each rebuild) instead of walking the discs' slots each
+  // step (docs/performance.md); FEMXDEM_HOST_COMPACT_PAIRS=0 walks the slots (same bits; for
   // benchmarks and the test that compares them).
-  k.hostCompactPairs = Kernel::kSerialTeam && k.hostSimd && !k.pairLoop &&
-                       c.contactPrecision == ContactPrecision::fp64 &&
-                       config_.maxParticles <= kPairWordDiscs;
+  k.hostCompactPairs =
+      Kernel::kSerialTeam && k.hostSimd && !k.pairLoop && config_.maxParticles <= kPairWordDiscs;
   if (const char* t = std::getenv("FEMXDEM_HOST_COMPACT_PAIRS"))
     k.hostCompactPairs = k.hostCompactPairs && std::atoi(t) != 0;
   // The compact pair arrays hold pairsPerDisc pairs per disc of the REV: half lists of a

@@ -55,6 +55,32 @@ inline V gatherLanes(const typename V::value_type* base, const std::int64_t* ind
   return V::load_aligned(lanes);
 }
 
+// CohesiveContactLaw, lane by lane, in the scalar law's operations and order: the
+// tangential force ft and the normal force fn (zero where the pair does not touch, delta >
+// 0) and the new cohesion flag, from the overlap delta, the tangential velocity vt and the
+// pair's history (ftPrev, cohesivePrev 0 or 1).
+template <class V> struct LawLanes {
+  V ft, fn;
+  xsimd::batch_bool<typename V::value_type> cohesive;
+};
+template <class V>
+inline LawLanes<V> contactLawLanes(const V& delta, const V& vt, const V& ftPrev,
+                                   const V& cohesivePrev, typename V::value_type dt,
+                                   const CohesiveContactLaw<typename V::value_type>& law) {
+  using Real = typename V::value_type;
+  const V zero(Real(0));
+  const auto touching = !(delta > zero);
+  const auto cohesive =
+      touching & ((cohesivePrev != zero) | xsimd::batch_bool<Real>(law.cohesionOnNewContacts));
+  const V fel = V(-law.kn) * delta;
+  const V ftTrial = ftPrev + V(law.kt) * (vt * V(dt));
+  const V cap = V(law.mu) * fel;
+  const V ft =
+      xsimd::select(xsimd::abs(ftTrial) > cap, xsimd::select(ftTrial > zero, cap, -cap), ftTrial);
+  return {xsimd::select(touching, ft, zero),
+          xsimd::select(touching, fel + xsimd::select(cohesive, V(law.fc), zero), zero), cohesive};
+}
+
 // Evaluates pairs [0, count) of the block, count rounded up to whole vectors (the caller
 // has padded it).
 template <class Real, int B>
@@ -87,17 +113,8 @@ inline void pairForcesSimd(PairBlock<Real, B>& b, int count, const DiscArrays<Re
     const V rvx = gather(p.vx, jj) - gather(p.vx, ii) + ax;
     const V rvy = gather(p.vy, jj) - gather(p.vy, ii) + ay;
     const V vt = rvx * tx + rvy * ty - gather(p.omega, ii) * ri - gather(p.omega, jj) * rj;
-    // CohesiveContactLaw, lane by lane.
-    const auto touching = !(delta > zero);
-    const auto cohesive = touching & ((V::load_aligned(b.cohesivePrev + q) != zero) |
-                                      xsimd::batch_bool<Real>(law.cohesionOnNewContacts));
-    const V fel = V(-law.kn) * delta;
-    const V ftTrial = V::load_aligned(b.ftPrev + q) + V(law.kt) * (vt * V(dt));
-    const V cap = V(law.mu) * fel;
-    V ft =
-        xsimd::select(xsimd::abs(ftTrial) > cap, xsimd::select(ftTrial > zero, cap, -cap), ftTrial);
-    ft = xsimd::select(touching, ft, zero);
-    const V fn = xsimd::select(touching, fel + xsimd::select(cohesive, V(law.fc), zero), zero);
+    const auto [ft, fn, cohesive] = contactLawLanes(delta, vt, V::load_aligned(b.ftPrev + q),
+                                                    V::load_aligned(b.cohesivePrev + q), dt, law);
     const V fjx = fn * nx - ft * tx, fjy = fn * ny - ft * ty;
     xsimd::select(active, one, zero).store_aligned(b.active + q);
     xsimd::select(active, ft, zero).store_aligned(b.ft + q);
@@ -105,6 +122,111 @@ inline void pairForcesSimd(PairBlock<Real, B>& b, int count, const DiscArrays<Re
     fjx.store_aligned(b.fjx + q), fjy.store_aligned(b.fjy + q), fn.store_aligned(b.fn + q);
     lx.store_aligned(b.lx + q), ly.store_aligned(b.ly + q);
   }
+}
+
+// Lanes a block's pair count is padded to: whole vectors of the state (Real) and of the
+// contact (PairReal) precision.
+template <class Real, class PairReal> constexpr int pairBlockLanes() {
+  constexpr int w = static_cast<int>(xsimd::batch<Real>::size);
+  constexpr int wp = static_cast<int>(xsimd::batch<PairReal>::size);
+  return w > wp ? w : wp;
+}
+
+// fp32 contacts with a double state (DemAdvanceKernel<Exec, double, float>::pairForce):
+// the same pairs, the float operations in float lanes (twice the double lanes), the double
+// ones (the position and velocity differences, the contact law with its f_t history) in
+// double lanes, in stages over the block through float copies; each value is rounded to
+// float where the scalar code converts it, so a lane gives the scalar loop's bits.
+template <int B> struct PairScratchFloat {
+  alignas(64) double dsx[B], dsy[B], dvx[B], dvy[B], wi[B], wj[B], ri[B], rj[B];
+  alignas(64) float dsxF[B], dsyF[B], dvxF[B], dvyF[B], wiF[B], wjF[B], riF[B], rjF[B];
+  alignas(64) float deltaF[B], vtF[B], nx[B], ny[B], lxF[B], lyF[B], activeF[B], fnF[B], ftF[B];
+  alignas(64) float fjxF[B], fjyF[B];
+  alignas(64) double delta[B], vt[B], fn[B], ft[B];
+};
+
+template <int B>
+inline void pairForcesSimd(PairBlock<double, B>& b, PairScratchFloat<B>& s, int count,
+                           const DiscArrays<double>& p, const Mat2<double>& H,
+                           const Mat2<double>& Hdot, double dt,
+                           const CohesiveContactLaw<double>& law) {
+  using V = xsimd::batch<double>;
+  using F = xsimd::batch<float>;
+  constexpr int W = static_cast<int>(V::size), WF = static_cast<int>(F::size);
+  static_assert(B % W == 0 && B % WF == 0, "block size must be a multiple of the vector widths");
+  const auto toFloat = [count](const double* in, float* out) {
+    for (int q = 0; q < count; ++q)
+      out[q] = static_cast<float>(in[q]);
+  };
+  const auto toDouble = [count](const float* in, double* out) {
+    for (int q = 0; q < count; ++q)
+      out[q] = static_cast<double>(in[q]);
+  };
+  // 1. double lanes: the minimum-image differences of the reduced positions, the velocity
+  // differences, the spins and radii of both discs.
+  {
+    const V one(1.0), half3(1.5);
+    const auto minimumImage = [&](const V& d) { return d - (xsimd::trunc(d + half3) - one); };
+    for (int q = 0; q < count; q += W) {
+      const std::int64_t *ii = b.i + q, *jj = b.j + q;
+      const auto gather = [](const double* base, const std::int64_t* index) {
+        return gatherLanes<V>(base, index);
+      };
+      minimumImage(gather(p.sx, jj) - gather(p.sx, ii)).store_aligned(s.dsx + q);
+      minimumImage(gather(p.sy, jj) - gather(p.sy, ii)).store_aligned(s.dsy + q);
+      (gather(p.vx, jj) - gather(p.vx, ii)).store_aligned(s.dvx + q);
+      (gather(p.vy, jj) - gather(p.vy, ii)).store_aligned(s.dvy + q);
+      gather(p.omega, ii).store_aligned(s.wi + q), gather(p.omega, jj).store_aligned(s.wj + q);
+      gather(p.radius, ii).store_aligned(s.ri + q), gather(p.radius, jj).store_aligned(s.rj + q);
+    }
+  }
+  toFloat(s.dsx, s.dsxF), toFloat(s.dsy, s.dsyF), toFloat(s.dvx, s.dvxF), toFloat(s.dvy, s.dvyF);
+  toFloat(s.wi, s.wiF), toFloat(s.wj, s.wjF), toFloat(s.ri, s.riF), toFloat(s.rj, s.rjF);
+  // 2. float lanes: branch, distance test, normal, overlap, tangential relative velocity.
+  const F hxx(static_cast<float>(H.xx)), hxy(static_cast<float>(H.xy));
+  const F hyx(static_cast<float>(H.yx)), hyy(static_cast<float>(H.yy));
+  const F gxx(static_cast<float>(Hdot.xx)), gxy(static_cast<float>(Hdot.xy));
+  const F gyx(static_cast<float>(Hdot.yx)), gyy(static_cast<float>(Hdot.yy));
+  for (int q = 0; q < count; q += WF) {
+    const F dsx = F::load_aligned(s.dsxF + q), dsy = F::load_aligned(s.dsyF + q);
+    const F lx = hxx * dsx + hxy * dsy, ly = hyx * dsx + hyy * dsy;
+    const F ri = F::load_aligned(s.riF + q), rj = F::load_aligned(s.rjF + q);
+    const F d2 = lx * lx + ly * ly, reach = ri + rj;
+    const auto active = !(d2 > reach * reach);
+    const F d = xsimd::sqrt(d2);
+    const F nx = lx / d, ny = ly / d, tx = -ny, ty = nx;
+    const F ax = gxx * dsx + gxy * dsy, ay = gyx * dsx + gyy * dsy;
+    const F rvx = F::load_aligned(s.dvxF + q) + ax, rvy = F::load_aligned(s.dvyF + q) + ay;
+    const F vt =
+        rvx * tx + rvy * ty - F::load_aligned(s.wiF + q) * ri - F::load_aligned(s.wjF + q) * rj;
+    (d - reach).store_aligned(s.deltaF + q), vt.store_aligned(s.vtF + q);
+    nx.store_aligned(s.nx + q), ny.store_aligned(s.ny + q);
+    lx.store_aligned(s.lxF + q), ly.store_aligned(s.lyF + q);
+    xsimd::select(active, F(1.0f), F(0.0f)).store_aligned(s.activeF + q);
+  }
+  toDouble(s.deltaF, s.delta), toDouble(s.vtF, s.vt);
+  toDouble(s.lxF, b.lx), toDouble(s.lyF, b.ly), toDouble(s.activeF, b.active);
+  // 3. double lanes: CohesiveContactLaw with the f_t history, as in the fp64 pass.
+  {
+    const V zero(0.0), one(1.0);
+    for (int q = 0; q < count; q += W) {
+      const V delta = V::load_aligned(s.delta + q), vt = V::load_aligned(s.vt + q);
+      const auto active = V::load_aligned(b.active + q) != zero;
+      const auto [ft, fn, cohesive] = contactLawLanes(delta, vt, V::load_aligned(b.ftPrev + q),
+                                                      V::load_aligned(b.cohesivePrev + q), dt, law);
+      ft.store_aligned(s.ft + q), fn.store_aligned(s.fn + q), fn.store_aligned(b.fn + q);
+      xsimd::select(active, ft, zero).store_aligned(b.ft + q);
+      xsimd::select(active & cohesive, one, zero).store_aligned(b.cohesive + q);
+    }
+  }
+  toFloat(s.fn, s.fnF), toFloat(s.ft, s.ftF);
+  // 4. float lanes: the force on j, +fn n - ft t.
+  for (int q = 0; q < count; q += WF) {
+    const F nx = F::load_aligned(s.nx + q), ny = F::load_aligned(s.ny + q), tx = -ny, ty = nx;
+    const F fn = F::load_aligned(s.fnF + q), ft = F::load_aligned(s.ftF + q);
+    (fn * nx - ft * tx).store_aligned(s.fjxF + q), (fn * ny - ft * ty).store_aligned(s.fjyF + q);
+  }
+  toDouble(s.fjxF, b.fjx), toDouble(s.fjyF, b.fjy);
 }
 
 } // namespace femxdem::kernels

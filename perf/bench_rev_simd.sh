@@ -1,9 +1,11 @@
 #!/usr/bin/env bash
 # perf/ benchmark 1 on the CPU, sheared state (issue 7): particle-steps per second of
 # batches of the 400-disc REV after a biaxial compression to 2 % (bench rev --state
-# sheared), for the scalar loop (FEMXDEM_HOST_SIMD=0), the SIMD host pass (fp64) on 1 and
-# 2 threads, and fp32 contacts (scalar host loop). Each row is the median of 3 timed runs
-# after a warm-up; the configurations alternate within a batch size.
+# sheared), for the scalar loop (FEMXDEM_HOST_SIMD=0) and the SIMD host pass on 1 and 2
+# threads, fp64 and fp32 contacts (whose SIMD pass came on 2026-12-18; before, their rows
+# "scalar" ran with FEMXDEM_HOST_SIMD=1, the scalar contact loop and the SIMD motion pass).
+# Each row is the median of 3 timed runs after a warm-up; the configurations alternate
+# within a batch size.
 #   perf/bench_rev_simd.sh [femxdem] [out.csv]
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
@@ -24,7 +26,8 @@ raw=$(mktemp)
 for run in $(seq 1 "${RUNS:-1}"); do
   for batch in ${BATCHES:-1 8 64}; do
     steps=$(( batch >= 64 ? 1000 : 2000 ))
-    for cfg in "1 fp64 1 simd" "1 fp64 0 scalar" "2 fp64 1 simd" "1 fp32 1 scalar" "2 fp32 1 scalar"; do
+    for cfg in "1 fp64 1 simd" "1 fp64 0 scalar" "2 fp64 1 simd" "1 fp32 1 simd" "1 fp32 0 scalar" \
+      "2 fp32 1 simd"; do
       set -- $cfg
       rate=$(OMP_NUM_THREADS=$1 FEMXDEM_HOST_SIMD=$3 "$exe" bench rev --rev "$sheared" \
                --batch "$batch" --steps "$steps" --repeats 3 --threads "$1" --precision "$2" |

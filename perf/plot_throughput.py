@@ -28,8 +28,8 @@ sheared = os.path.join(here, "data", "bench_rev_cpu_sheared.csv")  # perf/bench_
 if os.path.exists(sheared):
     rows = list(csv.DictReader(open(sheared)))
     for threads, precision, path, marker in (("1", "fp64", "scalar", "x-"), ("1", "fp64", "simd", "D-"),
-                                             ("2", "fp64", "simd", "D-"), ("1", "fp32", "scalar", "v-"),
-                                             ("2", "fp32", "scalar", "v-")):
+                                             ("2", "fp64", "simd", "D-"), ("1", "fp32", "scalar", "v:"),
+                                             ("1", "fp32", "simd", "v-"), ("2", "fp32", "simd", "v-")):
         pts = sorted((int(r["batch"]), float(r["particle_steps_per_s"])) for r in rows
                      if r["threads"] == threads and r["precision"] == precision and r["path"] == path
                      and r["particle_steps_per_s"])

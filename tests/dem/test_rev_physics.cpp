@@ -64,12 +64,12 @@ const std::vector<std::array<double, 4>> kIncrements = {
 
 template <class Exec>
 std::vector<batch::RevState> prepareAndDeform(const std::vector<batch::RevState>& start,
-                                              const std::vector<int>& which) {
+                                              const std::vector<int>& which,
+                                              const batch::DemControls& controls = {}) {
   int cap = 0;
   for (int k : which)
     cap = std::max(cap, start[k].numParticles());
-  auto b = test::makeBatch<Exec>(static_cast<int>(which.size()), cap, test::tableOne(),
-                                 batch::DemControls{});
+  auto b = test::makeBatch<Exec>(static_cast<int>(which.size()), cap, test::tableOne(), controls);
   for (std::size_t r = 0; r < which.size(); ++r)
     b.load(static_cast<int>(r), start[which[r]]);
   batch::prepareIsotropic(b, 2000000);
@@ -159,27 +159,33 @@ TEST_CASE("the host SIMD contact and motion passes give the scalar loop's bits")
   // over the discs' slots with FEMXDEM_HOST_COMPACT_PAIRS=0, and falls back to that walk
   // for a REV that lists more pairs than the arrays hold (one pair per disc of capacity:
   // a packed REV's half lists hold about 2 to 3.5 per disc): the same pairs in the same
-  // order, so all four agree.
+  // order, so all four agree. fp32 contacts too: their pass takes the float operations in
+  // float lanes and rounds to float where the scalar code converts.
   const auto start = threeRevs();
-  ::setenv("FEMXDEM_HOST_SIMD", "0", 1);
-  const auto scalar = prepareAndDeform<Host>(start, {0, 1, 2});
-  ::unsetenv("FEMXDEM_HOST_SIMD");
-  const auto simd = prepareAndDeform<Host>(start, {0, 1, 2});
-  ::setenv("FEMXDEM_HOST_COMPACT_PAIRS", "0", 1);
-  const auto walk = prepareAndDeform<Host>(start, {0, 1, 2});
-  ::unsetenv("FEMXDEM_HOST_COMPACT_PAIRS");
-  ::setenv("FEMXDEM_PAIRS_PER_DISC", "1", 1);
-  const auto fallback = prepareAndDeform<Host>(start, {0, 1, 2});
-  ::unsetenv("FEMXDEM_PAIRS_PER_DISC");
-  for (const auto* other : {&simd, &walk, &fallback})
-    for (int k = 0; k < 3; ++k) {
-      const auto& x = (*other)[k];
-      checkIdentical(x, scalar[k]);
-      REQUIRE(x.ft.size() == scalar[k].ft.size());
-      for (std::size_t c = 0; c < x.ft.size(); ++c)
-        CHECK(x.ft[c] == scalar[k].ft[c]);
-      CHECK(x.vx == scalar[k].vx);
-    }
+  for (auto precision : {batch::ContactPrecision::fp64, batch::ContactPrecision::fp32}) {
+    CAPTURE(static_cast<int>(precision));
+    batch::DemControls c;
+    c.contactPrecision = precision;
+    ::setenv("FEMXDEM_HOST_SIMD", "0", 1);
+    const auto scalar = prepareAndDeform<Host>(start, {0, 1, 2}, c);
+    ::unsetenv("FEMXDEM_HOST_SIMD");
+    const auto simd = prepareAndDeform<Host>(start, {0, 1, 2}, c);
+    ::setenv("FEMXDEM_HOST_COMPACT_PAIRS", "0", 1);
+    const auto walk = prepareAndDeform<Host>(start, {0, 1, 2}, c);
+    ::unsetenv("FEMXDEM_HOST_COMPACT_PAIRS");
+    ::setenv("FEMXDEM_PAIRS_PER_DISC", "1", 1);
+    const auto fallback = prepareAndDeform<Host>(start, {0, 1, 2}, c);
+    ::unsetenv("FEMXDEM_PAIRS_PER_DISC");
+    for (const auto* other : {&simd, &walk, &fallback})
+      for (int k = 0; k < 3; ++k) {
+        const auto& x = (*other)[k];
+        checkIdentical(x, scalar[k]);
+        REQUIRE(x.ft.size() == scalar[k].ft.size());
+        for (std::size_t q = 0; q < x.ft.size(); ++q)
+          CHECK(x.ft[q] == scalar[k].ft[q]);
+        CHECK(x.vx == scalar[k].vx);
+      }
+  }
 }
 
 TEST_CASE("restore goes back to the committed state exactly") {
