@@ -50,7 +50,7 @@ for d, c in colours.items():
 axes[1].plot([], [], "o", color="k", label="I < 1e-4 (paper's quasi-static criterion)")
 axes[1].plot([], [], "o", color="k", mfc="none", label="I ≥ 1e-4")
 axes[1].plot([], [], "x", color="k", label="test stopped (σ_xx not held)")
-axes[1].plot([], [], "^", color="k", label="fp32 contacts (scalar host loop)")
+axes[1].plot([], [], "^", color="k", label="fp32 contacts (host SIMD pass)")
 axes[1].legend(fontsize=7, loc="lower left")
 fig.suptitle(f"400-disc REV (seed 1), biaxial compression to 3 %: reference peak "
              f"{refPeak:.3f}, q(3 %) {refQ3:.3f}", fontsize=9)
