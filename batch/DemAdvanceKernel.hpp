@@ -94,9 +94,9 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
   bool warpSumsEarlyStop = false; // ... in as many shuffle rounds as the longest run needs
   int pairCapacity = 0;           // pair loop: the compact pair arrays' length per REV (pairIJ's)
   bool hostSimd = true;           // host: pair forces in vector lanes (false: the scalar disc loop)
-  // Host, fp64 contacts: the SIMD pass reads the listed pairs from the compact pair arrays of
-  // the pair loop (listPairs, storePairs) instead of walking the discs' slots each step; set
-  // by RevBatch::advance only where that pass runs.
+  // Host (fp64 or fp32 contacts): the SIMD pass reads the listed pairs from the compact pair arrays
+  // of the pair loop (listPairs, storePairs) instead of walking the discs' slots each step; set by
+  // RevBatch::advance only where that pass runs.
   bool hostCompactPairs = false;
   // Cuda: the discs' force and torque sums are fixed-point integers (addFixed), so that the
   // contact loop's atomics are native 32-bit integer adds instead of fp64 compare-and-swap
