@@ -1097,7 +1097,8 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
       bool forcesDone = false; // by the host SIMD pass
 #if FEMXDEM_HOST_SIMD && !defined(__CUDA_ARCH__)
       if constexpr (kSerialTeam &&
-                    (std::is_same<PairReal, Real>::value || std::is_same<Real, double>::value)) {
+                    (std::is_same<PairReal, Real>::value ||
+                     (std::is_same<Real, double>::value && std::is_same<PairReal, float>::value))) {
         if (hostSimd && !pairLoop) {
           const int compact = hostCompactPairs && flags[kFlagPairs] <= pairCapacity
                                   ? flags[kFlagPairs]

@@ -3,6 +3,7 @@
 // DESIGN §2), over discs [begin, end) in vector lanes, the operations of the scalar update
 // of batch/DemAdvanceKernel.hpp in the same order (same bits with contraction off).
 #include "kernels/Mat2.hpp"
+#include "kernels/PeriodicCellSimd.hpp"
 
 #include <xsimd/xsimd.hpp>
 
@@ -26,7 +27,7 @@ inline void integrateSimd(const DiscMotion<Real>& p, int begin, int end, Real da
                           Real* netForce, MotionFlags<Real>& flags) {
   using V = xsimd::batch<Real>;
   constexpr int W = static_cast<int>(V::size);
-  const V zero(Real(0)), one(Real(1)), vdt(dt), vdamp(damping), half3(Real(1.5));
+  const V zero(Real(0)), one(Real(1)), vdt(dt), vdamp(damping);
   const auto sign = [&](const V& x) {
     return xsimd::select(x > zero, one, xsimd::select(x < zero, -one, zero));
   };
@@ -34,7 +35,6 @@ inline void integrateSimd(const DiscMotion<Real>& p, int begin, int end, Real da
     const V w = s - xsimd::select(s >= one, one, zero) + xsimd::select(s < zero, one, zero);
     return xsimd::select(w >= one, zero, w);
   };
-  const auto minimumImage = [&](const V& d) { return d - (xsimd::trunc(d + half3) - one); };
   for (int i = begin; i < end; i += W) {
     V Fx = V::load_unaligned(p.fx + i), Fy = V::load_unaligned(p.fy + i);
     V T = V::load_unaligned(p.torque + i);
@@ -66,8 +66,8 @@ inline void integrateSimd(const DiscMotion<Real>& p, int begin, int end, Real da
     const V sx = xsimd::select(calm, wrapUnit(sx0 + dsx), sx0);
     const V sy = xsimd::select(calm, wrapUnit(sy0 + dsy), sy0);
     sx.store_unaligned(p.sx + i), sy.store_unaligned(p.sy + i);
-    const V bx = minimumImage(sx - V::load_unaligned(p.sxBuild + i));
-    const V by = minimumImage(sy - V::load_unaligned(p.syBuild + i));
+    const V bx = minimumImageLanes(sx - V::load_unaligned(p.sxBuild + i));
+    const V by = minimumImageLanes(sy - V::load_unaligned(p.syBuild + i));
     const V mx = V(H.xx) * bx + V(H.xy) * by, my = V(H.yx) * bx + V(H.yy) * by;
     if (xsimd::any(calm & (mx * mx + my * my > V(dispLimit2)))) flags.rebuild = true;
   }

@@ -8,6 +8,7 @@
 // tests compare the two.
 #include "kernels/CohesiveContactLaw.hpp"
 #include "kernels/Mat2.hpp"
+#include "kernels/PeriodicCellSimd.hpp"
 
 #include <xsimd/xsimd.hpp>
 
@@ -90,8 +91,7 @@ inline void pairForcesSimd(PairBlock<Real, B>& b, int count, const DiscArrays<Re
   using V = xsimd::batch<Real>;
   constexpr int W = static_cast<int>(V::size);
   static_assert(B % W == 0, "block size must be a multiple of the vector width");
-  const V zero(Real(0)), one(Real(1)), half3(Real(1.5));
-  const auto minimumImage = [&](const V& d) { return d - (xsimd::trunc(d + half3) - one); };
+  const V zero(Real(0)), one(Real(1));
   for (int q = 0; q < count; q += W) {
     const std::int64_t *ii = b.i + q, *jj = b.j + q;
     const auto gather = [](const Real* base, const std::int64_t* index) {
@@ -99,7 +99,7 @@ inline void pairForcesSimd(PairBlock<Real, B>& b, int count, const DiscArrays<Re
     };
     const V sxi = gather(p.sx, ii), syi = gather(p.sy, ii);
     const V sxj = gather(p.sx, jj), syj = gather(p.sy, jj);
-    const V dsx = minimumImage(sxj - sxi), dsy = minimumImage(syj - syi);
+    const V dsx = minimumImageLanes(sxj - sxi), dsy = minimumImageLanes(syj - syi);
     const V lx = V(H.xx) * dsx + V(H.xy) * dsy;
     const V ly = V(H.yx) * dsx + V(H.yy) * dsy;
     const V ri = gather(p.radius, ii), rj = gather(p.radius, jj);
@@ -142,7 +142,7 @@ template <int B> struct PairScratchFloat {
   alignas(64) float dsxF[B], dsyF[B], dvxF[B], dvyF[B], wiF[B], wjF[B], riF[B], rjF[B];
   alignas(64) float deltaF[B], vtF[B], nx[B], ny[B], lxF[B], lyF[B], activeF[B], fnF[B], ftF[B];
   alignas(64) float fjxF[B], fjyF[B];
-  alignas(64) double delta[B], vt[B], fn[B], ft[B];
+  alignas(64) double delta[B], vt[B];
 };
 
 template <int B>
@@ -164,21 +164,17 @@ inline void pairForcesSimd(PairBlock<double, B>& b, PairScratchFloat<B>& s, int 
   };
   // 1. double lanes: the minimum-image differences of the reduced positions, the velocity
   // differences, the spins and radii of both discs.
-  {
-    const V one(1.0), half3(1.5);
-    const auto minimumImage = [&](const V& d) { return d - (xsimd::trunc(d + half3) - one); };
-    for (int q = 0; q < count; q += W) {
-      const std::int64_t *ii = b.i + q, *jj = b.j + q;
-      const auto gather = [](const double* base, const std::int64_t* index) {
-        return gatherLanes<V>(base, index);
-      };
-      minimumImage(gather(p.sx, jj) - gather(p.sx, ii)).store_aligned(s.dsx + q);
-      minimumImage(gather(p.sy, jj) - gather(p.sy, ii)).store_aligned(s.dsy + q);
-      (gather(p.vx, jj) - gather(p.vx, ii)).store_aligned(s.dvx + q);
-      (gather(p.vy, jj) - gather(p.vy, ii)).store_aligned(s.dvy + q);
-      gather(p.omega, ii).store_aligned(s.wi + q), gather(p.omega, jj).store_aligned(s.wj + q);
-      gather(p.radius, ii).store_aligned(s.ri + q), gather(p.radius, jj).store_aligned(s.rj + q);
-    }
+  for (int q = 0; q < count; q += W) {
+    const std::int64_t *ii = b.i + q, *jj = b.j + q;
+    const auto gather = [](const double* base, const std::int64_t* index) {
+      return gatherLanes<V>(base, index);
+    };
+    minimumImageLanes(gather(p.sx, jj) - gather(p.sx, ii)).store_aligned(s.dsx + q);
+    minimumImageLanes(gather(p.sy, jj) - gather(p.sy, ii)).store_aligned(s.dsy + q);
+    (gather(p.vx, jj) - gather(p.vx, ii)).store_aligned(s.dvx + q);
+    (gather(p.vy, jj) - gather(p.vy, ii)).store_aligned(s.dvy + q);
+    gather(p.omega, ii).store_aligned(s.wi + q), gather(p.omega, jj).store_aligned(s.wj + q);
+    gather(p.radius, ii).store_aligned(s.ri + q), gather(p.radius, jj).store_aligned(s.rj + q);
   }
   toFloat(s.dsx, s.dsxF), toFloat(s.dsy, s.dsyF), toFloat(s.dvx, s.dvxF), toFloat(s.dvy, s.dvyF);
   toFloat(s.wi, s.wiF), toFloat(s.wj, s.wjF), toFloat(s.ri, s.riF), toFloat(s.rj, s.rjF);
@@ -214,13 +210,13 @@ inline void pairForcesSimd(PairBlock<double, B>& b, PairScratchFloat<B>& s, int 
       const auto active = V::load_aligned(b.active + q) != zero;
       const auto [ft, fn, cohesive] = contactLawLanes(delta, vt, V::load_aligned(b.ftPrev + q),
                                                       V::load_aligned(b.cohesivePrev + q), dt, law);
-      ft.store_aligned(s.ft + q), fn.store_aligned(s.fn + q), fn.store_aligned(b.fn + q);
-      xsimd::select(active, ft, zero).store_aligned(b.ft + q);
+      fn.store_aligned(b.fn + q), xsimd::select(active, ft, zero).store_aligned(b.ft + q);
       xsimd::select(active & cohesive, one, zero).store_aligned(b.cohesive + q);
     }
   }
-  toFloat(s.fn, s.fnF), toFloat(s.ft, s.ftF);
-  // 4. float lanes: the force on j, +fn n - ft t.
+  toFloat(b.fn, s.fnF), toFloat(b.ft, s.ftF);
+  // 4. float lanes: the force on j, +fn n - ft t (of an open pair, zero and unused: the
+  // scatter skips it).
   for (int q = 0; q < count; q += WF) {
     const F nx = F::load_aligned(s.nx + q), ny = F::load_aligned(s.ny + q), tx = -ny, ty = nx;
     const F fn = F::load_aligned(s.fnF + q), ft = F::load_aligned(s.ftF + q);

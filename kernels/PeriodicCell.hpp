@@ -30,7 +30,7 @@ template <class Real> KOKKOS_INLINE_FUNCTION Real minimumImageByShift(Real d) {
   return d - ((d + c) - c); // (IEEE order: no fast-math flag in any build)
 }
 // Cuda: by the shift; the host backends keep the truncation, as their SIMD passes do
-// (kernels/PairForcesSimd.hpp, MotionSimd.hpp: scalar and vector loops give the same bits).
+// (kernels/PeriodicCellSimd.hpp: scalar and vector loops give the same bits).
 template <class Real> KOKKOS_INLINE_FUNCTION Real minimumImage(Real d) {
 #if defined(__CUDA_ARCH__)
   return minimumImageByShift(d);
