@@ -19,7 +19,9 @@
 #define FEMXDEM_HOST_SIMD 0
 #endif
 
+#include <cstdint>
 #include <type_traits>
+#include <vector>
 
 namespace femxdem::batch {
 
@@ -715,8 +717,16 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
                                        kernels::PairScratchFloat<Block::kSize>>;
     Scratch floats;
     int sk[Block::kSize];
-    const kernels::DiscArrays<Real> discs{p.sxRow, p.syRow,    p.vxRow,
-                                          p.vyRow, p.omegaRow, p.radiusRow};
+    // The discs as records (kernels::packDiscRecords), in a buffer of the calling thread
+    // that grows to the largest REV it meets.
+    thread_local std::vector<Real> records;
+    const std::size_t need = static_cast<std::size_t>(kernels::kDiscRecord) * n + 8;
+    if (records.size() < need) records.resize(need);
+    Real* const rec = reinterpret_cast<Real*>(
+        (reinterpret_cast<std::uintptr_t>(records.data()) + 63) & ~std::uintptr_t(63));
+    kernels::packDiscRecords(
+        kernels::DiscArrays<Real>{p.sxRow, p.syRow, p.vxRow, p.vyRow, p.omegaRow, p.radiusRow}, n,
+        rec);
     // The REV's rows of the neighbour slots and of the compact pair arrays (host: one REV's
     // items are contiguous).
     Real* ftRow = &v.nbFt(rev, 0);
@@ -736,9 +746,9 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
         b.i[q] = b.i[count - 1], b.j[q] = b.j[count - 1], b.ftPrev[q] = b.ftPrev[count - 1],
         b.cohesivePrev[q] = b.cohesivePrev[count - 1];
       if constexpr (std::is_same<PairReal, Real>::value)
-        kernels::pairForcesSimd(b, padded, discs, H, Hdot, dt, law);
+        kernels::pairForcesSimd(b, padded, rec, H, Hdot, dt, law);
       else
-        kernels::pairForcesSimd(b, floats, padded, discs, H, Hdot, dt, law);
+        kernels::pairForcesSimd(b, floats, padded, rec, H, Hdot, dt, law);
       // The history of every listed pair (an open pair's is reset to zero): in the compact
       // arrays by one linear loop, in the slots as the scatter passes them.
       if (ijPairs)

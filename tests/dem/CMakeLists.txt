@@ -4,6 +4,12 @@ add_executable(femxdem_dem_tests test_main.cpp test_contact_law.cpp test_rev_bat
 target_link_libraries(femxdem_dem_tests PRIVATE femxdem::batch femxdem::kernels doctest::doctest
                                                 femxdem_warnings femxdem_device_code)
 target_include_directories(femxdem_dem_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+# The SIMD pass's record loads, compiled for the DEM kernels' instruction set (femxdem_native)
+# so that the test takes the vector paths the batch library runs.
+add_library(femxdem_dem_tests_native OBJECT test_disc_records.cpp)
+target_link_libraries(femxdem_dem_tests_native PRIVATE femxdem::kernels doctest::doctest
+                                                       femxdem_warnings femxdem_native)
+target_sources(femxdem_dem_tests PRIVATE $<TARGET_OBJECTS:femxdem_dem_tests_native>)
 # Each case on its own at 2 OpenMP threads; the whole suite once more at 1 thread (STYLE:
 # OpenMP tests also at 1 and 2 threads).
 # Discovery runs the binary at build time: not possible for a Cuda build on a machine
