@@ -39,8 +39,8 @@ template <class Real> struct DiscArrays { const Real *sx, *sy, *vx, *vy, *omega,
 // vx, vy, omega, radius, unused, unused), 32-byte aligned, copied from the rows before a
 // step's pair pass (packDiscRecords): a vector of pairs then loads each disc's record with
 // two vector loads and transposes, where it took six gathers per disc (12 per pair, the
-// most of the pass in perf annotate). On this machine's Zen 4 cores a microbenchmark of
-// the loads alone gave 5.2 ns per pair for the AVX-512 gathers and 3.3 ns for the records.
+// most of the pass in perf annotate). On this machine's Zen 4 cores the loads alone
+// (perf/micro/disc_loads.cpp) take 4.5 ns per pair by AVX-512 gathers, 1.9 ns by records.
 constexpr int kDiscRecord = 8;
 template <class Real> inline void packDiscRecords(const DiscArrays<Real>& p, int n, Real* rec) {
   for (int k = 0; k < n; ++k) {
