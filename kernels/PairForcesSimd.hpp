@@ -36,17 +36,17 @@ template <class Real, int B> struct PairBlock {
 template <class Real> struct DiscArrays { const Real *sx, *sy, *vx, *vy, *omega, *radius; };
 
 // The discs' state as records of kDiscRecord values, disc k at rec[kDiscRecord k] = (sx, sy,
-// vx, vy, omega, radius, unused, unused), 32-byte aligned, copied from the rows before a
-// step's pair pass (packDiscRecords): a vector of pairs then loads each disc's record with
+// vx, vy, omega, radius, two values never read), 32-byte aligned, copied from the rows before
+// a step's pair pass (packDiscRecords): a vector of pairs then loads each disc's record with
 // two vector loads and transposes, where it took six gathers per disc (12 per pair, the
 // most of the pass in perf annotate). On this machine's Zen 4 cores the loads alone
-// (perf/micro/disc_loads.cpp) take 4.5 ns per pair by AVX-512 gathers, 1.9 ns by records.
+// (perf/disc_loads.cpp) take 4.9 ns per pair by AVX-512 gathers, 1.2 ns by records.
 constexpr int kDiscRecord = 8;
 template <class Real> inline void packDiscRecords(const DiscArrays<Real>& p, int n, Real* rec) {
   for (int k = 0; k < n; ++k) {
     Real* r = rec + kDiscRecord * k;
     r[0] = p.sx[k], r[1] = p.sy[k], r[2] = p.vx[k], r[3] = p.vy[k], r[4] = p.omega[k];
-    r[5] = p.radius[k], r[6] = Real(0), r[7] = Real(0);
+    r[5] = p.radius[k];
   }
 }
 
@@ -58,7 +58,12 @@ inline DiscLanes<V> discLanes(const typename V::value_type* rec, const std::int6
   using Real = typename V::value_type;
   constexpr int W = static_cast<int>(V::size);
 #if defined(__AVX2__)
-  if constexpr (std::is_same<Real, double>::value && (W == 4 || W == 8)) {
+#if defined(__AVX512F__)
+  constexpr bool eight = W == 8;
+#else
+  constexpr bool eight = false;
+#endif
+  if constexpr (std::is_same<Real, double>::value && (W == 4 || eight)) {
     // Four records: (sx, sy, vx, vy) by a 4x4 transpose of their first halves, (omega,
     // radius) by two unpacks of their second halves' low pairs.
     const auto four = [rec](const std::int64_t* ix, __m256d out[6]) {
@@ -82,7 +87,7 @@ inline DiscLanes<V> discLanes(const typename V::value_type* rec, const std::int6
     four(index, lo);
     if constexpr (W == 4) {
       return {V(lo[0]), V(lo[1]), V(lo[2]), V(lo[3]), V(lo[4]), V(lo[5])};
-    } else {
+    } else { // (eight: AVX-512)
 #if defined(__AVX512F__)
       __m256d hi[6];
       four(index + 4, hi);

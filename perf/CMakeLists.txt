@@ -28,3 +28,18 @@ if(FEMXDEM_ENABLE_TESTS)
   set_tests_properties("perf smoke: solver_scaling" PROPERTIES
                        PASS_REGULAR_EXPRESSION "4x8,32,128,[0-9]+,[0-9]+,eigen-lu,[1-9]")
 endif()
+
+# The host SIMD pass's disc loads against the alternatives (docs/performance.md, "Disc records
+# instead of gathers"), compiled like the DEM kernels (femxdem_native). Smoke test: one short
+# round, the five variants' sums agree; skipped (77) where the CPU has no AVX-512.
+if(NOT FEMXDEM_KOKKOS_BACKEND STREQUAL "CUDA")
+  add_executable(disc_loads disc_loads.cpp)
+  target_link_libraries(disc_loads PRIVATE femxdem::kernels femxdem_warnings femxdem_native)
+  # GCC 12 warns inside its own AVX-512 intrinsics (_mm512_undefined_pd, GCC bug 105593).
+  target_compile_options(disc_loads PRIVATE -Wno-uninitialized)
+  if(FEMXDEM_ENABLE_TESTS)
+    add_test(NAME "perf smoke: disc_loads" COMMAND disc_loads 1 50)
+    set_tests_properties("perf smoke: disc_loads" PROPERTIES PASS_REGULAR_EXPRESSION "sums agree"
+                         SKIP_RETURN_CODE 77)
+  endif()
+endif()

@@ -2,43 +2,29 @@
 // records instead of gathers"): the cost of loading the six fields (sx, sy, vx, vy, omega,
 // radius) of both discs of each listed pair into 8 double lanes, nothing else, for a
 // 400-disc REV's worth of pairs (816, two per disc, partners within 30 discs, all in L1).
-// Each variant sums j - i of every field, so that the loads cannot be dropped; all five
-// sums must agree.
-//   g++ -O2 -march=native -o /tmp/disc_loads perf/micro/disc_loads.cpp && /tmp/disc_loads
-// Needs AVX-512 (the development machine's Zen 4 cores). (With -Wall GCC 12 warns inside its
-// own AVX-512 intrinsics, GCC bug 105593, as in CMakeLists.txt.)
-#include <immintrin.h>
+// The records variant is the pass's own code (kernels::packDiscRecords, discLanes); the
+// others are the alternatives it was chosen from. Each variant sums j - i of every field,
+// so that the loads cannot be dropped; all five sums must agree (exit 1 if not).
+//   build/release/perf/disc_loads [rounds = 5] [sweeps = 20000]
+// Needs AVX-512 with -march=native (the development machine's Zen 4 cores); elsewhere it
+// says so and exits 77 (CTest: skipped).
+#include "kernels/PairForcesSimd.hpp"
 
 #include <chrono>
 #include <cstdint>
 #include <cstdio>
+#include <cstdlib>
 #include <random>
 
-namespace {
-constexpr int kDiscs = 400, kPairs = 816, kSweeps = 20000;
-alignas(64) double rows[6][kDiscs];    // the REV's rows (structure of arrays)
-alignas(64) double records[kDiscs][8]; // disc records: six fields and two unused
-alignas(64) std::int64_t pairI[kPairs], pairJ[kPairs];
+namespace kernels = femxdem::kernels;
 
-// (sx, sy, vx, vy) of four records by a 4x4 transpose, (omega, radius) by two unpacks.
-void fourRecords(const std::int64_t* ix, __m256d out[6]) {
-  const double *r0 = records[ix[0]], *r1 = records[ix[1]], *r2 = records[ix[2]],
-               *r3 = records[ix[3]];
-  const __m256d a = _mm256_load_pd(r0), b = _mm256_load_pd(r1);
-  const __m256d c = _mm256_load_pd(r2), d = _mm256_load_pd(r3);
-  const __m256d ab0 = _mm256_unpacklo_pd(a, b), ab1 = _mm256_unpackhi_pd(a, b);
-  const __m256d cd0 = _mm256_unpacklo_pd(c, d), cd1 = _mm256_unpackhi_pd(c, d);
-  out[0] = _mm256_permute2f128_pd(ab0, cd0, 0x20);
-  out[1] = _mm256_permute2f128_pd(ab1, cd1, 0x20);
-  out[2] = _mm256_permute2f128_pd(ab0, cd0, 0x31);
-  out[3] = _mm256_permute2f128_pd(ab1, cd1, 0x31);
-  const __m256d ac =
-      _mm256_insertf128_pd(_mm256_castpd128_pd256(_mm_load_pd(r0 + 4)), _mm_load_pd(r2 + 4), 1);
-  const __m256d bd =
-      _mm256_insertf128_pd(_mm256_castpd128_pd256(_mm_load_pd(r1 + 4)), _mm_load_pd(r3 + 4), 1);
-  out[4] = _mm256_unpacklo_pd(ac, bd);
-  out[5] = _mm256_unpackhi_pd(ac, bd);
-}
+#if defined(__AVX512F__)
+namespace {
+constexpr int kDiscs = 400, kPairs = 816;
+int sweeps = 20000;
+alignas(64) double rows[6][kDiscs]; // the REV's rows (structure of arrays)
+alignas(64) double records[kDiscs][kernels::kDiscRecord];
+alignas(64) std::int64_t pairI[kPairs], pairJ[kPairs];
 
 // Eight whole records (8 x 8 doubles) transposed in three stages of two-source permutes.
 void eightRecords(const std::int64_t* ix, __m512d out[8]) {
@@ -75,22 +61,31 @@ double total(const __m512d acc[6]) {
 template <class Body> double nsPerPair(Body body, double& sum) {
   __m512d acc[6] = {};
   const auto t0 = std::chrono::steady_clock::now();
-  for (int sweep = 0; sweep < kSweeps; ++sweep)
+  for (int sweep = 0; sweep < sweeps; ++sweep)
     for (int q = 0; q < kPairs; q += 8)
       body(q, acc);
   const auto t1 = std::chrono::steady_clock::now();
   sum = total(acc);
-  return std::chrono::duration<double>(t1 - t0).count() / (double(kSweeps) * kPairs) * 1e9;
+  return std::chrono::duration<double>(t1 - t0).count() / (double(sweeps) * kPairs) * 1e9;
 }
 } // namespace
+#endif
 
-int main() {
+int main(int argc, char** argv) {
+#if !defined(__AVX512F__)
+  (void)argc, (void)argv;
+  std::printf("disc_loads needs AVX-512 (a build with -march=native on such a CPU)\n");
+  return 77;
+#else
+  const int rounds = argc > 1 ? std::atoi(argv[1]) : 5;
+  if (argc > 2) sweeps = std::atoi(argv[2]);
   std::mt19937 g(1);
-  for (int k = 0; k < kDiscs; ++k) {
-    for (int f = 0; f < 6; ++f)
-      rows[f][k] = records[k][f] = g() * 1e-9;
-    records[k][6] = records[k][7] = 0;
-  }
+  for (int f = 0; f < 6; ++f)
+    for (int k = 0; k < kDiscs; ++k)
+      rows[f][k] = g() * 1e-9;
+  kernels::packDiscRecords(
+      kernels::DiscArrays<double>{rows[0], rows[1], rows[2], rows[3], rows[4], rows[5]}, kDiscs,
+      &records[0][0]);
   int p = 0;
   for (int i = 0; i < kDiscs && p < kPairs; ++i)
     for (int c = 0; c < 2 && p < kPairs; ++c, ++p)
@@ -100,7 +95,7 @@ int main() {
   const auto add = [](__m512d& a, __m512d j, __m512d i) {
     a = _mm512_add_pd(a, _mm512_sub_pd(j, i));
   };
-  for (int round = 0; round < 5; ++round) {
+  for (int round = 0; round < rounds; ++round) {
     double s[5];
     const double gather8 = nsPerPair(
         [&](int q, __m512d acc[6]) {
@@ -146,12 +141,13 @@ int main() {
         s[3]);
     const double four = nsPerPair(
         [&](int q, __m512d acc[6]) {
-          __m256d i0[6], i1[6], j0[6], j1[6];
-          fourRecords(pairI + q, i0), fourRecords(pairI + q + 4, i1);
-          fourRecords(pairJ + q, j0), fourRecords(pairJ + q + 4, j1);
+          using V = xsimd::batch<double>;
+          const auto di = kernels::discLanes<V>(&records[0][0], pairI + q);
+          const auto dj = kernels::discLanes<V>(&records[0][0], pairJ + q);
+          const V* vi[6] = {&di.sx, &di.sy, &di.vx, &di.vy, &di.omega, &di.radius};
+          const V* vj[6] = {&dj.sx, &dj.sy, &dj.vx, &dj.vy, &dj.omega, &dj.radius};
           for (int f = 0; f < 6; ++f)
-            add(acc[f], _mm512_insertf64x4(_mm512_castpd256_pd512(j0[f]), j1[f], 1),
-                _mm512_insertf64x4(_mm512_castpd256_pd512(i0[f]), i1[f], 1));
+            add(acc[f], *vj[f], *vi[f]);
         },
         s[4]);
     const bool same = s[0] == s[1] && s[0] == s[2] && s[0] == s[3] && s[0] == s[4];
@@ -161,4 +157,5 @@ int main() {
     if (!same) return 1;
   }
   return 0;
+#endif
 }
