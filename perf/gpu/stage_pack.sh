@@ -5,20 +5,21 @@
 # 4.1 runtime as installed here (root/, its files at their absolute paths) and the REVs of
 # the studies (rev400_s1.h5, rev.h5: the demo's 100-disc REV), the Cuda DEM and coupling
 # test programs and the sheared bench state. About 18 MB packed, 90 MB
-# unpacked: the carry limit is 64 MiB.
+# unpacked: the carry limit is 64 MiB. NO_MPI=1 packs neither the Cuda+MPI build nor the
+# OpenMPI runtime (the DEM checks and timings need neither; it saves a second full Cuda build).
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/../.."
 bash perf/gpu/stage_carry.sh > /dev/null
 src=$(mktemp -d)
 mkdir -p "$src/lib" "$src/bin" "$src/root" .gpu
 cp .carry/lib/* "$src/lib/"
-for pkg in libopenmpi3 openmpi-bin openmpi-common libpmix2; do
+[ "${NO_MPI:-0}" = 1 ] || for pkg in libopenmpi3 openmpi-bin openmpi-common libpmix2; do
   dpkg -L "$pkg" | grep -v '/doc/\|/man/\|lintian' | while read -r f; do
     if [ -f "$f" ] || [ -L "$f" ]; then mkdir -p "$src/root$(dirname "$f")"; cp -P "$f" "$src/root$f"; fi
   done
 done
 # What OpenMPI's programs and plugins link beyond the packages above and the C runtime.
-ldd /usr/bin/orterun build/cuda-mpi/apps/femxdem /usr/lib/x86_64-linux-gnu/openmpi/lib/openmpi3/*.so \
+[ "${NO_MPI:-0}" = 1 ] || ldd /usr/bin/orterun build/cuda-mpi/apps/femxdem /usr/lib/x86_64-linux-gnu/openmpi/lib/openmpi3/*.so \
     /usr/lib/x86_64-linux-gnu/pmix2/lib/pmix/*.so 2>/dev/null | awk '/=> \// { print $3 }' | sort -u |
   while read -r lib; do
     case "$lib" in
@@ -27,7 +28,7 @@ ldd /usr/bin/orterun build/cuda-mpi/apps/femxdem /usr/lib/x86_64-linux-gnu/openm
     esac
   done
 cp build/cuda/apps/femxdem "$src/bin/femxdem"
-cp build/cuda-mpi/apps/femxdem "$src/bin/femxdem-mpi"
+[ "${NO_MPI:-0}" = 1 ] || cp build/cuda-mpi/apps/femxdem "$src/bin/femxdem-mpi"
 cp build/cuda/tests/coupling/femxdem_coupling_tests build/cuda/tests/dem/femxdem_dem_tests "$src/bin/"
 # BASELINE=path, BASELINE2=path, BASELINE3=path: older Cuda femxdem binaries, timed against the new one
 # in the same call (perf/gpu/kernel_profile.sh), packed as bin/femxdem_<their file name>.
