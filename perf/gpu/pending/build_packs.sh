@@ -16,12 +16,22 @@ for p in wrap_unit_floor motion_owner_share pair_discs_ahead touching_first; do
 done
 t() { echo "[$(date -u +%T)] $*"; }
 bc() { # only these targets of the cuda preset
-  cmake --build --preset cuda -j "$(nproc)" --target "$@" > build/cuda/packs.log 2>&1 ||
+  cmake --build --preset cuda -j "$(nproc)" --target "$@" >> build/cuda/packs.log 2>&1 ||
     { tail -30 build/cuda/packs.log; exit 1; }
 }
 [ -x build/cuda/apps/femxdem ] || bash scripts/build.sh cuda
 [ -x build/release/apps/femxdem ] || bash scripts/build.sh release
+: > build/cuda/packs.log
 w=$(mktemp -d)
+# A failed step leaves the tree as it began too: each patch still applied is taken back (they
+# touch separate lines, so each reverses alone whatever else is applied).
+restore_tree() {
+  for p in touching_first pair_discs_ahead motion_owner_share wrap_unit_floor; do
+    git apply -R --check "$P/$p.patch" 2> /dev/null && git apply -R "$P/$p.patch"
+  done
+  rm -rf "$w"
+}
+trap restore_tree EXIT
 mkdir -p "$w/var" "$w/extra/bin" "$w/extra/tests" "$w/head/tests" .gpu
 t main; bc femxdem femxdem_dem_tests femxdem_coupling_tests
 cp build/cuda/apps/femxdem "$w/var/femxdem_main"
@@ -50,6 +60,5 @@ build_extra part
 git apply -R $P/touching_first.patch
 tar cJf .gpu/extra.tar.xz -C "$w/extra" .
 tar cJf .gpu/head.tar.xz -C "$w/head" .
-rm -rf "$w"
 du -sh .gpu
 t "done; device tool, carry [\".gpu\"]: bash perf/gpu/pending/check.sh"
