@@ -48,7 +48,8 @@ struct BiaxialArgs {
   double strain = 0.05;
   int steps = 50;
   int isotropicSteps = 4;
-  std::string tangent = "exact";
+  // "": the material's default (exact for the analytic laws, frozen with --rev).
+  std::string tangent;
   std::string out;
   bool overwrite = false;
   int maxCuts = 8;
@@ -60,6 +61,14 @@ struct BiaxialArgs {
   // parameters and disc count of the --rev file (empty: every point from the file's REV).
   std::vector<int> revSeeds;
   double newtonTol = 0; // 0: the solver's default (analytic) or 1e-3 (DEM)
+  // Newton through the REVs' noise (fem::SolverOptions): "" is none, < 0 the noise
+  // acceptance on with --rev and off for the analytic laws (whose stress is not noisy).
+  std::string quasiNewton;
+  double noiseFactor = -1;
+  // Where each Newton iteration's REVs start (coupling::DemMaterialOptions::
+  // continueIterates): "restart" from the committed REVs, or "continue" from the last iterate.
+  // "": continue with the frozen and initial tangents, restart with numerical and auto.
+  std::string revIterates;
   DemOptions dem;
   std::string resume; // go on with the run in this directory from its last checkpoint
   // A checkpoint after every N-th converged step. Not a run setting (it changes no result;
@@ -91,7 +100,8 @@ template <class Visit> void visitRunSettings(BiaxialArgs& a, Visit&& v) {
   v("--max-iterations", a.maxIterations), v("--rev", a.rev), v("--save-revs", a.saveRevs);
   v("--newton-tol", a.newtonTol), v("--rev-seeds", a.revSeeds);
   v("--linear-solver", a.linearSolver), v("--residual-scale", a.residualScale);
-  v("--frozen-tol", a.frozenTol);
+  v("--frozen-tol", a.frozenTol), v("--quasi-newton", a.quasiNewton);
+  v("--noise-factor", a.noiseFactor), v("--rev-iterates", a.revIterates);
   auto& c = a.dem.controls;
   v("--dt-factor", c.dtFactor), v("--damping", c.localDamping), v("--inertial", c.inertialNumber);
   v("--tol-unbalanced", c.unbalancedTol), v("--tol-stress", c.stressTol), v("--skin", c.skin);
@@ -196,13 +206,15 @@ constexpr const char* kNewtonLog = "newton.csv";
 // then differ from those of the uninterrupted run, by the user's choice.
 bool changeableOnResume(const std::string& key) {
   return key == "--newton-tol" || key == "--max-iterations" || key == "--max-cuts" ||
-         key == "--residual-scale" || key == "--frozen-tol";
+         key == "--residual-scale" || key == "--frozen-tol" || key == "--quasi-newton" ||
+         key == "--noise-factor" || key == "--rev-iterates";
 }
 
 // Settings added after checkpoints were first written: a checkpoint without one comes from
 // a run that had the option's default.
 bool defaultWhereNotRecorded(const std::string& key) {
-  return key == "--residual-scale" || key == "--frozen-tol";
+  return key == "--residual-scale" || key == "--frozen-tol" || key == "--quasi-newton" ||
+         key == "--noise-factor" || key == "--rev-iterates";
 }
 
 // --resume DIR: the settings of the run in DIR replace the defaults; an option given again
@@ -300,6 +312,43 @@ std::string rankFileName(int rank) {
   return "rank" + std::to_string(rank) + ".h5";
 }
 
+std::string formatted(const char* format, double x) {
+  char b[64];
+  std::snprintf(b, sizeof b, format, x);
+  return b;
+}
+
+// One axial point of a coupled run: eps1, q/sigma0 and the REV-steps done by then (-1: not
+// known, a point from before a resume).
+struct CostPoint {
+  double eps1, q;
+  long long revSteps;
+};
+struct CostSplit {
+  double before = 0, after = 0; // REV-steps per REV per 0.1 % of eps1 (0: not known)
+  double peakQ = 0, peakEps = 0;
+};
+// The DEM work per unit of strain before the peak of q and after it (issue of cost past the
+// peak): from the first point whose work is known to the peak, and from the peak to the end.
+CostSplit costAroundPeak(const std::vector<CostPoint>& c, int revs) {
+  CostSplit out;
+  if (c.empty() || revs < 1) return out;
+  std::size_t peak = 0, first = c.size();
+  for (std::size_t i = 0; i < c.size(); ++i) {
+    if (c[i].q > c[peak].q) peak = i;
+    if (first == c.size() && c[i].revSteps >= 0) first = i;
+  }
+  out.peakQ = c[peak].q, out.peakEps = c[peak].eps1;
+  auto per = [&](std::size_t i, std::size_t j) {
+    const double de = c[j].eps1 - c[i].eps1;
+    if (!(de > 0) || c[i].revSteps < 0 || c[j].revSteps < 0) return 0.0;
+    return static_cast<double>(c[j].revSteps - c[i].revSteps) / revs / (de / 1e-3);
+  };
+  if (first < peak) out.before = per(first, peak);
+  out.after = per(peak, c.size() - 1);
+  return out;
+}
+
 int runBiaxialCommand(BiaxialArgs& a, const CLI::App& cmd) {
   const auto comm = coupling::Communicator::world();
   const int ranks = comm.size(), rank = comm.rank();
@@ -321,7 +370,8 @@ int runBiaxialCommand(BiaxialArgs& a, const CLI::App& cmd) {
   fem::BiaxialResume resume;
   std::string newtonLog =
       "stage,step,attempt,load_factor_from,load_factor_to,converged,"
-      "iterations,residuals,revs_active,rev_steps,tangent_fallbacks,seconds,failure\n";
+      "iterations,residuals,revs_active,rev_steps,tangent_fallbacks,seconds,failure,"
+      "noise,accepted_at_noise\n";
   const std::vector<std::string> columns{"eps1", "q_over_sigma0", "sigma1", "sigma2",     "eps_v",
                                          "time", "stage",         "step",   "iterations", "cuts"};
   std::unique_ptr<fem::ResultWriter> writerPtr;
@@ -330,6 +380,24 @@ int runBiaxialCommand(BiaxialArgs& a, const CLI::App& cmd) {
   try {
     checkpoint = a.resume.empty() ? "" : resumeSettings(a, cmd);
     dem = !a.rev.empty();
+    // A coupled run imposes its REVs' increments at the paper's quasi-static bound I = 1e-4
+    // unless told otherwise (docs/validation.md, "Through the peak", measures its error
+    // against 2.5e-5); rev and dem commands keep DemControls' 1e-5.
+    if (checkpoint.empty() && dem && cmd.get_option("--inertial")->count() == 0)
+      a.dem.controls.inertialNumber = 1e-4;
+    if (a.tangent.empty()) a.tangent = dem ? "frozen" : "exact";
+    if (a.quasiNewton.empty()) a.quasiNewton = "none";
+    if (a.quasiNewton != "secant" && a.quasiNewton != "none" && a.quasiNewton != "anderson")
+      throw std::invalid_argument("--quasi-newton '" + a.quasiNewton +
+                                  "': use anderson, secant or none");
+    if (a.noiseFactor < 0) a.noiseFactor = dem ? 2.0 : 0.0;
+    if (!(a.noiseFactor == 0 || (a.noiseFactor >= 1 && a.noiseFactor <= 100))) {
+      char given[32];
+      std::snprintf(given, sizeof given, "%g", a.noiseFactor);
+      throw std::invalid_argument(std::string("--noise-factor ") + given +
+                                  ": accept a step at this many times the residual's measured "
+                                  "noise, 0 (off) or in [1, 100] (default 2 with --rev)");
+    }
     if (a.out.empty()) throw std::invalid_argument("--out DIR (or --resume DIR) is required");
     if (!(a.frozenTol > 0 && a.frozenTol < 1)) {
       char given[32];
@@ -384,6 +452,15 @@ int runBiaxialCommand(BiaxialArgs& a, const CLI::App& cmd) {
       mo.maxStepsPerRev = a.dem.maxSteps;
       mo.frozen.tolerance = a.frozenTol;
       mo.numericalCopies = a.tangent == "numerical" || a.tangent == "auto";
+      if (a.revIterates.empty()) a.revIterates = mo.numericalCopies ? "restart" : "continue";
+      if (a.revIterates != "restart" && a.revIterates != "continue")
+        throw std::invalid_argument("--rev-iterates '" + a.revIterates +
+                                    "': use restart or continue");
+      mo.continueIterates = a.revIterates == "continue";
+      if (mo.continueIterates && mo.numericalCopies)
+        throw std::invalid_argument("--rev-iterates continue with --tangent " + a.tangent +
+                                    ": the numerical tangent's REV copies start from the "
+                                    "committed REVs; use --tangent frozen or initial");
       // Only this rank's REVs exist here (80,000 REVs of 400 discs would be ~4 GB per rank).
       std::vector<batch::RevState> revs(slice.size(), rev);
       if (!a.revSeeds.empty()) {
@@ -438,6 +515,9 @@ int runBiaxialCommand(BiaxialArgs& a, const CLI::App& cmd) {
     o.solver.tangent = fem::tangentIndex(*material, a.tangent);
     o.solver.maxCuts = a.maxCuts;
     o.solver.maxIterations = a.maxIterations;
+    o.solver.secantUpdate = a.quasiNewton == "secant";
+    o.solver.andersonDepth = a.quasiNewton == "anderson" ? 4 : 0;
+    o.solver.noiseFactor = a.noiseFactor;
     fem::checkBiaxial(mesh, o);
     meshPrint = fingerprint(mesh), revPrint = dem ? fingerprint(rev) : "";
     if (!checkpoint.empty()) {
@@ -606,7 +686,21 @@ int runBiaxialCommand(BiaxialArgs& a, const CLI::App& cmd) {
   const auto t0 = std::chrono::steady_clock::now();
   std::size_t timingsSeen = 0;
   double revSecondsSeen = demMaterial ? demMaterial->stats().seconds : 0;
+  // The axial curve with the DEM work done by each point (for the cost lines at the end).
+  std::vector<CostPoint> costCurve;
+  long long isotropicRevSteps = -1; // at the end of the isotropic stage
+  if (!checkpoint.empty())
+    for (const auto& p : resume.state.points)
+      if (p.stage == 1) {
+        if (costCurve.empty()) costCurve.push_back({0.0, 0.0, -1});
+        costCurve.push_back({p.eps1, p.qOverSigma0, -1});
+      }
   auto onPoint = [&](const fem::Solver& s, const fem::StepReport* r, const fem::BiaxialPoint& p) {
+    if (demMaterial && p.stage == 0) isotropicRevSteps = demMaterial->stats().revSteps;
+    if (demMaterial && p.stage == 1) {
+      if (costCurve.empty()) costCurve.push_back({0.0, 0.0, isotropicRevSteps});
+      costCurve.push_back({p.eps1, p.qOverSigma0, demMaterial->stats().revSteps});
+    }
     const auto written = std::chrono::steady_clock::now();
     if (writerPtr)
       writerPtr->writeStep(s, p.time,
@@ -622,7 +716,7 @@ int runBiaxialCommand(BiaxialArgs& a, const CLI::App& cmd) {
       const long long revSteps = demMaterial ? demMaterial->stats().revSteps : -1;
       const long long fallbacks = demMaterial ? demMaterial->stats().fallbacks : -1;
       auto row = [&](int attempt, double from, double to, bool ok, const std::vector<double>& res,
-                     const std::string& failure) {
+                     const std::string& failure, double noise, bool atNoise) {
         std::ostringstream line;
         line << r->stage << "," << r->step << "," << attempt << "," << std::setprecision(12) << from
              << "," << to << "," << (ok ? 1 : 0) << "," << (res.empty() ? 0 : res.size() - 1)
@@ -633,15 +727,16 @@ int runBiaxialCommand(BiaxialArgs& a, const CLI::App& cmd) {
         std::replace(why.begin(), why.end(), ',', ';');
         std::replace(why.begin(), why.end(), '\n', ' ');
         line << "," << (ok ? active : -1) << "," << (ok ? revSteps : -1) << ","
-             << (ok ? fallbacks : -1) << "," << std::setprecision(4) << el << "," << why << "\n";
+             << (ok ? fallbacks : -1) << "," << std::setprecision(4) << el << "," << why << ","
+             << std::setprecision(3) << noise << "," << (atNoise ? 1 : 0) << "\n";
         newtonLog += line.str();
       };
       for (std::size_t k = 0; k < r->failedAttempts.size(); ++k) {
         const auto& fa = r->failedAttempts[k];
-        row(static_cast<int>(k), fa.from, fa.to, false, fa.residuals, fa.failure);
+        row(static_cast<int>(k), fa.from, fa.to, false, fa.residuals, fa.failure, fa.noise, false);
       }
       row(static_cast<int>(r->failedAttempts.size()), r->loadFactorFrom, r->loadFactor, true,
-          r->residuals, "");
+          r->residuals, "", r->noise, r->acceptedAtNoise);
     }
     std::string extra;
     if (demMaterial) {
@@ -673,11 +768,15 @@ int runBiaxialCommand(BiaxialArgs& a, const CLI::App& cmd) {
       std::snprintf(split, sizeof split, "  (REVs %.2fs, linear solve %.3fs, output %.2fs)",
                     materialS, solveS, outputSeconds);
     outputSeconds = 0;
-    say("[%-9s step %3d  lf %.4f] eps1 %.5f  q/sigma0 %+.6f  newton %d (res %.1e)%s  "
+    char noise[64] = "";
+    if (r->noise > 0)
+      std::snprintf(noise, sizeof noise, ", noise %.1e%s", r->noise,
+                    r->acceptedAtNoise ? ", accepted at it" : "");
+    say("[%-9s step %3d  lf %.4f] eps1 %.5f  q/sigma0 %+.6f  newton %d (res %.1e%s)%s  "
         "%.2fs%s%s\n",
         r->stage.c_str(), r->step, r->loadFactor, p.eps1, p.qOverSigma0, p.iterations,
-        r->residuals.back(), p.cuts ? ("  cuts " + std::to_string(p.cuts)).c_str() : "", el, split,
-        extra.c_str());
+        r->residuals.back(), noise, p.cuts ? ("  cuts " + std::to_string(p.cuts)).c_str() : "", el,
+        split, extra.c_str());
     std::fflush(stdout);
   };
   try {
@@ -727,6 +826,17 @@ int runBiaxialCommand(BiaxialArgs& a, const CLI::App& cmd) {
           static_cast<long long>(x.lastBytesSent), x.localSeconds, x.exchangeSeconds);
     }
   }
+  if (demMaterial) {
+    const CostSplit c = costAroundPeak(costCurve, mesh.numGaussPoints());
+    if (c.before > 0)
+      say("cost: %.3g REV-steps per REV per 0.1 %% of eps1 up to the peak (q/sigma0 %.4f at "
+          "eps1 %.4f)%s\n",
+          c.before, c.peakQ, c.peakEps,
+          c.after > 0 ? (", " + formatted("%.3g", c.after) + " after it (" +
+                         formatted("%.2f", c.after / c.before) + "x)")
+                            .c_str()
+                      : ", none after it (the run ended at its peak)");
+  }
   say("done: %s/%s, %s, %s\n", a.out.c_str(), fem::ResultWriter::kCurve, fem::ResultWriter::kH5,
       fem::ResultWriter::kXdmf);
   // No rank leaves before rank 0 has published the results (a launcher may tear the job
@@ -762,10 +872,24 @@ void addFemCommands(CLI::App& root) {
   b->add_option("--iso-steps", args->isotropicSteps, "steps of the isotropic stage")
       ->capture_default_str();
   b->add_option(
-       "--tangent", args->tangent,
-       "exact | initial (analytic); numerical | initial | frozen | auto (with --rev; auto: "
-       "numerical, frozen where that is not positive definite)")
-      ->capture_default_str();
+      "--tangent", args->tangent,
+      "exact | initial (analytic, default exact); numerical | initial | frozen | auto (with "
+      "--rev, default frozen; auto: numerical, frozen where that is not positive definite)");
+  b->add_option("--quasi-newton", args->quasiNewton,
+                "none (default): the material's tangent at every iteration; secant: the tangent "
+                "of each Gauss point corrected after every iteration by a Broyden update along "
+                "its own strain change, the material asked for its tangent once per attempt; "
+                "anderson: the corrections mixed with those of the last 4 iterates "
+                "(docs/validation.md compares them); may change on --resume");
+  b->add_option("--rev-iterates", args->revIterates,
+                "restart: every Newton iteration re-runs the REVs from the last converged step "
+                "to the iterate; continue: the REVs go on from the last iterate, each "
+                "iteration costing only its own correction (the default with the frozen and "
+                "initial tangents; numerical and auto restart); may change on --resume");
+  b->add_option("--noise-factor", args->noiseFactor,
+                "when Newton stalls, measure the residual's noise at that state (one more "
+                "evaluation) and accept at this many times it (default 2 with --rev, 0 = off "
+                "analytic); the level is in newton.csv; may change on --resume");
   b->add_option("--max-cuts", args->maxCuts, "step halvings allowed per step")
       ->capture_default_str();
   b->add_option("--max-iterations", args->maxIterations, "Newton iterations before a step is cut")

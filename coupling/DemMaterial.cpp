@@ -84,12 +84,19 @@ void DemMaterial<ExecSpace>::evaluate(const std::vector<double>& F, std::vector<
                                       std::vector<double>* dCauchydF, int tangent) {
   if (F.size() != 4 * points_) throw std::invalid_argument("DemMaterial: F has the wrong size");
   const auto t0 = std::chrono::steady_clock::now();
-  batch_->restore();
+  // After commit() and restore() the batch holds the committed state and trialF_ is its F,
+  // so going on from the last iterate starts there too.
+  const bool fromIterate = options_.continueIterates;
+  if (fromIterate && dCauchydF && (tangent == 0 || tangent == 3))
+    throw std::invalid_argument("REVs that go on from the last iterate take the frozen or "
+                                "initial tangent only (the numerical tangent's copies start "
+                                "from the committed REVs)");
+  if (!fromIterate) batch_->restore();
   std::vector<std::array<double, 4>> h(points_);
   for (std::size_t g = 0; g < points_; ++g)
     for (int c = 0; c < 4; ++c) {
+      h[g][c] = F[4 * g + c] - (fromIterate ? trialF_[g][c] : committedF_[g][c]);
       trialF_[g][c] = F[4 * g + c];
-      h[g][c] = F[4 * g + c] - committedF_[g][c];
       if (!std::isfinite(h[g][c])) {
         std::ostringstream m;
         m << "Gauss point " << g << ": deformation gradient is not finite";

@@ -23,6 +23,14 @@ struct DemMaterialOptions {
   batch::FrozenTangentOptions frozen;
   std::int64_t maxStepsPerRev = 20000000;
   bool numericalCopies = true; // allocate the perturbed copies (needed by "numerical")
+  // How a Newton iteration's REVs start (docs/design.md, "Newton through the noise of the
+  // REVs"). false: every evaluation restores the committed REVs and imposes the whole
+  // h = F - F_committed (each iterate is a fresh path from the last converged step). true:
+  // the REVs go on from the last evaluated iterate and take only F - F_previous; the path
+  // of a step is then the sequence of its iterates, and an iteration costs the DEM steps of
+  // its own correction instead of those of the whole step. Frozen and initial tangents
+  // only (the numerical tangent's copies start from the committed states).
+  bool continueIterates = false;
 };
 
 struct DemMaterialStats {

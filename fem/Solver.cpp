@@ -2,6 +2,7 @@
 
 #include "fem/Kinematics.hpp"
 
+#include <Eigen/QR>
 #include <Eigen/Sparse>
 #include <Eigen/SparseLU>
 #ifdef FEMXDEM_HAVE_UMFPACK
@@ -78,6 +79,33 @@ double residualFloor(const std::vector<StepReport::FailedAttempt>& failed, int m
   }
   return hi <= 3.0 * lo ? lo : 0.0;
 }
+// SolverOptions::andersonDepth: the iterates x_k and their corrections f_k so far.
+class AndersonMixer {
+public:
+  void clear() { x_.clear(), f_.clear(); }
+  // The step to take from x with the plain correction f.
+  Eigen::VectorXd next(const Eigen::VectorXd& x, const Eigen::VectorXd& f, int depth) {
+    x_.push_back(x), f_.push_back(f);
+    while (static_cast<int>(x_.size()) > depth + 1)
+      x_.erase(x_.begin()), f_.erase(f_.begin());
+    const int m = static_cast<int>(x_.size()) - 1;
+    if (m < 1) return f;
+    Eigen::MatrixXd dX(x.size(), m), dF(x.size(), m);
+    for (int j = 0; j < m; ++j)
+      dX.col(j) = x_[j + 1] - x_[j], dF.col(j) = f_[j + 1] - f_[j];
+    const Eigen::VectorXd gamma = dF.colPivHouseholderQr().solve(f);
+    Eigen::VectorXd step = f - (dX + dF) * gamma;
+    if (!step.allFinite() || step.norm() > 10.0 * f.norm()) {
+      clear();
+      x_.push_back(x), f_.push_back(f);
+      return f;
+    }
+    return step;
+  }
+
+private:
+  std::vector<Eigen::VectorXd> x_, f_;
+};
 } // namespace
 
 struct Solver::Impl {
@@ -223,7 +251,7 @@ std::vector<int> Solver::groupDofs(const std::string& group, int component) cons
 
 void Solver::assemble(const Stage& stage, double lam, const std::vector<double>& dup,
                       std::vector<double>& R, std::vector<double>& rhs, bool withK,
-                      double& fextNorm) {
+                      bool materialTangent, double& fextNorm) {
   const auto t0 = std::chrono::steady_clock::now();
   const std::size_t np = static_cast<std::size_t>(4 * mesh_.numElements());
   // 1. Deformation gradients at all Gauss points: F = I + sum_a u_a (x) dN_a/dX.
@@ -238,10 +266,46 @@ void Solver::assemble(const Stage& stage, double lam, const std::vector<double>&
   }
   // 2. One batched material call.
   const auto tm = std::chrono::steady_clock::now();
-  material_.evaluate(F_, sigma_, withK ? &dsdF_ : nullptr, opt_.tangent);
+  material_.evaluate(F_, sigma_, materialTangent ? &dsdF_ : nullptr, opt_.tangent);
   lastMaterialSeconds_ = since(tm);
   assembleSystem(stage, lam, dup, R, rhs, withK, fextNorm);
   lastAssemblySeconds_ = since(t0) - lastMaterialSeconds_;
+}
+
+void Solver::secantCorrect(std::vector<double>& Fp, std::vector<double>& sp,
+                           const std::vector<double>& Fc) {
+  // Good Broyden, one 4x4 per Gauss point: C += (dsigma - C dF) dF^T / |dF|^2 with dF, dsigma
+  // the change since the point's last update (the committed state at the first). A point
+  // keeps its tangent, and its last update state, where its iterate moved by less than
+  // 1/20 of its own strain since the commit or of the largest move of any point: there the
+  // difference would be mostly the stress noise over a small strain.
+  const std::size_t np = F_.size() / 4;
+  std::vector<double> n2(np, 0.0), t2(np, 0.0);
+  double most = 0.0;
+  for (std::size_t p = 0; p < np; ++p) {
+    for (int c = 0; c < 4; ++c) {
+      const double d = F_[4 * p + c] - Fp[4 * p + c], t = F_[4 * p + c] - Fc[4 * p + c];
+      n2[p] += d * d, t2[p] += t * t;
+    }
+    most = std::max(most, n2[p]);
+  }
+  if (!(most > 0.0)) return;
+  for (std::size_t p = 0; p < np; ++p) {
+    if (!(n2[p] >= 2.5e-3 * most && n2[p] >= 2.5e-3 * t2[p])) continue;
+    double dF[4], ds[4];
+    for (int c = 0; c < 4; ++c)
+      dF[c] = F_[4 * p + c] - Fp[4 * p + c], ds[c] = sigma_[4 * p + c] - sp[4 * p + c];
+    double* C = &dsdF_[16 * p];
+    for (int a = 0; a < 4; ++a) {
+      double r = ds[a];
+      for (int b = 0; b < 4; ++b)
+        r -= C[4 * a + b] * dF[b];
+      for (int b = 0; b < 4; ++b)
+        C[4 * a + b] += r * dF[b] / n2[p];
+    }
+    for (int c = 0; c < 4; ++c)
+      Fp[4 * p + c] = F_[4 * p + c], sp[4 * p + c] = sigma_[4 * p + c];
+  }
 }
 
 void Solver::assembleSystem(const Stage& stage, double lam, const std::vector<double>& dup,
@@ -371,25 +435,43 @@ Solver::Attempt Solver::attempt(const Stage& stage, const std::vector<double>& s
     const auto d = static_cast<std::size_t>(stage.dofs[k]);
     dup[d] = stageStart[d] + lam1 * stage.increments[k] - u_[d];
   }
-  double first = -1.0, lastIncrement = 0.0;
+  // The committed state (iteration 0 evaluates there), and each point's state at its last
+  // secant update.
+  std::vector<double> Fc, Fp, sp;
+  double first = -1.0, lastIncrement = 0.0, previous = -1.0;
+  // SolverOptions::noiseFactor: the residual's noise measured in this attempt (absolute),
+  // the increment it alone makes, and that noise on the free DOFs for the solve.
+  bool probed = false;
+  double noiseResidual = 0.0, noiseIncrement = 0.0;
+  std::vector<double> noiseRhs;
+  double rn = 0.0, scale = 0.0, rel = 0.0, fextNorm = 0.0;
+  AndersonMixer anderson;
+  auto measure = [&]() {
+    rn = 0.0;
+    double fn = 0.0;
+    for (std::size_t d = 0; d < R.size(); ++d) {
+      if (im.freeIndex[d] >= 0) rn += R[d] * R[d];
+      fn += fint_[d] * fint_[d];
+    }
+    rn = std::sqrt(rn);
+    scale = opt_.residualScale == ResidualScale::NodalForces ? nodalForceNorm_
+                                                             : std::max(std::sqrt(fn), fextNorm);
+    rel = scale > 0.0 ? rn / scale : rn;
+    out.residuals.push_back(rel);
+  };
   try {
     for (int it = 0; it <= opt_.maxIterations; ++it) {
-      double fextNorm = 0.0;
+      const bool secant = opt_.secantUpdate && it > 0;
+      const double incLimit =
+          std::max(opt_.incrementTol * length_, probed ? opt_.noiseFactor * noiseIncrement : 0.0);
       // Where the last increment already meets its criterion this iteration may be the one
       // that confirms convergence: the stress alone first, the tangent only if it is not.
-      const bool mayConverge = it > 0 && lastIncrement <= opt_.incrementTol * length_;
-      assemble(stage, lam1, dup, R, rhs, !mayConverge, fextNorm);
-      double rn = 0.0, fn = 0.0;
-      for (std::size_t d = 0; d < R.size(); ++d) {
-        if (im.freeIndex[d] >= 0) rn += R[d] * R[d];
-        fn += fint_[d] * fint_[d];
-      }
-      rn = std::sqrt(rn);
-      const double scale = opt_.residualScale == ResidualScale::NodalForces
-                               ? nodalForceNorm_
-                               : std::max(std::sqrt(fn), fextNorm);
-      const double rel = scale > 0.0 ? rn / scale : rn;
-      out.residuals.push_back(rel);
+      const bool mayConverge = it > 0 && lastIncrement <= incLimit;
+      const bool wantK = !mayConverge && !secant;
+      assemble(stage, lam1, dup, R, rhs, wantK, wantK, fextNorm);
+      if (it == 0 && opt_.secantUpdate) Fc = Fp = F_, sp = sigma_;
+      bool haveK = wantK;
+      measure();
       if (!std::isfinite(rn)) {
         out.failure = "residual is not finite";
         break;
@@ -397,9 +479,14 @@ Solver::Attempt Solver::attempt(const Stage& stage, const std::vector<double>& s
       // Reference for divergence: the larger of the first two residuals (iteration 0 may
       // be ~0 when only prescribed displacements change).
       if (it <= 1) first = std::max(first, rn);
-      const bool resOk = rn <= opt_.residualTol * scale || rn <= opt_.absoluteResidualTol;
-      if (it > 0 && resOk && lastIncrement <= opt_.incrementTol * length_) {
+      const double resLimit = std::max({opt_.residualTol * scale, opt_.absoluteResidualTol,
+                                        probed ? opt_.noiseFactor * noiseResidual : 0.0});
+      if (it > 0 && rn <= resLimit && lastIncrement <= incLimit) {
         out.converged = true;
+        out.noise = probed && scale > 0 ? noiseResidual / scale : 0.0;
+        out.acceptedAtNoise =
+            probed && !((rn <= opt_.residualTol * scale || rn <= opt_.absoluteResidualTol) &&
+                        lastIncrement <= opt_.incrementTol * length_);
         return out; // keep u_ and the material's trial state
       }
       if (it > 1 && rn > opt_.divergenceFactor * first) {
@@ -410,7 +497,39 @@ Solver::Attempt Solver::attempt(const Stage& stage, const std::vector<double>& s
         out.failure = "no convergence in " + std::to_string(opt_.maxIterations) + " iterations";
         break;
       }
-      if (mayConverge) { // not converged after all: the tangent of this trial state
+      // Stalled above the tolerance (fell by less than half): how much of this residual is
+      // the material's noise? The same state once more, moved by noiseProbe of the step.
+      if (opt_.noiseFactor > 0 && !probed && it >= 2 && previous > 0 && rel > 0.5 * previous) {
+        const std::vector<double> Rk = R;
+        for (std::size_t d = 0; d < u_.size(); ++d)
+          if (im.freeIndex[d] >= 0) u_[d] += opt_.noiseProbe * (u_[d] - uStart[d]);
+        assemble(stage, lam1, dup, R, rhs, !secant, !secant, fextNorm);
+        haveK = !secant;
+        measure();
+        if (!std::isfinite(rn)) {
+          out.failure = "residual is not finite";
+          break;
+        }
+        noiseRhs.assign(static_cast<std::size_t>(im.numFree), 0.0);
+        double n2 = 0.0;
+        for (std::size_t d = 0; d < R.size(); ++d)
+          if (im.freeIndex[d] >= 0) {
+            const double x = (R[d] - Rk[d]) / std::sqrt(2.0); // one sample's share
+            noiseRhs[static_cast<std::size_t>(im.freeIndex[d])] = x;
+            n2 += x * x;
+          }
+        noiseResidual = std::sqrt(n2);
+        out.noise = scale > 0 ? noiseResidual / scale : 0.0;
+        probed = true;
+        anderson.clear(); // the iterate moved without a correction
+      }
+      previous = rel;
+      if (secant) { // the secants of this trial state
+        secantCorrect(Fp, sp, Fc);
+        const auto tk = std::chrono::steady_clock::now();
+        assembleSystem(stage, lam1, dup, R, rhs, true, fextNorm);
+        lastAssemblySeconds_ += since(tk);
+      } else if (!haveK) { // not converged after all: the tangent of this trial state
         const auto tt = std::chrono::steady_clock::now();
         material_.trialTangent(F_, dsdF_, opt_.tangent);
         lastMaterialSeconds_ += since(tt);
@@ -437,8 +556,19 @@ Solver::Attempt Solver::attempt(const Stage& stage, const std::vector<double>& s
       Eigen::Map<Eigen::VectorXd> b(rhs.data(), im.numFree);
       const auto ts = std::chrono::steady_clock::now();
       Eigen::VectorXd du = im.solve(b);
+      if (!noiseRhs.empty()) { // the increment the measured noise alone makes, with this K
+        Eigen::Map<Eigen::VectorXd> nb(noiseRhs.data(), im.numFree);
+        noiseIncrement = im.solve(nb).cwiseAbs().maxCoeff();
+        noiseRhs.clear();
+      }
       timing.solve = since(ts);
       timings_.push_back(timing);
+      if (opt_.andersonDepth > 0 && it > 0) { // the prescribed values are reached
+        Eigen::VectorXd x(im.numFree);
+        for (std::size_t d = 0; d < u_.size(); ++d)
+          if (im.freeIndex[d] >= 0) x[im.freeIndex[d]] = u_[d];
+        du = anderson.next(x, du, opt_.andersonDepth);
+      }
       lastIncrement = 0.0;
       for (std::size_t d = 0; d < u_.size(); ++d) {
         const int f = im.freeIndex[d];
@@ -497,7 +627,7 @@ void Solver::runStage(const Stage& stage, const std::function<void(const StepRep
     if (!a.converged) {
       material_.restore();
       lastFailure = a.failure;
-      failed.push_back({lam, target, a.residuals, a.failure});
+      failed.push_back({lam, target, a.residuals, a.failure, a.noise});
       if (++cuts > opt_.maxCuts) {
         std::ostringstream msg;
         msg << "stage '" << stage.name << "': Newton failed from load factor " << lam << " to "
@@ -535,6 +665,8 @@ void Solver::runStage(const Stage& stage, const std::function<void(const StepRep
       r.loadFactor = lam;
       r.cuts = cuts;
       r.residuals = a.residuals;
+      r.noise = a.noise;
+      r.acceptedAtNoise = a.acceptedAtNoise;
       r.lastFailure = lastFailure;
       r.loadFactorFrom = from;
       r.failedAttempts = std::move(failed);

@@ -61,6 +61,33 @@ struct SolverOptions {
   int maxIterations = 25;           // per attempt; more counts as divergence
   int maxCuts = 8;                  // halvings of one step before giving up
   double divergenceFactor = 1e4;    // residual above this times the first: diverged
+  // Acceptance at the material's measured noise floor (docs/design.md, "Newton through the
+  // noise of the REVs"). > 0: when an attempt's residual stalls above residualTol (it fell by
+  // less than half in an iteration), the solver measures how much the residual of this very
+  // state scatters: one more material evaluation at u + noiseProbe (u - u_committed) on the
+  // free DOFs, a state the same to 1e-5 of the step, whose residual differs from the last
+  // one by the material's noise alone. nu = |R_probe - R| / sqrt(2) (one sample's noise) and
+  // the increment that noise alone makes, K^-1 (R_probe - R) / sqrt(2), are recorded; from
+  // then on in the attempt an iterate is accepted once its residual is at most
+  // noiseFactor * nu and its increment at most noiseFactor times the noise's. 0: off (only
+  // the fixed tolerances above decide).
+  double noiseFactor = 0.0;
+  double noiseProbe = 1e-5;
+  // Quasi-Newton: the material's tangent is asked for at iteration 0 of an attempt only;
+  // after each later evaluation the 4x4 tangent of every Gauss point gets the rank-one
+  // (good Broyden) correction that makes it reproduce the point's last change of stress,
+  // C += (dsigma - C dF) dF^T / |dF|^2, dF and dsigma since its last update (the committed
+  // state at the first). Where the material softens along its strain path, so does K.
+  bool secantUpdate = false;
+  // Anderson acceleration of the Newton corrections (> 0: the number of earlier iterates it
+  // mixes). A tangent stiffer than the material (frozen contacts, once they slide) makes
+  // Newton a fixed-point iteration that contracts slowly along a few global modes; from
+  // iteration 1 on, the next iterate is the combination of the last corrections that
+  // minimises the linearised correction, u + du - (dU + dD) gamma with gamma the least-
+  // squares solution of dD gamma = du (dU, dD: differences of the last iterates and their
+  // corrections). A step more than ten times the plain correction is not taken (the plain
+  // correction is, and the history starts again).
+  int andersonDepth = 0;
 };
 
 // Follower pressure on a boundary group, compression positive, ramped start -> end.
@@ -88,12 +115,17 @@ struct StepReport {
   double loadFactor = 0.0;       // in (0, 1]
   int cuts = 0;                  // step halvings before this step converged
   std::vector<double> residuals; // relative residual at each Newton iteration
+  // The residual's measured noise level (SolverOptions::noiseFactor; 0: not measured in the
+  // converged attempt), and whether the step was accepted by it rather than by residualTol.
+  double noise = 0.0;
+  bool acceptedAtNoise = false;
   std::string lastFailure;       // why the last cut attempt failed (empty if none)
   double loadFactorFrom = 0.0;   // the step went from this load factor to loadFactor
   struct FailedAttempt {         // the attempts of this step that were cut, in order
     double from = 0.0, to = 0.0; // load-factor interval tried
     std::vector<double> residuals;
     std::string failure;
+    double noise = 0.0;
   };
   std::vector<FailedAttempt> failedAttempts;
 };
@@ -162,12 +194,21 @@ private:
     bool converged = false;
     std::vector<double> residuals;
     std::string failure;
+    double noise = 0.0; // measured relative residual noise (0: none measured)
+    bool acceptedAtNoise = false;
   };
   Attempt attempt(const Stage& stage, const std::vector<double>& stageStart, double lam1);
   // Assembles at u_: f_int into fint_, residual R = f_int - f_ext, K on free DOFs and the
-  // right-hand side -(R_f + K_fp dup). Evaluates the material (F_, sigma_).
+  // right-hand side -(R_f + K_fp dup). Evaluates the material (F_, sigma_), with its
+  // tangent into dsdF_ when materialTangent.
   void assemble(const Stage& stage, double lam, const std::vector<double>& dup,
-                std::vector<double>& R, std::vector<double>& rhs, bool withK, double& fextNorm);
+                std::vector<double>& R, std::vector<double>& rhs, bool withK, bool materialTangent,
+                double& fextNorm);
+  // SolverOptions::secantUpdate: the Broyden correction of dsdF_ at every Gauss point from
+  // its state at the last update (Fp, sp; moved on where updated) to the current (F_,
+  // sigma_); Fc is the committed F.
+  void secantCorrect(std::vector<double>& Fp, std::vector<double>& sp,
+                     const std::vector<double>& Fc);
   // The element loop and the pressures of assemble(), on the material's last F_, sigma_
   // (and dsdF_ when withK).
   void assembleSystem(const Stage& stage, double lam, const std::vector<double>& dup,

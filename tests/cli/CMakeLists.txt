@@ -128,3 +128,9 @@ if(FEMXDEM_ENABLE_MPI AND NOT resume_python STREQUAL "")
 elseif(FEMXDEM_ENABLE_MPI)
   message(WARNING "no Python with h5py: the MPI command-line tests are not registered")
 endif()
+
+# A coupled run with the defaults passes its peak (issue: through the peak with defaults).
+add_test(NAME "cli: fem biaxial with the defaults passes the peak"
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/fem_defaults.sh ${exe} ${tmp})
+set_tests_properties("cli: fem biaxial with the defaults passes the peak"
+                     PROPERTIES ENVIRONMENT "OMP_PROC_BIND=false;OMP_WAIT_POLICY=passive")

@@ -214,3 +214,43 @@ int main(int argc, char** argv) {
   doctest::Context context(argc, argv);
   return context.run();
 }
+
+TEST_CASE("REVs that go on from the last iterate take only the correction") {
+  coupling::DemMaterialOptions o;
+  o.numericalCopies = false;
+  o.continueIterates = true;
+  coupling::DemMaterial<Exec> m({rev60()}, o);
+  const std::vector<double> F1 = {1.0002, 0, 0, 0.999}, F2 = {1.0003, 0, 0, 0.9985};
+  std::vector<double> s1, s1again, s2, C;
+  m.evaluate(F1, s1, nullptr, 1);
+  const auto afterFirst = m.stats().revSteps;
+  // The same iterate again: the REVs already hold it at equilibrium, nothing runs and the
+  // stress is the one they hold (a restarting material would re-run the whole path).
+  m.evaluate(F1, s1again, nullptr, 1);
+  CHECK(m.stats().revSteps == afterFirst);
+  for (std::size_t c = 0; c < s1.size(); ++c)
+    CHECK(s1again[c] == s1[c]);
+  // The next iterate: the path is committed -> F1 -> F2, the REV advanced by hand the same
+  // way gives the same stress.
+  m.evaluate(F2, s2, nullptr, 1);
+  typename batch::RevBatch<Exec>::Config cfg;
+  cfg.maxParticles = 60;
+  batch::RevBatch<Exec> b(cfg);
+  b.load(0, rev60());
+  b.advance(1000000);
+  b.imposeIncrement({{F1[0] - 1.0, F1[1], F1[2], F1[3] - 1.0}});
+  b.advance(20000000);
+  b.imposeIncrement({{F2[0] - F1[0], F2[1] - F1[1], F2[2] - F1[2], F2[3] - F1[3]}});
+  b.advance(20000000);
+  const auto ref = b.stresses()[0];
+  CHECK(sameRun(s2[0], -ref[0]));
+  CHECK(sameRun(s2[3], -ref[3]));
+  // restore() goes back to the committed REVs: F1 from there is the first evaluation again.
+  m.restore();
+  std::vector<double> s1restored;
+  m.evaluate(F1, s1restored, nullptr, 1);
+  for (std::size_t c = 0; c < s1.size(); ++c)
+    CHECK(sameRun(s1restored[c], s1[c]));
+  // The numerical tangent's copies start from the committed REVs: refused.
+  CHECK_THROWS_AS(m.evaluate(F1, s1, &C, 0), std::invalid_argument);
+}

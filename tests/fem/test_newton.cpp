@@ -8,6 +8,7 @@
 #include <doctest/doctest.h>
 
 #include <cmath>
+#include <functional>
 #include <sstream>
 
 using namespace femxdem::fem;
@@ -234,7 +235,8 @@ struct BeamRun {
 };
 
 // The beam of beamResiduals in `steps` steps with tangent `tangent` and the given tolerances.
-void runBeam(BeamRun& run, int tangent, int steps, double residualTol, double incrementTol) {
+void runBeam(BeamRun& run, int tangent, int steps, double residualTol, double incrementTol,
+             const std::function<void(SolverOptions&)>& adjust = {}) {
   const Mesh m = structuredRectangle(8, 2, 4.0, 1.0);
   run.material = CountingMaterial(static_cast<std::size_t>(m.numGaussPoints()));
   SolverOptions opt;
@@ -242,6 +244,7 @@ void runBeam(BeamRun& run, int tangent, int steps, double residualTol, double in
   opt.maxIterations = 200;
   opt.residualTol = residualTol;
   opt.incrementTol = incrementTol;
+  if (adjust) adjust(opt);
   Solver s(m, run.material, opt);
   Stage st;
   st.name = "bend";
@@ -399,4 +402,109 @@ TEST_CASE("residual scale names") {
   CHECK(parseResidualScale("nodal-forces") == ResidualScale::NodalForces);
   CHECK(residualScaleName(ResidualScale::NodalForces) == "nodal-forces");
   CHECK_THROWS_AS(parseResidualScale("max"), std::invalid_argument);
+}
+
+namespace {
+// The biaxial test of a NoisyMaterial in 4 axial steps with the noise-floor acceptance on
+// and tolerances no noisy residual can meet: only the measured noise lets a step converge.
+struct NoisyRun {
+  std::vector<StepReport> steps; // axial
+  std::vector<BiaxialPoint> points;
+};
+NoisyRun noisyBiaxial(double amplitude, double noiseFactor, double residualTol = 1e-7) {
+  const Mesh m = structuredRectangle(2, 4, 1.0, 2.0);
+  BiaxialOptions o = oneStepBiaxial(0.01);
+  o.steps = 4;
+  o.solver.maxCuts = 2;
+  o.solver.maxIterations = 12;
+  o.solver.residualTol = residualTol;
+  o.solver.incrementTol = 1e-10;
+  o.solver.noiseFactor = noiseFactor;
+  NoisyMaterial mat(static_cast<std::size_t>(m.numGaussPoints()), amplitude);
+  NoisyRun run;
+  run.points =
+      runBiaxial(m, mat, o, [&](const Solver&, const StepReport* r, const BiaxialPoint& p) {
+        if (r && p.stage == 1) run.steps.push_back(*r);
+      });
+  return run;
+}
+} // namespace
+
+TEST_CASE("Newton accepts a step at the noise floor it measured there, and only there") {
+  SUBCASE("noisy material: every axial step accepted at its measured level") {
+    const NoisyRun small = noisyBiaxial(1e-4, 2.0), large = noisyBiaxial(1e-3, 2.0);
+    REQUIRE(small.steps.size() == 4);
+    REQUIRE(large.steps.size() == 4);
+    for (const auto* run : {&small, &large})
+      for (const auto& r : run->steps) {
+        CHECK(r.acceptedAtNoise);
+        REQUIRE(r.noise > 0);
+        CHECK(r.residuals.back() <= 2.0 * r.noise); // the acceptance rule itself
+        CHECK(r.cuts == 0);                         // no step is cut for a residual that is noise
+      }
+    // The level measured is the injected one: linear in the amplitude (uniform noise, the
+    // same pseudo-random sequence): a tenfold amplitude gives 7-14x the level, the spread
+    // of a ratio of two single samples over 32 Gauss points.
+    for (std::size_t k = 0; k < 4; ++k) {
+      const double ratio = large.steps[k].noise / small.steps[k].noise;
+      MESSAGE("step " << k + 1 << ": noise " << small.steps[k].noise << " and "
+                      << large.steps[k].noise << " (x" << ratio << ")");
+      CHECK(ratio > 7.0);
+      CHECK(ratio < 14.0);
+    }
+    // Accepted at the noise, the curve is the quiet material's within that noise: stress
+    // noise 1e-4 E = 0.1 sigma0 per component at 32 points, its mean over the platen below
+    // a tenth of it.
+    const NoisyRun quiet = noisyBiaxial(0.0, 2.0);
+    const double dq = small.points.back().qOverSigma0 - quiet.points.back().qOverSigma0;
+    MESSAGE("q/sigma0 " << small.points.back().qOverSigma0 << " against the quiet "
+                        << quiet.points.back().qOverSigma0);
+    CHECK(std::abs(dq) < 0.01);
+  }
+  SUBCASE("below the level it refuses: without the acceptance the same run fails") {
+    const std::string msg = messageOf<SolverError>([&] { noisyBiaxial(1e-4, 0.0); });
+    CHECK(has(msg, "however small the step"));
+  }
+  SUBCASE("a quiet material is held to the fixed tolerance: the probe finds no noise") {
+    const NoisyRun quiet = noisyBiaxial(0.0, 2.0, 1e-10);
+    REQUIRE(quiet.steps.size() == 4);
+    for (const auto& r : quiet.steps) {
+      CHECK(!r.acceptedAtNoise);
+      CHECK(r.residuals.back() <= 1e-10);
+    }
+  }
+}
+
+TEST_CASE("quasi-Newton corrections reach the converged state of the exact tangent") {
+  // The beam of runBeam in 3 steps from the initial (elastic, increasingly wrong) tangent,
+  // with per-point secant updates or Anderson mixing, against the exact tangent: the same
+  // converged u (tolerance as for the loose-increment case above).
+  auto solve = [](bool secant, int anderson, int tangent, int& iterations) {
+    BeamRun run;
+    runBeam(run, tangent, 3, 1e-10, 1e-10, [&](SolverOptions& o) {
+      o.secantUpdate = secant;
+      o.andersonDepth = anderson;
+    });
+    iterations = 0;
+    for (const auto& r : run.residuals)
+      iterations += static_cast<int>(r.size()) - 1;
+    return run.u;
+  };
+  int exactIt = 0, plainIt = 0, secantIt = 0, andersonIt = 0;
+  const auto exact = solve(false, 0, 0, exactIt);
+  const auto plain = solve(false, 0, 1, plainIt);
+  const auto secant = solve(true, 0, 1, secantIt);
+  const auto anderson = solve(false, 4, 1, andersonIt);
+  MESSAGE("iterations: exact " << exactIt << ", initial " << plainIt << ", initial + secant "
+                               << secantIt << ", initial + Anderson " << andersonIt);
+  for (const auto* u : {&plain, &secant, &anderson}) {
+    double diff = 0;
+    for (std::size_t d = 0; d < exact.size(); ++d)
+      diff = std::max(diff, std::abs((*u)[d] - exact[d]));
+    CHECK(diff < 1e-8);
+  }
+  // What they are for: fewer iterations than the plain initial tangent (measured 22 secant
+  // and 24 Anderson against 25 plain and 12 exact: a modest gain on this smooth problem).
+  CHECK(andersonIt < plainIt);
+  CHECK(secantIt < plainIt);
 }

@@ -1,0 +1,27 @@
+#!/usr/bin/env bash
+# fem_defaults.sh FEMXDEM TMPDIR: a coupled run with no option but the mesh, the REV, the
+# strain and the output passes its peak: the default tangent (frozen), REVs that go on from
+# the last iterate, I = 1e-4 and the noise-floor acceptance carry a 100-disc REV past the
+# peak it has near eps1 = 0.8 % on a 1x2 mesh, and the run ends with its cost line.
+set -u
+exe=$1; tmp=$2/fem_defaults
+rm -rf "$tmp"; mkdir -p "$tmp"; cd "$tmp" || exit 1
+fail() { echo "FAIL: $*"; exit 1; }
+"$exe" rev prepare --particles 100 --seed 3 --out rev.h5 --threads 1 > prep.log 2>&1 || fail "prepare: $(cat prep.log)"
+"$exe" fem biaxial --mesh 1x2 --rev rev.h5 --strain 0.012 --out run > run.log 2>&1 || fail "run: $(tail -5 run.log)"
+grep -q "tangent frozen" run.log || fail "not the frozen tangent: $(head -1 run.log)"
+grep -q "inertial number 1.0e-04" run.log || fail "not I = 1e-4: $(head -1 run.log)"
+grep -Eq "^cost: .* up to the peak .* after it" run.log || fail "no cost line past a peak: $(tail -3 run.log)"
+head -1 run/newton.csv | grep -q ",noise,accepted_at_noise$" || fail "newton.csv has no noise columns"
+# The peak lies inside the run and the curve ends below it.
+/usr/bin/python3 - run/curve.csv <<'PY' || fail "no peak passed: $(tail -3 run/curve.csv)"
+import csv, sys
+rows = [r for r in csv.DictReader(open(sys.argv[1])) if r["stage"] == "1"]
+q = [float(r["q_over_sigma0"]) for r in rows]
+eps = [float(r["eps1"]) for r in rows]
+k = max(range(len(q)), key=q.__getitem__)
+assert abs(eps[-1] - 0.012) < 1e-9, eps[-1]
+assert k < len(q) - 1 and q[-1] < q[k], (k, q[k], q[-1])
+print("peak", q[k], "at", eps[k], "end", q[-1])
+PY
+echo "ok"
