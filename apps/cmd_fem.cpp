@@ -60,7 +60,7 @@ struct BiaxialArgs {
   // Gauss point g starts from a REV prepared from seed revSeeds[g mod k], with the
   // parameters and disc count of the --rev file (empty: every point from the file's REV).
   std::vector<int> revSeeds;
-  double newtonTol = 0; // 0: the solver's default (analytic) or 1e-3 (DEM)
+  double newtonTol = 0; // 0: the solver's default (analytic) or 1e-2 (DEM)
   // Newton through the REVs' noise (fem::SolverOptions): "" is none, < 0 the noise
   // acceptance on with --rev and off for the analytic laws (whose stress is not noisy).
   std::string quasiNewton;
@@ -69,6 +69,9 @@ struct BiaxialArgs {
   // continueIterates): "restart" from the committed REVs, or "continue" from the last iterate.
   // "": continue with the frozen and initial tangents, restart with numerical and auto.
   std::string revIterates;
+  // "attempt": the tangent of iteration 0 serves the whole attempt (modified Newton,
+  // fem::SolverOptions::tangentPerAttempt); "iteration": a new one at every iteration.
+  std::string tangentUpdate = "iteration";
   DemOptions dem;
   std::string resume; // go on with the run in this directory from its last checkpoint
   // A checkpoint after every N-th converged step. Not a run setting (it changes no result;
@@ -84,7 +87,7 @@ struct BiaxialArgs {
   std::string linearSolver = "eigen-lu";
   std::string residualScale = "reactions";
   // Relative residual of the frozen-contact tangent's CG (batch::FrozenTangentOptions).
-  double frozenTol = 1e-10;
+  double frozenTol = 1e-6;
 };
 
 // Every setting that decides the result of a run, by option name (or, for DEM controls
@@ -102,6 +105,7 @@ template <class Visit> void visitRunSettings(BiaxialArgs& a, Visit&& v) {
   v("--linear-solver", a.linearSolver), v("--residual-scale", a.residualScale);
   v("--frozen-tol", a.frozenTol), v("--quasi-newton", a.quasiNewton);
   v("--noise-factor", a.noiseFactor), v("--rev-iterates", a.revIterates);
+  v("--tangent-update", a.tangentUpdate);
   auto& c = a.dem.controls;
   v("--dt-factor", c.dtFactor), v("--damping", c.localDamping), v("--inertial", c.inertialNumber);
   v("--tol-unbalanced", c.unbalancedTol), v("--tol-stress", c.stressTol), v("--skin", c.skin);
@@ -207,14 +211,14 @@ constexpr const char* kNewtonLog = "newton.csv";
 bool changeableOnResume(const std::string& key) {
   return key == "--newton-tol" || key == "--max-iterations" || key == "--max-cuts" ||
          key == "--residual-scale" || key == "--frozen-tol" || key == "--quasi-newton" ||
-         key == "--noise-factor" || key == "--rev-iterates";
+         key == "--noise-factor" || key == "--rev-iterates" || key == "--tangent-update";
 }
 
 // Settings added after checkpoints were first written: a checkpoint without one comes from
 // a run that had the option's default.
 bool defaultWhereNotRecorded(const std::string& key) {
   return key == "--residual-scale" || key == "--frozen-tol" || key == "--quasi-newton" ||
-         key == "--noise-factor" || key == "--rev-iterates";
+         key == "--noise-factor" || key == "--rev-iterates" || key == "--tangent-update";
 }
 
 // --resume DIR: the settings of the run in DIR replace the defaults; an option given again
@@ -496,10 +500,13 @@ int runBiaxialCommand(BiaxialArgs& a, const CLI::App& cmd) {
       material = std::move(m);
       // The REVs hold sigma0 at F = I: the pressure is applied at once, in equilibrium.
       o.isotropicSteps = 1;
-      // Newton cannot converge below the REVs' equilibrium noise (~1e-4 sigma0 in stress,
-      // ~1e-7 in strain): residual 1e-3 of the internal forces, increments 1e-5 of the
-      // sample diagonal (1% of a 1e-3 axial strain step).
-      o.solver.residualTol = a.newtonTol > 0 ? a.newtonTol : 1e-3;
+      // Past the peak the REVs' response is stick-slip: a Newton correction makes contacts
+      // slide and the residual wanders at 1e-3..1e-2 of the reactions however small the
+      // step (docs/validation.md, "Through the peak": at 1e-3 a 2x4 run creeps to a halt
+      // at eps1 = 2.8 % in steps of 1e-6; at 1e-2 it reaches 3 % without a cut, its curve
+      // within the path scatter of the 1e-3 runs). Increments: 1e-5 of the sample
+      // diagonal (1 % of a 1e-3 axial strain step).
+      o.solver.residualTol = a.newtonTol > 0 ? a.newtonTol : 1e-2;
       o.solver.incrementTol = 1e-5;
       placement = {static_cast<std::int64_t>(slice.begin), static_cast<std::int64_t>(slice.end),
                    deviceOfRank(comm)};
@@ -517,6 +524,10 @@ int runBiaxialCommand(BiaxialArgs& a, const CLI::App& cmd) {
     o.solver.maxIterations = a.maxIterations;
     o.solver.secantUpdate = a.quasiNewton == "secant";
     o.solver.andersonDepth = a.quasiNewton == "anderson" ? 4 : 0;
+    if (a.tangentUpdate != "iteration" && a.tangentUpdate != "attempt")
+      throw std::invalid_argument("--tangent-update '" + a.tangentUpdate +
+                                  "': use iteration or attempt");
+    o.solver.tangentPerAttempt = a.tangentUpdate == "attempt";
     o.solver.noiseFactor = a.noiseFactor;
     fem::checkBiaxial(mesh, o);
     meshPrint = fingerprint(mesh), revPrint = dem ? fingerprint(rev) : "";
@@ -886,6 +897,11 @@ void addFemCommands(CLI::App& root) {
                 "to the iterate; continue: the REVs go on from the last iterate, each "
                 "iteration costing only its own correction (the default with the frozen and "
                 "initial tangents; numerical and auto restart); may change on --resume");
+  b->add_option("--tangent-update", args->tangentUpdate,
+                "iteration: a new tangent at every Newton iteration; attempt: the tangent of "
+                "the last converged state serves all iterations of a step (modified Newton: "
+                "no tangent and no factorisation after the first); may change on --resume")
+      ->capture_default_str();
   b->add_option("--noise-factor", args->noiseFactor,
                 "when Newton stalls, measure the residual's noise at that state (one more "
                 "evaluation) and accept at this many times it (default 2 with --rev, 0 = off "
@@ -927,10 +943,9 @@ void addFemCommands(CLI::App& root) {
                 "Gauss points (4 e + g) whose REV state is written to DIR/rev_gpN.h5")
       ->delimiter(',');
   b->add_option("--newton-tol", args->newtonTol,
-                "relative residual of Newton (default 1e-9 analytic, 1e-3 with --rev: the "
-                "REV stresses carry ~1e-4 sigma0 of equilibrium noise at small strain; near "
-                "the peak of 400-disc REVs the residual's floor is 3.5-4.5e-3 on FD64, use "
-                "1e-2 there, docs/validation.md); may change on --resume");
+                "relative residual of Newton (default 1e-9 analytic, 1e-2 with --rev: past "
+                "the peak the REVs' stick-slip keeps the residual at 1e-3..1e-2, "
+                "docs/validation.md); may change on --resume");
   b->add_option("--residual-scale", args->residualScale,
                 "the force --newton-tol is relative to: reactions (the boundary reactions, "
                 "max(|f_int|, |f_ext|)) or nodal-forces (|q|, q the sum of the elements' "
@@ -941,7 +956,9 @@ void addFemCommands(CLI::App& root) {
                 "relative residual of the CG of the frozen-contact tangent (frozen, auto, "
                 "initial). The tangent only steers Newton: at 1e-4 the CG of a 100-disc REV "
                 "takes 39 iterations instead of 92 and the tangent moves by 5e-6 "
-                "(docs/tangents.md); may change on --resume")
+                "(docs/tangents.md); at the default 1e-6 a coupled run of 400-disc REVs takes "
+                "the iterations of 1e-10 in 3/4 of the time (docs/validation.md); may change "
+                "on --resume")
       ->capture_default_str();
   addDemOptions(b, args->dem);
   b->callback([args, b]() {

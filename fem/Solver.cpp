@@ -462,12 +462,14 @@ Solver::Attempt Solver::attempt(const Stage& stage, const std::vector<double>& s
   try {
     for (int it = 0; it <= opt_.maxIterations; ++it) {
       const bool secant = opt_.secantUpdate && it > 0;
+      // SolverOptions::tangentPerAttempt: iteration 0's factorised K serves the attempt.
+      const bool keep = opt_.tangentPerAttempt && !opt_.secantUpdate && it > 0;
       const double incLimit =
           std::max(opt_.incrementTol * length_, probed ? opt_.noiseFactor * noiseIncrement : 0.0);
       // Where the last increment already meets its criterion this iteration may be the one
       // that confirms convergence: the stress alone first, the tangent only if it is not.
       const bool mayConverge = it > 0 && lastIncrement <= incLimit;
-      const bool wantK = !mayConverge && !secant;
+      const bool wantK = !mayConverge && !secant && !keep;
       assemble(stage, lam1, dup, R, rhs, wantK, wantK, fextNorm);
       if (it == 0 && opt_.secantUpdate) Fc = Fp = F_, sp = sigma_;
       bool haveK = wantK;
@@ -503,8 +505,8 @@ Solver::Attempt Solver::attempt(const Stage& stage, const std::vector<double>& s
         const std::vector<double> Rk = R;
         for (std::size_t d = 0; d < u_.size(); ++d)
           if (im.freeIndex[d] >= 0) u_[d] += opt_.noiseProbe * (u_[d] - uStart[d]);
-        assemble(stage, lam1, dup, R, rhs, !secant, !secant, fextNorm);
-        haveK = !secant;
+        assemble(stage, lam1, dup, R, rhs, !secant && !keep, !secant && !keep, fextNorm);
+        haveK = !secant && !keep;
         measure();
         if (!std::isfinite(rn)) {
           out.failure = "residual is not finite";
@@ -529,6 +531,10 @@ Solver::Attempt Solver::attempt(const Stage& stage, const std::vector<double>& s
         const auto tk = std::chrono::steady_clock::now();
         assembleSystem(stage, lam1, dup, R, rhs, true, fextNorm);
         lastAssemblySeconds_ += since(tk);
+      } else if (keep) { // the right-hand side alone (the prescribed values are reached)
+        rhs.assign(static_cast<std::size_t>(im.numFree), 0.0);
+        for (std::size_t d = 0; d < R.size(); ++d)
+          if (im.freeIndex[d] >= 0) rhs[static_cast<std::size_t>(im.freeIndex[d])] = -R[d];
       } else if (!haveK) { // not converged after all: the tangent of this trial state
         const auto tt = std::chrono::steady_clock::now();
         material_.trialTangent(F_, dsdF_, opt_.tangent);
@@ -540,13 +546,15 @@ Solver::Attempt Solver::attempt(const Stage& stage, const std::vector<double>& s
       IterationTiming timing;
       timing.material = lastMaterialSeconds_;
       const auto ta = std::chrono::steady_clock::now();
-      im.K.resize(im.numFree, im.numFree);
-      im.K.setFromTriplets(im.triplets.begin(), im.triplets.end());
+      if (!keep) {
+        im.K.resize(im.numFree, im.numFree);
+        im.K.setFromTriplets(im.triplets.begin(), im.triplets.end());
+      }
       timing.assembly = lastAssemblySeconds_ + since(ta);
       timing.equations = im.numFree;
       timing.nonZeros = im.K.nonZeros();
       const auto tf = std::chrono::steady_clock::now();
-      const std::string singular = im.factorize();
+      const std::string singular = keep ? std::string() : im.factorize();
       timing.factorize = since(tf);
       if (!singular.empty()) {
         timings_.push_back(timing);

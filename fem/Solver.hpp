@@ -88,6 +88,12 @@ struct SolverOptions {
   // corrections). A step more than ten times the plain correction is not taken (the plain
   // correction is, and the history starts again).
   int andersonDepth = 0;
+  // Modified Newton: the tangent and the factorised K of iteration 0 (the committed state)
+  // serve every iteration of the attempt. The material is asked for no tangent after
+  // iteration 0 (with DEM REVs the frozen-contact tangent is a CG per REV: most of an
+  // evaluation's time); iterations converge as with a tangent that lags by one step.
+  // Ignored with secantUpdate.
+  bool tangentPerAttempt = false;
 };
 
 // Follower pressure on a boundary group, compression positive, ramped start -> end.

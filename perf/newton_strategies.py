@@ -46,6 +46,9 @@ def ending(log):
     text = open(log).read() if os.path.exists(log) else ""
     if re.search(r"^done: ", text, re.M):
         return "finished"
+    m = re.search(r"^stopped: (.*)", text, re.M)  # a note appended to the log by hand
+    if m:
+        return "stopped: " + m.group(1)
     if re.search(r"^exit 124$", text, re.M):
         return "time limit"
     m = re.search(r"error: (.*)", text)
@@ -71,6 +74,9 @@ def summary(name):
     revs = int(m.group(1)) if m else 1
     m = re.search(r"^wall_seconds (\d+)", text, re.M)
     wall = int(m.group(1)) if m else None
+    if wall is None:  # a run stopped from outside: the time of its last progress line
+        t = re.findall(r"  ([0-9.]+)s  \(REVs", text)
+        wall = int(float(t[-1])) if t else None
     nrows = [r for r in csv.DictReader(open(newton)) if r["stage"] == "axial"]
     evals = sum(int(r["iterations"]) + 1 for r in nrows)
     failed = sum(1 for r in nrows if r["converged"] == "0")
