@@ -97,7 +97,7 @@ def summary(name):
         return (steps[j] - steps[i]) / revs / (de / 0.001) if de > 0 and j < len(steps) else None
     before = cost(0, ipk)
     after = cost(ipk, len(eps) - 1) if ipk < len(eps) - 1 else None
-    return dict(name=name, eps=eps, q=q, furthest=eps[-1], peak=q[ipk], peakEps=eps[ipk],
+    return dict(name=name, eps=eps, q=q, revs=revs, steps_=steps, furthest=eps[-1], peak=q[ipk], peakEps=eps[ipk],
                 q2=at(eps, q, 0.02), steps=len(conv), evals=evals, failed=failed, noise=noise,
                 revSteps=steps[-1], wall=wall, before=before, after=after, end=ending(log))
 
@@ -122,7 +122,8 @@ for r in runs:
              g(r["revSteps"]), "" if r["wall"] is None else str(r["wall"]), g(r["before"]),
              g(r["after"]), f(ratio, 1), r["end"]]
     if ref:
-        pe = 100 * (r["peak"] / ref["peak"] - 1)
+        passed = lambda x: x["furthest"] > x["peakEps"] + 1e-9  # a peak behind it
+        pe = 100 * (r["peak"] / ref["peak"] - 1) if passed(r) and passed(ref) else None
         e2 = 100 * (r["q2"] / ref["q2"] - 1) if r["q2"] and ref["q2"] else None
         cells[4:4] = [f(pe, 2), f(e2, 2)]
     print("| " + " | ".join(cells) + " |")
@@ -136,23 +137,43 @@ if a.png:
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    fig, ax = plt.subplots(figsize=(7, 4.5))
-    for r in runs:
-        ax.plot([100 * e for e in r["eps"]], r["q"], label=r["name"], lw=1.2)
+    fig, ax = plt.subplots(figsize=(7.5, 4.8))
+    for k, r in enumerate(runs):
+        ref_ = ref is not None and r["name"] == ref["name"]
+        ax.plot([100 * e for e in r["eps"]], r["q"], label=r["name"] + (" (reference)" if ref_ else ""),
+                lw=2.2 if ref_ else 1.1, color="k" if ref_ else f"C{k % 10}",
+                ls="--" if r["name"].startswith("restart") else "-")
     ax.set_xlabel("eps1 (%)")
     ax.set_ylabel("q / sigma0")
-    ax.legend(fontsize=8)
+    ax.legend(fontsize=7)
     ax.grid(alpha=0.3)
     fig.tight_layout()
     fig.savefig(a.png + "_curves.png", dpi=110)
-    fig, ax = plt.subplots(figsize=(7, 4.5))
-    for r in runs:
-        if r["wall"] is None:
-            continue
-        ax.scatter(r["wall"], 100 * r["furthest"], label=r["name"])
-    ax.set_xlabel("wall time (s)")
+    # Reach and, with a reference, the error at 2 % against the DEM work it took (REV-steps
+    # per REV: wall times of runs sharing a machine do not compare, the REV-steps do).
+    fig, axes = plt.subplots(1, 2 if ref else 1, figsize=(11 if ref else 6, 4.5), squeeze=False)
+    ax = axes[0][0]
+    for k, r in enumerate(runs):
+        ax.scatter(r["revSteps"] / r["revs"], 100 * r["furthest"], color=f"C{k % 10}",
+                   marker="s" if r["name"].startswith("restart") else "o", label=r["name"])
+    ax.set_xscale("log")
+    ax.set_xlabel("REV-steps per REV, whole run")
     ax.set_ylabel("furthest eps1 reached (%)")
-    ax.legend(fontsize=8)
     ax.grid(alpha=0.3)
+    ax.legend(fontsize=7)
+    if ref:
+        ax = axes[0][1]
+        for k, r in enumerate(runs):
+            if r["q2"] is None or ref["q2"] is None or r is ref:
+                continue
+            c2 = at(r["eps"], [x / r["revs"] for x in r["steps_"]], 0.02)
+            ax.scatter(c2, abs(100 * (r["q2"] / ref["q2"] - 1)), color=f"C{k % 10}", label=r["name"])
+        c2 = at(ref["eps"], [x / ref["revs"] for x in ref["steps_"]], 0.02)
+        ax.axvline(c2, color="k", lw=1, ls=":", label="reference's own cost")
+        ax.set_xscale("log")
+        ax.set_xlabel("REV-steps per REV to eps1 = 2 %")
+        ax.set_ylabel("|error of q/sigma0 at 2 %| against the reference (%)")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=7)
     fig.tight_layout()
     fig.savefig(a.png + "_reach.png", dpi=110)
