@@ -508,3 +508,19 @@ TEST_CASE("quasi-Newton corrections reach the converged state of the exact tange
   CHECK(andersonIt < plainIt);
   CHECK(secantIt < plainIt);
 }
+
+TEST_CASE("modified Newton: one tangent per attempt, the converged state of full Newton") {
+  BeamRun full, modified;
+  runBeam(full, 0, 3, 1e-10, 1e-10);
+  runBeam(modified, 0, 3, 1e-10, 1e-10, [](SolverOptions& o) { o.tangentPerAttempt = true; });
+  REQUIRE(modified.residuals.size() == 3);
+  // The material is asked for a tangent at iteration 0 of each of the 3 steps only.
+  CHECK(modified.material.withTangent + modified.material.trialTangents == 3);
+  CHECK(full.material.withTangent + full.material.trialTangents > 3);
+  // The same converged u (as in the quasi-Newton case above); more, cheaper iterations.
+  double diff = 0;
+  for (std::size_t d = 0; d < full.u.size(); ++d)
+    diff = std::max(diff, std::abs(modified.u[d] - full.u[d]));
+  CHECK(diff < 1e-8);
+  CHECK(modified.solves > full.solves);
+}
