@@ -19,7 +19,7 @@ import re
 ap = argparse.ArgumentParser()
 ap.add_argument("out")
 ap.add_argument("--reference", default="")
-ap.add_argument("--png", default="", help="prefix of the two charts (curves, cost)")
+ap.add_argument("--png", default="", help="prefix of the charts (_curves, _reach, _cost)")
 ap.add_argument("--csv", default="", help="write the table as CSV here")
 a = ap.parse_args()
 
@@ -177,3 +177,18 @@ if a.png:
         ax.legend(fontsize=7)
     fig.tight_layout()
     fig.savefig(a.png + "_reach.png", dpi=110)
+    # The cost per 0.1 % of eps1 before and after the peak (runs that passed one).
+    done = [r for r in runs if r["before"] and r["after"]]
+    if done:
+        fig, ax = plt.subplots(figsize=(8, 4.5))
+        xs = range(len(done))
+        ax.bar([x - 0.2 for x in xs], [r["before"] for r in done], 0.4, label="up to the peak")
+        ax.bar([x + 0.2 for x in xs], [r["after"] for r in done], 0.4, label="after the peak")
+        ax.set_xticks(list(xs))
+        ax.set_xticklabels([r["name"] for r in done], rotation=30, ha="right", fontsize=7)
+        ax.set_yscale("log")
+        ax.set_ylabel("REV-steps per REV per 0.1 % of eps1")
+        ax.legend(fontsize=8)
+        ax.grid(alpha=0.3, axis="y")
+        fig.tight_layout()
+        fig.savefig(a.png + "_cost.png", dpi=110)
