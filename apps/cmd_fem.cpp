@@ -394,6 +394,9 @@ int runBiaxialCommand(BiaxialArgs& a, const CLI::App& cmd) {
     if (a.quasiNewton != "secant" && a.quasiNewton != "none" && a.quasiNewton != "anderson")
       throw std::invalid_argument("--quasi-newton '" + a.quasiNewton +
                                   "': use anderson, secant or none");
+    if (a.tangentUpdate != "iteration" && a.tangentUpdate != "attempt")
+      throw std::invalid_argument("--tangent-update '" + a.tangentUpdate +
+                                  "': use iteration or attempt");
     if (a.noiseFactor < 0) a.noiseFactor = dem ? 2.0 : 0.0;
     if (!(a.noiseFactor == 0 || (a.noiseFactor >= 1 && a.noiseFactor <= 100))) {
       char given[32];
@@ -524,9 +527,6 @@ int runBiaxialCommand(BiaxialArgs& a, const CLI::App& cmd) {
     o.solver.maxIterations = a.maxIterations;
     o.solver.secantUpdate = a.quasiNewton == "secant";
     o.solver.andersonDepth = a.quasiNewton == "anderson" ? 4 : 0;
-    if (a.tangentUpdate != "iteration" && a.tangentUpdate != "attempt")
-      throw std::invalid_argument("--tangent-update '" + a.tangentUpdate +
-                                  "': use iteration or attempt");
     o.solver.tangentPerAttempt = a.tangentUpdate == "attempt";
     o.solver.noiseFactor = a.noiseFactor;
     fem::checkBiaxial(mesh, o);
