@@ -61,9 +61,9 @@ struct BiaxialArgs {
   // parameters and disc count of the --rev file (empty: every point from the file's REV).
   std::vector<int> revSeeds;
   double newtonTol = 0; // 0: the solver's default (analytic) or 1e-2 (DEM)
-  // Newton through the REVs' noise (fem::SolverOptions): "" is none, < 0 the noise
-  // acceptance on with --rev and off for the analytic laws (whose stress is not noisy).
-  std::string quasiNewton;
+  // Newton through the REVs' noise (fem::SolverOptions): noiseFactor < 0 is the default, on
+  // with --rev and off for the analytic laws (whose stress is not noisy).
+  std::string quasiNewton = "none";
   double noiseFactor = -1;
   // Where each Newton iteration's REVs start (coupling::DemMaterialOptions::
   // continueIterates): "restart" from the committed REVs, or "continue" from the last iterate.
@@ -390,7 +390,6 @@ int runBiaxialCommand(BiaxialArgs& a, const CLI::App& cmd) {
     if (checkpoint.empty() && dem && cmd.get_option("--inertial")->count() == 0)
       a.dem.controls.inertialNumber = 1e-4;
     if (a.tangent.empty()) a.tangent = dem ? "frozen" : "exact";
-    if (a.quasiNewton.empty()) a.quasiNewton = "none";
     if (a.quasiNewton != "secant" && a.quasiNewton != "none" && a.quasiNewton != "anderson")
       throw std::invalid_argument("--quasi-newton '" + a.quasiNewton +
                                   "': use anderson, secant or none");
@@ -398,13 +397,10 @@ int runBiaxialCommand(BiaxialArgs& a, const CLI::App& cmd) {
       throw std::invalid_argument("--tangent-update '" + a.tangentUpdate +
                                   "': use iteration or attempt");
     if (a.noiseFactor < 0) a.noiseFactor = dem ? 2.0 : 0.0;
-    if (!(a.noiseFactor == 0 || (a.noiseFactor >= 1 && a.noiseFactor <= 100))) {
-      char given[32];
-      std::snprintf(given, sizeof given, "%g", a.noiseFactor);
-      throw std::invalid_argument(std::string("--noise-factor ") + given +
+    if (!(a.noiseFactor == 0 || (a.noiseFactor >= 1 && a.noiseFactor <= 100)))
+      throw std::invalid_argument("--noise-factor " + formatted("%g", a.noiseFactor) +
                                   ": accept a step at this many times the residual's measured "
                                   "noise, 0 (off) or in [1, 100] (default 2 with --rev)");
-    }
     if (a.out.empty()) throw std::invalid_argument("--out DIR (or --resume DIR) is required");
     if (!(a.frozenTol > 0 && a.frozenTol < 1)) {
       char given[32];
@@ -891,7 +887,8 @@ void addFemCommands(CLI::App& root) {
                 "of each Gauss point corrected after every iteration by a Broyden update along "
                 "its own strain change, the material asked for its tangent once per attempt; "
                 "anderson: the corrections mixed with those of the last 4 iterates "
-                "(docs/validation.md compares them); may change on --resume");
+                "(docs/validation.md compares them); may change on --resume")
+      ->capture_default_str();
   b->add_option("--rev-iterates", args->revIterates,
                 "restart: every Newton iteration re-runs the REVs from the last converged step "
                 "to the iterate; continue: the REVs go on from the last iterate, each "
@@ -957,7 +954,7 @@ void addFemCommands(CLI::App& root) {
                 "initial). The tangent only steers Newton: at 1e-4 the CG of a 100-disc REV "
                 "takes 39 iterations instead of 92 and the tangent moves by 5e-6 "
                 "(docs/tangents.md); at the default 1e-6 a coupled run of 400-disc REVs takes "
-                "the iterations of 1e-10 in 3/4 of the time (docs/validation.md); may change "
+                "the iterations of 1e-10 in 0.78 of the time (docs/validation.md); may change "
                 "on --resume")
       ->capture_default_str();
   addDemOptions(b, args->dem);

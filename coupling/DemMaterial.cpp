@@ -30,6 +30,10 @@ DemMaterial<ExecSpace>::DemMaterial(const std::vector<batch::RevState>& revs,
                                     const DemMaterialOptions& options)
     : points_(revs.size()), numerical_(options.numericalCopies), options_(options) {
   if (revs.empty()) throw std::invalid_argument("DemMaterial: no REV given");
+  if (options.continueIterates && options.numericalCopies)
+    throw std::invalid_argument("REVs that go on from the last iterate take the frozen or "
+                                "initial tangent only (the numerical tangent's copies start "
+                                "from the committed REVs)");
   layout_.points = static_cast<int>(points_);
   layout_.differences = options.numerical.differences;
   int cap = 0;
@@ -87,10 +91,6 @@ void DemMaterial<ExecSpace>::evaluate(const std::vector<double>& F, std::vector<
   // After commit() and restore() the batch holds the committed state and trialF_ is its F,
   // so going on from the last iterate starts there too.
   const bool fromIterate = options_.continueIterates;
-  if (fromIterate && dCauchydF && (tangent == 0 || tangent == 3))
-    throw std::invalid_argument("REVs that go on from the last iterate take the frozen or "
-                                "initial tangent only (the numerical tangent's copies start "
-                                "from the committed REVs)");
   if (!fromIterate) batch_->restore();
   std::vector<std::array<double, 4>> h(points_);
   for (std::size_t g = 0; g < points_; ++g)

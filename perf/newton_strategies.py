@@ -86,7 +86,6 @@ def summary(name):
     steps = [0] + [int(r["rev_steps"]) for r in conv]
     if len(steps) != len(eps):
         steps = steps[: len(eps)]
-    base = steps[0] if steps else 0
     # the REV-steps before the first axial step (preparation checks, the isotropic stage)
     first = [r for r in csv.DictReader(open(newton)) if r["stage"] != "axial"]
     base = int(first[-1]["rev_steps"]) if first and first[-1]["rev_steps"] not in ("", "-1") else 0

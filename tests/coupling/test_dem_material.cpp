@@ -251,6 +251,9 @@ TEST_CASE("REVs that go on from the last iterate take only the correction") {
   m.evaluate(F1, s1restored, nullptr, 1);
   for (std::size_t c = 0; c < s1.size(); ++c)
     CHECK(sameRun(s1restored[c], s1[c]));
-  // The numerical tangent's copies start from the committed REVs: refused.
+  // The numerical tangent's copies start from the committed REVs: no copies, no numerical
+  // tangent, and a material with both is refused when it is made.
   CHECK_THROWS_AS(m.evaluate(F1, s1, &C, 0), std::invalid_argument);
+  o.numericalCopies = true;
+  CHECK_THROWS_AS(coupling::DemMaterial<Exec>({rev60()}, o), std::invalid_argument);
 }
