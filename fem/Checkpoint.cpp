@@ -20,6 +20,12 @@ std::string stepName(int step) {
   std::snprintf(name, sizeof name, "step_%05d", step);
   return name;
 }
+
+// A name this class writes: step_NNNNN or step_NNNNN.part.
+bool ownEntry(const fs::path& p) {
+  static const std::regex own(R"(step_\d+(\.part)?)");
+  return std::regex_match(p.filename().string(), own);
+}
 } // namespace
 
 std::string CheckpointDir::partDir(int step) const {
@@ -35,13 +41,27 @@ void CheckpointDir::write(int step, const std::function<void(const std::string&)
   if (ec)
     throw std::runtime_error("cannot create checkpoint directory " + part.string() + ": " +
                              ec.message());
-  fill(part.string());
+  try {
+    fill(part.string());
+  } catch (...) { // a checkpoint that could not be written whole (a full disk) is no checkpoint
+    fs::remove_all(part, ec);
+    throw;
+  }
   if (beforeRename) beforeRename();
   fs::remove_all(final, ec); // a checkpoint of the same step from an earlier attempt
   fs::rename(part, final, ec);
   if (ec) throw std::runtime_error("cannot rename " + part.string() + ": " + ec.message());
   for (const auto& e : fs::directory_iterator(root))
-    if (e.path() != final) fs::remove_all(e.path(), ec); // older ones, stale .part
+    if (e.path() != final && ownEntry(e.path()))
+      fs::remove_all(e.path(), ec); // older ones, stale .part
+}
+
+void CheckpointDir::clear() const {
+  std::error_code ec;
+  if (!fs::is_directory(root_, ec)) return;
+  for (const auto& e : fs::directory_iterator(root_))
+    if (ownEntry(e.path())) fs::remove_all(e.path(), ec);
+  if (fs::is_empty(root_, ec)) fs::remove(root_, ec);
 }
 
 std::string CheckpointDir::latest() const {

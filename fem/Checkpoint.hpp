@@ -5,7 +5,8 @@
 // complete copies of the results up to that step (results.h5, results.xdmf, curve.csv).
 // It is filled under the name step_NNNNN.part and renamed when complete; rename is atomic,
 // so every directory named step_NNNNN is complete, whenever the process died. The older
-// checkpoints are removed after the new one is in place.
+// checkpoints are removed after the new one is in place. Only entries named step_NNNNN or
+// step_NNNNN.part are ever removed: anything else a user put into DIR/checkpoint stays.
 #include "fem/Biaxial.hpp"
 
 #include <functional>
@@ -29,6 +30,9 @@ public:
   std::string partDir(int step) const;
   // The newest complete checkpoint directory, or "" when there is none.
   std::string latest() const;
+  // Removes every checkpoint (step_NNNNN, step_NNNNN.part), then the folder if nothing else
+  // is left in it: the end of a finished run.
+  void clear() const;
   const std::string& root() const { return root_; }
 
 private:

@@ -76,7 +76,7 @@ void writeTextFile(const fs::path& path, const std::string& text) {
   std::ofstream out(path);
   out << text;
   out.close();
-  if (!out) throw std::runtime_error("cannot write " + path.string());
+  if (!out) throw std::runtime_error("cannot write " + path.string() + " (a full disk?)");
 }
 } // namespace
 
@@ -86,9 +86,6 @@ ResultWriter::ResultWriter(const std::string& dir, const Mesh& mesh,
   for (const char* f : {kH5, kCurve})
     if (!fs::is_regular_file(src / f))
       throw std::runtime_error("checkpoint '" + from.dir + "' has no " + f + " to go on from");
-  if (fs::exists(d / kXdmf))
-    throw std::runtime_error("output directory '" + dir + "' holds a finished run (" + kXdmf +
-                             "); there is nothing to resume");
   const fs::path part = d / (std::string(kH5) + ".part");
   fs::copy_file(src / kH5, part, fs::copy_options::overwrite_existing);
   impl_ = std::make_unique<Impl>(d, mesh, std::move(curveColumns),
@@ -136,14 +133,12 @@ ResultWriter::ResultWriter(const std::string& dir, const Mesh& mesh,
   fs::create_directories(d, ec);
   if (ec || !fs::is_directory(d))
     throw std::runtime_error("output directory '" + dir + "' cannot be created: " + ec.message());
+  // With overwrite the earlier results stay until finish() renames the new ones over them.
   for (const char* f : {kH5, kXdmf, kCurve})
-    if (fs::exists(d / f)) {
-      if (!overwrite)
-        throw std::runtime_error("output directory '" + dir + "' already holds " + f +
-                                 " from an earlier run; choose another directory or allow "
-                                 "overwriting");
-      fs::remove(d / f);
-    }
+    if (fs::exists(d / f) && !overwrite)
+      throw std::runtime_error("output directory '" + dir + "' already holds " + f +
+                               " from an earlier run; choose another directory or allow "
+                               "overwriting");
   impl_ = std::make_unique<Impl>(d, mesh, std::move(curveColumns),
                                  io::Hdf5File::create((d / kH5).string()));
   auto& h5 = impl_->h5;

@@ -24,11 +24,13 @@ namespace femxdem::fem {
 class ResultWriter {
 public:
   // Creates dir if needed; throws if it already holds results.xdmf, results.h5 or curve.csv
-  // (a finished run) unless overwrite is set.
+  // (a finished run) unless overwrite is set, and then keeps them until finish() replaces
+  // them.
   ResultWriter(const std::string& dir, const Mesh& mesh, std::vector<std::string> curveColumns,
                bool overwrite = false);
   // Goes on from the results a snapshot() wrote into `from.dir` (a checkpoint): the steps
-  // there are the first steps of this writer. Throws if that directory lacks them.
+  // there are the first steps of this writer. Throws if that directory lacks them. The
+  // results of an earlier run in dir (an --overwrite run resumed) stay until finish().
   struct ResumeFrom {
     std::string dir;
   };

@@ -1,5 +1,5 @@
-# io/: checked HDF5 access shared by batch/ and fem/ (no physics here).
-add_library(femxdem_io Hdf5File.cpp)
+# io/: checked HDF5 access and outputs written whole, shared by batch/ and fem/ (no physics here).
+add_library(femxdem_io Hdf5File.cpp OutputFiles.cpp)
 add_library(femxdem::io ALIAS femxdem_io)
 target_include_directories(femxdem_io PUBLIC ${PROJECT_SOURCE_DIR})
 target_include_directories(femxdem_io SYSTEM PRIVATE ${HDF5_INCLUDE_DIRS})

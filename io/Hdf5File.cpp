@@ -11,9 +11,15 @@
 namespace femxdem::io {
 namespace {
 
-// HDF5 prints its own error stack by default; we report through exceptions instead.
+// HDF5 prints its own error stack by default; we report through exceptions instead. Its
+// exit handler is turned off: after a write that failed (a full disk) it would close the
+// broken file again at exit and crash there; every file is closed by its Hdf5File, and an
+// uncommitted one is only a .part that the destructor removes.
 struct SilenceHdf5 {
-  SilenceHdf5() { H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr); }
+  SilenceHdf5() {
+    H5dont_atexit();
+    H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  }
 };
 const SilenceHdf5 silenceOnce;
 
@@ -80,7 +86,7 @@ Hdf5File Hdf5File::create(const std::string& path) {
   hid_t id = H5Fcreate(part.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
   if (id < 0)
     throw Hdf5Error("cannot create HDF5 file '" + part +
-                    "': check that the folder exists and is writable");
+                    "': check that the folder exists, is writable and has space left");
   return Hdf5File(path, part, id, Mode::Write);
 }
 
@@ -104,7 +110,13 @@ Hdf5File Hdf5File::openAppend(const std::string& path) {
 
 void Hdf5File::flush() {
   if (mode_ != Mode::Write || id_ < 0) fail("flush on a file not open for writing", "/");
-  if (H5Fflush(static_cast<hid_t>(id_), H5F_SCOPE_GLOBAL) < 0) fail("cannot flush", "/");
+  if (H5Fflush(static_cast<hid_t>(id_), H5F_SCOPE_GLOBAL) < 0) failWrite();
+}
+
+void Hdf5File::failWrite() const {
+  throw Hdf5Error(
+      "writing HDF5 file '" + path_ + "' failed (a full disk?): " + path_ +
+      (std::filesystem::exists(path_) ? " keeps its earlier contents" : " was not written"));
 }
 
 void Hdf5File::fail(const std::string& what, const std::string& object) const {
@@ -114,8 +126,13 @@ void Hdf5File::fail(const std::string& what, const std::string& object) const {
 void Hdf5File::commit() {
   if (mode_ != Mode::Write) fail("commit on a file opened for reading", "/");
   if (id_ < 0) fail("commit on a closed file", "/");
-  if (H5Fflush(static_cast<hid_t>(id_), H5F_SCOPE_GLOBAL) < 0) fail("cannot flush", "/");
-  close();
+  if (H5Fflush(static_cast<hid_t>(id_), H5F_SCOPE_GLOBAL) < 0) failWrite();
+  const bool closed = H5Fclose(static_cast<hid_t>(id_)) >= 0;
+  id_ = -1;
+  if (!closed) {
+    std::remove(openedPath_.c_str());
+    failWrite();
+  }
   std::error_code ec;
   std::filesystem::rename(openedPath_, path_, ec);
   if (ec)
@@ -209,6 +226,13 @@ std::vector<T> Hdf5File::readTyped(const std::string& name,
   std::vector<hsize_t> hdims(static_cast<std::size_t>(rank));
   H5Sget_simple_extent_dims(space.get(), hdims.data(), nullptr);
   std::vector<std::uint64_t> d(hdims.begin(), hdims.end());
+  // A damaged file can claim any size: refuse more than its own storage could hold
+  // (compact and contiguous data take their full size; chunked data can be smaller only
+  // through compression, which these files do not use).
+  const std::uint64_t bytes = product(d) * H5Tget_size(type.get());
+  const hsize_t stored = H5Dget_storage_size(set.get());
+  if (product(d) > (std::uint64_t{1} << 36) || (bytes > 0 && stored < bytes && stored > 0))
+    fail("the stored size does not match the shape of", name);
   std::vector<T> out(product(d));
   if (!out.empty() &&
       H5Dread(set.get(), H5Type<T>::mem(), H5S_ALL, H5S_ALL, H5P_DEFAULT, out.data()) < 0)
@@ -286,11 +310,29 @@ namespace {
 hid_t openAttr(hid_t file, const std::string& object, const std::string& name) {
   return H5Aopen_by_name(file, object.c_str(), name.c_str(), H5P_DEFAULT, H5P_DEFAULT);
 }
+
+// The number of values an attribute holds (1 for a scalar), -1 if unreadable.
+hssize_t attributeValues(hid_t attr) {
+  Handle space(H5Aget_space(attr), H5Sclose);
+  return space.ok() ? H5Sget_simple_extent_npoints(space.get()) : -1;
+}
 } // namespace
+
+void Hdf5File::checkScalarNumber(std::int64_t attr, const std::string& object,
+                                 const std::string& name) const {
+  const hssize_t n = attributeValues(static_cast<hid_t>(attr));
+  if (n != 1)
+    fail("must be a single number, it holds " + std::to_string(n) + " values: attribute",
+         object + "@" + name);
+  Handle type(H5Aget_type(static_cast<hid_t>(attr)), H5Tclose);
+  const H5T_class_t c = H5Tget_class(type.get());
+  if (c != H5T_FLOAT && c != H5T_INTEGER) fail("is not a number: attribute", object + "@" + name);
+}
 
 double Hdf5File::readAttributeDouble(const std::string& object, const std::string& name) const {
   Handle attr(openAttr(static_cast<hid_t>(id_), object, name), H5Aclose);
   if (!attr.ok()) fail("missing attribute", object + "@" + name);
+  checkScalarNumber(attr.get(), object, name);
   double v = 0;
   if (H5Aread(attr.get(), H5T_NATIVE_DOUBLE, &v) < 0)
     fail("cannot read attribute", object + "@" + name);
@@ -299,6 +341,7 @@ double Hdf5File::readAttributeDouble(const std::string& object, const std::strin
 std::int64_t Hdf5File::readAttributeInt(const std::string& object, const std::string& name) const {
   Handle attr(openAttr(static_cast<hid_t>(id_), object, name), H5Aclose);
   if (!attr.ok()) fail("missing attribute", object + "@" + name);
+  checkScalarNumber(attr.get(), object, name);
   std::int64_t v = 0;
   if (H5Aread(attr.get(), H5T_NATIVE_INT64, &v) < 0)
     fail("cannot read attribute", object + "@" + name);
@@ -311,6 +354,18 @@ std::string Hdf5File::readAttributeString(const std::string& object,
   Handle type(H5Aget_type(attr.get()), H5Tclose);
   if (H5Tget_class(type.get()) != H5T_STRING)
     fail("attribute is not a string", object + "@" + name);
+  if (attributeValues(attr.get()) != 1)
+    fail("must be a single string: attribute", object + "@" + name);
+  if (H5Tis_variable_str(type.get()) > 0) { // written by h5py and other tools
+    char* text = nullptr;
+    Handle memType(H5Tcopy(H5T_C_S1), H5Tclose);
+    H5Tset_size(memType.get(), H5T_VARIABLE);
+    if (H5Aread(attr.get(), memType.get(), &text) < 0 || !text)
+      fail("cannot read attribute", object + "@" + name);
+    std::string v(text);
+    H5free_memory(text);
+    return v;
+  }
   std::string v(H5Tget_size(type.get()), '\0');
   if (H5Aread(attr.get(), type.get(), v.data()) < 0)
     fail("cannot read attribute", object + "@" + name);

@@ -90,6 +90,10 @@ private:
   std::vector<T> readTyped(const std::string& name, std::vector<std::uint64_t>* dims) const;
   void ensureParents(const std::string& name);
   [[noreturn]] void fail(const std::string& what, const std::string& object) const;
+  [[noreturn]] void failWrite() const; // a flush or close of a write file failed
+  // Throws unless the attribute (an open attribute id) holds exactly one number.
+  void checkScalarNumber(std::int64_t attr, const std::string& object,
+                         const std::string& name) const;
 
   std::string path_;
   std::string openedPath_;

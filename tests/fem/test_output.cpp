@@ -1,8 +1,10 @@
 // Results directory: HDF5 + XDMF time series + curve.csv, read back.
 #include "fem/AnalyticMaterials.hpp"
 #include "fem/Biaxial.hpp"
+#include "fem/Checkpoint.hpp"
 #include "fem/Output.hpp"
 #include "io/Hdf5File.hpp"
+#include "io/OutputFiles.hpp"
 
 #include <doctest/doctest.h>
 
@@ -121,5 +123,97 @@ TEST_CASE("an unfinished writer leaves no result files; finished results are not
   }
   CHECK_THROWS_WITH(ResultWriter(dir.string(), m, {"eps1"}), doctest::Contains("earlier run"));
   CHECK_NOTHROW(ResultWriter(dir.string(), m, {"eps1"}, true));
+  fs::remove_all(dir);
+}
+
+TEST_CASE("overwrite keeps the earlier results until the new ones replace them") {
+  const fs::path dir = fs::temp_directory_path() / "femxdem_test_output_overwrite";
+  fs::remove_all(dir);
+  const Mesh m = structuredRectangle(1, 2, 1.0, 2.0);
+  {
+    ResultWriter w(dir.string(), m, {"eps1"});
+    w.finish();
+  }
+  const std::string before = slurp(dir / ResultWriter::kCurve);
+  {
+    ResultWriter w(dir.string(), m, {"eps1", "q"}, true); // a new run that dies unfinished
+    CHECK(slurp(dir / ResultWriter::kCurve) == before);
+  }
+  CHECK(slurp(dir / ResultWriter::kCurve) == before);
+  CHECK(fs::exists(dir / ResultWriter::kXdmf));
+  {
+    ResultWriter w(dir.string(), m, {"eps1", "q"}, true);
+    w.finish();
+  }
+  CHECK(slurp(dir / ResultWriter::kCurve).rfind("eps1,q\n", 0) == 0);
+  fs::remove_all(dir);
+}
+
+TEST_CASE("checkpoints remove their own entries only") {
+  const fs::path run = fs::temp_directory_path() / "femxdem_test_checkpoint_own";
+  fs::remove_all(run);
+  CheckpointDir cp(run.string());
+  fs::create_directories(cp.root());
+  { std::ofstream(fs::path(cp.root()) / "notes.txt") << "a user's file\n"; }
+  fs::create_directories(fs::path(cp.root()) / "step_00001.part"); // a killed attempt
+  auto fill = [](const std::string& d) { std::ofstream(fs::path(d) / "state.h5") << "x"; };
+  cp.write(2, fill);
+  cp.write(3, fill);
+  CHECK(cp.latest() == (fs::path(cp.root()) / "step_00003").string());
+  CHECK(!fs::exists(fs::path(cp.root()) / "step_00002"));
+  CHECK(!fs::exists(fs::path(cp.root()) / "step_00001.part"));
+  CHECK(fs::exists(fs::path(cp.root()) / "notes.txt"));
+  cp.clear();
+  CHECK(!fs::exists(fs::path(cp.root()) / "step_00003"));
+  CHECK(fs::exists(fs::path(cp.root()) / "notes.txt")); // the folder stays for it
+  fs::remove(fs::path(cp.root()) / "notes.txt");
+  cp.clear();
+  CHECK(!fs::exists(cp.root())); // nothing else in it: removed
+  fs::remove_all(run);
+}
+
+TEST_CASE("outputs: refused when they are inputs or cannot be created; written whole") {
+  using femxdem::io::checkOutputFolder;
+  using femxdem::io::checkOutputs;
+  using femxdem::io::OutputError;
+  using femxdem::io::TextOutput;
+  const fs::path dir = fs::temp_directory_path() / "femxdem_test_outputs";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::string in = (dir / "rev.h5").string();
+  { std::ofstream(in) << "input"; }
+  // The same file under another spelling, and a file that does not exist yet.
+  CHECK_THROWS_WITH_AS(checkOutputs({{"--rev", in}}, {{"--out", (dir / "." / "rev.h5").string()}}),
+                       doctest::Contains("is also the input --rev"), OutputError);
+  CHECK_THROWS_WITH_AS(checkOutputs({}, {{"--csv", (dir / "c.csv").string()},
+                                         {"--out", (dir / "x" / ".." / "c.csv").string()}}),
+                       doctest::Contains("the same file"), OutputError);
+  CHECK_THROWS_WITH_AS(checkOutputs({}, {{"--csv", (dir / "none" / "c.csv").string()}}),
+                       doctest::Contains("does not exist"), OutputError);
+  CHECK_THROWS_WITH_AS(checkOutputs({}, {{"--csv", dir.string()}}),
+                       doctest::Contains("is a folder"), OutputError);
+  CHECK_THROWS_WITH_AS(checkOutputFolder({"--out", in}, {}), doctest::Contains("is a file"),
+                       OutputError);
+  CHECK_NOTHROW(checkOutputs({{"--rev", in}}, {{"--csv", (dir / "c.csv").string()}}));
+  CHECK_NOTHROW(checkOutputFolder({"--out", (dir / "run").string()}, {{"--rev", in}}));
+  CHECK(fs::directory_iterator(dir) != fs::directory_iterator()); // only rev.h5 there
+  CHECK(std::distance(fs::directory_iterator(dir), fs::directory_iterator()) == 1);
+  // A TextOutput publishes only on commit; uncommitted, the earlier file is kept.
+  const fs::path csv = dir / "c.csv";
+  { std::ofstream(csv) << "earlier\n"; }
+  {
+    TextOutput out(csv.string());
+    out.stream() << "half";
+    out.flush();
+    CHECK(slurp(csv) == "earlier\n");
+  }
+  CHECK(slurp(csv) == "earlier\n");
+  CHECK(!fs::exists(csv.string() + ".part"));
+  {
+    TextOutput out(csv.string());
+    out.stream() << "new\n";
+    out.commit();
+  }
+  CHECK(slurp(csv) == "new\n");
   fs::remove_all(dir);
 }
