@@ -1,5 +1,6 @@
 #pragma once
 // Options and error handling shared by the subcommands that run the DEM (`rev`, `dem`).
+#include "apps/InputChecks.hpp"
 #include "batch/RevParams.hpp"
 
 #include <CLI/CLI.hpp>
@@ -49,21 +50,49 @@ inline std::string skinHelp() {
 
 inline void addDemOptions(CLI::App* cmd, DemOptions& o) {
   auto& c = o.controls;
-  cmd->add_option("--dt-factor", c.dtFactor, "time step / sqrt(m_min/k)")->capture_default_str();
+  cmd->add_option("--dt-factor", c.dtFactor, "time step / sqrt(m_min/k)")
+      ->capture_default_str()
+      ->check(positive());
   cmd->add_option("--damping", c.localDamping, "Cundall local damping coefficient in [0,1)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(finiteIn(0, 1, false, true));
   cmd->add_option("--inertial", c.inertialNumber,
                   "inertial number I = eps_dot a sqrt(rho/sigma0) of imposed increments")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(positive());
   cmd->add_option("--tol-unbalanced", c.unbalancedTol, "equilibrium: mean |net force| / mean |f_n|")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(finiteIn(0, 1, true, true));
   cmd->add_option("--tol-stress", c.stressTol, "equilibrium: |sigma - target| / sigma0")
-      ->capture_default_str();
-  cmd->add_option("--skin", c.skin, skinHelp())->capture_default_str();
+      ->capture_default_str()
+      ->check(finiteIn(0, 1, true, true));
+  cmd->add_option("--skin", c.skin, skinHelp())->capture_default_str()->check(finiteIn(0, 2));
   cmd->add_option("--max-steps", o.maxSteps, "DEM steps allowed per stage and REV")
-      ->capture_default_str();
-  cmd->add_option("--threads", o.threads, "OpenMP threads (0: Kokkos default)");
+      ->capture_default_str()
+      ->check(finiteIn(1, 1e15));
+  cmd->add_option("--threads", o.threads, "OpenMP threads (0: Kokkos default)")
+      ->check(finiteIn(0, 4096));
   addPrecisionOption(cmd, c.contactPrecision);
+}
+
+// The loading rate of imposed increments against the quasi-static bound I <= 1e-4 of the
+// paper (§3): above it a warning says what it costs; above the cap of the cell's stress
+// servo (DemControls::maxServoInertial) the held stresses cannot follow, and it is refused.
+inline void checkLoadingRate(const batch::DemControls& c) {
+  const double I = c.inertialNumber;
+  if (I > c.maxServoInertial) {
+    std::ostringstream m;
+    m << "--inertial " << I << " is above " << c.maxServoInertial
+      << ", the fastest the cell's stress servo moves: the stresses held at sigma0 cannot "
+         "follow; use at most 1e-4 (the quasi-static bound)";
+    throw std::invalid_argument(m.str());
+  }
+  if (I > 1e-4)
+    std::fprintf(stderr,
+                 "femxdem: warning: --inertial %g is above the quasi-static bound 1e-4: the "
+                 "response is rate-dependent (at 1e-4 the peak of a 400-disc REV is already "
+                 "5.7 %% above its quasi-static value, docs/validation.md; faster, more)\n",
+                 I);
 }
 
 inline void checkFinite(const char* name, double v) {

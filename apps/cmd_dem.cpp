@@ -3,9 +3,11 @@
 // Mohr-Coulomb criterion to a compression and an extension curve.
 #include "apps/Commands.hpp"
 #include "apps/DemOptions.hpp"
+#include "apps/InputChecks.hpp"
 #include "apps/KokkosSession.hpp"
 #include "batch/BiaxialTest.hpp"
 #include "batch/RevStateFile.hpp"
+#include "io/OutputFiles.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -56,13 +58,17 @@ void runBiaxialCli(const BiaxialCliOptions& o) {
   b.pointEvery = o.pointEvery;
   b.freeShear = o.freeShear;
   batch::validateBiaxialOptions(b);
+  io::checkOutputs({{"--rev", o.rev}}, {{"--csv", o.csv}, {"--out", o.out}});
+  checkLoadingRate(o.dem.controls);
   KokkosSession kokkos(o.dem.threads);
   const auto state = batch::readRevState(o.rev);
   if (!state.prepared)
     throw std::runtime_error(o.rev + " is not a prepared REV (attribute prepared = 0); make one "
                                      "with `femxdem rev prepare`");
-  std::ofstream csv(o.csv);
-  if (!csv) throw std::runtime_error("cannot write --csv file '" + o.csv + "'");
+  // The curve goes to "<csv>.part" and replaces --csv when the test ends: a kill leaves
+  // the earlier file and the points so far in the .part.
+  io::TextOutput csvFile(o.csv);
+  std::ostream& csv = csvFile.stream();
   csv << kCsvHeader << "\n";
   std::printf("femxdem dem biaxial: %s of %s (%d discs) to |eps1| = %g, sigma_xx held at "
               "sigma0 = %g, shear %s, inertial number %.1e, damping %.2f, backend %s\n",
@@ -90,8 +96,7 @@ void runBiaxialCli(const BiaxialCliOptions& o) {
   };
   const auto res = batch::runBiaxial<Exec>(state, b, o.dem.controls, onPoint);
   if (tty) std::fprintf(stderr, "\n");
-  csv.close();
-  if (!csv) throw std::runtime_error("writing --csv file '" + o.csv + "' failed");
+  csvFile.commit();
   auto final = res.final;
   batch::writeRevState(o.out, final);
   std::printf("  %d points, %lld DEM steps, %.1f s (%.3g s per million particle-steps)\n",
@@ -127,12 +132,10 @@ Curve readCurve(const std::string& path) {
   std::string line;
   if (!std::getline(in, line)) throw std::runtime_error(path + " is empty");
   std::map<std::string, int> col;
-  {
-    std::istringstream h(line);
-    std::string name;
-    for (int k = 0; std::getline(h, name, ','); ++k)
-      col[name] = k;
-  }
+  const auto names = splitFields(line, ',');
+  for (std::size_t k = 0; k < names.size(); ++k)
+    if (!col.emplace(trimmed(names[k]), static_cast<int>(k)).second)
+      throw std::runtime_error(path + ": column '" + trimmed(names[k]) + "' appears twice");
   for (const char* need : {"eps1", "sigma1_over_sigma0", "sigma2_over_sigma0"})
     if (!col.count(need))
       throw std::runtime_error(path + ": no column '" + need +
@@ -143,18 +146,13 @@ Curve readCurve(const std::string& path) {
     ++lineNo;
     if (line.empty()) continue;
     std::vector<double> v;
-    std::istringstream ls(line);
-    std::string cell;
-    while (std::getline(ls, cell, ',')) {
-      char* end = nullptr;
-      const double x = std::strtod(cell.c_str(), &end);
-      if (end == cell.c_str() || !std::isfinite(x))
-        throw std::runtime_error(path + ":" + std::to_string(lineNo) + ": '" + cell +
-                                 "' is not a finite number");
-      v.push_back(x);
-    }
-    if (v.size() < col.size())
-      throw std::runtime_error(path + ":" + std::to_string(lineNo) + ": too few columns");
+    const auto fields = splitFields(line, ',');
+    if (fields.size() != names.size())
+      throw std::runtime_error(path + ":" + std::to_string(lineNo) + ": " +
+                               std::to_string(fields.size()) + " fields, the header has " +
+                               std::to_string(names.size()));
+    for (std::size_t k = 0; k < fields.size(); ++k)
+      v.push_back(numberAt(fields[k], path, lineNo, "field " + std::to_string(k + 1)));
     c.eps1.push_back(v[col["eps1"]]);
     c.s1.push_back(v[col["sigma1_over_sigma0"]]);
     c.s2.push_back(v[col["sigma2_over_sigma0"]]);
@@ -197,6 +195,10 @@ struct MohrCliOptions {
 
 void runMohr(const MohrCliOptions& o) {
   checkFinite("--large-strain", o.largeStrain);
+  const std::string circlesPath =
+      o.circles.empty() && !o.png.empty() ? o.png + ".circles.csv" : o.circles;
+  io::checkOutputs({{"--compression", o.compression}, {"--extension", o.extension}},
+                   {{o.circles.empty() ? "--png" : "--circles", circlesPath}, {"--png", o.png}});
   const Curve c = readCurve(o.compression), e = readCurve(o.extension);
   const Circle cp = peakCircle(c), ep = peakCircle(e);
   const Circle cl = plateauCircle(c, o.largeStrain, o.compression);
@@ -228,8 +230,9 @@ void runMohr(const MohrCliOptions& o) {
   if (!peak.valid || !large.valid)
     throw std::runtime_error("no Mohr-Coulomb line touches both circles");
   if (!o.circles.empty() || !o.png.empty()) {
-    const std::string path = o.circles.empty() ? o.png + ".circles.csv" : o.circles;
-    std::ofstream out(path);
+    const std::string& path = circlesPath;
+    io::TextOutput file(path);
+    std::ostream& out = file.stream();
     out << "circle,state,sigma1_over_sigma0,sigma3_over_sigma0,phi_deg,c_over_sigma0\n";
     out << "I,peak," << cp.s1 << "," << cp.s3 << "," << peak.phiDegrees << "," << peak.cohesion
         << "\n";
@@ -239,8 +242,7 @@ void runMohr(const MohrCliOptions& o) {
         << "\n";
     out << "IV,large," << el.s1 << "," << el.s3 << "," << large.phiDegrees << "," << large.cohesion
         << "\n";
-    out.close();
-    if (!out) throw std::runtime_error("writing '" + path + "' failed");
+    file.commit();
     std::printf("wrote %s\n", path.c_str());
     if (!o.png.empty()) {
       // The figure is drawn by the project's matplotlib script (docs/biaxial.md).

@@ -16,6 +16,7 @@
 #include "fem/Gmsh.hpp"
 #include "fem/Output.hpp"
 #include "io/Hdf5File.hpp"
+#include "io/OutputFiles.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -226,10 +227,12 @@ bool defaultWhereNotRecorded(const std::string& key) {
 std::string resumeSettings(BiaxialArgs& a, const CLI::App& cmd) {
   namespace fs = std::filesystem;
   const std::string dir = a.resume;
-  if (fs::exists(fs::path(dir) / fem::ResultWriter::kXdmf))
+  // A finished run has its results and no checkpoint; results beside a checkpoint are
+  // those of an earlier run that an --overwrite run, killed, has not replaced yet.
+  const std::string cp = fem::CheckpointDir(dir).latest();
+  if (cp.empty() && fs::exists(fs::path(dir) / fem::ResultWriter::kXdmf))
     throw std::invalid_argument("--resume " + dir + ": the run there has finished (" +
                                 fem::ResultWriter::kXdmf + " exists); nothing to resume");
-  const std::string cp = fem::CheckpointDir(dir).latest();
   if (cp.empty())
     throw std::invalid_argument("--resume " + dir + ": no checkpoint in " + dir +
                                 "/checkpoint (the run stopped before its first step converged, or "
@@ -267,9 +270,10 @@ std::string resumeSettings(BiaxialArgs& a, const CLI::App& cmd) {
 fem::Mesh loadMesh(const BiaxialArgs& a) {
   if (!a.msh.empty()) return fem::readGmsh(a.msh);
   std::smatch m;
-  if (!std::regex_match(a.mesh, m, std::regex(R"((\d+)x(\d+))")))
+  if (!std::regex_match(a.mesh, m, std::regex(R"(([1-9]\d{0,3})x([1-9]\d{0,3}))")))
     throw std::invalid_argument("--mesh '" + a.mesh +
-                                "' must be NXxNY, e.g. 8x16 (FD128) or 8x8 (FD64)");
+                                "' must be NXxNY with 1 to 9999 elements a side, e.g. 8x16 "
+                                "(FD128) or 8x8 (FD64)");
   return fem::structuredRectangle(std::stoi(m[1]), std::stoi(m[2]), 1.0, 2.0);
 }
 
@@ -389,6 +393,7 @@ int runBiaxialCommand(BiaxialArgs& a, const CLI::App& cmd) {
     // against 2.5e-5); rev and dem commands keep DemControls' 1e-5.
     if (checkpoint.empty() && dem && cmd.get_option("--inertial")->count() == 0)
       a.dem.controls.inertialNumber = 1e-4;
+    if (dem && gRoot) checkLoadingRate(a.dem.controls);
     if (a.tangent.empty()) a.tangent = dem ? "frozen" : "exact";
     if (a.quasiNewton != "secant" && a.quasiNewton != "none" && a.quasiNewton != "anderson")
       throw std::invalid_argument("--quasi-newton '" + a.quasiNewton +
@@ -402,6 +407,9 @@ int runBiaxialCommand(BiaxialArgs& a, const CLI::App& cmd) {
                                   ": accept a step at this many times the residual's measured "
                                   "noise, 0 (off) or in [1, 100] (default 2 with --rev)");
     if (a.out.empty()) throw std::invalid_argument("--out DIR (or --resume DIR) is required");
+    if (gRoot) // rank 0 alone writes the results
+      io::checkOutputFolder({checkpoint.empty() ? "--out" : "--resume", a.out},
+                            {{"--rev", a.rev}, {"--msh", a.msh}});
     if (!(a.frozenTol > 0 && a.frozenTol < 1)) {
       char given[32];
       std::snprintf(given, sizeof given, "%g", a.frozenTol);
@@ -417,6 +425,13 @@ int runBiaxialCommand(BiaxialArgs& a, const CLI::App& cmd) {
                                   " holds the checkpoint of an unfinished run: go on with it "
                                   "with --resume " +
                                   a.out + ", or pass --overwrite to start again");
+    if (checkpoint.empty() && !a.overwrite)
+      for (const char* f :
+           {fem::ResultWriter::kXdmf, fem::ResultWriter::kH5, fem::ResultWriter::kCurve})
+        if (std::filesystem::exists(std::filesystem::path(a.out) / f))
+          throw std::invalid_argument("--out " + a.out + " holds " + f +
+                                      " of an earlier run: choose another folder, or pass "
+                                      "--overwrite to replace its results when this run ends");
     mesh = loadMesh(a);
     if (!a.revSeeds.empty() && !dem)
       throw std::invalid_argument("--rev-seeds needs --rev (the REVs' parameters and disc count)");
@@ -594,8 +609,9 @@ int runBiaxialCommand(BiaxialArgs& a, const CLI::App& cmd) {
     }
     say("\n");
   }
+  // A fresh run's first checkpoint replaces those of an earlier run (--overwrite); until
+  // then they, and the earlier results, stay.
   fem::CheckpointDir checkpoints(a.out);
-  if (checkpoint.empty() && gRoot) std::filesystem::remove_all(checkpoints.root());
   const std::string launcher =
       ranks > 1 ? "mpirun -np " + std::to_string(ranks) + " femxdem" : std::string("femxdem");
   auto updateStopMessage = [&](const std::string& last) {
@@ -805,14 +821,9 @@ int runBiaxialCommand(BiaxialArgs& a, const CLI::App& cmd) {
         (last.empty() ? "" : "\n  the results up to the last converged step are in " + last));
   }
   if (gRoot) {
-    const std::filesystem::path log = std::filesystem::path(a.out) / kNewtonLog;
-    std::ofstream out(log.string() + ".part");
-    out << newtonLog;
-    out.close();
-    if (!out) throw std::runtime_error("cannot write " + log.string());
-    std::filesystem::rename(log.string() + ".part", log);
+    io::writeTextAtomically((std::filesystem::path(a.out) / kNewtonLog).string(), newtonLog);
     writerPtr->finish();
-    std::filesystem::remove_all(checkpoints.root()); // the finished results replace it
+    checkpoints.clear(); // the finished results replace it
   }
   if (demMaterial) {
     // REVs at equilibrium stop working (issue 7): the DEM work done against a batch whose
@@ -863,10 +874,13 @@ void addFemCommands(CLI::App& root) {
   b->add_option("--material", args->material, "elastic | neo-hookean")
       ->check(CLI::IsMember({"elastic", "neo-hookean"}))
       ->capture_default_str();
-  b->add_option("--E", args->E, "Young's modulus")->capture_default_str();
-  b->add_option("--nu", args->nu, "Poisson ratio")->capture_default_str();
+  b->add_option("--E", args->E, "Young's modulus")->capture_default_str()->check(positive());
+  b->add_option("--nu", args->nu, "Poisson ratio")
+      ->capture_default_str()
+      ->check(finiteIn(-1, 0.5, true, true));
   b->add_option("--sigma0", args->sigma0, "lateral pressure (compression positive)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(positive());
   auto* mesh = b->add_option("--mesh", args->mesh,
                              "structured NXxNY Q8 mesh (8x8 = FD64, "
                              "8x16 = FD128)")
@@ -874,10 +888,15 @@ void addFemCommands(CLI::App& root) {
   b->add_option("--msh", args->msh, "gmsh .msh (2.2 or 4.1) with groups bottom,right,top,left")
       ->check(CLI::ExistingFile)
       ->excludes(mesh);
-  b->add_option("--strain", args->strain, "final axial strain eps1")->capture_default_str();
-  b->add_option("--steps", args->steps, "steps of the axial stage")->capture_default_str();
+  b->add_option("--strain", args->strain, "final axial strain eps1")
+      ->capture_default_str()
+      ->check(finiteIn(0, 1, true, true));
+  b->add_option("--steps", args->steps, "steps of the axial stage")
+      ->capture_default_str()
+      ->check(finiteIn(1, 1e6));
   b->add_option("--iso-steps", args->isotropicSteps, "steps of the isotropic stage")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(finiteIn(1, 1e6));
   b->add_option(
       "--tangent", args->tangent,
       "exact | initial (analytic, default exact); numerical | initial | frozen | auto (with "
@@ -904,9 +923,11 @@ void addFemCommands(CLI::App& root) {
                 "evaluation) and accept at this many times it (default 2 with --rev, 0 = off "
                 "analytic); the level is in newton.csv; may change on --resume");
   b->add_option("--max-cuts", args->maxCuts, "step halvings allowed per step")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(finiteIn(0, 60));
   b->add_option("--max-iterations", args->maxIterations, "Newton iterations before a step is cut")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(finiteIn(1, 10000));
   b->add_option("--out", args->out, "output directory");
   b->add_option("--resume", args->resume,
                 "go on with the run in DIR from its last checkpoint (written after every "
@@ -942,7 +963,8 @@ void addFemCommands(CLI::App& root) {
   b->add_option("--newton-tol", args->newtonTol,
                 "relative residual of Newton (default 1e-9 analytic, 1e-2 with --rev: past "
                 "the peak the REVs' stick-slip keeps the residual at 1e-3..1e-2, "
-                "docs/validation.md); may change on --resume");
+                "docs/validation.md); may change on --resume")
+      ->check(finiteIn(0, 1, true, true));
   b->add_option("--residual-scale", args->residualScale,
                 "the force --newton-tol is relative to: reactions (the boundary reactions, "
                 "max(|f_int|, |f_ext|)) or nodal-forces (|q|, q the sum of the elements' "

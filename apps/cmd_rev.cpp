@@ -1,11 +1,14 @@
 // `femxdem rev ...`: make, load, deform and inspect single REVs.
 #include "apps/Commands.hpp"
 #include "apps/DemOptions.hpp"
+#include "apps/InputChecks.hpp"
 #include "apps/KokkosSession.hpp"
 #include "batch/RevBatch.hpp"
 #include "batch/RevPreparation.hpp"
 #include "batch/RevStateFile.hpp"
+#include "io/OutputFiles.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -38,7 +41,8 @@ void printSummary(const batch::RevSummary& s, const batch::RevParams& p, const c
   if (s.unbalanced >= 0) std::printf("  unbalanced force   %.3e\n", s.unbalanced);
 }
 
-// CSV of x,y,r (header line optional), positions absolute in [0,LX)x[0,LY).
+// CSV of x,y,r (a header line of names optional; fields separated by ',', ';', tabs or
+// blanks), positions absolute in [0,LX)x[0,LY). Every other line holds exactly three numbers.
 batch::RevState readCsvPacking(const std::string& path, double lx, double ly,
                                const batch::RevParams& params) {
   std::ifstream in(path);
@@ -47,20 +51,35 @@ batch::RevState readCsvPacking(const std::string& path, double lx, double ly,
   s.params = params;
   std::string line;
   int lineNo = 0;
+  bool first = true;
   while (std::getline(in, line)) {
     ++lineNo;
-    if (line.empty() || line[0] == '#') continue;
+    if (trimmed(line).empty() || trimmed(line)[0] == '#') continue;
     for (char& ch : line)
       if (ch == ',' || ch == ';' || ch == '\t') ch = ' ';
+    std::vector<std::string> fields;
     std::istringstream ls(line);
-    double x, y, r;
-    if (!(ls >> x >> y >> r)) {
-      if (lineNo == 1) continue; // header
-      throw std::runtime_error(path + ":" + std::to_string(lineNo) +
-                               ": expected three numbers x,y,r");
+    for (std::string f; ls >> f;)
+      fields.push_back(f);
+    // The first line is a header only if none of its fields is a number: a data row with a
+    // typo is an error, not a header.
+    if (first) {
+      first = false;
+      double v = 0;
+      bool anyNumber = false;
+      for (const auto& f : fields)
+        anyNumber = anyNumber || parseFiniteNumber(f, v);
+      if (!anyNumber) continue;
     }
-    s.x.push_back(x), s.y.push_back(y), s.r.push_back(r);
+    if (fields.size() != 3)
+      throw std::runtime_error(path + ":" + std::to_string(lineNo) + ": " +
+                               std::to_string(fields.size()) +
+                               " fields; --from-csv expects three per line: x,y,r");
+    s.x.push_back(numberAt(fields[0], path, lineNo, "x"));
+    s.y.push_back(numberAt(fields[1], path, lineNo, "y"));
+    s.r.push_back(numberAt(fields[2], path, lineNo, "r"));
   }
+  if (s.r.empty()) throw std::runtime_error("--from-csv " + path + " holds no discs");
   if (!(lx > 0) || !(ly > 0) || !std::isfinite(lx) || !std::isfinite(ly))
     throw std::runtime_error("--cell LX,LY must be two positive numbers");
   s.H = {lx, 0, 0, ly};
@@ -90,6 +109,7 @@ void runPrepare(const PrepareOptions& o) {
                       {"--sigma0", o.params.sigma0},
                       {"--radius-ratio", o.params.radiusRatio}})
     checkFinite(n, v);
+  io::checkOutputs({{"--from-csv", o.csv}}, {{"--out", o.out}});
   KokkosSession kokkos(o.dem.threads);
   batch::RevState start;
   if (!o.csv.empty()) {
@@ -146,6 +166,8 @@ void runDeform(const DeformOptions& o) {
   if (o.grad.size() != 4) throw std::runtime_error("--grad needs four numbers HXX,HXY,HYX,HYY");
   for (double g : o.grad)
     checkFinite("--grad", g);
+  io::checkOutputs({{"--rev", o.rev}}, {{"--out", o.out}});
+  checkLoadingRate(o.dem.controls);
   KokkosSession kokkos(o.dem.threads);
   auto state = batch::readRevState(o.rev);
   Batch::Config cfg;
@@ -154,6 +176,31 @@ void runDeform(const DeformOptions& o) {
   cfg.controls = o.dem.controls;
   Batch batch(cfg);
   batch.load(0, state);
+  // What cannot work, refused before the DEM runs: an increment that folds or flips the
+  // cell (det F <= 0 at its end), or one that needs more DEM steps at this loading rate than
+  // --max-steps allows (RevBatch::impose spreads the largest component over
+  // |dF| / (eps_dot dt) steps).
+  const auto& F = state.F;
+  const double F1[4] = {F[0] + o.grad[0], F[1] + o.grad[1], F[2] + o.grad[2], F[3] + o.grad[3]};
+  const double det1 = F1[0] * F1[3] - F1[1] * F1[2];
+  if (!(det1 > 0)) {
+    std::ostringstream m;
+    m << "--grad " << o.grad[0] << "," << o.grad[1] << "," << o.grad[2] << "," << o.grad[3]
+      << " takes F to [" << F1[0] << " " << F1[1] << "; " << F1[2] << " " << F1[3]
+      << "], det F = " << det1 << " <= 0: the cell would fold or flip; impose a smaller increment";
+    throw std::invalid_argument(m.str());
+  }
+  double largest = 0;
+  for (double g : o.grad)
+    largest = std::max(largest, std::abs(g));
+  const double steps = largest / (batch.strainRate() * batch.timeStep());
+  if (steps > static_cast<double>(o.dem.maxSteps)) {
+    std::ostringstream m;
+    m << "--grad: an increment of " << largest << " at --inertial " << o.dem.controls.inertialNumber
+      << " takes " << std::llround(steps) << " DEM steps, more than --max-steps " << o.dem.maxSteps
+      << "; impose it in smaller increments (or raise --max-steps)";
+    throw std::invalid_argument(m.str());
+  }
   batch.imposeIncrement({{o.grad[0], o.grad[1], o.grad[2], o.grad[3]}});
   const auto rep = batch.advance(o.dem.maxSteps);
   if (rep.notConverged)
@@ -192,27 +239,43 @@ void addRevCommands(CLI::App& root) {
   p->add_option("--particles", prep->particles, "number of discs")->capture_default_str();
   p->add_option("--seed", prep->seed, "random seed")->capture_default_str();
   p->add_option("--out", prep->out, "REV file to write (HDF5)")->required();
-  p->add_option("--kappa", prep->params.kappa, "k_n / sigma0")->capture_default_str();
-  p->add_option("--kn-kt,--kn_kt", prep->params.knOverKt, "k_n / k_t")->capture_default_str();
-  p->add_option("--mu", prep->params.mu, "friction coefficient")->capture_default_str();
+  p->add_option("--kappa", prep->params.kappa, "k_n / sigma0")
+      ->capture_default_str()
+      ->check(positive());
+  p->add_option("--kn-kt,--kn_kt", prep->params.knOverKt, "k_n / k_t")
+      ->capture_default_str()
+      ->check(positive());
+  p->add_option("--mu", prep->params.mu, "friction coefficient")
+      ->capture_default_str()
+      ->check(nonNegative());
   p->add_option("--pstar", prep->params.pstar, "cohesion number |f_c|/(a sigma0)")
-      ->capture_default_str();
-  p->add_option("--sigma0", prep->params.sigma0, "confining pressure")->capture_default_str();
-  p->add_option("--radius-ratio", prep->params.radiusRatio, "R_max / R_min")->capture_default_str();
+      ->capture_default_str()
+      ->check(nonNegative());
+  p->add_option("--sigma0", prep->params.sigma0, "confining pressure")
+      ->capture_default_str()
+      ->check(positive());
+  p->add_option("--radius-ratio", prep->params.radiusRatio, "R_max / R_min")
+      ->capture_default_str()
+      ->check(finiteIn(1, 100));
   p->add_option("--initial-packing", prep->initialPacking,
                 "packing fraction of the loose random start")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(finiteIn(0, 0.9, true, false));
   p->add_option("--from-csv", prep->csv, "start from discs x,y,r in a CSV file");
-  p->add_option("--cell", prep->cell, "cell size LX,LY for --from-csv")->delimiter(',');
+  p->add_option("--cell", prep->cell, "cell size LX,LY for --from-csv")
+      ->delimiter(',')
+      ->check(positive());
   p->add_option("--compaction-band", prep->dem.controls.compactionBand,
                 "compaction at the I = 1e-2 cap until |sigma - sigma0| < band sigma0, then "
                 "proportional servo (0: servo gain tied to the cell's wave transit)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(finiteIn(0, 1));
   p->add_option("--compaction-tol", prep->dem.controls.compactionTol,
                 "equilibrium tolerance (unbalanced force, stress/sigma0) ending the frictionless "
                 "relaxation; the frictional stage then meets --tol-unbalanced/--tol-stress "
                 "(0: those already in the frictionless stage)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(finiteIn(0, 1, false, true));
   addDemOptions(p, prep->dem);
   p->callback(guarded([prep]() { runPrepare(*prep); }));
 

@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <exception>
 #include <fstream>
+#include <map>
 #include <regex>
 #include <stdexcept>
 #include <string>
@@ -14,12 +15,75 @@
 
 namespace {
 
+// Exit codes (docs/errors.md): 1 a command's error, 2 the command line or config file.
+constexpr int kUsageError = 2;
+
 // `femxdem run FILE.toml`: the file names the command by its table, e.g. [fem.biaxial]
 // or [rev.prepare], and holds its options; this becomes `femxdem --config FILE fem
 // biaxial`, so CLI11's own TOML reader checks every option. Exactly one command table is
 // allowed. (toml++ would parse the file, but it does not compile under nvcc, which builds
 // every file of the Cuda build.)
+// What CLI11's TOML reader lets pass and a user would not mean: a string without its closing
+// quote, a key given twice in one table, a line that is no `key = value`, `[table]` or
+// comment. Checked before CLI11 reads the file; names the file and the line.
+void checkConfigFile(const std::string& file) {
+  std::ifstream in(file);
+  if (!in) throw std::runtime_error("cannot open config file '" + file + "'");
+  const std::regex header(R"(^\s*\[\s*([A-Za-z0-9_.-]+)\s*\]\s*$)");
+  const std::regex keyValue(R"(^\s*([A-Za-z0-9_-]+)\s*=\s*(\S.*?)\s*$)");
+  std::map<std::string, int> seen; // "table.key" -> line
+  std::string table, line;
+  int lineNo = 0, arrayDepth = 0;
+  auto where = [&]() { return "config '" + file + "' line " + std::to_string(lineNo) + ": "; };
+  while (std::getline(in, line)) {
+    ++lineNo;
+    // The line without its comment, and whether each string on it is closed.
+    std::string code;
+    char quote = 0;
+    for (char c : line) {
+      if (quote) {
+        if (c == quote) quote = 0;
+      } else if (c == '"' || c == '\'') {
+        quote = c;
+      } else if (c == '#') {
+        break;
+      }
+      code += c;
+    }
+    if (quote) throw std::runtime_error(where() + "a string has no closing " + quote);
+    if (code.find("\"\"\"") != std::string::npos || code.find("\'\'\'") != std::string::npos)
+      throw std::runtime_error(where() +
+                               "multi-line strings are not read; write the value on one line");
+    std::smatch m;
+    if (arrayDepth > 0) { // the rest of a [ ... ] list started above
+      for (char c : code)
+        arrayDepth += c == '[' ? 1 : c == ']' ? -1 : 0;
+      continue;
+    }
+    if (code.find_first_not_of(" \t\r") == std::string::npos) continue;
+    if (std::regex_match(code, m, header)) {
+      table = m[1].str();
+      continue;
+    }
+    if (!std::regex_match(code, m, keyValue))
+      throw std::runtime_error(where() + "expected `key = value`, a `[table]` or a comment, not '" +
+                               line + "'");
+    const std::string key = table + "." + m[1].str();
+    const auto [it, fresh] = seen.emplace(key, lineNo);
+    if (!fresh)
+      throw std::runtime_error(where() + "'" + m[1].str() + "' is given twice in [" + table +
+                               "] (first on line " + std::to_string(it->second) + "); keep one");
+    const std::string value = m[2].str();
+    if (!value.empty() && value[0] == '[')
+      for (char c : value)
+        arrayDepth += c == '[' ? 1 : c == ']' ? -1 : 0;
+  }
+  if (arrayDepth > 0)
+    throw std::runtime_error("config '" + file + "': a [ ... ] list has no closing ']'");
+}
+
 std::vector<std::string> runArguments(const std::string& file, CLI::App& app) {
+  checkConfigFile(file);
   std::ifstream in(file);
   if (!in) throw std::runtime_error("cannot open config file '" + file + "'");
   const std::regex header(R"(^\s*\[\s*([A-Za-z0-9_-]+)\.([A-Za-z0-9_-]+)\s*\]\s*(#.*)?$)");
@@ -72,15 +136,21 @@ int main(int argc, char** argv) {
       ->allow_extras();
   std::vector<std::string> args(argv, argv + argc);
   if (argc >= 2 && args[1] == "run") {
+    if (argc == 3 && (args[2] == "--help" || args[2] == "-h")) {
+      std::printf("femxdem run FILE.toml: run the command whose table the file holds, e.g.\n"
+                  "  [fem.biaxial]\n  mesh = \"8x8\"\n  rev = \"rev.h5\"\n  out = \"run\"\n"
+                  "(keys: the command's option names without '--', see its --help)\n");
+      return 0;
+    }
     if (argc != 3) {
       std::fprintf(stderr, "femxdem run: usage: femxdem run FILE.toml\n");
-      return 2;
+      return kUsageError;
     }
     try {
       args = runArguments(args[2], app);
     } catch (const std::exception& e) {
       std::fprintf(stderr, "femxdem run: error: %s\n", e.what());
-      return 1;
+      return kUsageError;
     }
   }
   if (world.size() > 1) {
@@ -96,6 +166,15 @@ int main(int argc, char** argv) {
       return 1;
     }
   }
+  for (std::size_t i = 1; i + 1 < args.size(); ++i)
+    if (args[i] == "--config") {
+      try {
+        checkConfigFile(args[i + 1]);
+      } catch (const std::exception& e) {
+        std::fprintf(stderr, "femxdem: error: %s\n", e.what());
+        return kUsageError;
+      }
+    }
   std::vector<char*> cargs;
   for (auto& a : args)
     cargs.push_back(a.data());
@@ -106,9 +185,14 @@ int main(int argc, char** argv) {
                  "femxdem: error: config file: %s (an unknown or misspelt key; the keys are the "
                  "command's option names without '--', see its --help)\n",
                  e.what());
-    return e.get_exit_code();
+    return kUsageError;
+  } catch (const CLI::RuntimeError& e) {
+    return e.get_exit_code(); // a command's own error, already reported
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    // --help and --version are "errors" of exit code 0; every other parse error is a usage
+    // error (docs/errors.md).
+    const int code = app.exit(e);
+    return code == 0 ? 0 : kUsageError;
   }
   return 0;
 }

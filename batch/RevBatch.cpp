@@ -116,8 +116,9 @@ RevBatch<ExecSpace>::RevBatch(const Config& config, ExecSpace space)
   auto positive = [](double x) { return std::isfinite(x) && x > 0; };
   if (config_.numRevs < 1) throw RevBatchError("RevBatch: numRevs must be at least 1");
   if (config_.maxParticles < 2) throw RevBatchError("RevBatch: maxParticles must be at least 2");
-  if (config_.maxParticles > 65535) // the pair loop's list packs a disc index in 16 bits
-    throw RevBatchError("RevBatch: maxParticles must be at most 65535");
+  if (config_.maxParticles > kMaxParticlesPerRev)
+    throw RevBatchError("RevBatch: maxParticles must be at most " +
+                        std::to_string(kMaxParticlesPerRev));
   if (config_.maxNeighbours < 4 ||
       config_.maxNeighbours > DemAdvanceKernel<ExecSpace, double>::kMaxNeighbours)
     throw RevBatchError("RevBatch: maxNeighbours must be in [4, 24]");

@@ -21,6 +21,12 @@ RevState generateLoosePacking(const RevParams& params, int n, std::uint64_t seed
     m << "--particles " << n << " is too small for a REV: use at least 16 (the paper uses 400)";
     throw RevBatchError(m.str());
   }
+  if (n > kMaxParticlesPerRev) {
+    std::ostringstream m;
+    m << "--particles " << n << " is more than one REV can hold: at most " << kMaxParticlesPerRev
+      << " discs (the paper uses 400)";
+    throw RevBatchError(m.str());
+  }
   if (!(params.radiusRatio >= 1) || !std::isfinite(params.radiusRatio))
     throw RevBatchError("radius ratio R_max/R_min must be a finite number >= 1");
   if (!(params.meanDiameter > 0) || !std::isfinite(params.meanDiameter))
@@ -87,25 +93,33 @@ RevState generateLoosePacking(const RevParams& params, int n, std::uint64_t seed
   return s;
 }
 
-void validatePacking(const RevState& s, double maxOverlap) {
+void validatePacking(const RevState& s, double maxOverlap, PackingSource source) {
+  const bool csv = source == PackingSource::Csv;
   const int n = s.numParticles();
   if (n < 16) {
     std::ostringstream m;
     m << "packing has " << n << " discs: a REV needs at least 16";
     throw RevBatchError(m.str());
   }
+  if (n > kMaxParticlesPerRev) {
+    std::ostringstream m;
+    m << "packing has " << n << " discs: a REV holds at most " << kMaxParticlesPerRev;
+    throw RevBatchError(m.str());
+  }
   if (s.x.size() != s.r.size() || s.y.size() != s.r.size())
     throw RevBatchError("packing: x, y and r columns differ in length");
   const double det = s.H[0] * s.H[3] - s.H[1] * s.H[2];
   if (!(det > 0) || !std::isfinite(det))
-    throw RevBatchError("packing: the cell must have positive, finite size (--cell LX,LY)");
+    throw RevBatchError(csv ? "packing: the cell must have positive, finite size (--cell LX,LY)"
+                            : "the cell matrix H must have a positive, finite determinant");
   double rmax = 0;
   for (int i = 0; i < n; ++i) {
     if (!(s.r[i] > 0) || !std::isfinite(s.r[i]) || !std::isfinite(s.x[i]) ||
         !std::isfinite(s.y[i])) {
       std::ostringstream m;
-      m << "packing: disc " << i << " (line " << i + 2
-        << " of a CSV with header) has r = " << s.r[i] << ", x = " << s.x[i] << ", y = " << s.y[i]
+      m << "packing: disc " << i;
+      if (csv) m << " (line " << i + 2 << " of a CSV with header)";
+      m << " has r = " << s.r[i] << ", x = " << s.x[i] << ", y = " << s.y[i]
         << ": radii must be positive, coordinates finite";
       throw RevBatchError(m.str());
     }
@@ -122,8 +136,10 @@ void validatePacking(const RevState& s, double maxOverlap) {
   }
   const double w1 = det / std::hypot(H[1], H[3]), w2 = det / std::hypot(H[0], H[2]);
   if (2 * rmax > 0.5 * std::min(w1, w2))
-    throw RevBatchError("packing: the cell is smaller than four of its largest discs across; "
-                        "use a larger cell or more discs");
+    throw RevBatchError(csv ? "packing: the cell is smaller than four of its largest discs "
+                              "across; use a larger cell or more discs"
+                            : "the cell is narrower than four of its largest discs across (a "
+                              "REV deformed further than its cell can follow)");
   const int n1 = std::max(1, static_cast<int>(w1 / (2 * rmax)));
   const int n2 = std::max(1, static_cast<int>(w2 / (2 * rmax)));
   std::vector<std::vector<int>> bins(static_cast<std::size_t>(n1) * n2);
@@ -151,9 +167,10 @@ void validatePacking(const RevState& s, double maxOverlap) {
             if (overlap > maxOverlap * std::min(s.r[i], s.r[j])) {
               std::ostringstream m;
               m << "packing: discs " << i << " and " << j << " overlap by " << overlap
-                << ", more than " << maxOverlap
-                << " of the smaller radius; the packing is not a valid starting state "
-                   "(check units and the --cell size)";
+                << ", more than " << maxOverlap << " of the smaller radius; "
+                << (csv ? "the packing is not a valid starting state (check units and the "
+                          "--cell size)"
+                        : "no REV at equilibrium overlaps so much: the file is damaged");
               throw RevBatchError(m.str());
             }
           }

@@ -20,10 +20,12 @@ RevState generateLoosePacking(const RevParams& params, int particles, std::uint6
 // state.params.meanDiameter from the radii, as every REV `rev prepare` makes has it.
 void setMeanDiameterFromRadii(RevState& state);
 
-// Checks a user-given packing (e.g. from CSV): positive finite radii, a positive cell,
-// no pair overlapping by more than maxOverlap times the smaller radius. Throws
-// RevBatchError naming the offending particles.
-void validatePacking(const RevState& state, double maxOverlap = 0.05);
+// Checks a user-given packing (from CSV, or a REV file read back): positive finite radii,
+// a positive cell, no pair overlapping by more than maxOverlap times the smaller radius.
+// Throws RevBatchError naming the offending particles; the source picks the hint.
+enum class PackingSource { Csv, RevFile };
+void validatePacking(const RevState& state, double maxOverlap = 0.05,
+                     PackingSource source = PackingSource::Csv);
 
 struct PreparationReport {
   AdvanceReport compaction; // mu = 0: from the loose gas to a mean stress of 0.9 sigma0

@@ -8,6 +8,9 @@
 
 namespace femxdem::batch {
 
+// Discs one REV may hold: the pair loop's list packs a disc index in 16 bits.
+constexpr int kMaxParticlesPerRev = 65535;
+
 struct RevState {
   RevParams params;
   std::uint64_t seed = 0;

@@ -1,8 +1,10 @@
 #include "batch/RevStateFile.hpp"
 
 #include "batch/RevBatch.hpp"
+#include "batch/RevPreparation.hpp"
 #include "io/Hdf5File.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -51,6 +53,72 @@ void writeRevState(const std::string& path, const RevState& s) {
   f.commit();
 }
 
+namespace {
+
+bool allFinite(const std::vector<double>& v) {
+  return std::all_of(v.begin(), v.end(), [](double x) { return std::isfinite(x); });
+}
+bool allFinite(const std::array<double, 4>& v) {
+  return std::all_of(v.begin(), v.end(), [](double x) { return std::isfinite(x); });
+}
+double det(const std::array<double, 4>& m) {
+  return m[0] * m[3] - m[1] * m[2];
+}
+
+} // namespace
+
+void validateRevState(const RevState& s, const std::string& path) {
+  const std::string hint = " (the file is damaged or was not written by femxdem; make the REV "
+                           "again with `femxdem rev prepare`)";
+  auto bad = [&](const std::string& what) { throw RevBatchError(path + ": " + what + hint); };
+  const auto& p = s.params;
+  auto positive = [](double x) { return std::isfinite(x) && x > 0; };
+  if (!positive(p.sigma0)) bad("attribute sigma0 must be a positive number");
+  if (!positive(p.kappa) || !positive(p.knOverKt)) bad("attributes kn and kt must be positive");
+  if (!std::isfinite(p.mu) || p.mu < 0) bad("attribute mu must be a number >= 0");
+  if (!std::isfinite(p.pstar) || p.pstar < 0) bad("attribute fc must be a number <= 0");
+  if (!positive(p.meanDiameter)) bad("attribute mean_diameter must be positive");
+  if (!positive(p.density)) bad("attribute density must be positive");
+  if (!std::isfinite(p.radiusRatio) || p.radiusRatio < 1)
+    bad("attribute radius_ratio must be >= 1");
+  for (auto [name, m] : {std::pair{"/cell/H", &s.H}, {"/cell/H0", &s.H0}, {"/cell/F", &s.F}})
+    if (!allFinite(*m) || !(det(*m) > 0)) {
+      std::ostringstream o;
+      o << name << " = [" << (*m)[0] << " " << (*m)[1] << "; " << (*m)[2] << " " << (*m)[3]
+        << "] must be finite with a positive determinant (it has " << det(*m) << ")";
+      bad(o.str());
+    }
+  const std::size_t n = s.r.size();
+  if (n < 2) bad("/particles/r holds " + std::to_string(n) + " discs");
+  for (auto [name, v] : {std::pair{"/particles/vx", &s.vx},
+                         {"/particles/vy", &s.vy},
+                         {"/particles/omega", &s.omega}})
+    if (v->size() != n || !allFinite(*v))
+      bad(std::string(name) + " must hold one finite number per disc (" + std::to_string(n) + ")");
+  for (std::size_t k = 0; k < s.ci.size(); ++k) {
+    const std::int32_t i = s.ci[k], j = s.cj[k];
+    if (i < 0 || j < 0 || i >= static_cast<std::int32_t>(n) || j >= static_cast<std::int32_t>(n) ||
+        i == j) {
+      std::ostringstream o;
+      o << "contact " << k << " joins discs " << i << " and " << j << ", not two of the " << n
+        << " discs (/contacts/i, /contacts/j)";
+      bad(o.str());
+    }
+    if (!std::isfinite(s.fn[k]) || !std::isfinite(s.ft[k]))
+      bad("contact " + std::to_string(k) + " has a force that is not finite (/contacts/fn, ft)");
+    if (s.cohesive[k] > 1)
+      bad("contact " + std::to_string(k) + ": /contacts/cohesive must be 0 or 1");
+  }
+  if (!allFinite(s.stress)) bad("/stress_full must be finite");
+  // Discs may overlap at their contacts by about f_n / k_n, a / kappa for a contact force
+  // of a sigma0: allow a hundred times that (and at least 5 % of the smaller radius).
+  try {
+    validatePacking(s, std::max(0.05, 100.0 / p.kappa), PackingSource::RevFile);
+  } catch (const RevBatchError& e) {
+    bad(e.what());
+  }
+}
+
 RevState readRevState(const std::string& path) {
   auto f = io::Hdf5File::openRead(path);
   RevState s;
@@ -60,26 +128,41 @@ RevState readRevState(const std::string& path) {
     if (v.size() != 4) throw RevBatchError(path + ": " + name + " must be a 2x2 matrix");
     return std::array<double, 4>{v[0], v[1], v[2], v[3]};
   };
+  // Per-disc and per-contact data are one value per disc or contact: a list, not a table.
+  auto list = [&](auto read, const char* name) {
+    std::vector<std::uint64_t> d;
+    auto v = (f.*read)(name, &d);
+    if (d.size() != 1)
+      throw RevBatchError(path + ": " + name + " must be a list (one dimension), it has " +
+                          std::to_string(d.size()));
+    return v;
+  };
   if (!f.exists("/cell/H") || !f.exists("/particles/r"))
     throw RevBatchError(path + " is not a femxdem REV file (no /cell/H or /particles/r)");
   s.H = mat("/cell/H");
   s.H0 = f.exists("/cell/H0") ? mat("/cell/H0") : s.H;
   s.F = f.exists("/cell/F") ? mat("/cell/F") : std::array<double, 4>{1, 0, 0, 1};
-  s.x = f.readDoubles("/particles/x");
-  s.y = f.readDoubles("/particles/y");
-  s.r = f.readDoubles("/particles/r");
+  s.x = list(&io::Hdf5File::readDoubles, "/particles/x");
+  s.y = list(&io::Hdf5File::readDoubles, "/particles/y");
+  s.r = list(&io::Hdf5File::readDoubles, "/particles/r");
+  if (s.r.size() > static_cast<std::size_t>(kMaxParticlesPerRev))
+    throw RevBatchError(path + ": " + std::to_string(s.r.size()) +
+                        " discs, more than a REV holds (" + std::to_string(kMaxParticlesPerRev) +
+                        ")");
   if (s.x.size() != s.r.size() || s.y.size() != s.r.size())
     throw RevBatchError(path + ": /particles/x, y and r differ in length");
   if (f.exists("/particles/vx")) {
-    s.vx = f.readDoubles("/particles/vx");
-    s.vy = f.readDoubles("/particles/vy");
-    s.omega = f.readDoubles("/particles/omega");
+    s.vx = list(&io::Hdf5File::readDoubles, "/particles/vx");
+    s.vy = list(&io::Hdf5File::readDoubles, "/particles/vy");
+    s.omega = list(&io::Hdf5File::readDoubles, "/particles/omega");
+  } else {
+    s.vx.assign(s.r.size(), 0.0), s.vy.assign(s.r.size(), 0.0), s.omega.assign(s.r.size(), 0.0);
   }
-  s.ci = f.readInts("/contacts/i");
-  s.cj = f.readInts("/contacts/j");
-  s.fn = f.readDoubles("/contacts/fn");
-  s.ft = f.readDoubles("/contacts/ft");
-  s.cohesive = f.readBytes("/contacts/cohesive");
+  s.ci = list(&io::Hdf5File::readInts, "/contacts/i");
+  s.cj = list(&io::Hdf5File::readInts, "/contacts/j");
+  s.fn = list(&io::Hdf5File::readDoubles, "/contacts/fn");
+  s.ft = list(&io::Hdf5File::readDoubles, "/contacts/ft");
+  s.cohesive = list(&io::Hdf5File::readBytes, "/contacts/cohesive");
   const std::size_t nc = s.ci.size();
   if (s.cj.size() != nc || s.fn.size() != nc || s.ft.size() != nc || s.cohesive.size() != nc)
     throw RevBatchError(path + ": the /contacts datasets differ in length");
@@ -103,6 +186,7 @@ RevState readRevState(const std::string& path) {
   s.prepared = f.hasAttribute("/", "prepared") && f.readAttributeInt("/", "prepared") != 0;
   if (!(p.sigma0 > 0) || !(kn > 0) || !(kt > 0) || !std::isfinite(fc) || fc > 0)
     throw RevBatchError(path + ": parameters must have sigma0, kn, kt > 0 and fc <= 0");
+  validateRevState(s, path);
   return s;
 }
 

@@ -15,6 +15,13 @@
 namespace femxdem::batch {
 
 void writeRevState(const std::string& path, const RevState& state);
+// Reads and validates (validateRevState) a REV file; throws RevBatchError or io::Hdf5Error
+// naming the file, the dataset or attribute and what is wrong with it.
 RevState readRevState(const std::string& path);
+// Every index, size, parameter and invariant of a REV a file gave (path names it in the
+// messages): positive parameters, finite cell matrices with det > 0, one finite velocity
+// per disc, contacts between two distinct discs, no overlap beyond what equilibrium
+// allows (validatePacking).
+void validateRevState(const RevState& state, const std::string& path);
 
 } // namespace femxdem::batch
