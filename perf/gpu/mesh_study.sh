@@ -61,6 +61,7 @@ for m in ${MESHES:-fd64 fd106 fd128}; do
   for f in curve.csv newton.csv results.h5 results.xdmf; do
     if [ -f "$run/$f" ]; then cp "$run/$f" "$OUT/$m/"; fi
   done
+  cp "$run"/rev_gp*.h5 "$OUT/$m/" 2>/dev/null # the REVs of EXTRA's --save-revs (Fig. 12-13)
   last=$(ls -d "$run"/checkpoint/step_* 2>/dev/null | grep -v '\.part$' | sort | tail -1)
   if [ ! -f "$run/curve.csv" ] && [ -n "$last" ]; then # stopped: the last checkpoint's copies
     for f in curve.csv newton.csv results.h5 results.xdmf; do
