@@ -5,6 +5,8 @@
 
 #include <CLI/CLI.hpp>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <exception>
@@ -13,6 +15,7 @@
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 namespace femxdem::apps {
 
@@ -93,6 +96,34 @@ inline void checkLoadingRate(const batch::DemControls& c) {
                  "response is rate-dependent (at 1e-4 the peak of a 400-disc REV is already "
                  "5.7 %% above its quasi-static value, docs/validation.md; faster, more)\n",
                  I);
+}
+
+// What a REV cannot follow, refused before its DEM runs: an increment of F that folds or
+// flips the cell (det (F + dF) <= 0), or one whose largest component needs more DEM steps
+// than --max-steps at the loading rate (RevBatch::impose spreads it over |dF| / (eps_dot dt)
+// steps; strainPerStep = eps_dot dt).
+inline void checkIncrement(const std::array<double, 4>& F, const std::vector<double>& grad,
+                           double strainPerStep, long long maxSteps, double inertial) {
+  const double F1[4] = {F[0] + grad[0], F[1] + grad[1], F[2] + grad[2], F[3] + grad[3]};
+  const double det1 = F1[0] * F1[3] - F1[1] * F1[2];
+  if (!(det1 > 0)) {
+    std::ostringstream m;
+    m << "--grad " << grad[0] << "," << grad[1] << "," << grad[2] << "," << grad[3]
+      << " takes F to [" << F1[0] << " " << F1[1] << "; " << F1[2] << " " << F1[3]
+      << "], det F = " << det1 << " <= 0: the cell would fold or flip; impose a smaller increment";
+    throw std::invalid_argument(m.str());
+  }
+  double largest = 0;
+  for (double g : grad)
+    largest = std::max(largest, std::abs(g));
+  const double steps = largest / strainPerStep;
+  if (steps > static_cast<double>(maxSteps)) {
+    std::ostringstream m;
+    m << "--grad: an increment of " << largest << " at --inertial " << inertial << " takes "
+      << std::llround(steps) << " DEM steps, more than --max-steps " << maxSteps
+      << "; impose it in smaller increments (or raise --max-steps)";
+    throw std::invalid_argument(m.str());
+  }
 }
 
 inline void checkFinite(const char* name, double v) {

@@ -123,12 +123,20 @@ void addBenchCommands(CLI::App& root) {
   b->require_subcommand(1);
   auto o = std::make_shared<BenchOptions>();
   auto* r = b->add_subcommand("rev", "particle-steps per second of a batch of REVs");
-  r->add_option("--batch", o->batchSize, "number of REVs")->capture_default_str();
+  // A batch of 1e5 REVs of 400 discs is about 15 GB of device memory: beyond any one GPU.
+  r->add_option("--batch", o->batchSize, "number of REVs")
+      ->capture_default_str()
+      ->check(finiteIn(1, 1e5));
   r->add_option("--particles", o->particles, "discs per REV (ignored with --rev)")
-      ->capture_default_str();
-  r->add_option("--steps", o->steps, "DEM steps per timed run")->capture_default_str();
-  r->add_option("--repeats", o->repeats, "timed runs (median reported)")->capture_default_str();
-  r->add_option("--threads", o->threads, "OpenMP threads");
+      ->capture_default_str()
+      ->check(finiteIn(16, batch::kMaxParticlesPerRev));
+  r->add_option("--steps", o->steps, "DEM steps per timed run")
+      ->capture_default_str()
+      ->check(finiteIn(1, 1e9));
+  r->add_option("--repeats", o->repeats, "timed runs (median reported)")
+      ->capture_default_str()
+      ->check(finiteIn(1, 1000));
+  r->add_option("--threads", o->threads, "OpenMP threads")->check(finiteIn(0, 4096));
   r->add_option("--backend", o->backend, "default | serial")->capture_default_str();
   r->add_option("--rev", o->rev, "prepared REV file to replicate (else one is prepared)");
   r->add_option("--state", o->state,
@@ -137,7 +145,9 @@ void addBenchCommands(CLI::App& root) {
       ->capture_default_str();
   r->add_option("--shear-strain", o->shearStrain, "axial strain of the sheared state")
       ->capture_default_str();
-  r->add_option("--seed", o->seed, "seed of the prepared REV")->capture_default_str();
+  r->add_option("--seed", o->seed, "seed of the prepared REV")
+      ->capture_default_str()
+      ->check(finiteIn(0, 9e18));
   r->add_option("--skin", o->skin,
                 skinHelp() + "; a speed knob: it changes which pairs are listed and how often, "
                              "not the contact forces")

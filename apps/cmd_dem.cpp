@@ -197,12 +197,28 @@ void runMohr(const MohrCliOptions& o) {
   checkFinite("--large-strain", o.largeStrain);
   const std::string circlesPath =
       o.circles.empty() && !o.png.empty() ? o.png + ".circles.csv" : o.circles;
-  io::checkOutputs({{"--compression", o.compression}, {"--extension", o.extension}},
-                   {{o.circles.empty() ? "--png" : "--circles", circlesPath}, {"--png", o.png}});
+  io::checkOutputs(
+      {{"--compression", o.compression}, {"--extension", o.extension}},
+      {{o.circles.empty() ? "--png" : "--circles", circlesPath, true}, {"--png", o.png, true}});
   const Curve c = readCurve(o.compression), e = readCurve(o.extension);
   const Circle cp = peakCircle(c), ep = peakCircle(e);
   const Circle cl = plateauCircle(c, o.largeStrain, o.compression);
   const Circle el = plateauCircle(e, o.largeStrain, o.extension);
+  // dem biaxial writes eps1 = 1 - F_yy: positive in compression, negative in extension.
+  auto sign = [](const Curve& k) {
+    double s = 0;
+    for (double x : k.eps1)
+      s += x;
+    return s;
+  };
+  if (!(sign(c) > 0))
+    throw std::runtime_error("--compression " + o.compression +
+                             " has eps1 <= 0: it is not a compression curve (dem biaxial --mode "
+                             "compression); were the two curves swapped?");
+  if (!(sign(e) < 0))
+    throw std::runtime_error("--extension " + o.extension +
+                             " has eps1 >= 0: it is not an extension curve (dem biaxial --mode "
+                             "extension); were the two curves swapped?");
   const auto peak = batch::mohrCoulombFit(cp.s1, cp.s3, ep.s1, ep.s3);
   const auto large = batch::mohrCoulombFit(cl.s1, cl.s3, el.s1, el.s3);
   std::printf("femxdem dem mohr-coulomb: compression %s, extension %s\n", o.compression.c_str(),
@@ -287,6 +303,7 @@ void addDemCommands(CLI::App& root) {
       ->required();
   m->add_option("--extension", mo->extension, "curve of dem biaxial --mode extension")->required();
   m->add_option("--large-strain", mo->largeStrain, "plateau: points with |eps1| above this")
+      ->check(finiteIn(0, 0.9, true, true))
       ->capture_default_str();
   m->add_option("--circles", mo->circles, "CSV of the four Mohr circles and the fits");
   m->add_option("--png", mo->png, "Mohr-circle figure (drawn by scripts/plot_mohr.py)");

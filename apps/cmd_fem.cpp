@@ -245,7 +245,8 @@ std::string resumeSettings(BiaxialArgs& a, const CLI::App& cmd) {
     if (!f.hasAttribute("/options", name)) {
       if (defaultWhereNotRecorded(key)) return;
       throw std::invalid_argument(f.path() + " does not record the setting " + key +
-                                  "; it was written by another femxdem version");
+                                  ": it is not the checkpoint of a femxdem fem biaxial run, or "
+                                  "it is damaged");
     }
     const std::string stored = f.readAttributeString("/options", name);
     const bool given = key[0] == '-' && cmd.get_option(key)->count() > 0;
@@ -253,7 +254,12 @@ std::string resumeSettings(BiaxialArgs& a, const CLI::App& cmd) {
     if ((given || key[0] != '-') && settingText(field) != stored)
       mismatches +=
           std::string("\n  ") + key + " " + settingText(field) + " (the run has " + stored + ")";
-    parseSetting(stored, field);
+    try {
+      parseSetting(stored, field);
+    } catch (const std::exception&) { // std::stoi's own message is "stoi"
+      throw std::invalid_argument(f.path() + ": the recorded setting " + key + " = '" + stored +
+                                  "' is not a valid value (the checkpoint is damaged)");
+    }
   });
   if (!mismatches.empty())
     throw std::invalid_argument("--resume " + dir +
@@ -268,7 +274,11 @@ std::string resumeSettings(BiaxialArgs& a, const CLI::App& cmd) {
 }
 
 fem::Mesh loadMesh(const BiaxialArgs& a) {
-  if (!a.msh.empty()) return fem::readGmsh(a.msh);
+  if (!a.msh.empty()) {
+    if (!std::filesystem::is_regular_file(a.msh))
+      throw std::invalid_argument("--msh " + a.msh + " does not exist (or is not a file)");
+    return fem::readGmsh(a.msh);
+  }
   std::smatch m;
   if (!std::regex_match(a.mesh, m, std::regex(R"(([1-9]\d{0,3})x([1-9]\d{0,3}))")))
     throw std::invalid_argument("--mesh '" + a.mesh +
@@ -533,7 +543,11 @@ int runBiaxialCommand(BiaxialArgs& a, const CLI::App& cmd) {
     o.sigma0 = sigma0;
     o.strain = a.strain;
     o.steps = a.steps;
-    o.solver.tangent = fem::tangentIndex(*material, a.tangent);
+    try {
+      o.solver.tangent = fem::tangentIndex(*material, a.tangent);
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument("--tangent " + a.tangent + ": " + e.what());
+    }
     o.solver.maxCuts = a.maxCuts;
     o.solver.maxIterations = a.maxIterations;
     o.solver.secantUpdate = a.quasiNewton == "secant";
@@ -564,6 +578,12 @@ int runBiaxialCommand(BiaxialArgs& a, const CLI::App& cmd) {
                            : "mpirun -np " + std::to_string(runRanks)) +
             ")");
       resume.state = fem::readBiaxialState(f, "/fem");
+      if (resume.state.solver.u.size() != 2 * static_cast<std::size_t>(mesh.numNodes()) ||
+          resume.state.solver.F.size() != 4 * static_cast<std::size_t>(mesh.numGaussPoints()))
+        throw std::invalid_argument(
+            f.path() + ": its solver state (" + std::to_string(resume.state.solver.u.size() / 2) +
+            " nodes) does not fit the run's mesh " + mesh.source + " (" +
+            std::to_string(mesh.numNodes()) + " nodes): the checkpoint is damaged");
       if (demMaterial) {
         const std::string own = checkpoint + "/" + rankFileName(rank);
         rankResumeFile = std::make_unique<io::Hdf5File>(io::Hdf5File::openRead(own));
@@ -886,7 +906,6 @@ void addFemCommands(CLI::App& root) {
                              "8x16 = FD128)")
                    ->capture_default_str();
   b->add_option("--msh", args->msh, "gmsh .msh (2.2 or 4.1) with groups bottom,right,top,left")
-      ->check(CLI::ExistingFile)
       ->excludes(mesh);
   b->add_option("--strain", args->strain, "final axial strain eps1")
       ->capture_default_str()
@@ -921,7 +940,8 @@ void addFemCommands(CLI::App& root) {
   b->add_option("--noise-factor", args->noiseFactor,
                 "when Newton stalls, measure the residual's noise at that state (one more "
                 "evaluation) and accept at this many times it (default 2 with --rev, 0 = off "
-                "analytic); the level is in newton.csv; may change on --resume");
+                "analytic); the level is in newton.csv; may change on --resume")
+      ->check(finiteIn(0, 100));
   b->add_option("--max-cuts", args->maxCuts, "step halvings allowed per step")
       ->capture_default_str()
       ->check(finiteIn(0, 60));

@@ -85,7 +85,11 @@ batch::RevState readCsvPacking(const std::string& path, double lx, double ly,
   s.H = {lx, 0, 0, ly};
   s.H0 = s.H;
   batch::setMeanDiameterFromRadii(s);
-  batch::validatePacking(s);
+  try {
+    batch::validatePacking(s);
+  } catch (const std::exception& e) {
+    throw std::runtime_error("--from-csv " + path + ": " + e.what());
+  }
   s.vx.assign(s.r.size(), 0), s.vy.assign(s.r.size(), 0), s.omega.assign(s.r.size(), 0);
   return s;
 }
@@ -110,6 +114,10 @@ void runPrepare(const PrepareOptions& o) {
                       {"--radius-ratio", o.params.radiusRatio}})
     checkFinite(n, v);
   io::checkOutputs({{"--from-csv", o.csv}}, {{"--out", o.out}});
+  if (o.csv.empty() && !o.cell.empty())
+    throw std::invalid_argument("--cell sizes the cell of a --from-csv packing; a generated "
+                                "packing (no --from-csv) makes its own: leave --cell out");
+  checkLoadingRate(o.dem.controls);
   KokkosSession kokkos(o.dem.threads);
   batch::RevState start;
   if (!o.csv.empty()) {
@@ -176,31 +184,8 @@ void runDeform(const DeformOptions& o) {
   cfg.controls = o.dem.controls;
   Batch batch(cfg);
   batch.load(0, state);
-  // What cannot work, refused before the DEM runs: an increment that folds or flips the
-  // cell (det F <= 0 at its end), or one that needs more DEM steps at this loading rate than
-  // --max-steps allows (RevBatch::impose spreads the largest component over
-  // |dF| / (eps_dot dt) steps).
-  const auto& F = state.F;
-  const double F1[4] = {F[0] + o.grad[0], F[1] + o.grad[1], F[2] + o.grad[2], F[3] + o.grad[3]};
-  const double det1 = F1[0] * F1[3] - F1[1] * F1[2];
-  if (!(det1 > 0)) {
-    std::ostringstream m;
-    m << "--grad " << o.grad[0] << "," << o.grad[1] << "," << o.grad[2] << "," << o.grad[3]
-      << " takes F to [" << F1[0] << " " << F1[1] << "; " << F1[2] << " " << F1[3]
-      << "], det F = " << det1 << " <= 0: the cell would fold or flip; impose a smaller increment";
-    throw std::invalid_argument(m.str());
-  }
-  double largest = 0;
-  for (double g : o.grad)
-    largest = std::max(largest, std::abs(g));
-  const double steps = largest / (batch.strainRate() * batch.timeStep());
-  if (steps > static_cast<double>(o.dem.maxSteps)) {
-    std::ostringstream m;
-    m << "--grad: an increment of " << largest << " at --inertial " << o.dem.controls.inertialNumber
-      << " takes " << std::llround(steps) << " DEM steps, more than --max-steps " << o.dem.maxSteps
-      << "; impose it in smaller increments (or raise --max-steps)";
-    throw std::invalid_argument(m.str());
-  }
+  checkIncrement(state.F, o.grad, batch.strainRate() * batch.timeStep(), o.dem.maxSteps,
+                 o.dem.controls.inertialNumber);
   batch.imposeIncrement({{o.grad[0], o.grad[1], o.grad[2], o.grad[3]}});
   const auto rep = batch.advance(o.dem.maxSteps);
   if (rep.notConverged)
@@ -237,7 +222,9 @@ void addRevCommands(CLI::App& root) {
   auto prep = std::make_shared<PrepareOptions>();
   auto* p = rev->add_subcommand("prepare", "make an isotropic REV at sigma0 (paper §3, Fig. 5)");
   p->add_option("--particles", prep->particles, "number of discs")->capture_default_str();
-  p->add_option("--seed", prep->seed, "random seed")->capture_default_str();
+  p->add_option("--seed", prep->seed, "random seed")
+      ->capture_default_str()
+      ->check(finiteIn(0, 9e18));
   p->add_option("--out", prep->out, "REV file to write (HDF5)")->required();
   p->add_option("--kappa", prep->params.kappa, "k_n / sigma0")
       ->capture_default_str()

@@ -35,6 +35,7 @@ void runTangent(const TangentOptions& o) {
     if (!std::isfinite(g)) throw std::runtime_error("--grad must be finite numbers");
   if (!(o.eps >= 0) || !std::isfinite(o.eps))
     throw std::runtime_error("--eps must be a finite number >= 0 (0: the default rule)");
+  checkLoadingRate(o.dem.controls);
   KokkosSession kokkos(o.dem.threads);
   const auto state = batch::readRevState(o.rev);
   const auto& p = state.params;
@@ -47,6 +48,13 @@ void runTangent(const TangentOptions& o) {
   cfg.controls = o.dem.controls;
   Batch b(cfg);
   b.load(0, state);
+  // The base increment and, for the numerical tangent, each perturbed copy of it.
+  std::vector<double> reach = o.grad;
+  if (o.method == "numerical")
+    for (double& g : reach)
+      g += (g < 0 ? -1 : 1) * (o.eps > 0 ? o.eps : 0.0);
+  checkIncrement(state.F, reach, b.strainRate() * b.timeStep(), o.dem.maxSteps,
+                 o.dem.controls.inertialNumber);
   const std::array<double, 4> h{o.grad[0], o.grad[1], o.grad[2], o.grad[3]};
   batch::Tangent T{};
   std::printf("femxdem rev tangent: %s, method %s, %d discs, backend %s\n", o.rev.c_str(),
@@ -108,7 +116,8 @@ void addTangentCommands(CLI::App& root) {
                 "frozen: applied before freezing)")
       ->delimiter(',');
   t->add_option("--eps", opt->eps, "numerical: perturbation (0: max(0.01 max|h|, 1e-5))")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(finiteIn(0, 0.01));
   t->add_flag("--central", opt->central, "numerical: central differences (8 copies)");
   t->add_flag("--fem", opt->fem, "also print the FEM-facing tangent (tension positive)");
   addDemOptions(t, opt->dem);

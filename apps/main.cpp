@@ -6,6 +6,7 @@
 
 #include <cstdio>
 #include <exception>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <regex>
@@ -27,6 +28,8 @@ constexpr int kUsageError = 2;
 // quote, a key given twice in one table, a line that is no `key = value`, `[table]` or
 // comment. Checked before CLI11 reads the file; names the file and the line.
 void checkConfigFile(const std::string& file) {
+  if (std::filesystem::is_directory(file))
+    throw std::runtime_error("config '" + file + "' is a folder, not a TOML file");
   std::ifstream in(file);
   if (!in) throw std::runtime_error("cannot open config file '" + file + "'");
   const std::regex header(R"(^\s*\[\s*([A-Za-z0-9_.-]+)\s*\]\s*$)");
@@ -80,6 +83,39 @@ void checkConfigFile(const std::string& file) {
   }
   if (arrayDepth > 0)
     throw std::runtime_error("config '" + file + "': a [ ... ] list has no closing ']'");
+}
+
+// The command words (`fem biaxial`): CLI11 reports an unknown one only as "A subcommand is
+// required"; name it and the commands there are instead. Options before the words (--config
+// FILE, --version) are skipped.
+void checkCommandWords(CLI::App& app, const std::vector<std::string>& args) {
+  CLI::App* level = &app;
+  std::string path = "femxdem";
+  for (std::size_t i = 1; i < args.size(); ++i) {
+    const std::string& w = args[i];
+    if (w == "--config") {
+      ++i;
+      continue;
+    }
+    if (w.empty() || w[0] == '-') {
+      if (level == &app) continue;
+      return; // the command's own options follow
+    }
+    const auto subs = level->get_subcommands([](CLI::App*) { return true; });
+    if (subs.empty()) return;
+    CLI::App* next = nullptr;
+    std::string names;
+    for (CLI::App* s : subs) {
+      names += (names.empty() ? "" : ", ") + s->get_name();
+      if (s->get_name() == w) next = s;
+    }
+    if (!next)
+      throw std::runtime_error("'" + w + "' is not a command of " + path +
+                               "; the commands are: " + names + " (see " + path + " --help)");
+    if (w == "run") return;
+    level = next;
+    path += " " + w;
+  }
 }
 
 std::vector<std::string> runArguments(const std::string& file, CLI::App& app) {
@@ -165,6 +201,12 @@ int main(int argc, char** argv) {
                      world.size());
       return 1;
     }
+  }
+  try {
+    checkCommandWords(app, args);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "femxdem: error: %s\n", e.what());
+    return kUsageError;
   }
   for (std::size_t i = 1; i + 1 < args.size(); ++i)
     if (args[i] == "--config") {

@@ -139,6 +139,13 @@ RevState readRevState(const std::string& path) {
   };
   if (!f.exists("/cell/H") || !f.exists("/particles/r"))
     throw RevBatchError(path + " is not a femxdem REV file (no /cell/H or /particles/r)");
+  if (f.hasAttribute("/", "format_version")) {
+    const std::int64_t version = f.readAttributeInt("/", "format_version");
+    if (version < 1 || version > kFormatVersion)
+      throw RevBatchError(path + ": format_version " + std::to_string(version) +
+                          "; this femxdem reads REV files of format version 1 to " +
+                          std::to_string(kFormatVersion) + " (docs/rev-file-format.md)");
+  }
   s.H = mat("/cell/H");
   s.H0 = f.exists("/cell/H0") ? mat("/cell/H0") : s.H;
   s.F = f.exists("/cell/F") ? mat("/cell/F") : std::array<double, 4>{1, 0, 0, 1};

@@ -2,6 +2,7 @@
 
 #include "io/Hdf5File.hpp"
 
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <regex>
@@ -143,6 +144,28 @@ BiaxialState readBiaxialState(const io::Hdf5File& f, const std::string& group) {
   s.height = f.readAttributeDouble(group, "height");
   s.topStart = f.readAttributeDouble(group, "top_start");
   s.areaStart = f.readAttributeDouble(group, "area_start");
+  // A damaged checkpoint is refused here, not found out steps later as a NaN.
+  auto bad = [&](const std::string& what) {
+    throw std::runtime_error(f.path() + ": " + g + what +
+                             " (the checkpoint is damaged; resume from an intact copy or start "
+                             "the run again)");
+  };
+  for (const auto* values : {&v.u, &v.F, &v.sigma, &v.fint, &v.stageStart})
+    for (double x : *values)
+      if (!std::isfinite(x)) bad("solver/ holds a value that is not finite");
+  if (v.stage < 0 || v.stage > 1)
+    bad("solver@stage is " + std::to_string(v.stage) + ", not 0 or 1");
+  if (v.step < 0 || v.totalSteps < 0) bad("solver@step or total_steps is negative");
+  if (!(v.loadFactor >= 0 && v.loadFactor <= 1)) bad("solver@load_factor is outside [0, 1]");
+  if (!(v.nextIncrement > 0 && v.nextIncrement <= 1))
+    bad("solver@next_increment is outside (0, 1]");
+  // 0 until the isotropic stage has set them.
+  if (!(s.height >= 0) || !std::isfinite(s.height) || !std::isfinite(s.topStart) ||
+      !(s.areaStart >= 0) || !std::isfinite(s.areaStart))
+    bad("height, top_start or area_start is not a finite number >= 0");
+  for (const auto& p : s.points)
+    if (!std::isfinite(p.eps1) || !std::isfinite(p.qOverSigma0))
+      bad("points holds a non-finite value");
   return s;
 }
 

@@ -86,6 +86,8 @@ ResultWriter::ResultWriter(const std::string& dir, const Mesh& mesh,
   for (const char* f : {kH5, kCurve})
     if (!fs::is_regular_file(src / f))
       throw std::runtime_error("checkpoint '" + from.dir + "' has no " + f + " to go on from");
+  // The checkpoint's copy must be whole before it replaces the .part of the killed run.
+  io::Hdf5File::openRead((src / kH5).string());
   const fs::path part = d / (std::string(kH5) + ".part");
   fs::copy_file(src / kH5, part, fs::copy_options::overwrite_existing);
   impl_ = std::make_unique<Impl>(d, mesh, std::move(curveColumns),

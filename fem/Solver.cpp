@@ -227,10 +227,10 @@ void Solver::setState(const SolverState& s) {
   const std::size_t nd = u_.size(), np4 = F_.size();
   if (s.u.size() != nd || s.fint.size() != nd || s.stageStart.size() != nd || s.F.size() != np4 ||
       s.sigma.size() != np4)
-    throw SolverError("solver state of " + std::to_string(s.u.size() / 2) + " nodes and " +
-                      std::to_string(s.F.size() / 4) + " Gauss points does not fit the mesh " +
-                      mesh_.source + " (" + std::to_string(nd / 2) + " nodes, " +
-                      std::to_string(np4 / 4) + " Gauss points)");
+    throw SolverError(
+        "the checkpoint's solver state of " + std::to_string(s.u.size() / 2) + " nodes and " +
+        std::to_string(s.F.size() / 4) + " Gauss points does not fit the mesh " + mesh_.source +
+        " (" + std::to_string(nd / 2) + " nodes, " + std::to_string(np4 / 4) + " Gauss points)");
   if (s.stage < 0 || s.step < 0 || s.totalSteps < 0 || !(s.loadFactor >= 0.0) ||
       !(s.loadFactor <= 1.0) || !(s.nextIncrement > 0.0) || !(s.nextIncrement <= 1.0))
     throw SolverError("solver state: stage, step or load factor out of range");

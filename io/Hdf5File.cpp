@@ -84,9 +84,11 @@ void Hdf5File::close() noexcept {
 Hdf5File Hdf5File::create(const std::string& path) {
   const std::string part = path + ".part";
   hid_t id = H5Fcreate(part.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
-  if (id < 0)
+  if (id < 0) {
+    std::remove(part.c_str()); // H5Fcreate may leave the empty file of a create that failed
     throw Hdf5Error("cannot create HDF5 file '" + part +
                     "': check that the folder exists, is writable and has space left");
+  }
   return Hdf5File(path, part, id, Mode::Write);
 }
 

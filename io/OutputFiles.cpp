@@ -59,7 +59,8 @@ bool samePath(const std::string& a, const std::string& b) {
 void checkOutputs(const std::vector<NamedPath>& inputs, const std::vector<NamedPath>& outputs) {
   for (std::size_t k = 0; k < outputs.size(); ++k) {
     const NamedPath& o = outputs[k];
-    if (o.path.empty()) continue;
+    if (o.path.empty() && o.optional) continue;
+    if (o.path.empty()) throw OutputError(o.option + " is empty: name the file to write");
     for (const NamedPath& in : inputs)
       if (!in.path.empty() && samePath(in.path, o.path))
         throw OutputError(quoted(o) + " is also the input " + quoted(in) +
@@ -77,6 +78,7 @@ void checkOutputs(const std::vector<NamedPath>& inputs, const std::vector<NamedP
 }
 
 void checkOutputFolder(const NamedPath& folder, const std::vector<NamedPath>& inputs) {
+  if (folder.path.empty()) throw OutputError(folder.option + " is empty: name the folder");
   std::error_code ec;
   const fs::path dir(folder.path);
   if (fs::exists(dir, ec) && !fs::is_directory(dir, ec))

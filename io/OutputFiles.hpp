@@ -16,10 +16,12 @@ public:
   using std::runtime_error::runtime_error;
 };
 
-// A file named on the command line, with the option that named it ("--csv").
+// A file named on the command line, with the option that named it ("--csv"). An empty
+// path is an option not given: refused for an output unless it is optional.
 struct NamedPath {
   std::string option;
   std::string path;
+  bool optional = false;
 };
 
 // True when a and b name the same file: the same inode where both exist, else the same
@@ -28,7 +30,8 @@ bool samePath(const std::string& a, const std::string& b);
 
 // Refuses, before any work, an output that is also an input or another output, an output
 // that is a folder, and an output whose folder does not exist or does not take a new file
-// (tried by creating and removing "<path>.part"). Empty paths are skipped.
+// (tried by creating and removing "<path>.part"). Empty inputs and optional outputs are
+// skipped; an empty output that is not optional is refused.
 void checkOutputs(const std::vector<NamedPath>& inputs, const std::vector<NamedPath>& outputs);
 
 // Like checkOutputs for a folder of results (`fem biaxial --out DIR`): DIR may exist as a
