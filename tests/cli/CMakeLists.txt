@@ -134,3 +134,21 @@ add_test(NAME "cli: fem biaxial with the defaults passes the peak"
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/fem_defaults.sh ${exe} ${tmp})
 set_tests_properties("cli: fem biaxial with the defaults passes the peak"
                      PROPERTIES ENVIRONMENT "OMP_PROC_BIND=false;OMP_WAIT_POLICY=passive")
+
+# Bad inputs of every command, one per line of bad_inputs/cases.txt: each is refused with its
+# exit code and a message naming the option or file at fault, and leaves every file as it was
+# (the fixtures are made by the script: a small REV, damaged copies, CSV, TOML, gmsh files,
+# checkpoints of short runs).
+add_test(NAME "cli: bad inputs (table)"
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/bad_inputs.sh $<TARGET_FILE:femxdem>
+                 ${CMAKE_CURRENT_BINARY_DIR}/bad_inputs ${CMAKE_CURRENT_SOURCE_DIR}/bad_inputs/cases.txt)
+set_tests_properties("cli: bad inputs (table)" PROPERTIES ENVIRONMENT
+                     "OMP_PROC_BIND=false;OMP_WAIT_POLICY=passive")
+
+# Outputs onto a file system that fills up: exit 1, the earlier files kept, no crash at exit,
+# no .part left (a small tmpfs; skipped where the test cannot mount one, i.e. not as root).
+add_test(NAME "cli: outputs onto a full disk"
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/disk_full.sh $<TARGET_FILE:femxdem>
+                 ${CMAKE_CURRENT_BINARY_DIR}/disk_full)
+set_tests_properties("cli: outputs onto a full disk" PROPERTIES SKIP_RETURN_CODE 77 ENVIRONMENT
+                     "OMP_PROC_BIND=false;OMP_WAIT_POLICY=passive")
