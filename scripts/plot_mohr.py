@@ -3,6 +3,7 @@
 `femxdem dem mohr-coulomb --circles` (called by `--png`). Usage: plot_mohr.py circles.csv out.png"""
 import csv
 import math
+import os
 import sys
 
 import matplotlib
@@ -37,7 +38,14 @@ def main(src, png):
         ax.set_title(title)
         ax.legend(fontsize=7, loc="upper left")
     fig.tight_layout()
-    fig.savefig(png, dpi=130)
+    # Written whole or not at all, like every output of femxdem (docs/errors.md).
+    part = png + ".part"
+    try:
+        fig.savefig(part, dpi=130, format="png")
+        os.replace(part, png)
+    finally:
+        if os.path.exists(part):
+            os.remove(part)
 
 
 if __name__ == "__main__":
