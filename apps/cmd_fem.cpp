@@ -1000,6 +1000,11 @@ void addFemCommands(CLI::App& root) {
                 "on --resume")
       ->capture_default_str();
   addDemOptions(b, args->dem);
+  // A coupled run's own default (runBiaxialCommand), not DemControls' 1e-5.
+  b->get_option("--inertial")
+      ->description("inertial number I = eps_dot a sqrt(rho/sigma0) of the REVs' imposed "
+                    "increments (default 1e-4 with --rev, the paper's quasi-static bound)")
+      ->default_str("");
   b->callback([args, b]() {
     const auto comm = coupling::Communicator::world();
     try {
