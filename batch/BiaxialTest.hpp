@@ -1,7 +1,7 @@
 #pragma once
-// Pure-DEM biaxial test on one bi-periodic REV (paper §3, Fig. 3a and 4; DESIGN §4):
-// vertical (y) compression or extension at a constant strain rate, the lateral stress
-// sigma_xx held at sigma0 by the RevBatch stress servo. The loading is one continuous
+// Pure-DEM biaxial test on one bi-periodic REV (paper §3, Fig. 3a and 4; docs/design.md, "Pure-DEM
+// laboratory tests"): vertical (y) compression or extension at a constant strain rate, the lateral
+// stress sigma_xx held at sigma0 by the RevBatch stress servo. The loading is one continuous
 // constant-rate run, cut into increments without relaxation (RevLoading::relax = false);
 // after each increment one curve point is handed to a callback. Choices and definitions
 // are in docs/biaxial.md. No printing here: the caller reports.

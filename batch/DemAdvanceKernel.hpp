@@ -1,10 +1,10 @@
 #pragma once
 // One kernel launch advances every active REV of a batch through many DEM steps
-// (DESIGN §5): one team per REV (one thread on the CPU backends, a thread block on Cuda).
-// Each step: cell update (imposed rate or stress servo) -> neighbour rebuild when the skin
-// is used up -> contact forces and Love-Weber stress (eq. 2) -> leapfrog integration with
-// local damping -> equilibrium check every `checkEvery` steps. A REV that reaches
-// equilibrium leaves the loop and costs nothing in later launches.
+// (docs/design.md, "The batch's layout"): one team per REV (one thread on the CPU backends, a
+// thread block on Cuda). Each step: cell update (imposed rate or stress servo) -> neighbour rebuild
+// when the skin is used up -> contact forces and Love-Weber stress (eq. 2) -> leapfrog integration
+// with local damping -> equilibrium check every `checkEvery` steps. A REV that reaches equilibrium
+// leaves the loop and costs nothing in later launches.
 #include "batch/RevBatchData.hpp"
 #include "kernels/CohesiveContactLaw.hpp"
 #include "kernels/FixedPointSum.hpp"
@@ -429,8 +429,8 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
   }
 
   // Cell list in reduced coordinates, then each particle's half list (j > i) with the
-  // history of pairs that were already listed carried over (DESIGN §2: f_t and the
-  // cohesion flag survive rebuilds).
+  // history of pairs that were already listed carried over (docs/design.md, "The REV and its
+  // contact law": f_t and the cohesion flag survive rebuilds).
   KOKKOS_INLINE_FUNCTION void rebuild(const Member& team, int rev, int n, const M2& H,
                                       const Local& p) const {
     using Kokkos::Experimental::sqrt;

@@ -1,11 +1,11 @@
 #pragma once
-// The frozen-contact elastic tangent of a batch of REVs (DESIGN §3c), one team per REV like
-// the DEM kernel. The contact set of the current configuration (touching pairs) is frozen
-// and every contact becomes the pair of springs of kernels/FrozenContactSprings.hpp. For
-// each of the 4 unit displacement-gradient increments dF = e_c (row-major xx, xy, yx, yy)
-// the non-affine particle displacements and rotations x = (u_x, u_y, th) that restore
-// equilibrium solve K x = b (b: the out-of-balance generalised forces of the affine motion),
-// by a Jacobi-preconditioned matrix-free CG. Then
+// The frozen-contact elastic tangent of a batch of REVs (docs/design.md, "Tangents of the REV"),
+// one team per REV like the DEM kernel. The contact set of the current configuration (touching
+// pairs) is frozen and every contact becomes the pair of springs of
+// kernels/FrozenContactSprings.hpp. For each of the 4 unit displacement-gradient increments dF =
+// e_c (row-major xx, xy, yx, yy) the non-affine particle displacements and rotations x = (u_x, u_y,
+// th) that restore equilibrium solve K x = b (b: the out-of-balance generalised forces of the
+// affine motion), by a Jacobi-preconditioned matrix-free CG. Then
 //   dP_iJ / dF_c = (1/S0) sum_c df_i L_J                              (first Piola-Kirchhoff)
 // with L = H0 ds the reference branch vector and S0 = det H0: P = (1/S0) sum f (x) L is the
 // Love-Weber stress (eq. 2) pulled back, and K symmetric makes dP/dF major-symmetric.

@@ -1,7 +1,7 @@
 #pragma once
-// The structure-of-arrays storage of a RevBatch (DESIGN §5): one View per field, indexed
-// (rev, particle) or (rev, slot), LayoutRight so that one REV's particles are contiguous
-// (one thread walks them on the CPU; one team's threads coalesce over them on the GPU).
+// The structure-of-arrays storage of a RevBatch (docs/design.md, "The batch's layout"): one View
+// per field, indexed (rev, particle) or (rev, slot), LayoutRight so that one REV's particles are
+// contiguous (one thread walks them on the CPU; one team's threads coalesce over them on the GPU).
 // The layout is chosen here and nowhere else.
 #include <Kokkos_Core.hpp>
 

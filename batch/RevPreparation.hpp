@@ -1,7 +1,7 @@
 #pragma once
-// Making REVs (paper §3-4, DESIGN §2): a loose random packing, then isotropic compression
-// to sigma0 with mu = 0 (dense), then mu and cohesion on every contact, re-equilibrated at
-// sigma0. The contacts present at the end are the cohesive ones (Fig. 5).
+// Making REVs (paper §3-4; docs/design.md, "The REV and its contact law"): a loose random packing,
+// then isotropic compression to sigma0 with mu = 0 (dense), then mu and cohesion on every contact,
+// re-equilibrated at sigma0. The contacts present at the end are the cohesive ones (Fig. 5).
 #include "batch/RevBatch.hpp"
 
 #include <cstdint>

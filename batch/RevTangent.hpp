@@ -1,5 +1,5 @@
 #pragma once
-// Tangent operators of the REV (paper §1-2, eq. 3-5; DESIGN §3 a-c; issue 5).
+// Tangent operators of the REV (paper §1-2, eq. 3-5; docs/design.md, "Tangents of the REV").
 //
 // Every tangent here is the 4x4 matrix
 //   T[4 a + b] = d sigma_a / d h_b,   a, b in row-major (xx, xy, yx, yy),

@@ -1,5 +1,6 @@
 #pragma once
-// The contact law of paper §3 (DESIGN §2), for one contact, with plain numbers in and out.
+// The contact law of paper §3 (docs/design.md, "The REV and its contact law"), for one contact,
+// with plain numbers in and out.
 //
 //   delta  = |branch| - (r_i + r_j): the apparent interpenetration, delta < 0 when the discs
 //            overlap (paper Fig. 2b).

@@ -1,8 +1,8 @@
 #pragma once
-// One contact of the frozen-contact elastic tangent (paper §1, DESIGN §3c): the contact is
-// a pair of linear springs, k_n along the normal n and k_t along t = e_z x n, whatever its
-// state in the DEM (a sliding contact is a spring here too, the Coulomb cap is ignored;
-// a cohesive contact does not open). The normal n and the lever arms are frozen at the
+// One contact of the frozen-contact elastic tangent (paper §1; docs/design.md, "Tangents of the
+// REV"): the contact is a pair of linear springs, k_n along the normal n and k_t along t = e_z x n,
+// whatever its state in the DEM (a sliding contact is a spring here too, the Coulomb cap is
+// ignored; a cohesive contact does not open). The normal n and the lever arms are frozen at the
 // current configuration: this is the material (spring) stiffness only; the geometric
 // stiffness of the contact forces turning with the branch vector, O(f_n / (k_n d)) ~ the
 // overlap over the diameter, is left out.

@@ -1,7 +1,7 @@
 #pragma once
 // Host SIMD form of the DEM step's motion update (leapfrog with Cundall local damping,
-// DESIGN §2), over discs [begin, end) in vector lanes, the operations of the scalar update
-// of batch/DemAdvanceKernel.hpp in the same order (same bits with contraction off).
+// docs/rev-engine.md "Damping"), over discs [begin, end) in vector lanes, the operations of the
+// scalar update of batch/DemAdvanceKernel.hpp in the same order (same bits with contraction off).
 #include "kernels/Mat2.hpp"
 #include "kernels/PeriodicCellSimd.hpp"
 

@@ -1,11 +1,11 @@
 #pragma once
-// Host SIMD form of the per-pair contact computation of the DEM step (paper §3, DESIGN §2):
-// a block of listed pairs (i, j) is evaluated in vector lanes (xsimd, the widest instruction
-// set the build enables), then the caller scatters the forces onto the discs in scalar
-// code, in the order of the scalar loop. Each lane performs the scalar loop's operations in
-// the same order (CohesiveContactLaw, minimumImage, Mat2::apply), so with floating-point
-// contraction off (the project's flags) a lane gives the same bits as the scalar code; the
-// tests compare the two.
+// Host SIMD form of the per-pair contact computation of the DEM step (paper §3; docs/design.md,
+// "The REV and its contact law"): a block of listed pairs (i, j) is evaluated in vector lanes
+// (xsimd, the widest instruction set the build enables), then the caller scatters the forces onto
+// the discs in scalar code, in the order of the scalar loop. Each lane performs the scalar loop's
+// operations in the same order (CohesiveContactLaw, minimumImage, Mat2::apply), so with
+// floating-point contraction off (the project's flags) a lane gives the same bits as the scalar
+// code; the tests compare the two.
 #include "kernels/CohesiveContactLaw.hpp"
 #include "kernels/Mat2.hpp"
 #include "kernels/PeriodicCellSimd.hpp"

@@ -1,5 +1,5 @@
 # perf/: benchmarks and studies. Each benchmark is also registered as a small CTest smoke
-# test, so it never rots (STYLE: benchmarks that are also smoke tests).
+# test, so that a benchmark that no longer runs fails the suite.
 if(FEMXDEM_ENABLE_TESTS)
   add_test(NAME "perf smoke: bench rev"
            COMMAND femxdem bench rev --batch 3 --particles 40 --steps 50 --repeats 1 --threads 2)

@@ -33,7 +33,7 @@ add_test(NAME "cli: prepare from CSV, info, deform"
 set_tests_properties("cli: prepare from CSV, info, deform" PROPERTIES ENVIRONMENT
                      "OMP_PROC_BIND=false;OMP_WAIT_POLICY=passive")
 
-# Options from a TOML config file (DESIGN §6: every option also settable there).
+# Options from a TOML config file (docs/design.md, "Options, files and messages": every option also settable there).
 add_test(NAME "cli: options from a TOML config file"
          COMMAND femxdem --config ${data}/prepare.toml rev prepare --threads 1)
 set_tests_properties("cli: options from a TOML config file" PROPERTIES

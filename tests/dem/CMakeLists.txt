@@ -10,8 +10,8 @@ add_library(femxdem_dem_tests_native OBJECT test_disc_records.cpp)
 target_link_libraries(femxdem_dem_tests_native PRIVATE femxdem::kernels doctest::doctest
                                                        femxdem_warnings femxdem_native)
 target_sources(femxdem_dem_tests PRIVATE $<TARGET_OBJECTS:femxdem_dem_tests_native>)
-# Each case on its own at 2 OpenMP threads; the whole suite once more at 1 thread (STYLE:
-# OpenMP tests also at 1 and 2 threads).
+# Each case on its own at 2 OpenMP threads; the whole suite once more at 1 thread: a race
+# or a thread-count dependence shows as a difference between the two.
 # Discovery runs the binary at build time: not possible for a Cuda build on a machine
 # without a GPU, where the suite is one CTest test.
 if(FEMXDEM_KOKKOS_BACKEND STREQUAL "CUDA")
