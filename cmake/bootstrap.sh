@@ -27,7 +27,7 @@ log() { printf '[bootstrap] %s\n' "$*"; }
 pkgs=(build-essential cmake ninja-build pkg-config libeigen3-dev libxsimd-dev
       libhdf5-dev doctest-dev libcli11-dev libtomlplusplus-dev libfmt-dev
       python3-matplotlib python3-h5py python3-numpy xz-utils
-      libopenmpi-dev openmpi-bin libsuitesparse-dev libopenblas0-pthread)
+      libopenmpi-dev openmpi-bin libsuitesparse-dev libopenblas0-pthread clang-format)
 missing=()
 for p in "${pkgs[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q 'install ok installed' || missing+=("$p")

@@ -4,6 +4,9 @@
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 bash scripts/build.sh release
+# The formatting is part of the suite: every C++ file as clang-format (.clang-format) writes it.
+find apps batch coupling fem io kernels tests perf \( -name '*.cpp' -o -name '*.hpp' \) -print0 |
+  xargs -0 clang-format --dry-run -Werror
 # Shared machine: idle OpenMP threads must not spin on a core a test needs.
 export OMP_WAIT_POLICY=${OMP_WAIT_POLICY:-passive}
 ctest --preset release -j 2
