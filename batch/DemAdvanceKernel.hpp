@@ -110,17 +110,16 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
   bool fixedForces = false;
   Real forceScale = 1;
   // Its inverse, exact (a power of two): the motion update multiplies by it, where a
-  // division would cost a software sequence with a slow path per disc and sum (measured:
-  // three of them in the H100 profile of the motion update, 2026-12-14).
+  // division would cost a software sequence with a slow path per disc and sum (three of
+  // them in a profile of the motion update on an H100).
   Real invForceScale = 1;
   // (Cuda: the motion update's displacement check reads float copies of the positions at
   // the last rebuild from team scratch, Local::sxBuild; the fp64 ones stay in global memory,
   // written at each rebuild and saved in checkpoints. A float reduced coordinate is off by
   // at most 2^-25 of the cell, about 6e-7 mean diameters for 400 discs, far inside the
-  // check's margin of 0.05 skin. Until 2026-12-17 a run-time choice that also read the fp64
-  // ones, FEMXDEM_CUDA_BUILD_IN_SCRATCH: the kernel then issued that path's address
-  // arithmetic, predicated off, for every disc and step; ncu: 21 of the motion update's 163
-  // instructions per disc.)
+  // check's margin of 0.05 skin. There is no run-time choice of the fp64 ones: a kernel
+  // carrying both paths issues the other's address arithmetic, predicated off, for every
+  // disc and step, about an eighth of the motion update's instructions.)
 
   DemAdvanceKernel() = default;
   // The same settings with another pair precision (RevBatch::advance configures one).
@@ -146,8 +145,8 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
     // Cuda: records in team scratch. Disc i's state at disc[6 i] = (sx, sy, vx, vy, omega,
     // radius), 16-byte aligned: the pair loop reads a disc in three 16-byte loads from one
     // address (immediate offsets) where six 8-byte loads from six arrays took an address
-    // computation each (ncu on be1b0c7: about 25 instructions per warp and 32 pairs for
-    // the two discs' loads, and bank conflicts on the partner's six); its force words at
+    // computation each (about 25 instructions per warp and 32 pairs for the two discs'
+    // loads, and bank conflicts on the partner's six); its force words at
     // force[3 i] = (fx, fy, torque), one address for the three atomics of a share.
     Real* disc = nullptr;
     Real* force = nullptr;
@@ -619,10 +618,9 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
     P d, nx, ny;
 #if defined(__CUDA_ARCH__)
     // Cuda: the normal from one reciprocal square root (d = d2 / sqrt(d2), n = l / sqrt(d2))
-    // instead of a square root and two divisions, software sequences in fp64 there. (It
-    // was a run-time choice, FEMXDEM_CUDA_RSQRT, until 2026-12-17: the kernel then carried
-    // both sequences and their registers; the divisions' path had not been the default
-    // since 2026-12-13, docs/performance.md.)
+    // instead of a square root and two divisions, software sequences in fp64 there. Not a
+    // run-time choice: a kernel carrying both sequences pays for both in registers
+    // (docs/performance.md).
     const P inv = pairRsqrt(d2);
     d = d2 * inv, nx = lx * inv, ny = ly * inv;
 #else
@@ -831,10 +829,10 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
   // loading's phase, steps left and check phase after the step's update. On Cuda two of
   // them in team scratch, by step parity: the owner, one thread, writes step n + 1's during
   // step n's motion update (after the contact sums, which its servo needs) while the other
-  // threads read step n's. Until 2026-12-17 every thread of the team did this arithmetic
-  // each step (ncu: 12 % of the kernel's instructions, the four warps of a team each 270 per
-  // step), and held F, the stress and the rebuild cell in registers across the contact
-  // loop. Two buffers and the barriers a step has already: no barrier is added.
+  // threads read step n's. Done by every thread of the team, this arithmetic is 12 % of
+  // the kernel's instructions (each of a team's four warps 270 a step) and holds F, the
+  // stress and the rebuild cell in registers across the contact loop. Two buffers and the
+  // barriers a step has already: no barrier is added.
   struct StepCell {
     Real F[4], H[4], Hinv[4], Hdot[4];
     Real cellShift;
@@ -1066,7 +1064,7 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
       const auto pairStrip = [&](int t, StepSums<Real>& acc) {
         // The REV's row of the pair arrays (the two have the same extents, so the same
         // LayoutRight offsets) as a 32-bit element index, once per strip: a view access
-        // recomputes rev * stride and forms a 64-bit address in each access (ncu: 47
+        // recomputes rev * stride and forms a 64-bit address in each access (profiled: 47
         // instructions per warp and pair for the loop's five; 40 with a 64-bit row offset;
         // about 20 now, perf/data/ncu_be1b0c7).
         // RevBatch::advance checks that the arrays have fewer than 2^32 elements.

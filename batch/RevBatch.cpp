@@ -566,7 +566,7 @@ template <class ExecSpace> AdvanceReport RevBatch<ExecSpace>::advance(std::int64
   }
   // FEMXDEM_WARP_SUMS_EARLY_STOP=1: those sums in as many shuffle rounds as the warp's
   // longest run of equal i needs (a vote per round) instead of 5 (6.49e9 against 6.23e9
-  // with fp64 atomics, H100, dc5d473).
+  // particle-steps/s with fp64 atomics on an H100, docs/performance.md).
   if (const char* t = std::getenv("FEMXDEM_WARP_SUMS_EARLY_STOP"))
     k.warpSumsEarlyStop = std::atoi(t) != 0;
   if (k.fixedForces) {

@@ -360,11 +360,11 @@ TEST_CASE("Cuda with fixed-point force sums repeats a run bitwise") {
   // Integer sums do not depend on the order of the atomics, and the cell lists are sorted,
   // so the pairs' order and the team reductions are fixed: two runs give the same bits
   // (with fp64 atomics they differ by round-off, amplified by the dynamics), in both
-  // contact precisions. (The fixed-point kernel has no warp sums of disc i's share since
-  // 2026-12-14: they were slower there; asking for them is an error.)
+  // contact precisions. (The fixed-point kernel has no warp sums of disc i's share: they
+  // were slower there; asking for them is an error.)
   // Also with the REVs in global scratch (REVs too large for shared memory), where the
   // sums are plain 64-bit integers of the same shares: the same values as the split sums
-  // in shared memory, so the same bits (an H100 run showed 0 difference, 2026-12-14).
+  // in shared memory, so the same bits (a run on an H100 showed no difference).
   ::setenv("FEMXDEM_FIXED_FORCES", "1", 1);
   for (auto precision : {batch::ContactPrecision::fp64, batch::ContactPrecision::fp32}) {
     const auto first = deformFour<Kokkos::Cuda>(precision);
