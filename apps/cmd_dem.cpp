@@ -194,7 +194,6 @@ struct MohrCliOptions {
 };
 
 void runMohr(const MohrCliOptions& o) {
-  checkFinite("--large-strain", o.largeStrain);
   const std::string circlesPath =
       o.circles.empty() && !o.png.empty() ? o.png + ".circles.csv" : o.circles;
   io::checkOutputs(

@@ -106,13 +106,6 @@ struct PrepareOptions {
 };
 
 void runPrepare(const PrepareOptions& o) {
-  for (auto [n, v] : {std::pair{"--kappa", o.params.kappa},
-                      {"--kn-kt", o.params.knOverKt},
-                      {"--mu", o.params.mu},
-                      {"--pstar", o.params.pstar},
-                      {"--sigma0", o.params.sigma0},
-                      {"--radius-ratio", o.params.radiusRatio}})
-    checkFinite(n, v);
   io::checkOutputs({{"--from-csv", o.csv}}, {{"--out", o.out}});
   if (o.csv.empty() && !o.cell.empty())
     throw std::invalid_argument("--cell sizes the cell of a --from-csv packing; a generated "
