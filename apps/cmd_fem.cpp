@@ -66,6 +66,9 @@ struct BiaxialArgs {
   // with --rev and off for the analytic laws (whose stress is not noisy).
   std::string quasiNewton = "none";
   double noiseFactor = -1;
+  // The highest floor of the cut attempts Newton accepts at (fem::SolverOptions::maxFloor):
+  // < 0 is the default, 3e-2 with --rev and off for the analytic laws.
+  double maxFloor = -1;
   // Where each Newton iteration's REVs start (coupling::DemMaterialOptions::
   // continueIterates): "restart" from the committed REVs, or "continue" from the last iterate.
   // "": continue with the frozen and initial tangents, restart with numerical and auto.
@@ -106,6 +109,7 @@ template <class Visit> void visitRunSettings(BiaxialArgs& a, Visit&& v) {
   v("--linear-solver", a.linearSolver), v("--residual-scale", a.residualScale);
   v("--frozen-tol", a.frozenTol), v("--quasi-newton", a.quasiNewton);
   v("--noise-factor", a.noiseFactor), v("--rev-iterates", a.revIterates);
+  v("--max-floor", a.maxFloor);
   v("--tangent-update", a.tangentUpdate);
   auto& c = a.dem.controls;
   v("--dt-factor", c.dtFactor), v("--damping", c.localDamping), v("--inertial", c.inertialNumber);
@@ -212,7 +216,8 @@ constexpr const char* kNewtonLog = "newton.csv";
 bool changeableOnResume(const std::string& key) {
   return key == "--newton-tol" || key == "--max-iterations" || key == "--max-cuts" ||
          key == "--residual-scale" || key == "--frozen-tol" || key == "--quasi-newton" ||
-         key == "--noise-factor" || key == "--rev-iterates" || key == "--tangent-update";
+         key == "--noise-factor" || key == "--rev-iterates" || key == "--tangent-update" ||
+         key == "--max-floor";
 }
 
 // Settings added after checkpoints were first written: a checkpoint without one comes from
@@ -243,7 +248,10 @@ std::string resumeSettings(BiaxialArgs& a, const CLI::App& cmd) {
   visitRunSettings(a, [&](const char* key, auto& field) {
     const std::string name = key[0] == '-' ? key + 2 : key;
     if (!f.hasAttribute("/options", name)) {
-      if (defaultWhereNotRecorded(key)) return;
+      // A run from before --max-floor existed accepted at no floor.
+      if (std::string(key) == "--max-floor" && cmd.get_option(key)->count() == 0)
+        parseSetting("0", field);
+      if (defaultWhereNotRecorded(key) || std::string(key) == "--max-floor") return;
       throw std::invalid_argument(f.path() + " does not record the setting " + key +
                                   ": it is not the checkpoint of a femxdem fem biaxial run, or "
                                   "it is damaged");
@@ -389,7 +397,7 @@ int runBiaxialCommand(BiaxialArgs& a, const CLI::App& cmd) {
   std::string newtonLog =
       "stage,step,attempt,load_factor_from,load_factor_to,converged,"
       "iterations,residuals,revs_active,rev_steps,tangent_fallbacks,seconds,failure,"
-      "noise,accepted_at_noise\n";
+      "noise,accepted_at_noise,floor,accepted_at_floor\n";
   const std::vector<std::string> columns{"eps1", "q_over_sigma0", "sigma1", "sigma2",     "eps_v",
                                          "time", "stage",         "step",   "iterations", "cuts"};
   std::unique_ptr<fem::ResultWriter> writerPtr;
@@ -416,6 +424,9 @@ int runBiaxialCommand(BiaxialArgs& a, const CLI::App& cmd) {
       throw std::invalid_argument("--noise-factor " + formatted("%g", a.noiseFactor) +
                                   ": accept a step at this many times the residual's measured "
                                   "noise, 0 (off) or in [1, 100] (default 2 with --rev)");
+    // docs/design.md, "Newton through the noise of the REVs": where a 100-disc REV's band
+    // keeps the residual at 1.3e-2 of the reactions on FD106 however small the step.
+    if (a.maxFloor < 0) a.maxFloor = dem ? 3e-2 : 0.0;
     if (a.out.empty()) throw std::invalid_argument("--out DIR (or --resume DIR) is required");
     if (gRoot) // rank 0 alone writes the results
       io::checkOutputFolder({checkpoint.empty() ? "--out" : "--resume", a.out},
@@ -554,6 +565,7 @@ int runBiaxialCommand(BiaxialArgs& a, const CLI::App& cmd) {
     o.solver.andersonDepth = a.quasiNewton == "anderson" ? 4 : 0;
     o.solver.tangentPerAttempt = a.tangentUpdate == "attempt";
     o.solver.noiseFactor = a.noiseFactor;
+    o.solver.maxFloor = a.maxFloor;
     fem::checkBiaxial(mesh, o);
     meshPrint = fingerprint(mesh), revPrint = dem ? fingerprint(rev) : "";
     if (!checkpoint.empty()) {
@@ -759,7 +771,8 @@ int runBiaxialCommand(BiaxialArgs& a, const CLI::App& cmd) {
       const long long revSteps = demMaterial ? demMaterial->stats().revSteps : -1;
       const long long fallbacks = demMaterial ? demMaterial->stats().fallbacks : -1;
       auto row = [&](int attempt, double from, double to, bool ok, const std::vector<double>& res,
-                     const std::string& failure, double noise, bool atNoise) {
+                     const std::string& failure, double noise, bool atNoise, double floor,
+                     bool atFloor) {
         std::ostringstream line;
         line << r->stage << "," << r->step << "," << attempt << "," << std::setprecision(12) << from
              << "," << to << "," << (ok ? 1 : 0) << "," << (res.empty() ? 0 : res.size() - 1)
@@ -771,15 +784,17 @@ int runBiaxialCommand(BiaxialArgs& a, const CLI::App& cmd) {
         std::replace(why.begin(), why.end(), '\n', ' ');
         line << "," << (ok ? active : -1) << "," << (ok ? revSteps : -1) << ","
              << (ok ? fallbacks : -1) << "," << std::setprecision(4) << el << "," << why << ","
-             << std::setprecision(3) << noise << "," << (atNoise ? 1 : 0) << "\n";
+             << std::setprecision(3) << noise << "," << (atNoise ? 1 : 0) << "," << floor << ","
+             << (atFloor ? 1 : 0) << "\n";
         newtonLog += line.str();
       };
       for (std::size_t k = 0; k < r->failedAttempts.size(); ++k) {
         const auto& fa = r->failedAttempts[k];
-        row(static_cast<int>(k), fa.from, fa.to, false, fa.residuals, fa.failure, fa.noise, false);
+        row(static_cast<int>(k), fa.from, fa.to, false, fa.residuals, fa.failure, fa.noise, false,
+            0.0, false);
       }
       row(static_cast<int>(r->failedAttempts.size()), r->loadFactorFrom, r->loadFactor, true,
-          r->residuals, "", r->noise, r->acceptedAtNoise);
+          r->residuals, "", r->noise, r->acceptedAtNoise, r->floor, r->acceptedAtFloor);
     }
     std::string extra;
     if (demMaterial) {
@@ -811,10 +826,13 @@ int runBiaxialCommand(BiaxialArgs& a, const CLI::App& cmd) {
       std::snprintf(split, sizeof split, "  (REVs %.2fs, linear solve %.3fs, output %.2fs)",
                     materialS, solveS, outputSeconds);
     outputSeconds = 0;
-    char noise[64] = "";
+    char noise[96] = "";
     if (r->noise > 0)
       std::snprintf(noise, sizeof noise, ", noise %.1e%s", r->noise,
                     r->acceptedAtNoise ? ", accepted at it" : "");
+    if (r->acceptedAtFloor)
+      std::snprintf(noise + std::strlen(noise), sizeof noise - std::strlen(noise),
+                    ", accepted at the floor %.1e", r->floor);
     say("[%-9s step %3d  lf %.4f] eps1 %.5f  q/sigma0 %+.6f  newton %d (res %.1e%s)%s  "
         "%.2fs%s%s\n",
         r->stage.c_str(), r->step, r->loadFactor, p.eps1, p.qOverSigma0, p.iterations,
@@ -834,8 +852,9 @@ int runBiaxialCommand(BiaxialArgs& a, const CLI::App& cmd) {
               "(docs/validation.md, \"Mesh study FD64 / FD106 / FD128\"): go on with "
               "--resume " +
               a.out +
-              " --newton-tol T, T above that level, or run again at a smaller --inertial "
-              "(--residual-scale nodal-forces makes that level the same on every mesh)";
+              " --max-floor F (or --newton-tol F), F above that level, or run again at a "
+              "smaller --inertial (--residual-scale nodal-forces makes that level the same "
+              "on every mesh)";
     throw coupling::ReplicatedError(
         what +
         (last.empty() ? "" : "\n  the results up to the last converged step are in " + last));
@@ -942,6 +961,12 @@ void addFemCommands(CLI::App& root) {
                 "evaluation) and accept at this many times it (default 2 with --rev, 0 = off "
                 "analytic); the level is in newton.csv; may change on --resume")
       ->check(finiteIn(0, 100));
+  b->add_option("--max-floor", args->maxFloor,
+                "when three cut attempts of a step stall at one relative residual however "
+                "small the step, accept at that floor from then on in the stage if it is at "
+                "most this (default 3e-2 with --rev, 0 = off analytic); the floor is in "
+                "newton.csv; may change on --resume")
+      ->check(finiteIn(0, 1));
   b->add_option("--max-cuts", args->maxCuts, "step halvings allowed per step")
       ->capture_default_str()
       ->check(finiteIn(0, 60));

@@ -99,6 +99,7 @@ void writeBiaxialState(io::Hdf5File& f, const std::string& group, const BiaxialS
   f.writeAttribute(g + "solver", "step", static_cast<std::int64_t>(v.step));
   f.writeAttribute(g + "solver", "load_factor", v.loadFactor);
   f.writeAttribute(g + "solver", "next_increment", v.nextIncrement);
+  f.writeAttribute(g + "solver", "residual_floor", v.residualFloor);
   std::vector<double> pts;
   for (const auto& p : s.points)
     pts.insert(pts.end(), {static_cast<double>(p.stage), static_cast<double>(p.step), p.time,
@@ -129,6 +130,9 @@ BiaxialState readBiaxialState(const io::Hdf5File& f, const std::string& group) {
   v.step = static_cast<int>(f.readAttributeInt(g + "solver", "step"));
   v.loadFactor = f.readAttributeDouble(g + "solver", "load_factor");
   v.nextIncrement = f.readAttributeDouble(g + "solver", "next_increment");
+  // Written since SolverOptions::maxFloor exists; a checkpoint without it had no floor.
+  if (f.hasAttribute(g + "solver", "residual_floor"))
+    v.residualFloor = f.readAttributeDouble(g + "solver", "residual_floor");
   std::vector<std::uint64_t> d;
   const auto pts = f.readDoubles(g + "points", &d);
   if (d.size() != 2 || d[1] != kPointColumns)
@@ -159,6 +163,8 @@ BiaxialState readBiaxialState(const io::Hdf5File& f, const std::string& group) {
   if (!(v.loadFactor >= 0 && v.loadFactor <= 1)) bad("solver@load_factor is outside [0, 1]");
   if (!(v.nextIncrement > 0 && v.nextIncrement <= 1))
     bad("solver@next_increment is outside (0, 1]");
+  if (!(v.residualFloor >= 0 && v.residualFloor <= 1))
+    bad("solver@residual_floor is outside [0, 1]");
   // 0 until the isotropic stage has set them.
   if (!(s.height >= 0) || !std::isfinite(s.height) || !std::isfinite(s.topStart) ||
       !(s.areaStart >= 0) || !std::isfinite(s.areaStart))

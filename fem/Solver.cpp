@@ -439,6 +439,7 @@ Solver::Attempt Solver::attempt(const Stage& stage, const std::vector<double>& s
   // secant update.
   std::vector<double> Fc, Fp, sp;
   double first = -1.0, lastIncrement = 0.0, previous = -1.0;
+  bool stalled = false; // the residual fell by less than half in some iteration
   // SolverOptions::noiseFactor: the residual's noise measured in this attempt (absolute),
   // the increment it alone makes, and that noise on the free DOFs for the solve.
   bool probed = false;
@@ -483,12 +484,22 @@ Solver::Attempt Solver::attempt(const Stage& stage, const std::vector<double>& s
       if (it <= 1) first = std::max(first, rn);
       const double resLimit = std::max({opt_.residualTol * scale, opt_.absoluteResidualTol,
                                         probed ? opt_.noiseFactor * noiseResidual : 0.0});
-      if (it > 0 && rn <= resLimit && lastIncrement <= incLimit) {
+      // Fell by less than half: the same test decides the noise probe below.
+      const bool stalledNow = it >= 2 && previous > 0 && rel > 0.5 * previous;
+      stalled = stalled || stalledNow;
+      const bool fixed = rn <= resLimit && lastIncrement <= incLimit;
+      // SolverOptions::maxFloor: the residual alone decides (at the floor the increments
+      // are those of the material's scatter, which the floor already bounds).
+      const bool atFloor =
+          !fixed && stalled && progress_.residualFloor > 0 && rel <= progress_.residualFloor;
+      if (it > 0 && (fixed || atFloor)) {
         out.converged = true;
         out.noise = probed && scale > 0 ? noiseResidual / scale : 0.0;
+        out.acceptedAtFloor = atFloor;
         out.acceptedAtNoise =
-            probed && !((rn <= opt_.residualTol * scale || rn <= opt_.absoluteResidualTol) &&
-                        lastIncrement <= opt_.incrementTol * length_);
+            !atFloor && probed &&
+            !((rn <= opt_.residualTol * scale || rn <= opt_.absoluteResidualTol) &&
+              lastIncrement <= opt_.incrementTol * length_);
         return out; // keep u_ and the material's trial state
       }
       if (it > 1 && rn > opt_.divergenceFactor * first) {
@@ -501,7 +512,7 @@ Solver::Attempt Solver::attempt(const Stage& stage, const std::vector<double>& s
       }
       // Stalled above the tolerance (fell by less than half): how much of this residual is
       // the material's noise? The same state once more, moved by noiseProbe of the step.
-      if (opt_.noiseFactor > 0 && !probed && it >= 2 && previous > 0 && rel > 0.5 * previous) {
+      if (opt_.noiseFactor > 0 && !probed && stalledNow) {
         const std::vector<double> Rk = R;
         for (std::size_t d = 0; d < u_.size(); ++d)
           if (im.freeIndex[d] >= 0) u_[d] += opt_.noiseProbe * (u_[d] - uStart[d]);
@@ -624,6 +635,8 @@ void Solver::runStage(const Stage& stage, const std::function<void(const StepRep
     dlam = progress_.nextIncrement;
     step = progress_.step;
     resumePending_ = false;
+  } else {
+    progress_.residualFloor = 0.0; // a new stage measures its own floor
   }
   progress_.stage = stageCount_;
   progress_.stageStart = stageStart;
@@ -636,18 +649,23 @@ void Solver::runStage(const Stage& stage, const std::function<void(const StepRep
       material_.restore();
       lastFailure = a.failure;
       failed.push_back({lam, target, a.residuals, a.failure, a.noise});
+      if (opt_.maxFloor > 0) { // SolverOptions::maxFloor: the next attempts accept at it
+        const double floor = residualFloor(failed, opt_.maxIterations);
+        if (floor > 0 && floor <= opt_.maxFloor) progress_.residualFloor = floor;
+      }
       if (++cuts > opt_.maxCuts) {
         std::ostringstream msg;
         msg << "stage '" << stage.name << "': Newton failed from load factor " << lam << " to "
             << target << " after " << opt_.maxCuts << " step cuts (last: " << lastFailure << ")";
         const double floor = residualFloor(failed, opt_.maxIterations);
-        if (floor > 0)
+        if (floor > 0) {
           msg << "; the relative residual stayed at ~" << std::setprecision(2) << floor
               << " in every cut attempt however small the step, above the tolerance "
-              << opt_.residualTol
-              << ": the material's response is that noisy here, a smaller step cannot help; "
+              << opt_.residualTol;
+          if (opt_.maxFloor > 0) msg << " and above the highest floor accepted, " << opt_.maxFloor;
+          msg << ": the material's response is that noisy here, a smaller step cannot help; "
                  "allow a residual above that level, or make the material smoother";
-        else
+        } else
           msg << "; use more steps, a smaller load, or allow more cuts";
         throw SolverError(msg.str(), floor);
       }
@@ -675,6 +693,8 @@ void Solver::runStage(const Stage& stage, const std::function<void(const StepRep
       r.residuals = a.residuals;
       r.noise = a.noise;
       r.acceptedAtNoise = a.acceptedAtNoise;
+      r.floor = progress_.residualFloor;
+      r.acceptedAtFloor = a.acceptedAtFloor;
       r.lastFailure = lastFailure;
       r.loadFactorFrom = from;
       r.failedAttempts = std::move(failed);

@@ -73,6 +73,14 @@ struct SolverOptions {
   // the fixed tolerances above decide).
   double noiseFactor = 0.0;
   double noiseProbe = 1e-5;
+  // Acceptance at the floor of the cut attempts (docs/design.md, "Newton through the noise
+  // of the REVs"). > 0: when a step's last three cut attempts each ran all their iterations
+  // and the second half of their relative residuals stayed at one level L (within 3x)
+  // however small the step became (the floor the failure message names), and L <= maxFloor,
+  // L is taken as the material's floor: from then on in the stage, an attempt whose residual
+  // has stalled (fell by less than half in an iteration) accepts an iterate once its
+  // relative residual is at most L. A floor measured again the same way replaces it. 0: off.
+  double maxFloor = 0.0;
   // Quasi-Newton: the material's tangent is asked for at iteration 0 of an attempt only;
   // after each later evaluation the 4x4 tangent of every Gauss point gets the rank-one
   // (good Broyden) correction that makes it reproduce the point's last change of stress,
@@ -125,6 +133,10 @@ struct StepReport {
   // converged attempt), and whether the step was accepted by it rather than by residualTol.
   double noise = 0.0;
   bool acceptedAtNoise = false;
+  // The floor of the cut attempts in force for this step (SolverOptions::maxFloor; 0: none),
+  // and whether the step was accepted by it rather than by residualTol or the noise.
+  double floor = 0.0;
+  bool acceptedAtFloor = false;
   std::string lastFailure;       // why the last cut attempt failed (empty if none)
   double loadFactorFrom = 0.0;   // the step went from this load factor to loadFactor
   struct FailedAttempt {         // the attempts of this step that were cut, in order
@@ -158,6 +170,7 @@ struct SolverState {
   int step = 0;                          // converged steps of that stage
   double loadFactor = 0.0;               // reached in that stage (1: stage finished)
   double nextIncrement = 0.0;            // the next step's load-factor increment
+  double residualFloor = 0.0;            // SolverOptions::maxFloor's floor in force (0: none)
   std::vector<double> stageStart;        // u at the start of that stage
 };
 
@@ -202,6 +215,7 @@ private:
     std::string failure;
     double noise = 0.0; // measured relative residual noise (0: none measured)
     bool acceptedAtNoise = false;
+    bool acceptedAtFloor = false; // by progress_.residualFloor
   };
   Attempt attempt(const Stage& stage, const std::vector<double>& stageStart, double lam1);
   // Assembles at u_: f_int into fint_, residual R = f_int - f_ext, K on free DOFs and the

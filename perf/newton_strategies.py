@@ -81,6 +81,7 @@ def summary(name):
     evals = sum(int(r["iterations"]) + 1 for r in nrows)
     failed = sum(1 for r in nrows if r["converged"] == "0")
     noise = sum(1 for r in nrows if r.get("accepted_at_noise") == "1")
+    floor = sum(1 for r in nrows if r.get("accepted_at_floor") == "1")
     conv = [r for r in nrows if r["converged"] == "1"]
     # Cumulative REV-steps after each converged axial step, against eps1 there.
     steps = [0] + [int(r["rev_steps"]) for r in conv]
@@ -97,7 +98,7 @@ def summary(name):
     before = cost(0, ipk)
     after = cost(ipk, len(eps) - 1) if ipk < len(eps) - 1 else None
     return dict(name=name, eps=eps, q=q, revs=revs, steps_=steps, furthest=eps[-1], peak=q[ipk], peakEps=eps[ipk],
-                q2=at(eps, q, 0.02), steps=len(conv), evals=evals, failed=failed, noise=noise,
+                q2=at(eps, q, 0.02), steps=len(conv), evals=evals, failed=failed, noise=noise, floor=floor,
                 revSteps=steps[-1], wall=wall, before=before, after=after, end=ending(log))
 
 
@@ -107,7 +108,7 @@ ref = next((r for r in runs if r["name"] == a.reference), None)
 f = lambda x, p=4: "" if x is None else f"{x:.{p}f}"
 g = lambda x: "" if x is None else f"{x:.3g}"
 head = ["run", "furthest eps1 %", "peak q/s0 (eps1 %)", "q/s0 at 2 %", "steps", "evaluations",
-        "failed attempts", "at noise", "REV-steps", "wall s", "cost before peak",
+        "failed attempts", "at noise", "at floor", "REV-steps", "wall s", "cost before peak",
         "cost after peak", "after/before", "ended"]
 if ref:
     head[4:4] = ["peak error %", "error at 2 %"]
@@ -118,6 +119,7 @@ for r in runs:
     ratio = r["after"] / r["before"] if r["after"] and r["before"] else None
     cells = [r["name"], f(100 * r["furthest"], 3), f"{r['peak']:.4f} ({100 * r['peakEps']:.3f})",
              f(r["q2"]), str(r["steps"]), str(r["evals"]), str(r["failed"]), str(r["noise"]),
+             str(r["floor"]),
              g(r["revSteps"]), "" if r["wall"] is None else str(r["wall"]), g(r["before"]),
              g(r["after"]), f(ratio, 1), r["end"]]
     if ref:

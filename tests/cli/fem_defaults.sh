@@ -12,7 +12,7 @@ fail() { echo "FAIL: $*"; exit 1; }
 grep -q "tangent frozen" run.log || fail "not the frozen tangent: $(head -1 run.log)"
 grep -q "inertial number 1.0e-04" run.log || fail "not I = 1e-4: $(head -1 run.log)"
 grep -Eq "^cost: .* up to the peak .* after it" run.log || fail "no cost line past a peak: $(tail -3 run.log)"
-head -1 run/newton.csv | grep -q ",noise,accepted_at_noise$" || fail "newton.csv has no noise columns"
+head -1 run/newton.csv | grep -q ",noise,accepted_at_noise,floor,accepted_at_floor$" || fail "newton.csv has no noise columns"
 # The peak lies inside the run and the curve ends below it.
 /usr/bin/python3 - run/curve.csv <<'PY' || fail "no peak passed: $(tail -3 run/curve.csv)"
 import csv, sys

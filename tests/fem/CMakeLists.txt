@@ -7,7 +7,10 @@ add_executable(test_fem
   test_convergence.cpp
   test_newton.cpp
   test_output.cpp)
-target_link_libraries(test_fem PRIVATE femxdem::fem femxdem::io doctest::doctest femxdem_warnings)
+target_link_libraries(test_fem PRIVATE femxdem::fem femxdem::io doctest::doctest femxdem_warnings
+                      ${HDF5_C_LIBRARIES})
+# The raw HDF5 API: test_output.cpp edits a checkpoint into the shape older versions wrote.
+target_include_directories(test_fem SYSTEM PRIVATE ${HDF5_INCLUDE_DIRS})
 target_compile_definitions(test_fem PRIVATE
   FEMXDEM_MESH_DIR="${PROJECT_SOURCE_DIR}/meshes"
   FEMXDEM_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")

@@ -411,11 +411,13 @@ struct NoisyRun {
   std::vector<StepReport> steps; // axial
   std::vector<BiaxialPoint> points;
 };
-NoisyRun noisyBiaxial(double amplitude, double noiseFactor, double residualTol = 1e-7) {
+NoisyRun noisyBiaxial(double amplitude, double noiseFactor, double residualTol = 1e-7,
+                      double maxFloor = 0.0, int maxCuts = 2) {
   const Mesh m = structuredRectangle(2, 4, 1.0, 2.0);
   BiaxialOptions o = oneStepBiaxial(0.01);
   o.steps = 4;
-  o.solver.maxCuts = 2;
+  o.solver.maxCuts = maxCuts;
+  o.solver.maxFloor = maxFloor;
   o.solver.maxIterations = 12;
   o.solver.residualTol = residualTol;
   o.solver.incrementTol = 1e-10;
@@ -470,6 +472,64 @@ TEST_CASE("Newton accepts a step at the noise floor it measured there, and only 
     REQUIRE(quiet.steps.size() == 4);
     for (const auto& r : quiet.steps) {
       CHECK(!r.acceptedAtNoise);
+      CHECK(r.residuals.back() <= 1e-10);
+    }
+  }
+}
+
+TEST_CASE("Newton accepts at the floor its cut attempts showed, and only below maxFloor") {
+  // The probe off (noiseFactor 0): only the cut attempts can show the floor. Four cuts
+  // allowed: the third failed attempt of the first axial step measures it.
+  const NoisyRun small = noisyBiaxial(1e-4, 0.0, 1e-7, 1.0, 4);
+  const NoisyRun large = noisyBiaxial(1e-3, 0.0, 1e-7, 1.0, 4);
+  const NoisyRun probed = noisyBiaxial(1e-4, 2.0);
+  SUBCASE("every axial step accepted at the floor; the floor carries to the next steps") {
+    for (const auto* run : {&small, &large}) {
+      REQUIRE(!run->steps.empty());
+      CHECK(run->steps.back().loadFactor == 1.0);
+      CHECK(run->steps[0].failedAttempts.size() == 3); // what it takes to measure the floor
+      for (const auto& r : run->steps) {
+        CHECK(r.acceptedAtFloor);
+        CHECK(!r.acceptedAtNoise);
+        REQUIRE(r.floor > 0);
+        CHECK(r.residuals.back() <= r.floor); // the acceptance rule itself
+      }
+      // The first step, cut three times to an eighth, then steps that double back to the
+      // nominal quarter of the stage: the floor in force, no step is cut for it again.
+      for (std::size_t k = 1; k < run->steps.size(); ++k)
+        CHECK(run->steps[k].cuts == 0);
+    }
+  }
+  SUBCASE("the floor is the injected noise's level") {
+    // Linear in the amplitude, as the probe's level is (the same 7-14x spread of single
+    // samples, the same pseudo-random sequence).
+    const double ratio = large.steps[0].floor / small.steps[0].floor;
+    MESSAGE("floor " << small.steps[0].floor << " and " << large.steps[0].floor << " (x" << ratio
+                     << "); the probe measured " << probed.steps[0].noise);
+    CHECK(ratio > 7.0);
+    CHECK(ratio < 14.0);
+    // Against the probe's one-sample level nu: a stalled residual is the noise of the last
+    // evaluation plus what the stiff correction left, between nu and a few nu.
+    const double vsProbe = small.steps[0].floor / probed.steps[0].noise;
+    CHECK(vsProbe > 0.5);
+    CHECK(vsProbe < 5.0);
+    // Accepted at the floor, the curve is the quiet material's within that noise (as for
+    // the probe's acceptance above).
+    const NoisyRun quiet = noisyBiaxial(0.0, 0.0);
+    CHECK(std::abs(small.points.back().qOverSigma0 - quiet.points.back().qOverSigma0) < 0.01);
+  }
+  SUBCASE("a floor above maxFloor is refused, and the message says so") {
+    const double cap = 0.5 * small.steps[0].floor;
+    const std::string msg = messageOf<SolverError>([&] { noisyBiaxial(1e-4, 0.0, 1e-7, cap, 4); });
+    CHECK(has(msg, "however small the step"));
+    CHECK(has(msg, "above the highest floor accepted"));
+  }
+  SUBCASE("a quiet material is held to the fixed tolerance: no floor") {
+    const NoisyRun quiet = noisyBiaxial(0.0, 0.0, 1e-10, 1.0, 4);
+    REQUIRE(quiet.steps.size() == 4);
+    for (const auto& r : quiet.steps) {
+      CHECK(!r.acceptedAtFloor);
+      CHECK(r.floor == 0.0);
       CHECK(r.residuals.back() <= 1e-10);
     }
   }

@@ -7,6 +7,7 @@
 #include "io/OutputFiles.hpp"
 
 #include <doctest/doctest.h>
+#include <hdf5.h>
 
 #include <filesystem>
 #include <fstream>
@@ -170,6 +171,37 @@ TEST_CASE("checkpoints remove their own entries only") {
   cp.clear();
   CHECK(!fs::exists(cp.root())); // nothing else in it: removed
   fs::remove_all(run);
+}
+
+TEST_CASE("a checkpoint keeps the floor of the cut attempts in force; older ones have none") {
+  const fs::path dir = fs::temp_directory_path() / "femxdem_test_floor_state";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  BiaxialState s;
+  s.solver.u = s.solver.stageStart = {0.0, 1e-3};
+  s.solver.F = {1, 0, 0, 1};
+  s.solver.sigma = s.solver.fint = {0, 0, 0, 0};
+  s.solver.stage = 1, s.solver.step = 3, s.solver.totalSteps = 4;
+  s.solver.loadFactor = 0.25, s.solver.nextIncrement = 0.125;
+  s.solver.residualFloor = 0.0131;
+  const std::string path = (dir / "state.h5").string();
+  {
+    auto f = femxdem::io::Hdf5File::create(path);
+    writeBiaxialState(f, "/biaxial", s);
+    f.commit();
+  }
+  CHECK(readBiaxialState(femxdem::io::Hdf5File::openRead(path), "/biaxial").solver.residualFloor ==
+        0.0131);
+  // A checkpoint written before the attribute existed: no floor in force.
+  {
+    const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+    REQUIRE(f >= 0);
+    CHECK(H5Adelete_by_name(f, "/biaxial/solver", "residual_floor", H5P_DEFAULT) >= 0);
+    H5Fclose(f);
+  }
+  CHECK(readBiaxialState(femxdem::io::Hdf5File::openRead(path), "/biaxial").solver.residualFloor ==
+        0.0);
+  fs::remove_all(dir);
 }
 
 TEST_CASE("outputs: refused when they are inputs or cannot be created; written whole") {
