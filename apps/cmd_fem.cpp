@@ -962,10 +962,10 @@ void addFemCommands(CLI::App& root) {
                 "analytic); the level is in newton.csv; may change on --resume")
       ->check(finiteIn(0, 100));
   b->add_option("--max-floor", args->maxFloor,
-                "when three cut attempts of a step stall at one relative residual however "
-                "small the step, accept at that floor from then on in the stage if it is at "
-                "most this (default 3e-2 with --rev, 0 = off analytic); the floor is in "
-                "newton.csv; may change on --resume")
+                "where Newton would fail at a residual that stopped falling (in an attempt's "
+                "last iterations, or in three cut attempts however small the step), accept at "
+                "that floor if it is at most this (default 3e-2 with --rev, 0 = off analytic; "
+                "docs/design.md); the floor is in newton.csv; may change on --resume")
       ->check(finiteIn(0, 1));
   b->add_option("--max-cuts", args->maxCuts, "step halvings allowed per step")
       ->capture_default_str()

@@ -461,7 +461,9 @@ Solver::Attempt Solver::attempt(const Stage& stage, const std::vector<double>& s
     out.residuals.push_back(rel);
   };
   try {
-    for (int it = 0; it <= opt_.maxIterations; ++it) {
+    int lastIteration = opt_.maxIterations; // SolverOptions::floorWindow may extend it
+    double attemptFloor = 0.0;              // this attempt's own floor, once measured
+    for (int it = 0; it <= lastIteration; ++it) {
       const bool secant = opt_.secantUpdate && it > 0;
       // SolverOptions::tangentPerAttempt: iteration 0's factorised K serves the attempt.
       const bool keep = opt_.tangentPerAttempt && !opt_.secantUpdate && it > 0;
@@ -489,13 +491,32 @@ Solver::Attempt Solver::attempt(const Stage& stage, const std::vector<double>& s
       stalled = stalled || stalledNow;
       const bool fixed = rn <= resLimit && lastIncrement <= incLimit;
       // SolverOptions::maxFloor: the residual alone decides (at the floor the increments
-      // are those of the material's scatter, which the floor already bounds).
-      const bool atFloor =
-          !fixed && stalled && progress_.residualFloor > 0 && rel <= progress_.residualFloor;
+      // are those of the material's scatter, which the floor already bounds). The floor of
+      // the cut attempts, else this attempt's own once its residual stopped falling.
+      double floor = 0.0;
+      if (!fixed && stalled && progress_.residualFloor > 0 && rel <= progress_.residualFloor)
+        floor = progress_.residualFloor;
+      // The attempt would fail here: has its residual stopped falling? Then its floor is
+      // the median L of its last floorWindow residuals, and floorWindow more iterations may
+      // reach it.
+      const auto& hist = out.residuals;
+      const auto w = static_cast<std::ptrdiff_t>(opt_.floorWindow);
+      if (!fixed && it == opt_.maxIterations && opt_.maxFloor > 0 && w > 0 &&
+          static_cast<std::ptrdiff_t>(hist.size()) > 2 * w) {
+        const double before = median(std::vector<double>(hist.end() - 2 * w, hist.end() - w));
+        const double last = median(std::vector<double>(hist.end() - w, hist.end()));
+        if (last > 0.9 * before && last > opt_.residualTol && last <= opt_.maxFloor) {
+          attemptFloor = last;
+          lastIteration = opt_.maxIterations + opt_.floorWindow;
+        }
+      }
+      if (!fixed && floor == 0.0 && attemptFloor > 0 && rel <= attemptFloor) floor = attemptFloor;
+      const bool atFloor = floor > 0;
       if (it > 0 && (fixed || atFloor)) {
         out.converged = true;
         out.noise = probed && scale > 0 ? noiseResidual / scale : 0.0;
         out.acceptedAtFloor = atFloor;
+        out.floor = floor;
         out.acceptedAtNoise =
             !atFloor && probed &&
             !((rn <= opt_.residualTol * scale || rn <= opt_.absoluteResidualTol) &&
@@ -506,8 +527,8 @@ Solver::Attempt Solver::attempt(const Stage& stage, const std::vector<double>& s
         out.failure = "residual grew by more than " + std::to_string(opt_.divergenceFactor);
         break;
       }
-      if (it == opt_.maxIterations) {
-        out.failure = "no convergence in " + std::to_string(opt_.maxIterations) + " iterations";
+      if (it == lastIteration) {
+        out.failure = "no convergence in " + std::to_string(it) + " iterations";
         break;
       }
       // Stalled above the tolerance (fell by less than half): how much of this residual is
@@ -693,7 +714,7 @@ void Solver::runStage(const Stage& stage, const std::function<void(const StepRep
       r.residuals = a.residuals;
       r.noise = a.noise;
       r.acceptedAtNoise = a.acceptedAtNoise;
-      r.floor = progress_.residualFloor;
+      r.floor = a.acceptedAtFloor ? a.floor : progress_.residualFloor;
       r.acceptedAtFloor = a.acceptedAtFloor;
       r.lastFailure = lastFailure;
       r.loadFactorFrom = from;

@@ -73,14 +73,23 @@ struct SolverOptions {
   // the fixed tolerances above decide).
   double noiseFactor = 0.0;
   double noiseProbe = 1e-5;
-  // Acceptance at the floor of the cut attempts (docs/design.md, "Newton through the noise
-  // of the REVs"). > 0: when a step's last three cut attempts each ran all their iterations
-  // and the second half of their relative residuals stayed at one level L (within 3x)
-  // however small the step became (the floor the failure message names), and L <= maxFloor,
-  // L is taken as the material's floor: from then on in the stage, an attempt whose residual
-  // has stalled (fell by less than half in an iteration) accepts an iterate once its
-  // relative residual is at most L. A floor measured again the same way replaces it. 0: off.
+  // Acceptance at the residual's floor (docs/design.md, "Newton through the noise of the
+  // REVs"), in place of a failure, two ways, both capped by maxFloor (> 0; 0: off):
+  // - an attempt that reaches maxIterations above the fixed tolerance, whose residual has
+  //   stopped falling (the median L of its last floorWindow relative residuals above 0.9
+  //   times that of the floorWindow before) with residualTol < L <= maxFloor, goes on for
+  //   floorWindow more iterations and is accepted at the first whose residual is <= L;
+  // - across the cut attempts of a step: when the last three each ran all their iterations
+  //   and the second half of their residuals stayed at one level L (within 3x) however
+  //   small the step became (the floor the failure message names), and L <= maxFloor, L is
+  //   taken as the material's floor: from then on in the stage, an attempt whose residual
+  //   has stalled (fell by less than half in an iteration) accepts an iterate once its
+  //   residual is at most L. A floor measured again the same way replaces it.
+  // The residual alone decides there: at the floor the increments are the scatter's. An
+  // attempt that converges within maxIterations is not touched by the first; a run whose
+  // steps never fail three times so is not touched by the second.
   double maxFloor = 0.0;
+  int floorWindow = 5;
   // Quasi-Newton: the material's tangent is asked for at iteration 0 of an attempt only;
   // after each later evaluation the 4x4 tangent of every Gauss point gets the rank-one
   // (good Broyden) correction that makes it reproduce the point's last change of stress,
@@ -133,8 +142,9 @@ struct StepReport {
   // converged attempt), and whether the step was accepted by it rather than by residualTol.
   double noise = 0.0;
   bool acceptedAtNoise = false;
-  // The floor of the cut attempts in force for this step (SolverOptions::maxFloor; 0: none),
-  // and whether the step was accepted by it rather than by residualTol or the noise.
+  // The floor the step was accepted at (SolverOptions::maxFloor), else the floor of the cut
+  // attempts in force (0: none), and whether the step was accepted at a floor rather than
+  // by residualTol or the noise.
   double floor = 0.0;
   bool acceptedAtFloor = false;
   std::string lastFailure;       // why the last cut attempt failed (empty if none)
@@ -215,7 +225,8 @@ private:
     std::string failure;
     double noise = 0.0; // measured relative residual noise (0: none measured)
     bool acceptedAtNoise = false;
-    bool acceptedAtFloor = false; // by progress_.residualFloor
+    bool acceptedAtFloor = false; // at progress_.residualFloor or the attempt's own floor
+    double floor = 0.0;           // the level it was accepted at
   };
   Attempt attempt(const Stage& stage, const std::vector<double>& stageStart, double lam1);
   // Assembles at u_: f_int into fint_, residual R = f_int - f_ext, K on free DOFs and the

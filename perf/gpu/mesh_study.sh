@@ -26,7 +26,7 @@ OUT=${OUT:-/tmp/out}
 mkdir -p "$OUT"
 nvidia-smi --query-gpu=name --format=csv,noheader | head -1
 for m in ${MESHES:-fd64 fd106 fd128}; do
-  case $m in
+  case ${m%%_*} in # a name may carry a tag: fd64_ref is a second FD64 run (its own EXTRA)
     fd64) geo=(--mesh 8x8) ;;
     fd106) geo=(--msh meshes/biaxial_fd106.msh) ;;
     fd128) geo=(--mesh 8x16) ;;

@@ -412,12 +412,13 @@ struct NoisyRun {
   std::vector<BiaxialPoint> points;
 };
 NoisyRun noisyBiaxial(double amplitude, double noiseFactor, double residualTol = 1e-7,
-                      double maxFloor = 0.0, int maxCuts = 2) {
+                      double maxFloor = 0.0, int maxCuts = 2, int floorWindow = 5) {
   const Mesh m = structuredRectangle(2, 4, 1.0, 2.0);
   BiaxialOptions o = oneStepBiaxial(0.01);
   o.steps = 4;
   o.solver.maxCuts = maxCuts;
   o.solver.maxFloor = maxFloor;
+  o.solver.floorWindow = floorWindow;
   o.solver.maxIterations = 12;
   o.solver.residualTol = residualTol;
   o.solver.incrementTol = 1e-10;
@@ -478,10 +479,11 @@ TEST_CASE("Newton accepts a step at the noise floor it measured there, and only 
 }
 
 TEST_CASE("Newton accepts at the floor its cut attempts showed, and only below maxFloor") {
-  // The probe off (noiseFactor 0): only the cut attempts can show the floor. Four cuts
-  // allowed: the third failed attempt of the first axial step measures it.
-  const NoisyRun small = noisyBiaxial(1e-4, 0.0, 1e-7, 1.0, 4);
-  const NoisyRun large = noisyBiaxial(1e-3, 0.0, 1e-7, 1.0, 4);
+  // The probe off (noiseFactor 0) and no floor within an attempt (floorWindow 0): only the
+  // cut attempts can show the floor. Four cuts allowed: the third failed attempt of the
+  // first axial step measures it.
+  const NoisyRun small = noisyBiaxial(1e-4, 0.0, 1e-7, 1.0, 4, 0);
+  const NoisyRun large = noisyBiaxial(1e-3, 0.0, 1e-7, 1.0, 4, 0);
   const NoisyRun probed = noisyBiaxial(1e-4, 2.0);
   SUBCASE("every axial step accepted at the floor; the floor carries to the next steps") {
     for (const auto* run : {&small, &large}) {
@@ -520,12 +522,13 @@ TEST_CASE("Newton accepts at the floor its cut attempts showed, and only below m
   }
   SUBCASE("a floor above maxFloor is refused, and the message says so") {
     const double cap = 0.5 * small.steps[0].floor;
-    const std::string msg = messageOf<SolverError>([&] { noisyBiaxial(1e-4, 0.0, 1e-7, cap, 4); });
+    const std::string msg =
+        messageOf<SolverError>([&] { noisyBiaxial(1e-4, 0.0, 1e-7, cap, 4, 0); });
     CHECK(has(msg, "however small the step"));
     CHECK(has(msg, "above the highest floor accepted"));
   }
   SUBCASE("a quiet material is held to the fixed tolerance: no floor") {
-    const NoisyRun quiet = noisyBiaxial(0.0, 0.0, 1e-10, 1.0, 4);
+    const NoisyRun quiet = noisyBiaxial(0.0, 0.0, 1e-10, 1.0, 4, 0);
     REQUIRE(quiet.steps.size() == 4);
     for (const auto& r : quiet.steps) {
       CHECK(!r.acceptedAtFloor);
@@ -533,6 +536,44 @@ TEST_CASE("Newton accepts at the floor its cut attempts showed, and only below m
       CHECK(r.residuals.back() <= 1e-10);
     }
   }
+}
+
+TEST_CASE("Newton accepts at the floor an attempt's own residuals show, and only there") {
+  // Each attempt reaches its 12 iterations with a residual that stopped falling (the median
+  // of its last 5 above 0.9 times that of the 5 before): it goes on for 5 more and is
+  // accepted at the first at most that median. No cut is needed (none is allowed).
+  const NoisyRun small = noisyBiaxial(1e-4, 0.0, 1e-7, 1.0, 0);
+  const NoisyRun large = noisyBiaxial(1e-3, 0.0, 1e-7, 1.0, 0);
+  const NoisyRun probed = noisyBiaxial(1e-4, 2.0);
+  for (const auto* run : {&small, &large}) {
+    REQUIRE(run->steps.size() == 4);
+    for (const auto& r : run->steps) {
+      CHECK(r.acceptedAtFloor);
+      CHECK(r.failedAttempts.empty());
+      REQUIRE(r.floor > 0);
+      CHECK(r.residuals.back() <= r.floor);
+      CHECK(r.residuals.size() >= 13); // iteration 0 and all 12 iterations, or more
+      CHECK(r.residuals.size() <= 18);
+    }
+  }
+  for (std::size_t k = 0; k < 4; ++k) {
+    const double ratio = large.steps[k].floor / small.steps[k].floor;
+    const double vsProbe = small.steps[k].floor / probed.steps[k].noise;
+    MESSAGE("step " << k + 1 << ": floor " << small.steps[k].floor << " and "
+                    << large.steps[k].floor << " (x" << ratio << "), " << vsProbe
+                    << "x the probe's level");
+    CHECK(ratio > 7.0); // linear in the amplitude, as above
+    CHECK(ratio < 14.0);
+    CHECK(vsProbe > 0.5);
+    CHECK(vsProbe < 5.0);
+  }
+  // Capped: below the level the attempt is not accepted (and, with no cut, the run fails).
+  CHECK_THROWS_AS(noisyBiaxial(1e-4, 0.0, 1e-7, 0.5 * small.steps[0].floor, 0), SolverError);
+  // Quiet: the residual keeps falling, the fixed tolerance decides.
+  const NoisyRun quiet = noisyBiaxial(0.0, 0.0, 1e-10, 1.0, 0);
+  REQUIRE(quiet.steps.size() == 4);
+  for (const auto& r : quiet.steps)
+    CHECK(!r.acceptedAtFloor);
 }
 
 TEST_CASE("quasi-Newton corrections reach the converged state of the exact tangent") {
