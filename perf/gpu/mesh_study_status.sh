@@ -24,6 +24,7 @@ pack() {
     fi
     files=()
     for f in curve.csv newton.csv results.h5 results.xdmf; do [ -f "$src/$f" ] && files+=("$src/$f"); done
+    for f in "$run"/rev_gp*.h5; do [ -f "$f" ] && files+=("$f"); done # --save-revs (Fig. 12-13)
     tar czf "$OUT/$m.tgz" --transform 's,.*/,,' "${files[@]}" /tmp/ms_out/$m.log 2>/dev/null
     echo "$m: packed $(basename "$src") ($(du -h "$OUT/$m.tgz" | cut -f1))"
     # The unfinished run's last checkpoint, for a later session to resume (mesh_study.sh
