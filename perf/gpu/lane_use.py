@@ -8,7 +8,7 @@ halves (one listed pair each) are the two most-executed counts that hold shared-
 adds (ATOMS.ADD). For those, the instructions by
 their mean active lanes, and what the ones under 30 lanes (the touching pairs' path: law,
 roundings, atomics) would issue packed into full warps: their thread instructions / 32
-(docs/performance.md, "Pending", item 4).
+(docs/performance.md, "What limits the Cuda kernel").
 """
 import collections, csv, gzip, io, sys
 
