@@ -1066,7 +1066,7 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
         // LayoutRight offsets) as a 32-bit element index, once per strip: a view access
         // recomputes rev * stride and forms a 64-bit address in each access (profiled: 47
         // instructions per warp and pair for the loop's five; 40 with a 64-bit row offset;
-        // about 20 now, perf/data/ncu_be1b0c7).
+        // about 20 with the 32-bit index, perf/data/ncu_gathers).
         // RevBatch::advance checks that the arrays have fewer than 2^32 elements.
         std::uint32_t* const ijAll = v.pairIJ.data();
         Real* const ftAll = v.pairFt.data();

@@ -2,8 +2,7 @@
 # perf/ benchmark 1 on the CPU, sheared state (issue 7): particle-steps per second of
 # batches of the 400-disc REV after a biaxial compression to 2 % (bench rev --state
 # sheared), for the scalar loop (FEMXDEM_HOST_SIMD=0) and the SIMD host pass on 1 and 2
-# threads, fp64 and fp32 contacts (whose SIMD pass came on 2026-12-18; before, their rows
-# "scalar" ran with FEMXDEM_HOST_SIMD=1, the scalar contact loop and the SIMD motion pass).
+# threads, fp64 and fp32 contacts.
 # Each row is the median of 3 timed runs after a warm-up; the configurations alternate
 # within a batch size.
 #   perf/bench_rev_simd.sh [femxdem] [out.csv]

@@ -9,11 +9,9 @@ exe=$(realpath "$1"); out=$2; shift 2
 mkdir -p "$out"; cd "$out"
 export OMP_PROC_BIND=false
 run() { echo "+ $*" >&2; /usr/bin/time -f "wall %e s" "$exe" "$@" --threads 1; }
-# REVs of the present default preparation. The first tables of docs/validation.md
-# (2026-12-13) came from the preparation of commit 34acbbb, which no flag of today's
-# `rev prepare` gives again (the relaxation until every touching contact is cohesive,
-# e65fc3d, has no off switch): to reproduce them, build 34acbbb and run its own copy of
-# this script (docs/validation.md, "Pure-DEM biaxial tests"). PREP_FLAGS adds options.
+# REVs of the default preparation (`rev prepare`, which relaxes until every touching
+# contact is cohesive; docs/validation.md, "Pure-DEM biaxial tests", says which tables an
+# older preparation made and how to rebuild it from git). PREP_FLAGS adds options.
 prep() { [ -f "$2" ] || run rev prepare --particles "$1" --seed "$3" ${PREP_FLAGS:-} --out "$2" > "${2%.h5}.log" 2>&1; }
 for stage in ${@:-seeds size rate damping scaling}; do
 case $stage in

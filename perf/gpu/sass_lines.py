@@ -7,7 +7,7 @@ Prints the 60 lines with the most stall samples, then the instructions and sampl
 execution-count class (pair loop, motion update, per-step code, one warp a step: mostly the
 cell owner's update, rarer paths; --classes: the busiest lines of each), the fp64
 arithmetic executed, and the opcodes of the busiest lines per warp-iteration of the pair
-loop. perf/data/ncu_be1b0c7/ and perf/data/ncu_disc_records/ hold the two files of the
+loop. perf/data/ncu_gathers/ and perf/data/ncu_disc_records/ hold the two files of the
 profiles docs/performance.md quotes (the fp64 kernel's section only: the third argument
 writes it).
 """
@@ -77,8 +77,7 @@ for key, s in samp.most_common(60):
 # teams of W warps): the motion update runs about n / (32 W) times as often per warp (n discs:
 # 3.1 for 400 discs and W = 4, four passes), the rarer paths (rebuild, checks) less often.
 # "Per iteration" divides by the count that most pair-loop instructions share: one pass
-# of a warp through its strip, one pair per lane (two since the load-ahead was unrolled by
-# two, 2026-12-17).
+# of a warp through its strip, two pairs per lane (the load-ahead is unrolled by two).
 listing = sections[fit[0]]
 addr_at = {}
 for n, text in enumerate(listing):
@@ -99,9 +98,9 @@ top = collections.Counter(e for e, _, _, _, off in rows_by_count
                           if off in in_pair_loop and e > 0.3 * largest).most_common(1)[0][0]
 # Per-step code runs in every warp once a step (the barriers' count); code that one warp of the
 # team runs once a step, a quarter of that with 128 threads, is mostly the cell owner's update
-# (DemAdvanceKernel::updateCell, since 2026-12-17); equilibrium checks every 25 steps and
-# rebuilds fall below both. (docs/performance.md quotes the profiles before the cell owner,
-# ncu_be1b0c7 and ncu_disc_records, with this class inside "rarer paths".)
+# (DemAdvanceKernel::updateCell); equilibrium checks every 25 steps and
+# rebuilds fall below both. (The profiles before the cell owner,
+# ncu_gathers and ncu_disc_records, count this class inside "rarer paths".)
 def kind(e, off):
     return ('pair loop' if off in in_pair_loop else 'motion update' if e >= 2 * stepc
             else 'per-step code' if e >= 0.5 * stepc

@@ -13,7 +13,7 @@ OUT=${OUT:-/tmp/out}
 mkdir -p "$OUT"
 # Our OpenMPI under a private prefix (the device machine has parts of another OpenMPI/PMIx
 # in /usr: copying ours beside them mixed Ubuntu's plugins with Debian's libpmix, "undefined
-# symbol: PMIx_Info_create", 2026-12-13). OPAL_PREFIX relocates OpenMPI; PMIx still loads
+# symbol: PMIx_Info_create"). OPAL_PREFIX relocates OpenMPI; PMIx still loads
 # its plugins from its compiled-in /usr/lib/x86_64-linux-gnu/pmix2, so where that directory
 # exists a private mount namespace puts ours over it.
 R=$P/root/usr

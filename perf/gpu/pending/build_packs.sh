@@ -2,7 +2,7 @@
 # Here (the build machine): the recipe of README.md in one command, without the Cuda+MPI
 # build (check.sh needs none): builds main and the pending variants for sm_90 and writes the
 # three packs .gpu/pack.tar.xz, .gpu/extra.tar.xz, .gpu/head.tar.xz and
-# .gpu/femxdem_motion_dem_tests (46 MB in all on 2026-12-18). Order: main, +wrap_unit_floor,
+# .gpu/femxdem_motion_dem_tests (about 46 MB in all). Order: main, +wrap_unit_floor,
 # +motion_owner_share, +pair_discs_ahead (the first pack), +touching_first (all four), then the
 # first three reversed (touching_first alone); each step builds only the programs the packs
 # take. The source tree ends as it began. 19 minutes on a fresh checkout (08:11-08:30,
