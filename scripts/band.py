@@ -63,6 +63,8 @@ def band(geo, topo, epsD):
     lo, hi = geo.min(axis=0), geo.max(axis=0)
     centre = 0.5 * (lo + hi)
     height = hi[1] - lo[1]
+    if w > 0.5 * (hi[0] - lo[0]):
+        return "coarse"
     excess = epsD - epsD.mean()
     total = np.maximum(0.0, excess).sum()
     if total <= 1e-12 * max(1e-300, float(np.abs(epsD).max())):
@@ -133,6 +135,9 @@ def main():
         sys.exit(f"--at {a.at}: an axial strain in (0, 1), e.g. 0.02")
     geo, topo, epsD, e1 = read(a.run, a.at)
     out = {"run": a.run, "eps1": e1, "band": band(geo, topo, epsD)}
+    if out["band"] == "coarse":
+        sys.exit(f"{a.run}: the mesh is too coarse to place a band (a strip two elements wide is "
+                 "wider than half the sample); use a mesh of at least four elements across")
     if out["band"] is None:
         sys.exit(f"{a.run}: eps_D is uniform at eps1 = {e1}: no band")
     b = out["band"]

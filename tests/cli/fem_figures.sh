@@ -19,4 +19,7 @@ grep -q "elements 0, 1" fig2.log || fail "the chosen elements are not reported: 
 grep -q "two indices in \[0, 1\]" bad.log || fail "no clear message for a bad element: $(cat bad.log)"
 "$py" "$scripts/biaxial_figures.py" rev gp5.png run/rev_gp5.h5 > rev.log 2>&1 || fail "REV picture: $(cat rev.log)"
 [ -s gp5.png ] || fail "gp5.png not written"
+# The band needs a mesh that can hold one: on 1x2 band.py refuses, saying why.
+"$py" "$scripts/band.py" run > band.log 2>&1 && fail "band.py placed a band on a 1x2 mesh: $(cat band.log)"
+grep -q "too coarse to place a band" band.log || fail "no clear message for a coarse mesh: $(cat band.log)"
 echo ok
