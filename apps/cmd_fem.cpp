@@ -66,7 +66,7 @@ struct BiaxialArgs {
   // with --rev and off for the analytic laws (whose stress is not noisy).
   std::string quasiNewton = "none";
   double noiseFactor = -1;
-  // The highest floor of the cut attempts Newton accepts at (fem::SolverOptions::maxFloor):
+  // The highest residual floor Newton accepts a step at (fem::SolverOptions::maxFloor):
   // < 0 is the default, 3e-2 with --rev and off for the analytic laws.
   double maxFloor = -1;
   // Where each Newton iteration's REVs start (coupling::DemMaterialOptions::
@@ -220,11 +220,16 @@ bool changeableOnResume(const std::string& key) {
          key == "--max-floor";
 }
 
-// Settings added after checkpoints were first written: a checkpoint without one comes from
-// a run that had the option's default.
-bool defaultWhereNotRecorded(const std::string& key) {
-  return key == "--residual-scale" || key == "--frozen-tol" || key == "--quasi-newton" ||
-         key == "--noise-factor" || key == "--rev-iterates" || key == "--tangent-update";
+// Settings added after checkpoints were first written: what a checkpoint without one stands
+// for. nullptr: nothing (the setting must be recorded); "": the option's default, which
+// those runs had; else the value those runs had where it is not the default (--max-floor:
+// before it existed no step was accepted at a floor).
+const char* whereNotRecorded(const std::string& key) {
+  if (key == "--max-floor") return "0";
+  if (key == "--residual-scale" || key == "--frozen-tol" || key == "--quasi-newton" ||
+      key == "--noise-factor" || key == "--rev-iterates" || key == "--tangent-update")
+    return "";
+  return nullptr;
 }
 
 // --resume DIR: the settings of the run in DIR replace the defaults; an option given again
@@ -248,13 +253,13 @@ std::string resumeSettings(BiaxialArgs& a, const CLI::App& cmd) {
   visitRunSettings(a, [&](const char* key, auto& field) {
     const std::string name = key[0] == '-' ? key + 2 : key;
     if (!f.hasAttribute("/options", name)) {
-      // A run from before --max-floor existed accepted at no floor.
-      if (std::string(key) == "--max-floor" && cmd.get_option(key)->count() == 0)
-        parseSetting("0", field);
-      if (defaultWhereNotRecorded(key) || std::string(key) == "--max-floor") return;
-      throw std::invalid_argument(f.path() + " does not record the setting " + key +
-                                  ": it is not the checkpoint of a femxdem fem biaxial run, or "
-                                  "it is damaged");
+      const char* was = whereNotRecorded(key);
+      if (!was)
+        throw std::invalid_argument(f.path() + " does not record the setting " + key +
+                                    ": it is not the checkpoint of a femxdem fem biaxial run, "
+                                    "or it is damaged");
+      if (*was && cmd.get_option(key)->count() == 0) parseSetting(was, field);
+      return; // an option given again holds from here on
     }
     const std::string stored = f.readAttributeString("/options", name);
     const bool given = key[0] == '-' && cmd.get_option(key)->count() > 0;

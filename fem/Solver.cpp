@@ -515,7 +515,6 @@ Solver::Attempt Solver::attempt(const Stage& stage, const std::vector<double>& s
       if (it > 0 && (fixed || atFloor)) {
         out.converged = true;
         out.noise = probed && scale > 0 ? noiseResidual / scale : 0.0;
-        out.acceptedAtFloor = atFloor;
         out.floor = floor;
         out.acceptedAtNoise =
             !atFloor && probed &&
@@ -670,15 +669,13 @@ void Solver::runStage(const Stage& stage, const std::function<void(const StepRep
       material_.restore();
       lastFailure = a.failure;
       failed.push_back({lam, target, a.residuals, a.failure, a.noise});
-      if (opt_.maxFloor > 0) { // SolverOptions::maxFloor: the next attempts accept at it
-        const double floor = residualFloor(failed, opt_.maxIterations);
-        if (floor > 0 && floor <= opt_.maxFloor) progress_.residualFloor = floor;
-      }
+      const double floor = residualFloor(failed, opt_.maxIterations);
+      // SolverOptions::maxFloor: the next attempts accept at it.
+      if (opt_.maxFloor > 0 && floor > 0 && floor <= opt_.maxFloor) progress_.residualFloor = floor;
       if (++cuts > opt_.maxCuts) {
         std::ostringstream msg;
         msg << "stage '" << stage.name << "': Newton failed from load factor " << lam << " to "
             << target << " after " << opt_.maxCuts << " step cuts (last: " << lastFailure << ")";
-        const double floor = residualFloor(failed, opt_.maxIterations);
         if (floor > 0) {
           msg << "; the relative residual stayed at ~" << std::setprecision(2) << floor
               << " in every cut attempt however small the step, above the tolerance "
@@ -714,8 +711,8 @@ void Solver::runStage(const Stage& stage, const std::function<void(const StepRep
       r.residuals = a.residuals;
       r.noise = a.noise;
       r.acceptedAtNoise = a.acceptedAtNoise;
-      r.floor = a.acceptedAtFloor ? a.floor : progress_.residualFloor;
-      r.acceptedAtFloor = a.acceptedAtFloor;
+      r.floor = a.floor > 0 ? a.floor : progress_.residualFloor;
+      r.acceptedAtFloor = a.floor > 0;
       r.lastFailure = lastFailure;
       r.loadFactorFrom = from;
       r.failedAttempts = std::move(failed);

@@ -225,8 +225,8 @@ private:
     std::string failure;
     double noise = 0.0; // measured relative residual noise (0: none measured)
     bool acceptedAtNoise = false;
-    bool acceptedAtFloor = false; // at progress_.residualFloor or the attempt's own floor
-    double floor = 0.0;           // the level it was accepted at
+    // > 0: accepted at this floor (progress_.residualFloor or the attempt's own).
+    double floor = 0.0;
   };
   Attempt attempt(const Stage& stage, const std::vector<double>& stageStart, double lam1);
   // Assembles at u_: f_int into fint_, residual R = f_int - f_ext, K on free DOFs and the
