@@ -1,0 +1,281 @@
+// The outputs of a running `femxdem fem biaxial` (apps/FemRunOutput.hpp).
+#include "apps/FemRunOutput.hpp"
+#include "apps/Say.hpp"
+
+#include "batch/RevStateFile.hpp"
+#include "io/OutputFiles.hpp"
+
+#include <algorithm>
+#include <csignal>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <iomanip>
+#include <sstream>
+#include <stdexcept>
+#include <unistd.h>
+
+namespace femxdem::apps {
+
+namespace {
+
+// What rank 0 says when it is stopped by SIGTERM or SIGINT: mpirun sends SIGTERM to every
+// rank when one of them dies. Composed beforehand (a signal handler may only write(2)).
+char gStopMessage[1024] = "";
+extern "C" void onStopSignal(int sig) {
+  const ssize_t ignored = write(2, gStopMessage, std::strlen(gStopMessage));
+  (void)ignored;
+  std::signal(sig, SIG_DFL);
+  std::raise(sig);
+}
+void setStopMessage(const std::string& text) {
+  std::snprintf(gStopMessage, sizeof gStopMessage, "%s", text.c_str());
+}
+
+struct CostSplit {
+  double before = 0, after = 0; // REV-steps per REV per 0.1 % of eps1 (0: not known)
+  double peakQ = 0, peakEps = 0;
+};
+// The DEM work per unit of strain before the peak of q and after it (issue of cost past the
+// peak): from the first point whose work is known to the peak, and from the peak to the end.
+CostSplit costAroundPeak(const std::vector<CostPoint>& c, int revs) {
+  CostSplit out;
+  if (c.empty() || revs < 1) return out;
+  std::size_t peak = 0, first = c.size();
+  for (std::size_t i = 0; i < c.size(); ++i) {
+    if (c[i].q > c[peak].q) peak = i;
+    if (first == c.size() && c[i].revSteps >= 0) first = i;
+  }
+  out.peakQ = c[peak].q, out.peakEps = c[peak].eps1;
+  auto per = [&](std::size_t i, std::size_t j) {
+    const double de = c[j].eps1 - c[i].eps1;
+    if (!(de > 0) || c[i].revSteps < 0 || c[j].revSteps < 0) return 0.0;
+    return static_cast<double>(c[j].revSteps - c[i].revSteps) / revs / (de / 1e-3);
+  };
+  if (first < peak) out.before = per(first, peak);
+  out.after = per(peak, c.size() - 1);
+  return out;
+}
+
+} // namespace
+
+RunRecorder::RunRecorder(const BiaxialArgs& a, FemRun& run) : a_(a), run_(run) {
+  revSecondsSeen_ = run.demMaterial ? run.demMaterial->stats().seconds : 0;
+  // The points from before a resume: their work is not known.
+  if (!run.checkpoint.empty())
+    for (const auto& p : run.resume.state.points)
+      if (p.stage == 1) {
+        if (costCurve_.empty()) costCurve_.push_back({0.0, 0.0, -1});
+        costCurve_.push_back({p.eps1, p.qOverSigma0, -1});
+      }
+}
+
+void RunRecorder::appendNewtonRows(const fem::StepReport& r, double elapsed) {
+  const Material* dm = run_.demMaterial;
+  const long long active = dm ? dm->stats().lastActive : -1;
+  const long long revSteps = dm ? dm->stats().revSteps : -1;
+  const long long fallbacks = dm ? dm->stats().fallbacks : -1;
+  auto row = [&](int attempt, double from, double to, bool ok, const std::vector<double>& res,
+                 const std::string& failure, double noise, bool atNoise, double floor,
+                 bool atFloor) {
+    std::ostringstream line;
+    line << r.stage << "," << r.step << "," << attempt << "," << std::setprecision(12) << from
+         << "," << to << "," << (ok ? 1 : 0) << "," << (res.empty() ? 0 : res.size() - 1) << ",";
+    for (std::size_t i = 0; i < res.size(); ++i)
+      line << (i ? ";" : "") << std::setprecision(3) << res[i];
+    std::string why = failure;
+    std::replace(why.begin(), why.end(), ',', ';');
+    std::replace(why.begin(), why.end(), '\n', ' ');
+    line << "," << (ok ? active : -1) << "," << (ok ? revSteps : -1) << "," << (ok ? fallbacks : -1)
+         << "," << std::setprecision(4) << elapsed << "," << why << "," << std::setprecision(3)
+         << noise << "," << (atNoise ? 1 : 0) << "," << floor << "," << (atFloor ? 1 : 0) << "\n";
+    run_.newtonLog += line.str();
+  };
+  for (std::size_t k = 0; k < r.failedAttempts.size(); ++k) {
+    const auto& fa = r.failedAttempts[k];
+    row(static_cast<int>(k), fa.from, fa.to, false, fa.residuals, fa.failure, fa.noise, false, 0.0,
+        false);
+  }
+  row(static_cast<int>(r.failedAttempts.size()), r.loadFactorFrom, r.loadFactor, true, r.residuals,
+      "", r.noise, r.acceptedAtNoise, r.floor, r.acceptedAtFloor);
+}
+
+void RunRecorder::onPoint(const fem::Solver& s, const fem::StepReport* r,
+                          const fem::BiaxialPoint& p) {
+  Material* dm = run_.demMaterial;
+  if (dm && p.stage == 0) isotropicRevSteps_ = dm->stats().revSteps;
+  if (dm && p.stage == 1) {
+    if (costCurve_.empty()) costCurve_.push_back({0.0, 0.0, isotropicRevSteps_});
+    costCurve_.push_back({p.eps1, p.qOverSigma0, dm->stats().revSteps});
+  }
+  const auto written = std::chrono::steady_clock::now();
+  if (run_.writer)
+    run_.writer->writeStep(s, p.time,
+                           {p.eps1, p.qOverSigma0, p.sigma1, p.sigma2, p.epsV, p.time,
+                            static_cast<double>(p.stage), static_cast<double>(p.step),
+                            static_cast<double>(p.iterations), static_cast<double>(p.cuts)});
+  outputSeconds_ +=
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - written).count();
+  if (!r) return;
+  const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count();
+  appendNewtonRows(*r, el);
+  std::string extra;
+  if (dm) {
+    const auto& st = dm->stats();
+    extra = "  REVs active " + std::to_string(st.lastActive) + "/" +
+            std::to_string(run_.mesh.numGaussPoints()) + "  REV-steps " +
+            std::to_string(st.revSteps);
+    if (a_.tangent == "auto") extra += "  frozen fallbacks " + std::to_string(st.lastFallbacks);
+    if (p.stage == 1 && p.eps1 > 0) {
+      const double eta = el * std::max(0.0, a_.strain - p.eps1) / p.eps1;
+      extra += "  ETA " + std::to_string(static_cast<long long>(eta)) + "s";
+    }
+    for (int g : a_.saveRevs)
+      if (dm->owns(g)) // written by the rank that holds the REV
+        batch::writeRevState(a_.out + "/rev_gp" + std::to_string(g) + ".h5", dm->revState(g));
+  }
+  // Where the time of this step's Newton iterations went (the macro solve is replicated
+  // on every rank; the REV time includes the exchange between ranks).
+  // REVs: every evaluation of the step (the converged attempt's last one, which only
+  // checks convergence, and those of cut attempts too); linear solve: every solve.
+  double solveS = 0;
+  const auto& times = s.timings();
+  for (; timingsSeen_ < times.size(); ++timingsSeen_)
+    solveS += times[timingsSeen_].factorize + times[timingsSeen_].solve;
+  const double materialS = dm ? dm->stats().seconds - revSecondsSeen_ : 0;
+  if (dm) revSecondsSeen_ = dm->stats().seconds;
+  char split[128] = "";
+  if (dm)
+    std::snprintf(split, sizeof split, "  (REVs %.2fs, linear solve %.3fs, output %.2fs)",
+                  materialS, solveS, outputSeconds_);
+  outputSeconds_ = 0;
+  char noise[96] = "";
+  if (r->noise > 0)
+    std::snprintf(noise, sizeof noise, ", noise %.1e%s", r->noise,
+                  r->acceptedAtNoise ? ", accepted at it" : "");
+  if (r->acceptedAtFloor)
+    std::snprintf(noise + std::strlen(noise), sizeof noise - std::strlen(noise),
+                  ", accepted at the floor %.1e", r->floor);
+  say("[%-9s step %3d  lf %.4f] eps1 %.5f  q/sigma0 %+.6f  newton %d (res %.1e%s)%s  "
+      "%.2fs%s%s\n",
+      r->stage.c_str(), r->step, r->loadFactor, p.eps1, p.qOverSigma0, p.iterations,
+      r->residuals.back(), noise, p.cuts ? ("  cuts " + std::to_string(p.cuts)).c_str() : "", el,
+      split, extra.c_str());
+  std::fflush(stdout);
+}
+
+RunCheckpoints::RunCheckpoints(const BiaxialArgs& a, FemRun& run,
+                               const coupling::Communicator& comm, double& outputSeconds)
+    : recorded_(a), run_(run), comm_(comm), dir_(a.out),
+      launcher_(comm.size() > 1 ? "mpirun -np " + std::to_string(comm.size()) + " femxdem"
+                                : std::string("femxdem")),
+      killHere_(comm.rank() == a.testKillRank), outputSeconds_(outputSeconds) {
+  // A fresh run's first checkpoint replaces those of an earlier run (--overwrite); until
+  // then they, and the earlier results, stay.
+  if (gRoot) {
+    updateStopMessage(run.checkpoint);
+    std::signal(SIGTERM, onStopSignal);
+    std::signal(SIGINT, onStopSignal);
+  }
+}
+
+void RunCheckpoints::updateStopMessage(const std::string& last) {
+  setStopMessage("\nfemxdem fem biaxial: stopped by a signal (under mpirun: another rank died "
+                 "or the job was cancelled); " +
+                 (last.empty() ? std::string("no step had converged, start it again\n")
+                               : "the run goes on from " + last + " with: " + launcher_ +
+                                     " fem biaxial --resume " + recorded_.out + "\n"));
+}
+
+void RunCheckpoints::writeRankFile(const std::string& dir) {
+  if (!run_.demMaterial) return;
+  const int rank = comm_.rank();
+  auto f = io::Hdf5File::create(dir + "/" + rankFileName(rank));
+  f.writeAttribute("/", "rank", static_cast<std::int64_t>(rank));
+  f.writeAttribute("/", "ranks", static_cast<std::int64_t>(comm_.size()));
+  f.writeAttribute("/", "first_point", static_cast<std::int64_t>(run_.slice.begin));
+  f.writeAttribute("/", "end_point", static_cast<std::int64_t>(run_.slice.end));
+  f.createGroup("/material");
+  run_.demMaterial->local().writeCheckpoint(f, "/material");
+  f.commit();
+}
+
+void RunCheckpoints::write(const fem::BiaxialState& st) {
+  const BiaxialArgs& a = recorded_;
+  const int step = st.solver.totalSteps;
+  if (step % a.checkpointEvery != 0) return; // every rank skips the same steps
+  struct AddTime {                           // into outputSeconds on every way out, exceptions too
+    std::chrono::steady_clock::time_point from;
+    double& to;
+    ~AddTime() {
+      to += std::chrono::duration<double>(std::chrono::steady_clock::now() - from).count();
+    }
+  } addTime{std::chrono::steady_clock::now(), outputSeconds_};
+  auto killDuring = [&]() {
+    if (a.testKillDuringCheckpoint && killHere_ && step == a.testKillAfterStep) std::raise(SIGKILL);
+  };
+  if (gRoot) {
+    dir_.write(
+        step,
+        [&](const std::string& dir) {
+          comm_.barrier(); // the directory exists: the other ranks write into it
+          writeRankFile(dir);
+          auto f = io::Hdf5File::create(dir + "/" + kStateFile);
+          f.createGroup("/options");
+          visitRunSettings(recorded_, [&](const char* key, auto& field) {
+            f.writeAttribute("/options", key[0] == '-' ? key + 2 : key, settingText(field));
+          });
+          f.writeAttribute("/options", "mesh_fingerprint", run_.meshPrint);
+          f.writeAttribute("/options", "rev_fingerprint", run_.revPrint);
+          f.createGroup("/parallel");
+          f.writeAttribute("/parallel", "ranks", static_cast<std::int64_t>(comm_.size()));
+          fem::writeBiaxialState(f, "/fem", st);
+          f.commit();
+          run_.writer->snapshot(dir);
+          std::ofstream log(dir + "/" + kNewtonLog);
+          log << run_.newtonLog;
+          log.close();
+          if (!log) throw std::runtime_error("cannot write " + dir + "/" + kNewtonLog);
+          comm_.barrier(); // every rank's file is complete
+        },
+        killDuring);
+  } else {
+    comm_.barrier();
+    writeRankFile(dir_.partDir(step));
+    killDuring();
+    comm_.barrier();
+  }
+  comm_.barrier(); // published
+  if (gRoot) updateStopMessage(dir_.latest());
+  if (!a.testKillDuringCheckpoint && killHere_ && step == a.testKillAfterStep) std::raise(SIGKILL);
+}
+
+void reportDemWork(const FemRun& run, const std::vector<CostPoint>& costCurve) {
+  if (!run.demMaterial) return;
+  // REVs at equilibrium stop working (issue 7): the DEM work done against a batch whose
+  // REVs all ran as long as the slowest one (with several ranks: of each rank's batch).
+  const auto& st = run.demMaterial->stats();
+  say("DEM work: %lld REV-steps in %lld evaluations (%.2f s, %lld Gauss-point tangents "
+      "included); a batch without per-REV equilibrium exit would take %lld (%.1f %% saved)\n",
+      static_cast<long long>(st.revSteps), static_cast<long long>(st.evaluations), st.seconds,
+      static_cast<long long>(st.tangentEvaluations), static_cast<long long>(st.lockstepRevSteps),
+      st.lockstepRevSteps > 0 ? 100.0 * (1.0 - double(st.revSteps) / st.lockstepRevSteps) : 0.0);
+  // What the ranks exchange per evaluation (on one rank: what they would).
+  const auto& x = run.demMaterial->exchange();
+  say("exchange: %lld collective calls (evaluations, tangents), the last one gathered %lld "
+      "bytes on every rank (rank 0 sent %lld); rank 0 spent %.2f s in its REVs and %.3f s "
+      "in the exchange\n",
+      static_cast<long long>(x.evaluations), static_cast<long long>(x.lastBytesReceived),
+      static_cast<long long>(x.lastBytesSent), x.localSeconds, x.exchangeSeconds);
+  const CostSplit c = costAroundPeak(costCurve, run.mesh.numGaussPoints());
+  if (c.before > 0)
+    say("cost: %.3g REV-steps per REV per 0.1 %% of eps1 up to the peak (q/sigma0 %.4f at "
+        "eps1 %.4f)%s\n",
+        c.before, c.peakQ, c.peakEps,
+        c.after > 0 ? (", " + formatted("%.3g", c.after) + " after it (" +
+                       formatted("%.2f", c.after / c.before) + "x)")
+                          .c_str()
+                    : ", none after it (the run ended at its peak)");
+}
+
+} // namespace femxdem::apps

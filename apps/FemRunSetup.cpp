@@ -1,0 +1,343 @@
+// The set-up of a `femxdem fem biaxial` run (apps/FemRun.hpp): options checked, mesh read,
+// material built (the REVs of this rank), the checkpoint of --resume read back.
+#include "apps/FemRun.hpp"
+#include "apps/Say.hpp"
+
+#include "batch/RevPreparation.hpp"
+#include "batch/RevStateFile.hpp"
+#include "coupling/DemMaterial.hpp"
+
+#include "fem/AnalyticMaterials.hpp"
+#include "fem/Checkpoint.hpp"
+#include "fem/Gmsh.hpp"
+#include "io/OutputFiles.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <regex>
+#include <sstream>
+#include <stdexcept>
+
+namespace femxdem::apps {
+
+std::string rankFileName(int rank) {
+  return "rank" + std::to_string(rank) + ".h5";
+}
+
+const std::vector<std::string>& curveColumns() {
+  static const std::vector<std::string> columns{"eps1",       "q_over_sigma0", "sigma1", "sigma2",
+                                                "eps_v",      "time",          "stage",  "step",
+                                                "iterations", "cuts"};
+  return columns;
+}
+
+namespace {
+
+fem::Mesh loadMesh(const BiaxialArgs& a) {
+  if (!a.msh.empty()) {
+    if (!std::filesystem::is_regular_file(a.msh))
+      throw std::invalid_argument("--msh " + a.msh + " does not exist (or is not a file)");
+    return fem::readGmsh(a.msh);
+  }
+  std::smatch m;
+  if (!std::regex_match(a.mesh, m, std::regex(R"(([1-9]\d{0,3})x([1-9]\d{0,3}))")))
+    throw std::invalid_argument("--mesh '" + a.mesh +
+                                "' must be NXxNY with 1 to 9999 elements a side, e.g. 8x16 "
+                                "(FD128) or 8x8 (FD64)");
+  return fem::structuredRectangle(std::stoi(m[1]), std::stoi(m[2]), 1.0, 2.0);
+}
+
+// The GPU of this rank: one rank per GPU, local rank modulo the GPUs of the node
+// (docs/parallel.md); -1 on host backends.
+int deviceOfRank(const coupling::Communicator& comm) {
+#ifdef KOKKOS_ENABLE_CUDA
+  const int gpus = Kokkos::Cuda::detect_device_count();
+  if (gpus < 1) throw std::runtime_error("this Cuda build of femxdem found no GPU");
+  return comm.localRank() % gpus;
+#else
+  (void)comm;
+  return -1;
+#endif
+}
+
+// The options that need no file: refused before anything is read. Sets the defaults that
+// depend on the material (a REV at every point or an analytic law).
+void checkOptions(BiaxialArgs& a, const CLI::App& cmd, FemRun& run) {
+  std::string& checkpoint = run.checkpoint;
+  checkpoint = a.resume.empty() ? "" : resumeSettings(a, cmd);
+  const bool dem = !a.rev.empty();
+  // A coupled run imposes its REVs' increments at the paper's quasi-static bound I = 1e-4
+  // unless told otherwise (docs/validation.md, "Through the peak", measures its error
+  // against 2.5e-5); rev and dem commands keep DemControls' 1e-5.
+  if (checkpoint.empty() && dem && cmd.get_option("--inertial")->count() == 0)
+    a.dem.controls.inertialNumber = 1e-4;
+  if (dem && gRoot) checkLoadingRate(a.dem.controls);
+  if (a.tangent.empty()) a.tangent = dem ? "frozen" : "exact";
+  if (a.quasiNewton != "secant" && a.quasiNewton != "none" && a.quasiNewton != "anderson")
+    throw std::invalid_argument("--quasi-newton '" + a.quasiNewton +
+                                "': use anderson, secant or none");
+  if (a.tangentUpdate != "iteration" && a.tangentUpdate != "attempt")
+    throw std::invalid_argument("--tangent-update '" + a.tangentUpdate +
+                                "': use iteration or attempt");
+  if (a.noiseFactor < 0) a.noiseFactor = dem ? 2.0 : 0.0;
+  if (!(a.noiseFactor == 0 || (a.noiseFactor >= 1 && a.noiseFactor <= 100)))
+    throw std::invalid_argument("--noise-factor " + formatted("%g", a.noiseFactor) +
+                                ": accept a step at this many times the residual's measured "
+                                "noise, 0 (off) or in [1, 100] (default 2 with --rev)");
+  // docs/design.md, "Newton through the noise of the REVs": where a 100-disc REV's band
+  // keeps the residual at 1.3e-2 of the reactions on FD106 however small the step.
+  if (a.maxFloor < 0) a.maxFloor = dem ? 3e-2 : 0.0;
+  if (a.out.empty()) throw std::invalid_argument("--out DIR (or --resume DIR) is required");
+  if (gRoot) // rank 0 alone writes the results
+    io::checkOutputFolder({checkpoint.empty() ? "--out" : "--resume", a.out},
+                          {{"--rev", a.rev}, {"--msh", a.msh}});
+  if (!(a.frozenTol > 0 && a.frozenTol < 1)) {
+    char given[32];
+    std::snprintf(given, sizeof given, "%g", a.frozenTol);
+    throw std::invalid_argument(std::string("--frozen-tol ") + given +
+                                ": the relative residual of the frozen tangent's CG, in "
+                                "(0, 1) (e.g. 1e-6)");
+  }
+  if (a.checkpointEvery < 1)
+    throw std::invalid_argument("--checkpoint-every " + std::to_string(a.checkpointEvery) +
+                                ": a number of steps, at least 1");
+  if (checkpoint.empty() && !a.overwrite && !fem::CheckpointDir(a.out).latest().empty())
+    throw std::invalid_argument("--out " + a.out +
+                                " holds the checkpoint of an unfinished run: go on with it "
+                                "with --resume " +
+                                a.out + ", or pass --overwrite to start again");
+  if (checkpoint.empty() && !a.overwrite)
+    for (const char* f :
+         {fem::ResultWriter::kXdmf, fem::ResultWriter::kH5, fem::ResultWriter::kCurve})
+      if (std::filesystem::exists(std::filesystem::path(a.out) / f))
+        throw std::invalid_argument("--out " + a.out + " holds " + f +
+                                    " of an earlier run: choose another folder, or pass "
+                                    "--overwrite to replace its results when this run ends");
+}
+
+// The REVs of this rank's Gauss points, from the --rev file or prepared from --rev-seeds,
+// and the DEM material that advances them.
+void setUpRevs(BiaxialArgs& a, const coupling::Communicator& comm, FemRun& run) {
+  const int ranks = comm.size(), rank = comm.rank();
+  const fem::Mesh& mesh = run.mesh;
+  auto& slice = run.slice;
+  auto& rev = run.rev;
+  auto& o = run.options;
+  const std::size_t points = static_cast<std::size_t>(mesh.numGaussPoints());
+  try {
+    slice = coupling::pointSlice(points, ranks, rank);
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument("mpirun -np " + std::to_string(ranks) + " with " + mesh.source +
+                                ": " + e.what());
+  }
+  rev = batch::readRevState(a.rev);
+  if (!rev.prepared)
+    throw std::invalid_argument("--rev " + a.rev + " is not a prepared REV (rev prepare)");
+  for (int g : a.saveRevs)
+    if (g < 0 || g >= mesh.numGaussPoints())
+      throw std::invalid_argument("--save-revs: Gauss point " + std::to_string(g) +
+                                  " outside [0, " + std::to_string(mesh.numGaussPoints()) + ")");
+  o.sigma0 = rev.params.sigma0; // the REVs are at sigma0: the isotropic state is theirs
+  const std::vector<std::string> names{"numerical", "initial", "frozen", "auto"};
+  if (std::find(names.begin(), names.end(), a.tangent) == names.end())
+    throw std::invalid_argument("--tangent '" + a.tangent +
+                                "' with --rev: use numerical, initial, frozen or auto");
+  run.kokkos = std::make_unique<KokkosSession>(a.dem.threads, deviceOfRank(comm));
+  coupling::DemMaterialOptions mo;
+  mo.controls = a.dem.controls;
+  mo.maxStepsPerRev = a.dem.maxSteps;
+  mo.frozen.tolerance = a.frozenTol;
+  mo.numericalCopies = a.tangent == "numerical" || a.tangent == "auto";
+  if (a.revIterates.empty()) a.revIterates = mo.numericalCopies ? "restart" : "continue";
+  if (a.revIterates != "restart" && a.revIterates != "continue")
+    throw std::invalid_argument("--rev-iterates '" + a.revIterates + "': use restart or continue");
+  mo.continueIterates = a.revIterates == "continue";
+  if (mo.continueIterates && mo.numericalCopies)
+    throw std::invalid_argument("--rev-iterates continue with --tangent " + a.tangent +
+                                ": the numerical tangent's REV copies start from the "
+                                "committed REVs; use --tangent frozen or initial");
+  // Only this rank's REVs exist here (80,000 REVs of 400 discs would be ~4 GB per rank).
+  std::vector<batch::RevState> revs(slice.size(), rev);
+  if (!a.revSeeds.empty()) {
+    // One batch prepares the distinct seeds this rank's points need (rev prepare's
+    // protocol and default controls); point g takes seed (g mod k). A REV's preparation
+    // depends on its seed alone, so a rank prepares what one rank would for its points.
+    const std::size_t k = a.revSeeds.size();
+    std::vector<std::size_t> need;
+    for (std::size_t g = slice.begin; g < slice.end; ++g)
+      need.push_back(g % k);
+    std::sort(need.begin(), need.end());
+    need.erase(std::unique(need.begin(), need.end()), need.end());
+    std::vector<std::uint64_t> seeds;
+    for (std::size_t i : need)
+      seeds.push_back(static_cast<std::uint64_t>(a.revSeeds[i]));
+    const auto t0 = std::chrono::steady_clock::now();
+    const auto prepared = batch::prepareFromSeeds<Kokkos::DefaultExecutionSpace>(
+        rev.params, rev.numParticles(), seeds, batch::DemControls{}, a.dem.maxSteps);
+    for (std::size_t g = slice.begin; g < slice.end; ++g) {
+      const auto at = std::lower_bound(need.begin(), need.end(), g % k) - need.begin();
+      revs[g - slice.begin] = prepared[static_cast<std::size_t>(at)];
+    }
+    say("prepared %zu REVs of %d discs (seeds", need.size(), rev.numParticles());
+    for (std::uint64_t seed : seeds)
+      say(" %llu", static_cast<unsigned long long>(seed));
+    say(") with the parameters of %s in %.1f s%s; Gauss point g takes the (g mod %zu)-th\n",
+        a.rev.c_str(), std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(),
+        ranks > 1 ? " on rank 0 (each rank those of its points)" : "", k);
+  }
+  auto m = std::make_unique<Material>(comm, points, slice, revs, mo);
+  run.demMaterial = m.get();
+  run.material = std::move(m);
+  // The REVs hold sigma0 at F = I: the pressure is applied at once, in equilibrium.
+  o.isotropicSteps = 1;
+  // Past the peak the REVs' response is stick-slip: a Newton correction makes contacts
+  // slide and the residual wanders at 1e-3..1e-2 of the reactions however small the
+  // step (docs/validation.md, "Through the peak": at 1e-3 a 2x4 run creeps to a halt
+  // at eps1 = 2.8 % in steps of 1e-6; at 1e-2 it reaches 3 % without a cut, its curve
+  // within the path scatter of the 1e-3 runs). Increments: 1e-5 of the sample
+  // diagonal (1 % of a 1e-3 axial strain step).
+  o.solver.residualTol = a.newtonTol > 0 ? a.newtonTol : 1e-2;
+  o.solver.incrementTol = 1e-5;
+  run.placement = {static_cast<std::int64_t>(slice.begin), static_cast<std::int64_t>(slice.end),
+                   deviceOfRank(comm)};
+}
+
+// --resume: the checkpoint's solver state, this rank's REVs (restored when the run starts)
+// and newton.csv so far; refused where the checkpoint is not this run's.
+void readResumeCheckpoint(const BiaxialArgs& a, const coupling::Communicator& comm, FemRun& run) {
+  const int ranks = comm.size(), rank = comm.rank();
+  const std::string& checkpoint = run.checkpoint;
+  const fem::Mesh& mesh = run.mesh;
+  const auto& slice = run.slice;
+  auto& resume = run.resume;
+  Material* demMaterial = run.demMaterial;
+  run.resumeFile =
+      std::make_unique<io::Hdf5File>(io::Hdf5File::openRead(checkpoint + "/" + kStateFile));
+  auto& f = *run.resumeFile;
+  if (f.readAttributeString("/options", "mesh_fingerprint") != run.meshPrint)
+    throw std::invalid_argument("--resume " + a.resume + ": the mesh " + mesh.source +
+                                " is not the one the run started with (its nodes, elements "
+                                "or groups differ)");
+  if (f.readAttributeString("/options", "rev_fingerprint") != run.revPrint)
+    throw std::invalid_argument("--resume " + a.resume + ": the REV file " + a.rev +
+                                " no longer holds the REV the run started with; restore it "
+                                "or start a new run");
+  const std::int64_t runRanks = f.readAttributeInt("/parallel", "ranks");
+  if (runRanks != ranks)
+    throw std::invalid_argument(
+        "--resume " + a.resume + ": the run was started on " + std::to_string(runRanks) +
+        " MPI rank(s), this one has " + std::to_string(ranks) +
+        "; its REVs are checkpointed per rank, so resume it with the same number (" +
+        (runRanks == 1 ? std::string("without mpirun, or mpirun -np 1")
+                       : "mpirun -np " + std::to_string(runRanks)) +
+        ")");
+  resume.state = fem::readBiaxialState(f, "/fem");
+  if (resume.state.solver.u.size() != 2 * static_cast<std::size_t>(mesh.numNodes()) ||
+      resume.state.solver.F.size() != 4 * static_cast<std::size_t>(mesh.numGaussPoints()))
+    throw std::invalid_argument(
+        f.path() + ": its solver state (" + std::to_string(resume.state.solver.u.size() / 2) +
+        " nodes) does not fit the run's mesh " + mesh.source + " (" +
+        std::to_string(mesh.numNodes()) + " nodes): the checkpoint is damaged");
+  if (demMaterial) {
+    const std::string own = checkpoint + "/" + rankFileName(rank);
+    run.rankResumeFile = std::make_unique<io::Hdf5File>(io::Hdf5File::openRead(own));
+    auto& rf = *run.rankResumeFile;
+    if (rf.readAttributeInt("/", "rank") != rank || rf.readAttributeInt("/", "ranks") != ranks ||
+        rf.readAttributeInt("/", "first_point") != static_cast<std::int64_t>(slice.begin) ||
+        rf.readAttributeInt("/", "end_point") != static_cast<std::int64_t>(slice.end))
+      throw std::invalid_argument(own + " is not the checkpoint of rank " + std::to_string(rank) +
+                                  " of " + std::to_string(ranks) + " (Gauss points " +
+                                  std::to_string(slice.begin) + "-" +
+                                  std::to_string(slice.end - 1) + ")");
+    resume.restoreMaterial = [&rf, demMaterial]() {
+      demMaterial->local().readCheckpoint(rf, "/material");
+      demMaterial->gatherStats(); // collective: every rank restores at this point
+    };
+  }
+  std::ifstream log(checkpoint + "/" + kNewtonLog);
+  std::ostringstream text;
+  text << log.rdbuf();
+  run.newtonLog = text.str();
+}
+
+} // namespace
+
+FemRun setUpBiaxialRun(BiaxialArgs& a, const CLI::App& cmd, const coupling::Communicator& comm) {
+  const int ranks = comm.size();
+  FemRun run;
+  auto& o = run.options;
+  run.newtonLog = "stage,step,attempt,load_factor_from,load_factor_to,converged,"
+                  "iterations,residuals,revs_active,rev_steps,tangent_fallbacks,seconds,failure,"
+                  "noise,accepted_at_noise,floor,accepted_at_floor\n";
+  std::string setupError;
+  try {
+    checkOptions(a, cmd, run);
+    const bool dem = !a.rev.empty();
+    run.mesh = loadMesh(a);
+    if (!a.revSeeds.empty() && !dem)
+      throw std::invalid_argument("--rev-seeds needs --rev (the REVs' parameters and disc count)");
+    for (int seed : a.revSeeds)
+      if (seed < 0) throw std::invalid_argument("--rev-seeds: seeds must be >= 0");
+    if (!dem && ranks > 1)
+      throw std::invalid_argument("--material " + a.material + " on " + std::to_string(ranks) +
+                                  " MPI ranks: only the REVs of --rev are spread over ranks; "
+                                  "run an analytic material without mpirun");
+    o.solver.linearSolver = fem::parseLinearSolver(a.linearSolver);
+    o.solver.residualScale = fem::parseResidualScale(a.residualScale);
+    if (dem) {
+      setUpRevs(a, comm, run);
+    } else {
+      fem::ElasticConstants c{a.E, a.nu};
+      run.material = fem::makeAnalyticMaterial(a.material, run.mesh.numGaussPoints(), c);
+      o.isotropicSteps = a.isotropicSteps;
+      if (a.newtonTol > 0) o.solver.residualTol = a.newtonTol;
+      o.sigma0 = a.sigma0;
+    }
+    o.strain = a.strain;
+    o.steps = a.steps;
+    try {
+      o.solver.tangent = fem::tangentIndex(*run.material, a.tangent);
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument("--tangent " + a.tangent + ": " + e.what());
+    }
+    o.solver.maxCuts = a.maxCuts;
+    o.solver.maxIterations = a.maxIterations;
+    o.solver.secantUpdate = a.quasiNewton == "secant";
+    o.solver.andersonDepth = a.quasiNewton == "anderson" ? 4 : 0;
+    o.solver.tangentPerAttempt = a.tangentUpdate == "attempt";
+    o.solver.noiseFactor = a.noiseFactor;
+    o.solver.maxFloor = a.maxFloor;
+    fem::checkBiaxial(run.mesh, o);
+    run.meshPrint = fingerprint(run.mesh), run.revPrint = dem ? fingerprint(run.rev) : "";
+    if (!run.checkpoint.empty()) readResumeCheckpoint(a, comm, run);
+    if (gRoot)
+      run.writer =
+          run.checkpoint.empty()
+              ? std::make_unique<fem::ResultWriter>(a.out, run.mesh, curveColumns(), a.overwrite)
+              : std::make_unique<fem::ResultWriter>(a.out, run.mesh, curveColumns(),
+                                                    fem::ResultWriter::ResumeFrom{run.checkpoint});
+  } catch (const std::exception& e) {
+    setupError = e.what();
+  }
+  coupling::agree(comm, setupError);
+  // From here on every rank takes the same path; an error on one rank alone ends the job
+  // (the command's handler), an error of all of them (step cuts exhausted, an agreed
+  // material error) stops each cleanly.
+  if (run.dem() && ranks > 1) {
+    const auto where = comm.allGather(run.placement);
+    say("MPI: %d ranks, one RevBatch each:", ranks);
+    for (int r = 0; r < ranks; ++r) {
+      const std::int64_t* p = &where[static_cast<std::size_t>(3 * r)];
+      say(" rank %d points %lld-%lld%s", r, static_cast<long long>(p[0]),
+          static_cast<long long>(p[1] - 1),
+          p[2] >= 0 ? (" GPU " + std::to_string(p[2])).c_str() : "");
+    }
+    say("\n");
+  }
+  return run;
+}
+
+} // namespace femxdem::apps
