@@ -51,6 +51,64 @@ inline std::string skinHelp() {
   return m.str();
 }
 
+// --kernel NAME=VALUE: one of the DEM kernel's variants and knobs (batch/KernelOptions.hpp),
+// an integer; the field of NAME, nullptr for a name that is none of them.
+inline int batch::KernelOptions::*kernelOptionField(const std::string& name) {
+  using K = batch::KernelOptions;
+  static const std::pair<const char*, int K::*> table[] = {
+      {"pair_loop", &K::pairLoop},
+      {"host_simd", &K::hostSimd},
+      {"host_compact_pairs", &K::hostCompactPairs},
+      {"pairs_per_disc", &K::pairsPerDisc},
+      {"fixed_forces", &K::fixedForces},
+      {"warp_sums", &K::warpSums},
+      {"warp_sums_early_stop", &K::warpSumsEarlyStop},
+      {"cuda_team_size", &K::cudaTeamSize},
+      {"cuda_min_blocks", &K::cudaMinBlocks},
+      {"cuda_shared_carveout", &K::cudaSharedCarveout},
+      {"cuda_global_scratch", &K::cudaGlobalScratch}};
+  for (const auto& [n, field] : table)
+    if (name == n) return field;
+  return nullptr;
+}
+inline const char* kernelOptionNames() {
+  return "pair_loop, host_simd, host_compact_pairs, pairs_per_disc, fixed_forces, warp_sums, "
+         "warp_sums_early_stop, cuda_team_size, cuda_min_blocks, cuda_shared_carveout, "
+         "cuda_global_scratch";
+}
+// Sets one NAME=VALUE; the error message, or "" where it was set.
+inline std::string setKernelOption(batch::KernelOptions& k, const std::string& item) {
+  const auto eq = item.find('=');
+  const std::string name = trimmed(item.substr(0, eq));
+  const auto field = kernelOptionField(name);
+  if (eq == std::string::npos || !field)
+    return "'" + item + "': NAME=VALUE with NAME one of " + kernelOptionNames() +
+           " (batch/KernelOptions.hpp)";
+  double v = 0;
+  if (!parseFiniteNumber(item.substr(eq + 1), v) || v != std::floor(v) || std::fabs(v) > 1e6)
+    return "'" + item + "': the value of " + name + " is an integer (e.g. " + name + "=0)";
+  k.*field = static_cast<int>(v);
+  return "";
+}
+inline void addKernelOption(CLI::App* cmd, batch::KernelOptions& k) {
+  cmd->add_option_function<std::vector<std::string>>(
+         "--kernel",
+         [&k](const std::vector<std::string>& items) {
+           for (const auto& item : items)
+             setKernelOption(k, item);
+         },
+         "the DEM kernel's variants and tuning knobs, NAME=VALUE[,...] (benchmarks and tests; "
+         "none changes the physics; batch/KernelOptions.hpp lists them)")
+      ->delimiter(',')
+      ->type_name("NAME=VALUE")
+      ->check(CLI::Validator(
+          [](std::string& item) {
+            batch::KernelOptions scratch;
+            return setKernelOption(scratch, item);
+          },
+          "NAME=VALUE"));
+}
+
 inline void addDemOptions(CLI::App* cmd, DemOptions& o) {
   auto& c = o.controls;
   cmd->add_option("--dt-factor", c.dtFactor, "time step / sqrt(m_min/k)")
@@ -76,6 +134,7 @@ inline void addDemOptions(CLI::App* cmd, DemOptions& o) {
   cmd->add_option("--threads", o.threads, "OpenMP threads (0: Kokkos default)")
       ->check(finiteIn(0, 4096));
   addPrecisionOption(cmd, c.contactPrecision);
+  addKernelOption(cmd, c.kernel);
 }
 
 // The loading rate of imposed increments against the quasi-static bound I <= 1e-4 of the

@@ -30,6 +30,7 @@ struct BenchOptions {
   unsigned long long seed = 1;
   batch::ContactPrecision precision = batch::ContactPrecision::fp64;
   double skin = batch::DemControls{}.skin; // Verlet skin / mean diameter
+  batch::KernelOptions kernel;             // --kernel NAME=VALUE
 };
 
 // The sheared, cohesive state of a biaxial test (issue 7): the REV compressed vertically at
@@ -56,6 +57,7 @@ template <class Exec> void runBench(const BenchOptions& o, const batch::RevState
   cfg.params = base.params;
   cfg.controls.contactPrecision = o.precision;
   cfg.controls.skin = o.skin;
+  cfg.controls.kernel = o.kernel;
   batch::RevBatch<Exec> b(cfg);
   for (int r = 0; r < o.batchSize; ++r)
     b.load(r, base);
@@ -153,6 +155,7 @@ void addBenchCommands(CLI::App& root) {
                              "not the contact forces")
       ->capture_default_str();
   addPrecisionOption(r, o->precision);
+  addKernelOption(r, o->kernel);
   r->callback(guarded([o]() { bench(*o); }));
 }
 

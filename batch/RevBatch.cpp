@@ -465,58 +465,60 @@ template <class ExecSpace> AdvanceReport RevBatch<ExecSpace>::advance(std::int64
   k.checkEvery = c.checkEvery;
   k.stepsPerLaunch = static_cast<int>(std::min<std::int64_t>(c.stepsPerLaunch, maxSteps));
 
-  // One team per REV; on Cuda 128 threads unless FEMXDEM_CUDA_TEAM_SIZE says otherwise (a
-  // tuning knob for benchmarks: perf/gpu/device_check.sh times several).
+  // The variants and knobs the caller chose (batch/KernelOptions.hpp), checked here: their
+  // limits depend on the backend and the batch.
+  const KernelOptions& ko = c.kernel;
+  // One team per REV; on Cuda 128 threads unless cuda_team_size says otherwise (a tuning
+  // knob for benchmarks: perf/gpu/device_check.sh times several).
   int teamSize = 1;
   if (!Kernel::kSerialTeam) {
-    teamSize = 128;
-    if (const char* t = std::getenv("FEMXDEM_CUDA_TEAM_SIZE")) teamSize = std::atoi(t);
+    teamSize = ko.cudaTeamSize;
     if (teamSize < 32 || teamSize > 1024 || teamSize % 32 != 0)
-      throw RevBatchError("FEMXDEM_CUDA_TEAM_SIZE must be a multiple of 32 in [32, 1024]");
+      throw RevBatchError("kernel option cuda_team_size=" + std::to_string(teamSize) +
+                          ": a multiple of 32 in [32, 1024]");
   }
   // Work split of the contact loop: threads over listed pairs (Cuda default: 6.0e9 against
   // 4.7e9 particle-steps/s over discs on an H200, docs/performance.md) or over discs
-  // (FEMXDEM_PAIR_LOOP=0). On the host the SIMD pass is the default; FEMXDEM_PAIR_LOOP=1
-  // runs the pair loop there instead, to test it.
+  // (pair_loop=0). On the host the SIMD pass is the default; pair_loop=1 runs the pair loop
+  // there instead, to test it.
   // The pair word holds j in 15 bits (RevBatchViews::pairIJ): REVs of more discs run the
   // disc loop (the same physics), and asking for the pair loop there is an error.
   constexpr int kPairWordDiscs = 1 << 15; // j's 15 bits in the pair word
   k.pairLoop = !Kernel::kSerialTeam && config_.maxParticles <= kPairWordDiscs;
-  if (const char* t = std::getenv("FEMXDEM_PAIR_LOOP")) {
-    k.pairLoop = std::atoi(t) != 0;
+  if (ko.pairLoop >= 0) {
+    k.pairLoop = ko.pairLoop != 0;
     if (k.pairLoop && config_.maxParticles > kPairWordDiscs)
-      throw RevBatchError("FEMXDEM_PAIR_LOOP=1: the pair loop holds disc indices below " +
+      throw RevBatchError("kernel option pair_loop=1: the pair loop holds disc indices below " +
                           std::to_string(kPairWordDiscs) + ", and this batch has REVs of up to " +
                           std::to_string(config_.maxParticles) +
-                          " discs; unset it (the disc loop runs them)");
+                          " discs; leave it out (the disc loop runs them)");
   }
-  // Host: FEMXDEM_HOST_SIMD=0 runs the scalar contact loop instead of the SIMD pass (same
-  // bits; for benchmarks and the test that compares them).
-  if (const char* t = std::getenv("FEMXDEM_HOST_SIMD")) k.hostSimd = std::atoi(t) != 0;
+  // Host: host_simd=0 runs the scalar contact loop instead of the SIMD pass (same bits; for
+  // benchmarks and the test that compares them).
+  k.hostSimd = ko.hostSimd != 0;
   // Host: the SIMD pass (fp64 or fp32 contacts) takes the listed pairs from the compact pair
   // arrays (the pair loop's, listed at each rebuild) instead of walking the discs' slots each
-  // step (docs/performance.md); FEMXDEM_HOST_COMPACT_PAIRS=0 walks the slots (same bits; for
+  // step (docs/performance.md); host_compact_pairs=0 walks the slots (same bits; for
   // benchmarks and the test that compares them).
-  k.hostCompactPairs =
-      Kernel::kSerialTeam && k.hostSimd && !k.pairLoop && config_.maxParticles <= kPairWordDiscs;
-  if (const char* t = std::getenv("FEMXDEM_HOST_COMPACT_PAIRS"))
-    k.hostCompactPairs = k.hostCompactPairs && std::atoi(t) != 0;
+  k.hostCompactPairs = Kernel::kSerialTeam && k.hostSimd && !k.pairLoop &&
+                       config_.maxParticles <= kPairWordDiscs && ko.hostCompactPairs != 0;
   // The compact pair arrays hold pairsPerDisc pairs per disc of the REV: half lists of a
   // dense packing list about 3.5 (docs/performance.md), so the default 8 leaves a margin
   // of 2 and costs 8 x 13 bytes per disc; a REV that lists more runs the disc loop until
-  // its next rebuild. FEMXDEM_PAIRS_PER_DISC changes it (a test forces that fallback).
-  int pairsPerDisc = 8;
-  if (const char* t = std::getenv("FEMXDEM_PAIRS_PER_DISC")) pairsPerDisc = std::atoi(t);
+  // its next rebuild. pairs_per_disc changes it (a test forces that fallback).
+  const int pairsPerDisc = ko.pairsPerDisc;
   if (pairsPerDisc < 1 || pairsPerDisc > config_.maxNeighbours)
-    throw RevBatchError("FEMXDEM_PAIRS_PER_DISC must be in [1, the neighbour capacity " +
-                        std::to_string(config_.maxNeighbours) + "]");
+    throw RevBatchError("kernel option pairs_per_disc=" + std::to_string(pairsPerDisc) +
+                        ": in [1, the neighbour capacity " + std::to_string(config_.maxNeighbours) +
+                        "]");
   const std::size_t pairSlots = static_cast<std::size_t>(config_.maxParticles) * pairsPerDisc;
   // The Cuda pair loop indexes the pair arrays with 32-bit element indices.
   if (k.pairLoop &&
       static_cast<double>(config_.numRevs) * static_cast<double>(pairSlots) >= 4294967296.0)
     throw RevBatchError("advance: the pair loop's arrays would hold " +
                         std::to_string(config_.numRevs) + " x " + std::to_string(pairSlots) +
-                        " pairs, over 2^32; split the batch or lower FEMXDEM_PAIRS_PER_DISC");
+                        " pairs, over 2^32; split the batch or lower the kernel option "
+                        "pairs_per_disc");
   if (k.pairArrays() && impl_->cur.pairIJ.extent(1) != pairSlots) {
     auto& cur = impl_->cur;
     const auto alloc = [&](auto& view, const char* label) {
@@ -535,40 +537,35 @@ template <class ExecSpace> AdvanceReport RevBatch<ExecSpace>::advance(std::int64
   // of addFixed and a disc's sum of up to 128 such shares stays below 2^55. Resolution: 2^-48
   // (3.6e-15) of the bound, about 5e-12 of a quasi-static contact force with Table 1's k_n
   // (docs/performance.md). The Cuda default (7.19e9 against 6.23e9 particle-steps/s with fp64
-  // atomics on an H100, 9.27e9 without the warp sums); FEMXDEM_FIXED_FORCES=0 turns it off.
-  if (!Kernel::kSerialTeam) {
-    k.fixedForces = true;
-    if (const char* t = std::getenv("FEMXDEM_FIXED_FORCES")) k.fixedForces = std::atoi(t) != 0;
-  }
+  // atomics on an H100, 9.27e9 without the warp sums); fixed_forces=0 turns it off.
+  if (!Kernel::kSerialTeam) k.fixedForces = ko.fixedForces != 0;
   // Cuda: the share of shared memory in the SM's on-chip memory for the DEM kernel
   // (setSharedMemoryCarveout); the rest is L1, which then holds the pair records of the
   // REVs resident on an SM. Default (-1): the smallest share that still holds as many
   // blocks as the registers allow (400 discs: 4 blocks of 40.8 KB, 164 of 228 KB, L1 92
   // KB instead of 28; +4.2 %, 1.652e10 against 1.585e10 particle-steps/s, and +15 % without
   // the pair-record load-ahead, on an H100, docs/performance.md).
-  // FEMXDEM_CUDA_SHARED_CARVEOUT=P: P % (1..100); 0: Kokkos' choice, the most shared memory.
-  int sharedCarveout = -1;
-  if (const char* t = std::getenv("FEMXDEM_CUDA_SHARED_CARVEOUT")) sharedCarveout = std::atoi(t);
+  // cuda_shared_carveout=P: P % (1..100); 0: Kokkos' choice, the most shared memory.
+  const int sharedCarveout = ko.cudaSharedCarveout;
   if (sharedCarveout < -1 || sharedCarveout > 100)
-    throw RevBatchError("FEMXDEM_CUDA_SHARED_CARVEOUT must be a percentage in [0, 100] "
-                        "(or -1: fitted to the resident blocks)");
+    throw RevBatchError("kernel option cuda_shared_carveout=" + std::to_string(sharedCarveout) +
+                        ": a percentage in [0, 100] (or -1: fitted to the resident blocks)");
   // Warp sums of i's shares (addShareOfI): they pay off only against compare-and-swap
   // loops, i.e. with fp64 atomics; with the native integer adds of the fixed-point sums
   // they cost 22 % (7.19e9 against 9.27e9 particle-steps/s, H100), and the fixed-point
   // kernel has none (its pair loop then adds i's share without selects). Default: on with
-  // fp64 atomics; FEMXDEM_WARP_SUMS=0 turns them off there.
+  // fp64 atomics; warp_sums=0 turns them off there.
   k.warpSumsI = !k.fixedForces;
-  if (const char* t = std::getenv("FEMXDEM_WARP_SUMS")) {
-    k.warpSumsI = std::atoi(t) != 0;
+  if (ko.warpSums >= 0) {
+    k.warpSumsI = ko.warpSums != 0;
     if (k.warpSumsI && k.fixedForces && !Kernel::kSerialTeam)
-      throw RevBatchError("FEMXDEM_WARP_SUMS=1 needs FEMXDEM_FIXED_FORCES=0: the kernel with "
+      throw RevBatchError("kernel option warp_sums=1 needs fixed_forces=0: the kernel with "
                           "fixed-point force sums has no warp sums (they were slower there)");
   }
-  // FEMXDEM_WARP_SUMS_EARLY_STOP=1: those sums in as many shuffle rounds as the warp's
-  // longest run of equal i needs (a vote per round) instead of 5 (6.49e9 against 6.23e9
-  // particle-steps/s with fp64 atomics on an H100, docs/performance.md).
-  if (const char* t = std::getenv("FEMXDEM_WARP_SUMS_EARLY_STOP"))
-    k.warpSumsEarlyStop = std::atoi(t) != 0;
+  // warp_sums_early_stop=1: those sums in as many shuffle rounds as the warp's longest run
+  // of equal i needs (a vote per round) instead of 5 (6.49e9 against 6.23e9 particle-steps/s
+  // with fp64 atomics on an H100, docs/performance.md).
+  k.warpSumsEarlyStop = ko.warpSumsEarlyStop != 0;
   if (k.fixedForces) {
     auto rmaxHost = Kokkos::create_mirror_view(impl_->cur.maxRadius);
     Kokkos::deep_copy(rmaxHost, impl_->cur.maxRadius);
@@ -584,20 +581,20 @@ template <class ExecSpace> AdvanceReport RevBatch<ExecSpace>::advance(std::int64
       k.invForceScale = 1 / k.forceScale; // exact
     }
   }
-  // Cuda register budget (a tuning knob, like the team size): FEMXDEM_CUDA_MIN_BLOCKS = b
-  // asks the compiler for at least b resident blocks of 128 threads per SM (launch bounds),
-  // i.e. at most 65536 / (128 b) registers per thread (b = 2: blocks of up to 256 threads,
-  // 128 registers); 0 leaves it free. Default 4 (128 registers): left free the kernel takes
-  // 218 registers, 2 blocks per SM, and runs 1.7x slower (docs/performance.md). REVs in
-  // global scratch (over about 460 discs) keep the default budget whatever b is.
-  int minBlocks = 4;
+  // Cuda register budget (a tuning knob, like the team size): cuda_min_blocks = b asks the compiler
+  // for at least b resident blocks of 128 threads per SM (launch bounds), i.e. at most 65536 / (128
+  // b) registers per thread (b = 2: blocks of up to 256 threads, 128 registers); 0 leaves it free.
+  // Default 4 (128 registers): left free the kernel takes 218 registers, 2 blocks per SM, and
+  // runs 1.7x slower (docs/performance.md). REVs in global scratch (over about 460 discs) keep the
+  // default budget whatever b is.
+  const int minBlocks = ko.cudaMinBlocks;
   if (!Kernel::kSerialTeam) {
-    if (const char* t = std::getenv("FEMXDEM_CUDA_MIN_BLOCKS")) minBlocks = std::atoi(t);
     if (minBlocks != 0 && (minBlocks < 2 || minBlocks > 6))
-      throw RevBatchError("FEMXDEM_CUDA_MIN_BLOCKS must be 0 or in [2, 6]");
+      throw RevBatchError("kernel option cuda_min_blocks=" + std::to_string(minBlocks) +
+                          ": 0 or in [2, 6]");
     if (minBlocks != 0 && teamSize > (minBlocks == 2 ? 256 : 128))
-      throw RevBatchError("FEMXDEM_CUDA_MIN_BLOCKS needs FEMXDEM_CUDA_TEAM_SIZE <= 128 "
-                          "(<= 256 with 2)");
+      throw RevBatchError("kernel option cuda_min_blocks=" + std::to_string(minBlocks) +
+                          " needs cuda_team_size <= 128 (<= 256 with 2)");
   }
   AdvanceReport report;
   const int n = config_.numRevs;
@@ -620,10 +617,9 @@ template <class ExecSpace> AdvanceReport RevBatch<ExecSpace>::advance(std::int64
           static_cast<std::size_t>(Kokkos::TeamPolicy<ExecSpace>::scratch_size_max(0));
       const std::size_t bytes = Kernel::scratchBytes(config_.maxParticles);
       kernel.scratchLevel = bytes <= sharedMax ? 0 : 1;
-      // FEMXDEM_CUDA_GLOBAL_SCRATCH=1: the REVs' particles in global scratch even when they
-      // fit in shared memory (what REVs over about 460 discs get), to test that path.
-      if (const char* t = std::getenv("FEMXDEM_CUDA_GLOBAL_SCRATCH"))
-        if (std::atoi(t) != 0) kernel.scratchLevel = 1;
+      // cuda_global_scratch=1: the REVs' particles in global scratch even when they fit in
+      // shared memory (what REVs over about 460 discs get), to test that path.
+      if (ko.cudaGlobalScratch != 0) kernel.scratchLevel = 1;
       return bytes;
     };
     // A Cuda launch: the scratch level is the kernel's work tag (DemAdvanceKernel's
@@ -650,7 +646,7 @@ template <class ExecSpace> AdvanceReport RevBatch<ExecSpace>::advance(std::int64
         Kokkos::parallel_for("femxdem::RevBatch::advance::dem_steps", policy, kernel);
       } else {
         const std::size_t bytes = placeInScratch(kernel);
-        // The force sums are part of the work tag: fp64 atomics (FEMXDEM_FIXED_FORCES=0, a
+        // The force sums are part of the work tag: fp64 atomics (fixed_forces=0, a
         // slower path kept for comparison) run with the default register budget only.
         const auto fallback = [&](auto tag) {
           if (teamSize <= 128)

@@ -36,7 +36,7 @@ template <class MemSpace, class Real> struct RevBatchViews {
   PerItem<int> nbJ;             // partner j
   PerItem<Real> nbFt;           // tangential force history
   PerItem<std::uint8_t> nbFlag; // bit 0: cohesive
-  // Pair loop only (FEMXDEM_PAIR_LOOP; allocated by the first advance that uses it, empty
+  // Pair loop only (kernel option pair_loop; allocated by the first advance that uses it, empty
   // otherwise): the listed pairs of a REV, compact in disc order, so that a team's threads
   // take pairs rather than discs and read and write each pair's history coalesced. Filled
   // from the slots at every launch start and rebuild, written back to them before a rebuild

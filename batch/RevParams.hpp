@@ -2,6 +2,8 @@
 // Physical parameters (paper Table 1) and the numerical controls of the quasi-static DEM.
 // Units: sigma0 = 1-free; all quantities are in the units of the inputs. The mean grain
 // diameter `a` is the one measured on the sample (paper §3: p* = |f_c| / (a sigma0)).
+#include "batch/KernelOptions.hpp"
+
 #include <cmath>
 #include <cstdint>
 #include <string>
@@ -72,6 +74,8 @@ struct DemControls {
   ContactPrecision contactPrecision = ContactPrecision::fp64;
   // Studies of the time-step limit only: skip the refusal of dtFactor > kMaxDtFactor.
   bool allowUnstableTimeStep = false;
+  // How the kernel computes, not what: its variants and tuning knobs.
+  KernelOptions kernel;
 };
 
 // Outcome of advancing a batch.

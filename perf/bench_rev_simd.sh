@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # perf/ benchmark 1 on the CPU, sheared state (issue 7): particle-steps per second of
 # batches of the 400-disc REV after a biaxial compression to 2 % (bench rev --state
-# sheared), for the scalar loop (FEMXDEM_HOST_SIMD=0) and the SIMD host pass on 1 and 2
+# sheared), for the scalar loop (--kernel host_simd=0) and the SIMD host pass on 1 and 2
 # threads, fp64 and fp32 contacts.
 # Each row is the median of 3 timed runs after a warm-up; the configurations alternate
 # within a batch size.
@@ -28,7 +28,7 @@ for run in $(seq 1 "${RUNS:-1}"); do
     for cfg in "1 fp64 1 simd" "1 fp64 0 scalar" "2 fp64 1 simd" "1 fp32 1 simd" "1 fp32 0 scalar" \
       "2 fp32 1 simd"; do
       set -- $cfg
-      rate=$(OMP_NUM_THREADS=$1 FEMXDEM_HOST_SIMD=$3 "$exe" bench rev --rev "$sheared" \
+      rate=$(OMP_NUM_THREADS=$1 "$exe" bench rev --rev "$sheared" --kernel host_simd="$3" \
                --batch "$batch" --steps "$steps" --repeats 3 --threads "$1" --precision "$2" |
              sed -n 's/^particle_steps_per_s=//p')
       echo "pass $run: threads $1, batch $batch, $2 $4: $rate"

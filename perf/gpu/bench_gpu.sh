@@ -4,7 +4,8 @@
 # state (sheared400: the same REV after a biaxial compression to 2 %), default knobs.
 # Writes $OUT/bench_rev_gpu.csv (one row per batch and state, median of 3 timed runs after
 # a warm-up), in each contact precision of PRECISIONS (default fp64; "fp64 fp32"), states
-# of STATES (default "sheared isotropic"). Needs the carry of perf/gpu/stage_carry.sh plus .carry/sheared400.h5.
+# of STATES (default "sheared isotropic"), with TEAM threads per REV (128) and MIN_BLOCKS
+# launch bounds (4), the kernel options cuda_team_size and cuda_min_blocks. Needs the carry of perf/gpu/stage_carry.sh plus .carry/sheared400.h5.
 set -u
 export LD_LIBRARY_PATH=$PWD/.carry/lib:${LD_LIBRARY_PATH:-} OMP_PROC_BIND=false OMP_WAIT_POLICY=passive
 bin=${BIN:-.carry/bin/femxdem}
@@ -19,8 +20,8 @@ for state in ${STATES:-sheared isotropic}; do
   for batch in ${BATCHES:-1 16 64 256 1024 4096 16384}; do
     steps=$(( batch >= 1024 ? 500 : 2000 ))
     rate=$(timeout 120 "$bin" bench rev --rev "$rev" --batch "$batch" --steps "$steps" --repeats 3 \
-             --precision "$prec" | sed -n 's/^particle_steps_per_s=//p')
-    echo "Cuda,${FEMXDEM_CUDA_TEAM_SIZE:-128},${FEMXDEM_CUDA_MIN_BLOCKS:-4},$batch,400,$steps,$state,$rate,$gpu,$prec" | tee -a "$csv"
+             --precision "$prec" --kernel "cuda_team_size=${TEAM:-128},cuda_min_blocks=${MIN_BLOCKS:-4}" | sed -n 's/^particle_steps_per_s=//p')
+    echo "Cuda,${TEAM:-128},${MIN_BLOCKS:-4},$batch,400,$steps,$state,$rate,$gpu,$prec" | tee -a "$csv"
   done
 done
 done

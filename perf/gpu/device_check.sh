@@ -24,7 +24,7 @@ echo "== bench rev on Cuda (median of 3) =="
 # CONFIGS: "batch team state" triples.
 for cfg in ${CONFIGS:-"1 128 isotropic" "256 128 isotropic" "4096 128 isotropic" "4096 64 isotropic" "4096 256 isotropic" "4096 128 sheared"}; do
   set -- $cfg
-  FEMXDEM_CUDA_TEAM_SIZE=$2 timeout 120 $bin/femxdem bench rev --rev .carry/rev400_s1.h5 \
+  timeout 120 $bin/femxdem bench rev --rev .carry/rev400_s1.h5 --kernel cuda_team_size="$2" \
     --batch "$1" --steps "${STEPS:-500}" --repeats 3 --state "$3" > "$OUT/bench_$1_$2_$3.log" 2>&1
   echo "batch $1 team $2 $3: $(grep -E 'per run|particle_steps|error' "$OUT/bench_$1_$2_$3.log" | tr '\n' ' ')"
 done

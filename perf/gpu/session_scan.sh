@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # Device machine: correctness of the current Cuda build (Cuda-vs-host DEM tests, coupling
 # tests, one rev deform), then a scan of the kernel's knobs on 4096 sheared 400-disc REVs:
-# SCAN holds "pair_loop,team,min_blocks,precision" sets (FEMXDEM_PAIR_LOOP,
-# FEMXDEM_CUDA_TEAM_SIZE, FEMXDEM_CUDA_MIN_BLOCKS, bench --precision), each timed as the
+# SCAN holds "pair_loop,team,min_blocks,precision" sets (the kernel options pair_loop,
+# cuda_team_size, cuda_min_blocks, bench --precision), each timed as the
 # median of 3 runs.
 # Needs the carry of perf/gpu/stage_carry.sh plus .carry/sheared400.h5.
 export LD_LIBRARY_PATH=$PWD/.carry/lib OMP_WAIT_POLICY=passive
@@ -19,7 +19,7 @@ if [ "${CHECK:-1}" = 1 ]; then
 fi
 . "$(dirname "${BASH_SOURCE[0]}")/bench_sheared.sh"
 bench() { # pair team minblocks precision
-  FEMXDEM_PAIR_LOOP=$1 FEMXDEM_CUDA_TEAM_SIZE=$2 FEMXDEM_CUDA_MIN_BLOCKS=$3 bench_sheared $b/femxdem $4
+  bench_sheared $b/femxdem $4 --kernel pair_loop=$1,cuda_team_size=$2,cuda_min_blocks=$3
 }
 for cfg in ${SCAN:-0,128,4,fp64 1,128,4,fp64 0,128,4,fp32 1,128,4,fp32 1,128,6,fp64 1,64,6,fp64 1,256,2,fp64 1,128,6,fp32}; do
   set -- ${cfg//,/ }

@@ -21,9 +21,9 @@ batch::RevState preparedRev(int n, std::uint64_t seed) {
                                        4000000)[0];
 }
 // The host backends run a REV on one thread in a fixed order: the same path gives the same
-// bits. A Cuda team sums contact forces with atomics; with fp64 atomics (FEMXDEM_FIXED_FORCES
-// =0) their order varies, so two runs of the same path differ by round-off that the DEM's
-// chaotic dynamics amplifies; both still end at equilibrium within the unbalanced-force
+// bits. A Cuda team sums contact forces with atomics; with fp64 atomics (kernel option
+// fixed_forces=0) their order varies, so two runs of the same path differ by round-off that the
+// DEM's chaotic dynamics amplifies; both still end at equilibrium within the unbalanced-force
 // tolerance (1e-4), which on an elastic increment moves the stress by well under 1e-3 of its
 // value (the Cuda-vs-host test measured 2.6e-6 sigma0 on the H100). The Cuda default's
 // fixed-point sums repeat bitwise in the DEM tests; these tests keep the tolerance on Cuda

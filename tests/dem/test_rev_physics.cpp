@@ -152,11 +152,11 @@ TEST_CASE("OpenMP equals Serial") {
 #endif
 
 TEST_CASE("the host SIMD contact and motion passes give the scalar loop's bits") {
-  // FEMXDEM_HOST_SIMD=0 selects the scalar loop. Each vector lane does the scalar
+  // The kernel option host_simd=0 selects the scalar loop. Each vector lane does the scalar
   // operations in the same order and the build turns FMA contraction off, so preparation
   // and deformation must agree to the bit (40 and 50 discs: vector tails and padded blocks).
   // The SIMD pass takes its pairs from the compact pair arrays by default, from a walk
-  // over the discs' slots with FEMXDEM_HOST_COMPACT_PAIRS=0, and falls back to that walk
+  // over the discs' slots with host_compact_pairs=0, and falls back to that walk
   // for a REV that lists more pairs than the arrays hold (one pair per disc of capacity:
   // a packed REV's half lists hold about 2 to 3.5 per disc): the same pairs in the same
   // order, so all four agree. fp32 contacts too: their pass takes the float operations in
@@ -166,16 +166,15 @@ TEST_CASE("the host SIMD contact and motion passes give the scalar loop's bits")
     CAPTURE(static_cast<int>(precision));
     batch::DemControls c;
     c.contactPrecision = precision;
-    ::setenv("FEMXDEM_HOST_SIMD", "0", 1);
-    const auto scalar = prepareAndDeform<Host>(start, {0, 1, 2}, c);
-    ::unsetenv("FEMXDEM_HOST_SIMD");
+    auto variant = [&](auto set) {
+      batch::DemControls v = c;
+      set(v.kernel);
+      return prepareAndDeform<Host>(start, {0, 1, 2}, v);
+    };
+    const auto scalar = variant([](batch::KernelOptions& k) { k.hostSimd = 0; });
     const auto simd = prepareAndDeform<Host>(start, {0, 1, 2}, c);
-    ::setenv("FEMXDEM_HOST_COMPACT_PAIRS", "0", 1);
-    const auto walk = prepareAndDeform<Host>(start, {0, 1, 2}, c);
-    ::unsetenv("FEMXDEM_HOST_COMPACT_PAIRS");
-    ::setenv("FEMXDEM_PAIRS_PER_DISC", "1", 1);
-    const auto fallback = prepareAndDeform<Host>(start, {0, 1, 2}, c);
-    ::unsetenv("FEMXDEM_PAIRS_PER_DISC");
+    const auto walk = variant([](batch::KernelOptions& k) { k.hostCompactPairs = 0; });
+    const auto fallback = variant([](batch::KernelOptions& k) { k.pairsPerDisc = 1; });
     for (const auto* other : {&simd, &walk, &fallback})
       for (int k = 0; k < 3; ++k) {
         const auto& x = (*other)[k];
@@ -249,9 +248,11 @@ const batch::RevState& preparedHundred() {
 }
 
 template <class Exec>
-std::vector<std::array<double, 4>> deformFour(batch::ContactPrecision precision) {
+std::vector<std::array<double, 4>> deformFour(batch::ContactPrecision precision,
+                                              const batch::KernelOptions& kernel = {}) {
   batch::DemControls c;
   c.contactPrecision = precision;
+  c.kernel = kernel;
   auto b = test::makeBatch<Exec>(4, 100, test::tableOne(), c);
   for (int r = 0; r < 4; ++r)
     b.load(r, preparedHundred());
@@ -291,10 +292,10 @@ TEST_CASE("the pair loop (threads over listed pairs) agrees with the disc loop")
   // pair list and its decoding, and forces added pair by pair (another summation order
   // than the disc loop's, hence the same tolerance as above).
   const auto discs = deformFour<Host>(batch::ContactPrecision::fp64);
-  ::setenv("FEMXDEM_PAIR_LOOP", "1", 1);
-  const auto pairs = deformFour<Host>(batch::ContactPrecision::fp64);
-  const auto pairs32 = deformFour<Host>(batch::ContactPrecision::fp32);
-  ::unsetenv("FEMXDEM_PAIR_LOOP");
+  batch::KernelOptions pairLoop;
+  pairLoop.pairLoop = 1;
+  const auto pairs = deformFour<Host>(batch::ContactPrecision::fp64, pairLoop);
+  const auto pairs32 = deformFour<Host>(batch::ContactPrecision::fp32, pairLoop);
   const double worst = largestDifference(pairs, discs), worst32 = largestDifference(pairs32, discs);
   MESSAGE("host: largest |sigma_pairs - sigma_discs| / sigma0 = " << worst << " (fp64), " << worst32
                                                                   << " (fp32)");
@@ -305,14 +306,16 @@ TEST_CASE("the pair loop (threads over listed pairs) agrees with the disc loop")
 
 TEST_CASE("the pair loop asked for where disc indices pass 15 bits is an error") {
   // The pair word holds j in 15 bits: a batch sized for REVs of 32769 discs runs the disc
-  // loop by itself, and FEMXDEM_PAIR_LOOP=1 there is refused with a message, not ignored.
+  // loop by itself, and pair_loop=1 there is refused with a message, not ignored.
+  batch::DemControls pairLoop;
+  pairLoop.kernel.pairLoop = 1;
+  auto asked = test::makeBatch<Host>(1, 32769, test::tableOne(), pairLoop);
   auto b = test::makeBatch<Host>(1, 32769, test::tableOne(), batch::DemControls{});
-  b.load(0, preparedHundred());
-  b.imposeIncrement({kFourIncrements[0]});
-  ::setenv("FEMXDEM_PAIR_LOOP", "1", 1);
-  CHECK_THROWS_WITH_AS(b.advance(10), doctest::Contains("FEMXDEM_PAIR_LOOP=1"),
-                       batch::RevBatchError);
-  ::unsetenv("FEMXDEM_PAIR_LOOP");
+  for (auto* x : {&asked, &b}) {
+    x->load(0, preparedHundred());
+    x->imposeIncrement({kFourIncrements[0]});
+  }
+  CHECK_THROWS_WITH_AS(asked.advance(10), doctest::Contains("pair_loop=1"), batch::RevBatchError);
   CHECK(b.advance(10).particleSteps > 0);
 }
 
@@ -320,14 +323,13 @@ TEST_CASE("a REV listing more pairs than the compact pair arrays hold runs the d
   // One pair per disc of capacity: every REV lists about 3.5 per disc, so the pair loop
   // falls back to the disc loop on the slots for the whole run, with the disc loop's bits.
   const auto discs = deformFour<Host>(batch::ContactPrecision::fp64);
-  ::setenv("FEMXDEM_PAIR_LOOP", "1", 1);
-  ::setenv("FEMXDEM_PAIRS_PER_DISC", "1", 1);
-  const auto fallback = deformFour<Host>(batch::ContactPrecision::fp64);
-  ::setenv("FEMXDEM_PAIRS_PER_DISC", "0", 1);
-  CHECK_THROWS_WITH_AS(deformFour<Host>(batch::ContactPrecision::fp64),
-                       doctest::Contains("FEMXDEM_PAIRS_PER_DISC"), batch::RevBatchError);
-  ::unsetenv("FEMXDEM_PAIRS_PER_DISC");
-  ::unsetenv("FEMXDEM_PAIR_LOOP");
+  batch::KernelOptions k;
+  k.pairLoop = 1;
+  k.pairsPerDisc = 1;
+  const auto fallback = deformFour<Host>(batch::ContactPrecision::fp64, k);
+  k.pairsPerDisc = 0;
+  CHECK_THROWS_WITH_AS(deformFour<Host>(batch::ContactPrecision::fp64, k),
+                       doctest::Contains("pairs_per_disc=0"), batch::RevBatchError);
   CHECK(largestDifference(fallback, discs) == 0);
 }
 
@@ -335,25 +337,24 @@ TEST_CASE("a REV listing more pairs than the compact pair arrays hold runs the d
 TEST_CASE("Cuda and the host agree on the same REVs and increments") {
   // The Cuda team sums contact forces with atomics in another order (and, with the pair
   // loop, both discs of a pair by atomics).
-  // The Cuda disc sums are fixed-point integers (FEMXDEM_FIXED_FORCES=0: fp64 atomics),
+  // The Cuda disc sums are fixed-point integers (fixed_forces=0: fp64 atomics),
   // and the contact normal comes from a reciprocal square root: round-off, like the order
   // of the sums, and within the same tolerance.
   const auto cpu = deformFour<Host>(batch::ContactPrecision::fp64);
-  for (const char* fixed : {"1", "0"})
-    for (const char* pairLoop : {"0", "1"}) {
-      ::setenv("FEMXDEM_FIXED_FORCES", fixed, 1);
-      ::setenv("FEMXDEM_PAIR_LOOP", pairLoop, 1);
-      const auto gpu = deformFour<Kokkos::Cuda>(batch::ContactPrecision::fp64);
-      const auto gpu32 = deformFour<Kokkos::Cuda>(batch::ContactPrecision::fp32);
+  for (int fixed : {1, 0})
+    for (int pairLoop : {0, 1}) {
+      batch::KernelOptions k;
+      k.fixedForces = fixed;
+      k.pairLoop = pairLoop;
+      const auto gpu = deformFour<Kokkos::Cuda>(batch::ContactPrecision::fp64, k);
+      const auto gpu32 = deformFour<Kokkos::Cuda>(batch::ContactPrecision::fp32, k);
       const double worst = largestDifference(gpu, cpu), worst32 = largestDifference(gpu32, cpu);
-      MESSAGE("fixed-point forces " << std::string(fixed) << ", pair loop " << std::string(pairLoop)
+      MESSAGE("fixed-point forces " << fixed << ", pair loop " << pairLoop
                                     << ": largest |sigma_cuda - sigma_host| / sigma0 = " << worst
                                     << " (fp64), " << worst32 << " (fp32 contacts)");
       CHECK(worst < 2e-3);
       CHECK(worst32 < 2e-3);
     }
-  ::unsetenv("FEMXDEM_PAIR_LOOP");
-  ::unsetenv("FEMXDEM_FIXED_FORCES");
 }
 
 TEST_CASE("Cuda with fixed-point force sums repeats a run bitwise") {
@@ -365,29 +366,29 @@ TEST_CASE("Cuda with fixed-point force sums repeats a run bitwise") {
   // Also with the REVs in global scratch (REVs too large for shared memory), where the
   // sums are plain 64-bit integers of the same shares: the same values as the split sums
   // in shared memory, so the same bits (a run on an H100 showed no difference).
-  ::setenv("FEMXDEM_FIXED_FORCES", "1", 1);
+  batch::KernelOptions fixed;
+  fixed.fixedForces = 1;
   for (auto precision : {batch::ContactPrecision::fp64, batch::ContactPrecision::fp32}) {
-    const auto first = deformFour<Kokkos::Cuda>(precision);
-    const auto second = deformFour<Kokkos::Cuda>(precision);
+    const auto first = deformFour<Kokkos::Cuda>(precision, fixed);
+    const auto second = deformFour<Kokkos::Cuda>(precision, fixed);
     CHECK(largestDifference(first, second) == 0);
   }
-  ::setenv("FEMXDEM_WARP_SUMS", "1", 1);
-  CHECK_THROWS_WITH_AS(deformFour<Kokkos::Cuda>(batch::ContactPrecision::fp64),
-                       doctest::Contains("FEMXDEM_FIXED_FORCES=0"), batch::RevBatchError);
-  ::unsetenv("FEMXDEM_WARP_SUMS");
-  const auto inShared = deformFour<Kokkos::Cuda>(batch::ContactPrecision::fp64);
-  ::setenv("FEMXDEM_CUDA_GLOBAL_SCRATCH", "1", 1);
-  const auto inGlobal = deformFour<Kokkos::Cuda>(batch::ContactPrecision::fp64);
-  const auto inGlobalAgain = deformFour<Kokkos::Cuda>(batch::ContactPrecision::fp64);
-  ::unsetenv("FEMXDEM_CUDA_GLOBAL_SCRATCH");
-  ::unsetenv("FEMXDEM_FIXED_FORCES");
+  batch::KernelOptions warp = fixed;
+  warp.warpSums = 1;
+  CHECK_THROWS_WITH_AS(deformFour<Kokkos::Cuda>(batch::ContactPrecision::fp64, warp),
+                       doctest::Contains("fixed_forces=0"), batch::RevBatchError);
+  const auto inShared = deformFour<Kokkos::Cuda>(batch::ContactPrecision::fp64, fixed);
+  batch::KernelOptions global = fixed;
+  global.cudaGlobalScratch = 1;
+  const auto inGlobal = deformFour<Kokkos::Cuda>(batch::ContactPrecision::fp64, global);
+  const auto inGlobalAgain = deformFour<Kokkos::Cuda>(batch::ContactPrecision::fp64, global);
   CHECK(largestDifference(inGlobal, inGlobalAgain) == 0);
   MESSAGE("global against shared scratch: " << largestDifference(inGlobal, inShared) << " sigma0");
   CHECK(largestDifference(inGlobal, inShared) == 0);
-  ::setenv("FEMXDEM_FIXED_FORCES", "0", 1);
-  const auto a = deformFour<Kokkos::Cuda>(batch::ContactPrecision::fp64);
-  const auto b = deformFour<Kokkos::Cuda>(batch::ContactPrecision::fp64);
-  ::unsetenv("FEMXDEM_FIXED_FORCES");
+  batch::KernelOptions atomics;
+  atomics.fixedForces = 0;
+  const auto a = deformFour<Kokkos::Cuda>(batch::ContactPrecision::fp64, atomics);
+  const auto b = deformFour<Kokkos::Cuda>(batch::ContactPrecision::fp64, atomics);
   MESSAGE("fp64 atomics: two runs differ by " << largestDifference(a, b) << " sigma0");
   CHECK(largestDifference(a, b) < 2e-3); // the tolerance of the test above, same reason
 }
