@@ -1,14 +1,22 @@
 #!/usr/bin/env bash
-# Runs on the GPU machine (see perf/gpu/stage_carry.sh): one step at a time, each under
-# its own timeout and with its whole output kept, so that a hang or a crash names the
-# stage it happened in. Stages: runtime libraries, a kernel-free command, one launch,
-# a whole increment, the Cuda-vs-host test case, then compute-sanitizer when present.
+# Where a Cuda build hangs or crashes on a GPU machine: one stage at a time, each under its
+# own timeout and with its whole output kept, so that a hang or a crash names its stage:
+# the runtime libraries (ldd), a kernel-free command (rev info), one launch (rev deform of
+# 2000 steps), a whole increment (rev deform), the Cuda-vs-host test case, then
+# compute-sanitizer's memcheck, synccheck and racecheck on 50 steps where it is installed.
+#   BIN_DIR  the Cuda build's programs (femxdem, femxdem_dem_tests; perf/gpu/common.sh)
+#   OUT_DIR  gets STAGE.log per stage (its whole output) and the REV files the stages write
+# Knobs: REV400 (the 400-disc REV, common.sh), TAIL (15: lines of each log printed),
+# NO_SANITIZER=1 (skip compute-sanitizer).
+# Prints the GPU, then per stage its exit status, time and the tail of its log.
+#   bash perf/gpu/device_diag.sh build/cuda out/gpu/diag
 set -u
-export LD_LIBRARY_PATH=$PWD/.carry/lib:${LD_LIBRARY_PATH:-}
-export OMP_PROC_BIND=false OMP_WAIT_POLICY=passive
-bin=${BIN:-.carry/bin}
-OUT=${OUT:-/tmp/out}
-mkdir -p "$OUT"
+GPU_ARGS="BIN_DIR OUT_DIR"
+. "$(dirname "${BASH_SOURCE[0]}")/common.sh"
+gpu_args "$@"
+gpu_program femxdem femxdem
+gpu_program dem_tests femxdem_dem_tests
+gpu_input REV400
 stage() { # stage NAME TIMEOUT CMD...: runs CMD, keeps its output, prints its tail and time
   local name=$1 limit=$2
   shift 2
@@ -19,19 +27,18 @@ stage() { # stage NAME TIMEOUT CMD...: runs CMD, keeps its output, prints its ta
   echo "-- rc=$rc after $(( ($(date +%s%N) - t0) / 1000000 )) ms"
   tail -n "${TAIL:-15}" "$OUT/$name.log"
 }
-nvidia-smi --query-gpu=name,driver_version,memory.total,clocks.max.sm --format=csv,noheader
-san=$(command -v compute-sanitizer || ls /usr/local/cuda*/bin/compute-sanitizer 2>/dev/null | head -1)
+gpu_line
+san=$(gpu_tool compute-sanitizer)
 echo "compute-sanitizer: ${san:-none}"
-ldd $bin/femxdem | grep -i "not found" || echo "all libraries found"
-rev=.carry/rev400_s1.h5
+ldd "$femxdem" | grep -i "not found" || echo "all libraries found"
 grad=0.0002,0.0001,0,-0.001
-stage info 30 $bin/femxdem rev info --rev $rev
-stage deform_2000_steps 60 $bin/femxdem rev deform --rev $rev --grad $grad --max-steps 2000 --out "$OUT/d1.h5"
-stage deform_full 120 $bin/femxdem rev deform --rev $rev --grad $grad --out "$OUT/d2.h5"
-stage test_cuda_vs_host 120 $bin/femxdem_dem_tests -tc="*Cuda and the host*" -s --duration=true
+stage info 30 "$femxdem" rev info --rev "$REV400"
+stage deform_2000_steps 60 "$femxdem" rev deform --rev "$REV400" --grad $grad --max-steps 2000 --out "$OUT/d1.h5"
+stage deform_full 120 "$femxdem" rev deform --rev "$REV400" --grad $grad --out "$OUT/d2.h5"
+stage test_cuda_vs_host 120 "$dem_tests" -tc="*Cuda and the host*" -s --duration=true
 if [ -n "$san" ] && [ -z "${NO_SANITIZER:-}" ]; then
   for tool in memcheck synccheck racecheck; do
     stage "sanitizer_$tool" 120 "$san" --tool $tool --print-limit 20 \
-      $bin/femxdem rev deform --rev $rev --grad $grad --max-steps 50 --out "$OUT/s.h5"
+      "$femxdem" rev deform --rev "$REV400" --grad $grad --max-steps 50 --out "$OUT/s.h5"
   done
 fi
