@@ -49,6 +49,8 @@ pack() {
     if [ "$src" != "$run" ] && [ "${CHECKPOINT:-1}" = 1 ]; then
       tar czf "$OUT/${m}_checkpoint.tgz" -C "$run/checkpoint" "$(basename "$src")"
       echo "$m: checkpoint $(basename "$src") ($(du -h "$OUT/${m}_checkpoint.tgz" | cut -f1))"
+    elif [ -f "$run/curve.csv" ]; then
+      rm -f "$OUT/${m}_checkpoint.tgz" # finished: nothing to resume
     fi
   done
 }
