@@ -41,7 +41,7 @@ CURRENT_GPU = "bench_rev_gpu_h100_owner.csv"
 earlier_labelled = False
 for path in sorted(glob.glob(os.path.join(here, "data", "bench_rev_gpu*.csv"))):
     rows = list(csv.DictReader(open(path)))
-    if "pair_loop" in rows[0]:  # perf/gpu/session_scan.sh sets: one batch size, several kernels
+    if "pair_loop" in rows[0]:  # kernel-option sets (kernel_profile.sh VARIANTS): one batch size
         for r in rows:
             loop = "pairs" if r["pair_loop"] == "1" else "discs"
             ax.plot(int(r["batch"]) * (1.08 if r["precision"] == "fp32" else 1.0),
