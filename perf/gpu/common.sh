@@ -70,7 +70,7 @@ gpu_args() {
 }
 
 gpu_program() { # gpu_program VAR NAME...: the first NAME found, in the order of the NAMEs
-  local var=$1 name dir looked=()
+  local var=$1 name dir names
   shift
   for name in "$@"; do
     for dir in "$BIN_DIR" "$BIN_DIR/apps" "$BIN_DIR/tests/dem" "$BIN_DIR/tests/coupling" \
@@ -79,10 +79,10 @@ gpu_program() { # gpu_program VAR NAME...: the first NAME found, in the order of
         printf -v "$var" %s "$(cd "$dir" && pwd)/$name"
         return 0
       fi
-      looked+=("$dir/$name")
     done
   done
-  gpu_usage "BIN_DIR: no program $* for $BIN_DIR; looked for ${looked[*]}"
+  names=$*
+  gpu_usage "BIN_DIR: no program ${names// / or } in $BIN_DIR, nor in its apps/, tests/dem/, tests/coupling/ or those beside it"
 }
 
 gpu_input() { # gpu_input VAR (REV400, SHEARED400 or REV100)
