@@ -53,7 +53,8 @@ inline std::string skinHelp() {
 
 // --kernel NAME=VALUE: one of the DEM kernel's variants and knobs (batch/KernelOptions.hpp),
 // an integer; the field of NAME, nullptr for a name that is none of them.
-inline int batch::KernelOptions::*kernelOptionField(const std::string& name) {
+using KernelOptionField = int batch::KernelOptions::*;
+inline KernelOptionField kernelOptionField(const std::string& name) {
   using K = batch::KernelOptions;
   static const std::pair<const char*, int K::*> table[] = {
       {"pair_loop", &K::pairLoop},
