@@ -112,15 +112,15 @@ bool changeableOnResume(const std::string& key) {
   return key == "--newton-tol" || key == "--max-iterations" || key == "--max-cuts" ||
          key == "--residual-scale" || key == "--frozen-tol" || key == "--quasi-newton" ||
          key == "--noise-factor" || key == "--rev-iterates" || key == "--tangent-update" ||
-         key == "--max-floor";
+         key == "--max-floor" || key == "--extra-iterations";
 }
 
 // Settings added after checkpoints were first written: what a checkpoint without one stands
 // for. nullptr: nothing (the setting must be recorded); "": the option's default, which
 // those runs had; else the value those runs had where it is not the default (--max-floor:
-// before it existed no step was accepted at a floor).
+// before it existed no step was accepted at a floor; --extra-iterations: none was given).
 const char* whereNotRecorded(const std::string& key) {
-  if (key == "--max-floor") return "0";
+  if (key == "--max-floor" || key == "--extra-iterations") return "0";
   if (key == "--residual-scale" || key == "--frozen-tol" || key == "--quasi-newton" ||
       key == "--noise-factor" || key == "--rev-iterates" || key == "--tangent-update")
     return "";

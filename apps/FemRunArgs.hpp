@@ -43,6 +43,9 @@ struct BiaxialArgs {
   // The highest residual floor Newton accepts a step at (fem::SolverOptions::maxFloor):
   // < 0 is the default, 3e-2 with --rev and off for the analytic laws.
   double maxFloor = -1;
+  // Iterations past --max-iterations for an attempt still converging
+  // (fem::SolverOptions::extraIterations): < 0 is the default, 15 with --rev, 0 analytic.
+  int extraIterations = -1;
   // Where each Newton iteration's REVs start (coupling::DemMaterialOptions::
   // continueIterates): "restart" from the committed REVs, or "continue" from the last iterate.
   // "": continue with the frozen and initial tangents, restart with numerical and auto.
@@ -83,7 +86,7 @@ template <class Visit> void visitRunSettings(BiaxialArgs& a, Visit&& v) {
   v("--linear-solver", a.linearSolver), v("--residual-scale", a.residualScale);
   v("--frozen-tol", a.frozenTol), v("--quasi-newton", a.quasiNewton);
   v("--noise-factor", a.noiseFactor), v("--rev-iterates", a.revIterates);
-  v("--max-floor", a.maxFloor);
+  v("--max-floor", a.maxFloor), v("--extra-iterations", a.extraIterations);
   v("--tangent-update", a.tangentUpdate);
   auto& c = a.dem.controls;
   v("--dt-factor", c.dtFactor), v("--damping", c.localDamping), v("--inertial", c.inertialNumber);

@@ -90,6 +90,9 @@ void checkOptions(BiaxialArgs& a, const CLI::App& cmd, FemRun& run) {
   // docs/design.md, "Newton through the noise of the REVs": where a 100-disc REV's band
   // keeps the residual at 1.3e-2 of the reactions on FD106 however small the step.
   if (a.maxFloor < 0) a.maxFloor = dem ? 3e-2 : 0.0;
+  // docs/design.md, "When the iterations show the floor": past the peak the frozen tangent
+  // converges linearly, a few per cent an iteration.
+  if (a.extraIterations < 0) a.extraIterations = dem ? 15 : 0;
   if (a.out.empty()) throw std::invalid_argument("--out DIR (or --resume DIR) is required");
   if (gRoot) // rank 0 alone writes the results
     io::checkOutputFolder({checkpoint.empty() ? "--out" : "--resume", a.out},
@@ -310,6 +313,7 @@ FemRun setUpBiaxialRun(BiaxialArgs& a, const CLI::App& cmd, const coupling::Comm
     o.solver.tangentPerAttempt = a.tangentUpdate == "attempt";
     o.solver.noiseFactor = a.noiseFactor;
     o.solver.maxFloor = a.maxFloor;
+    o.solver.extraIterations = a.extraIterations;
     fem::checkBiaxial(run.mesh, o);
     run.meshPrint = fingerprint(run.mesh), run.revPrint = dem ? fingerprint(run.rev) : "";
     if (!run.checkpoint.empty()) readResumeCheckpoint(a, comm, run);

@@ -144,6 +144,12 @@ void addFemCommands(CLI::App& root) {
                 "that floor if it is at most this (default 3e-2 with --rev, 0 = off analytic; "
                 "docs/design.md); the floor is in newton.csv; may change on --resume")
       ->check(finiteIn(0, 1));
+  b->add_option("--extra-iterations", args->extraIterations,
+                "an attempt at --max-iterations whose residual is still falling, at a rate that "
+                "reaches the tolerance within this many more iterations, goes on for them "
+                "instead of being cut (default 15 with --rev, 0 = off analytic; docs/design.md); "
+                "may change on --resume")
+      ->check(finiteIn(0, 10000));
   b->add_option("--max-cuts", args->maxCuts, "step halvings allowed per step")
       ->capture_default_str()
       ->check(finiteIn(0, 60));

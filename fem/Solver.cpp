@@ -461,8 +461,11 @@ Solver::Attempt Solver::attempt(const Stage& stage, const std::vector<double>& s
     out.residuals.push_back(rel);
   };
   try {
-    int lastIteration = opt_.maxIterations; // SolverOptions::floorWindow may extend it
-    double attemptFloor = 0.0;              // this attempt's own floor, once measured
+    // SolverOptions::extraIterations and floorWindow may extend the attempt; it is judged
+    // at maxIterations, and again at the end of the extra iterations.
+    int lastIteration = opt_.maxIterations, judgeAt = opt_.maxIterations;
+    bool extended = false;
+    double attemptFloor = 0.0; // this attempt's own floor, once measured
     for (int it = 0; it <= lastIteration; ++it) {
       const bool secant = opt_.secantUpdate && it > 0;
       // SolverOptions::tangentPerAttempt: iteration 0's factorised K serves the attempt.
@@ -498,16 +501,26 @@ Solver::Attempt Solver::attempt(const Stage& stage, const std::vector<double>& s
         floor = progress_.residualFloor;
       // The attempt would fail here: has its residual stopped falling? Then its floor is
       // the median L of its last floorWindow residuals, and floorWindow more iterations may
-      // reach it.
+      // reach it. Is it still falling fast enough to reach the tolerance within
+      // extraIterations? Then it goes on for them.
       const auto& hist = out.residuals;
       const auto w = static_cast<std::ptrdiff_t>(opt_.floorWindow);
-      if (!fixed && it == opt_.maxIterations && opt_.maxFloor > 0 && w > 0 &&
-          static_cast<std::ptrdiff_t>(hist.size()) > 2 * w) {
+      if (!fixed && it == judgeAt && w > 0 && static_cast<std::ptrdiff_t>(hist.size()) > 2 * w) {
         const double before = median(std::vector<double>(hist.end() - 2 * w, hist.end() - w));
         const double last = median(std::vector<double>(hist.end() - w, hist.end()));
-        if (last > 0.9 * before && last > opt_.residualTol && last <= opt_.maxFloor) {
+        if (opt_.maxFloor > 0 && last > 0.9 * before && last > opt_.residualTol &&
+            last <= opt_.maxFloor) {
           attemptFloor = last;
-          lastIteration = opt_.maxIterations + opt_.floorWindow;
+          lastIteration = it + opt_.floorWindow;
+        } else if (!extended && opt_.extraIterations > 0 && last <= 0.9 * before &&
+                   last > opt_.residualTol) {
+          // The rate per iteration over the last window, and the iterations it needs.
+          const double rate = std::pow(last / before, 1.0 / static_cast<double>(w));
+          const double need = std::log(opt_.residualTol / last) / std::log(rate);
+          if (need <= opt_.extraIterations) {
+            extended = true;
+            lastIteration = judgeAt = it + opt_.extraIterations;
+          }
         }
       }
       if (!fixed && floor == 0.0 && attemptFloor > 0 && rel <= attemptFloor) floor = attemptFloor;

@@ -90,6 +90,16 @@ struct SolverOptions {
   // steps never fail three times so is not touched by the second.
   double maxFloor = 0.0;
   int floorWindow = 5;
+  // Iterations past maxIterations for an attempt still converging: one that reaches
+  // maxIterations above the fixed tolerance with its residual still falling (the median of
+  // its last floorWindow relative residuals at most 0.9 times that of the floorWindow
+  // before), at a rate that reaches residualTol within extraIterations more, goes on for
+  // them, and is judged at their end as it would have been at maxIterations (where its
+  // residual stopped falling meanwhile, the floor above). Linear convergence (a frozen
+  // tangent once contacts slide) needs them; a cut would redo the step in halves, each
+  // from the committed state. 0: off. An attempt that converges or fails otherwise is not
+  // touched.
+  int extraIterations = 0;
   // Quasi-Newton: the material's tangent is asked for at iteration 0 of an attempt only;
   // after each later evaluation the 4x4 tangent of every Gauss point gets the rank-one
   // (good Broyden) correction that makes it reproduce the point's last change of stress,

@@ -129,6 +129,76 @@ TEST_CASE("Newton converges linearly with the fixed initial tangent") {
 }
 
 namespace {
+// NeoHookean with its exact tangent made 5 times too stiff: each Newton correction is about
+// a fifth of the exact one, so the residual falls linearly, by about 0.8 an iteration (like
+// the frozen tangent of a REV whose contacts slide).
+class StiffTangent final : public BatchedMaterial {
+public:
+  explicit StiffTangent(std::size_t n) : inner_(n, kC) {}
+  std::size_t numPoints() const override { return inner_.numPoints(); }
+  std::vector<std::string> tangentNames() const override { return inner_.tangentNames(); }
+  void evaluate(const std::vector<double>& F, std::vector<double>& s, std::vector<double>* C,
+                int t) override {
+    inner_.evaluate(F, s, C, t);
+    if (C)
+      for (double& c : *C)
+        c *= 5.0;
+  }
+  void commit() override {}
+  void restore() override {}
+  std::string name() const override { return "stiff tangent"; }
+
+private:
+  NeoHookean inner_;
+};
+
+// The beam of beamResiduals with that material to 1e-8, in one attempt (no cut allowed)
+// of maxIterations plus up to `extra` (SolverOptions::extraIterations). Throws SolverError
+// where the attempt fails.
+StepReport linearBeam(int maxIterations, int extra) {
+  const Mesh m = structuredRectangle(8, 2, 4.0, 1.0);
+  StiffTangent mat(static_cast<std::size_t>(m.numGaussPoints()));
+  SolverOptions opt;
+  opt.maxIterations = maxIterations;
+  opt.extraIterations = extra;
+  opt.maxCuts = 0;
+  opt.residualTol = 1e-8;
+  opt.incrementTol = 1e-8;
+  Solver s(m, mat, opt);
+  Stage st;
+  st.name = "bend";
+  for (int n : groupNodes(m, "left"))
+    for (int i = 0; i < 2; ++i)
+      st.dofs.push_back(2 * n + i), st.increments.push_back(0.0);
+  for (int n : groupNodes(m, "right")) {
+    st.dofs.push_back(2 * n), st.increments.push_back(-0.05);
+    st.dofs.push_back(2 * n + 1), st.increments.push_back(0.2);
+  }
+  StepReport last;
+  s.runStage(st, [&](const StepReport& r) { last = r; });
+  return last;
+}
+} // namespace
+
+TEST_CASE("an attempt still converging at its iteration limit goes on instead of being cut") {
+  // Linear convergence: N iterations reach the tolerance. An attempt allowed N - 3 fails;
+  // with extraIterations it goes on and takes the very iterates of the unlimited attempt.
+  // Where the rate of its last iterations would not reach the tolerance within the extra
+  // iterations allowed, it is not extended.
+  const StepReport free = linearBeam(1000, 0);
+  const int n = static_cast<int>(free.residuals.size()) - 1;
+  MESSAGE("the stiff tangent reaches 1e-8 in " << n << " iterations");
+  REQUIRE(n > 15);
+  CHECK_THROWS_AS(linearBeam(n - 3, 0), SolverError);
+  const StepReport extended = linearBeam(n - 3, 15);
+  CHECK(extended.residuals == free.residuals);
+  CHECK(extended.cuts == 0);
+  CHECK(!extended.acceptedAtFloor);
+  CHECK_THROWS_AS(linearBeam(n - 3, 1), SolverError); // needs about 3 more: not within 1
+  CHECK_THROWS_AS(linearBeam(n - 12, 3), SolverError);
+}
+
+namespace {
 // Fails like a REV that cannot follow a large increment: any point whose F moves by more
 // than `limit` from the committed state throws MaterialFailure.
 class FragileMaterial final : public BatchedMaterial {
