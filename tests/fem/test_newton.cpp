@@ -18,8 +18,24 @@ using femxdem::fem::test::messageOf;
 namespace {
 const ElasticConstants kC{1000.0, 0.3};
 
-// A thick beam [0,4]x[0,1] clamped at x = 0, its right end pushed up by `lift` and in by
-// lift/4 in one step: strongly non-homogeneous finite strain.
+// A thick beam [0,4]x[0,1] (structuredRectangle(8, 2, 4.0, 1.0)) clamped at x = 0, its right
+// end pushed up by `lift` and in by lift/4 in `steps` steps: strongly non-homogeneous finite
+// strain.
+Stage bendStage(const Mesh& m, double lift, int steps = 1) {
+  Stage st;
+  st.name = "bend";
+  st.steps = steps;
+  for (int n : groupNodes(m, "left"))
+    for (int i = 0; i < 2; ++i)
+      st.dofs.push_back(2 * n + i), st.increments.push_back(0.0);
+  for (int n : groupNodes(m, "right")) {
+    st.dofs.push_back(2 * n), st.increments.push_back(-0.25 * lift);
+    st.dofs.push_back(2 * n + 1), st.increments.push_back(lift);
+  }
+  return st;
+}
+
+// The relative residuals of that beam's one step.
 std::vector<double> beamResiduals(int tangent, double lift, int maxIterations) {
   const Mesh m = structuredRectangle(8, 2, 4.0, 1.0);
   NeoHookean mat(static_cast<std::size_t>(m.numGaussPoints()), kC);
@@ -29,15 +45,7 @@ std::vector<double> beamResiduals(int tangent, double lift, int maxIterations) {
   opt.residualTol = 1e-12;
   opt.incrementTol = 1e-12;
   Solver s(m, mat, opt);
-  Stage st;
-  st.name = "bend";
-  for (int n : groupNodes(m, "left"))
-    for (int i = 0; i < 2; ++i)
-      st.dofs.push_back(2 * n + i), st.increments.push_back(0.0);
-  for (int n : groupNodes(m, "right")) {
-    st.dofs.push_back(2 * n), st.increments.push_back(-0.25 * lift);
-    st.dofs.push_back(2 * n + 1), st.increments.push_back(lift);
-  }
+  const Stage st = bendStage(m, lift);
   std::vector<double> res;
   int cuts = 0;
   s.runStage(st, [&](const StepReport& r) {
@@ -129,76 +137,6 @@ TEST_CASE("Newton converges linearly with the fixed initial tangent") {
 }
 
 namespace {
-// NeoHookean with its exact tangent made 5 times too stiff: each Newton correction is about
-// a fifth of the exact one, so the residual falls linearly, by about 0.8 an iteration (like
-// the frozen tangent of a REV whose contacts slide).
-class StiffTangent final : public BatchedMaterial {
-public:
-  explicit StiffTangent(std::size_t n) : inner_(n, kC) {}
-  std::size_t numPoints() const override { return inner_.numPoints(); }
-  std::vector<std::string> tangentNames() const override { return inner_.tangentNames(); }
-  void evaluate(const std::vector<double>& F, std::vector<double>& s, std::vector<double>* C,
-                int t) override {
-    inner_.evaluate(F, s, C, t);
-    if (C)
-      for (double& c : *C)
-        c *= 5.0;
-  }
-  void commit() override {}
-  void restore() override {}
-  std::string name() const override { return "stiff tangent"; }
-
-private:
-  NeoHookean inner_;
-};
-
-// The beam of beamResiduals with that material to 1e-8, in one attempt (no cut allowed)
-// of maxIterations plus up to `extra` (SolverOptions::extraIterations). Throws SolverError
-// where the attempt fails.
-StepReport linearBeam(int maxIterations, int extra) {
-  const Mesh m = structuredRectangle(8, 2, 4.0, 1.0);
-  StiffTangent mat(static_cast<std::size_t>(m.numGaussPoints()));
-  SolverOptions opt;
-  opt.maxIterations = maxIterations;
-  opt.extraIterations = extra;
-  opt.maxCuts = 0;
-  opt.residualTol = 1e-8;
-  opt.incrementTol = 1e-8;
-  Solver s(m, mat, opt);
-  Stage st;
-  st.name = "bend";
-  for (int n : groupNodes(m, "left"))
-    for (int i = 0; i < 2; ++i)
-      st.dofs.push_back(2 * n + i), st.increments.push_back(0.0);
-  for (int n : groupNodes(m, "right")) {
-    st.dofs.push_back(2 * n), st.increments.push_back(-0.05);
-    st.dofs.push_back(2 * n + 1), st.increments.push_back(0.2);
-  }
-  StepReport last;
-  s.runStage(st, [&](const StepReport& r) { last = r; });
-  return last;
-}
-} // namespace
-
-TEST_CASE("an attempt still converging at its iteration limit goes on instead of being cut") {
-  // Linear convergence: N iterations reach the tolerance. An attempt allowed N - 3 fails;
-  // with extraIterations it goes on and takes the very iterates of the unlimited attempt.
-  // Where the rate of its last iterations would not reach the tolerance within the extra
-  // iterations allowed, it is not extended.
-  const StepReport free = linearBeam(1000, 0);
-  const int n = static_cast<int>(free.residuals.size()) - 1;
-  MESSAGE("the stiff tangent reaches 1e-8 in " << n << " iterations");
-  REQUIRE(n > 15);
-  CHECK_THROWS_AS(linearBeam(n - 3, 0), SolverError);
-  const StepReport extended = linearBeam(n - 3, 15);
-  CHECK(extended.residuals == free.residuals);
-  CHECK(extended.cuts == 0);
-  CHECK(!extended.acceptedAtFloor);
-  CHECK_THROWS_AS(linearBeam(n - 3, 1), SolverError); // needs about 3 more: not within 1
-  CHECK_THROWS_AS(linearBeam(n - 12, 3), SolverError);
-}
-
-namespace {
 // Fails like a REV that cannot follow a large increment: any point whose F moves by more
 // than `limit` from the committed state throws MaterialFailure.
 class FragileMaterial final : public BatchedMaterial {
@@ -272,21 +210,27 @@ TEST_CASE("diverging steps are cut, and exhausted cuts give a clear error") {
 
 namespace {
 // Counts what the solver asks of a material: evaluations with and without a tangent, and
-// tangents of the last trial state asked for afterwards.
+// tangents of the last trial state asked for afterwards. Its tangents are NeoHookean's times
+// tangentScale: at 5, each Newton correction is about a fifth of the exact one, so the
+// residual falls linearly, by about 0.8 an iteration (like the frozen tangent of a REV whose
+// contacts slide).
 class CountingMaterial final : public BatchedMaterial {
 public:
-  explicit CountingMaterial(std::size_t n) : inner_(n, kC) {}
+  explicit CountingMaterial(std::size_t n, double tangentScale = 1.0)
+      : inner_(n, kC), tangentScale_(tangentScale) {}
   std::size_t numPoints() const override { return inner_.numPoints(); }
   std::vector<std::string> tangentNames() const override { return inner_.tangentNames(); }
   void evaluate(const std::vector<double>& F, std::vector<double>& s, std::vector<double>* C,
                 int t) override {
     ++(C ? withTangent : stressOnly);
     inner_.evaluate(F, s, C, t);
+    if (C) scale(*C);
   }
   void trialTangent(const std::vector<double>& F, std::vector<double>& C, int t) override {
     ++trialTangents;
     std::vector<double> s;
     inner_.evaluate(F, s, &C, t);
+    scale(C);
   }
   void commit() override {}
   void restore() override {}
@@ -294,8 +238,32 @@ public:
   int withTangent = 0, stressOnly = 0, trialTangents = 0;
 
 private:
+  void scale(std::vector<double>& C) const {
+    if (tangentScale_ != 1.0)
+      for (double& c : C)
+        c *= tangentScale_;
+  }
   NeoHookean inner_;
+  double tangentScale_;
 };
+
+// The beam of bendStage (lift 0.2, one step) with a tangent 5 times too stiff to 1e-8, in
+// one attempt (no cut allowed) of maxIterations plus up to `extra`
+// (SolverOptions::extraIterations). Throws SolverError where the attempt fails.
+StepReport linearBeam(int maxIterations, int extra) {
+  const Mesh m = structuredRectangle(8, 2, 4.0, 1.0);
+  CountingMaterial mat(static_cast<std::size_t>(m.numGaussPoints()), 5.0);
+  SolverOptions opt;
+  opt.maxIterations = maxIterations;
+  opt.extraIterations = extra;
+  opt.maxCuts = 0;
+  opt.residualTol = 1e-8;
+  opt.incrementTol = 1e-8;
+  Solver s(m, mat, opt);
+  StepReport last;
+  s.runStage(bendStage(m, 0.2), [&](const StepReport& r) { last = r; });
+  return last;
+}
 
 struct BeamRun {
   std::vector<std::vector<double>> residuals; // per step
@@ -316,21 +284,30 @@ void runBeam(BeamRun& run, int tangent, int steps, double residualTol, double in
   opt.incrementTol = incrementTol;
   if (adjust) adjust(opt);
   Solver s(m, run.material, opt);
-  Stage st;
-  st.name = "bend";
-  st.steps = steps;
-  for (int n : groupNodes(m, "left"))
-    for (int i = 0; i < 2; ++i)
-      st.dofs.push_back(2 * n + i), st.increments.push_back(0.0);
-  for (int n : groupNodes(m, "right")) {
-    st.dofs.push_back(2 * n), st.increments.push_back(-0.05);
-    st.dofs.push_back(2 * n + 1), st.increments.push_back(0.2);
-  }
-  s.runStage(st, [&](const StepReport& r) { run.residuals.push_back(r.residuals); });
+  s.runStage(bendStage(m, 0.2, steps),
+             [&](const StepReport& r) { run.residuals.push_back(r.residuals); });
   run.u = s.displacement();
   run.solves = static_cast<int>(s.timings().size());
 }
 } // namespace
+
+TEST_CASE("an attempt still converging at its iteration limit goes on instead of being cut") {
+  // Linear convergence: N iterations reach the tolerance. An attempt allowed N - 3 fails;
+  // with extraIterations it goes on and takes the very iterates of the unlimited attempt.
+  // Where the rate of its last iterations would not reach the tolerance within the extra
+  // iterations allowed, it is not extended.
+  const StepReport free = linearBeam(1000, 0);
+  const int n = static_cast<int>(free.residuals.size()) - 1;
+  MESSAGE("the stiff tangent reaches 1e-8 in " << n << " iterations");
+  REQUIRE(n > 15);
+  CHECK_THROWS_AS(linearBeam(n - 3, 0), SolverError);
+  const StepReport extended = linearBeam(n - 3, 15);
+  CHECK(extended.residuals == free.residuals);
+  CHECK(extended.cuts == 0);
+  CHECK(!extended.acceptedAtFloor);
+  CHECK_THROWS_AS(linearBeam(n - 3, 1), SolverError); // needs about 3 more: not within 1
+  CHECK_THROWS_AS(linearBeam(n - 12, 3), SolverError);
+}
 
 TEST_CASE("Newton asks for no tangent it does not use: the converging evaluation has none") {
   SUBCASE("increments and residual converge together") {
