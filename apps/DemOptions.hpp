@@ -52,11 +52,11 @@ inline std::string skinHelp() {
 }
 
 // --kernel NAME=VALUE: one of the DEM kernel's variants and knobs (batch/KernelOptions.hpp),
-// an integer; the field of NAME, nullptr for a name that is none of them.
+// an integer. Their names and fields.
 using KernelOptionField = int batch::KernelOptions::*;
-inline KernelOptionField kernelOptionField(const std::string& name) {
+inline const std::vector<std::pair<std::string, KernelOptionField>>& kernelOptionTable() {
   using K = batch::KernelOptions;
-  static const std::pair<const char*, int K::*> table[] = {
+  static const std::vector<std::pair<std::string, KernelOptionField>> table = {
       {"pair_loop", &K::pairLoop},
       {"host_simd", &K::hostSimd},
       {"host_compact_pairs", &K::hostCompactPairs},
@@ -68,14 +68,19 @@ inline KernelOptionField kernelOptionField(const std::string& name) {
       {"cuda_min_blocks", &K::cudaMinBlocks},
       {"cuda_shared_carveout", &K::cudaSharedCarveout},
       {"cuda_global_scratch", &K::cudaGlobalScratch}};
-  for (const auto& [n, field] : table)
+  return table;
+}
+// The field of NAME, nullptr for a name that is none of them.
+inline KernelOptionField kernelOptionField(const std::string& name) {
+  for (const auto& [n, field] : kernelOptionTable())
     if (name == n) return field;
   return nullptr;
 }
-inline const char* kernelOptionNames() {
-  return "pair_loop, host_simd, host_compact_pairs, pairs_per_disc, fixed_forces, warp_sums, "
-         "warp_sums_early_stop, cuda_team_size, cuda_min_blocks, cuda_shared_carveout, "
-         "cuda_global_scratch";
+inline std::string kernelOptionNames() {
+  std::string all;
+  for (const auto& entry : kernelOptionTable())
+    all += (all.empty() ? "" : ", ") + entry.first;
+  return all;
 }
 // Sets one NAME=VALUE; the error message, or "" where it was set.
 inline std::string setKernelOption(batch::KernelOptions& k, const std::string& item) {

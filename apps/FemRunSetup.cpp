@@ -97,13 +97,10 @@ void checkOptions(BiaxialArgs& a, const CLI::App& cmd, FemRun& run) {
   if (gRoot) // rank 0 alone writes the results
     io::checkOutputFolder({checkpoint.empty() ? "--out" : "--resume", a.out},
                           {{"--rev", a.rev}, {"--msh", a.msh}});
-  if (!(a.frozenTol > 0 && a.frozenTol < 1)) {
-    char given[32];
-    std::snprintf(given, sizeof given, "%g", a.frozenTol);
-    throw std::invalid_argument(std::string("--frozen-tol ") + given +
+  if (!(a.frozenTol > 0 && a.frozenTol < 1))
+    throw std::invalid_argument("--frozen-tol " + formatted("%g", a.frozenTol) +
                                 ": the relative residual of the frozen tangent's CG, in "
                                 "(0, 1) (e.g. 1e-6)");
-  }
   if (a.checkpointEvery < 1)
     throw std::invalid_argument("--checkpoint-every " + std::to_string(a.checkpointEvery) +
                                 ": a number of steps, at least 1");
@@ -148,7 +145,8 @@ void setUpRevs(BiaxialArgs& a, const coupling::Communicator& comm, FemRun& run) 
   if (std::find(names.begin(), names.end(), a.tangent) == names.end())
     throw std::invalid_argument("--tangent '" + a.tangent +
                                 "' with --rev: use numerical, initial, frozen or auto");
-  run.kokkos = std::make_unique<KokkosSession>(a.dem.threads, deviceOfRank(comm));
+  const int device = deviceOfRank(comm);
+  run.kokkos = std::make_unique<KokkosSession>(a.dem.threads, device);
   coupling::DemMaterialOptions mo;
   mo.controls = a.dem.controls;
   mo.maxStepsPerRev = a.dem.maxSteps;
@@ -205,7 +203,7 @@ void setUpRevs(BiaxialArgs& a, const coupling::Communicator& comm, FemRun& run) 
   o.solver.residualTol = a.newtonTol > 0 ? a.newtonTol : 1e-2;
   o.solver.incrementTol = 1e-5;
   run.placement = {static_cast<std::int64_t>(slice.begin), static_cast<std::int64_t>(slice.end),
-                   deviceOfRank(comm)};
+                   device};
 }
 
 // --resume: the checkpoint's solver state, this rank's REVs (restored when the run starts)

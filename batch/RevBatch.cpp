@@ -581,12 +581,12 @@ template <class ExecSpace> AdvanceReport RevBatch<ExecSpace>::advance(std::int64
       k.invForceScale = 1 / k.forceScale; // exact
     }
   }
-  // Cuda register budget (a tuning knob, like the team size): cuda_min_blocks = b asks the compiler
-  // for at least b resident blocks of 128 threads per SM (launch bounds), i.e. at most 65536 / (128
-  // b) registers per thread (b = 2: blocks of up to 256 threads, 128 registers); 0 leaves it free.
-  // Default 4 (128 registers): left free the kernel takes 218 registers, 2 blocks per SM, and
-  // runs 1.7x slower (docs/performance.md). REVs in global scratch (over about 460 discs) keep the
-  // default budget whatever b is.
+  // Cuda register budget (a tuning knob, like the team size): cuda_min_blocks = b asks the
+  // compiler for at least b resident blocks of 128 threads per SM (launch bounds), i.e. at
+  // most 65536 / (128 b) registers per thread (b = 2: blocks of up to 256 threads, 128
+  // registers); 0 leaves it free. Default 4 (128 registers): left free the kernel takes 218
+  // registers, 2 blocks per SM, and runs 1.7x slower (docs/performance.md). REVs in global
+  // scratch (over about 460 discs) keep the default budget whatever b is.
   const int minBlocks = ko.cudaMinBlocks;
   if (!Kernel::kSerialTeam) {
     if (minBlocks != 0 && (minBlocks < 2 || minBlocks > 6))
