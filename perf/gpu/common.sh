@@ -5,6 +5,7 @@
 #                          (absolute) and LD_LIBRARY_PATH; -h or --help prints the header
 #   gpu_program VAR NAME.. VAR = the path of the first program NAME found for BIN_DIR
 #   gpu_input VAR          VAR = the REV file that REV400, SHEARED400 or REV100 names, checked
+#   gpu_folder VAR DIR NAME  VAR = DIR made absolute; the usage line naming NAME if no folder
 #   gpu_usage [MESSAGE]    the usage line and MESSAGE on stderr, exit 2
 #   gpu_line [FIELDS]      nvidia-smi's line on the GPUs (FIELDS of --query-gpu), or "no nvidia-smi"
 #   gpu_tool NAME          the path of a CUDA tool (ncu, compute-sanitizer, cuobjdump, nvdisasm)
@@ -56,13 +57,17 @@ gpu_out() { # gpu_out DIR: OUT = DIR, made, absolute
   OUT=$(cd "$1" && pwd)
 }
 
+gpu_folder() { # gpu_folder VAR DIR NAME: VAR = DIR, absolute; NAME in the error if none
+  [ -d "$2" ] || gpu_usage "$3: no folder $2"
+  printf -v "$1" %s "$(cd "$2" && pwd)"
+}
+
 gpu_args() {
   case "${1:-}" in -h | --help) gpu_help ;; esac
   [ $# -ge 1 ] || gpu_usage "missing BIN_DIR (the Cuda build's programs: a packed build's bin/, or a build tree such as build/cuda)"
   [ $# -ge 2 ] || gpu_usage "missing OUT_DIR (the folder for what it writes)"
   [ $# -le 2 ] || gpu_usage "unexpected argument '$3' (the knobs are environment variables)"
-  [ -d "$1" ] || gpu_usage "BIN_DIR: no folder $1"
-  BIN_DIR=$(cd "$1" && pwd)
+  gpu_folder BIN_DIR "$1" BIN_DIR
   gpu_out "$2"
   if [ -d "$(dirname "$BIN_DIR")/lib" ]; then
     export LD_LIBRARY_PATH=$(dirname "$BIN_DIR")/lib${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}

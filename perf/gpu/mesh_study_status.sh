@@ -23,8 +23,7 @@ case "${1:-}" in -h | --help) gpu_help ;; esac
 [ $# -ge 1 ] || gpu_usage "missing STUDY_DIR (mesh_study.sh's OUT_DIR)"
 [ $# -ge 2 ] || gpu_usage "missing OUT_DIR (the folder for the packs)"
 [ $# -le 2 ] || gpu_usage "unexpected argument '$3' (the knobs are environment variables)"
-[ -d "$1" ] || gpu_usage "STUDY_DIR: no folder $1"
-study=$(cd "$1" && pwd)
+gpu_folder study "$1" STUDY_DIR
 gpu_out "$2"
 meshes=${MESHES:-fd64 fd106 fd128}
 runs=${RUNS:-${TMPDIR:-/tmp}/femxdem_mesh_study}

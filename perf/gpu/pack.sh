@@ -28,8 +28,7 @@ GPU_ARGS="BUILD_DIR TARBALL [REV.h5 ...]"
 case "${1:-}" in -h | --help) gpu_help ;; esac
 [ $# -ge 1 ] || gpu_usage "missing BUILD_DIR (the Cuda build, e.g. build/cuda)"
 [ $# -ge 2 ] || gpu_usage "missing TARBALL (the pack to write, e.g. out/femxdem-cuda.tar.xz)"
-[ -d "$1" ] || gpu_usage "BUILD_DIR: no folder $1"
-BIN_DIR=$(cd "$1" && pwd)
+gpu_folder BIN_DIR "$1" BUILD_DIR
 build=$BIN_DIR
 tarball=$2
 shift 2
