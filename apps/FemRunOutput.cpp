@@ -61,13 +61,24 @@ CostSplit costAroundPeak(const std::vector<CostPoint>& c, int revs) {
 
 RunRecorder::RunRecorder(const BiaxialArgs& a, FemRun& run) : a_(a), run_(run) {
   revSecondsSeen_ = run.demMaterial ? run.demMaterial->stats().seconds : 0;
+  if (run.checkpoint.empty()) return;
   // The points from before a resume: their work is not known.
-  if (!run.checkpoint.empty())
-    for (const auto& p : run.resume.state.points)
-      if (p.stage == 1) {
-        if (costCurve_.empty()) costCurve_.push_back({0.0, 0.0, -1});
-        costCurve_.push_back({p.eps1, p.qOverSigma0, -1});
-      }
+  for (const auto& p : run.resume.state.points)
+    if (p.stage == 1) {
+      if (costCurve_.empty()) costCurve_.push_back({0.0, 0.0, -1});
+      costCurve_.push_back({p.eps1, p.qOverSigma0, -1});
+      eps1AtStart_ = p.eps1;
+    }
+  // The REVs' statistics, their wall time among them, come back from the checkpoint when
+  // the run restores its material, after this constructor: the first step's REV time is
+  // counted from there, not from the zero of a fresh material.
+  if (run.demMaterial) {
+    auto restore = std::move(run.resume.restoreMaterial);
+    run.resume.restoreMaterial = [this, restore = std::move(restore)] {
+      if (restore) restore();
+      revSecondsSeen_ = run_.demMaterial->stats().seconds;
+    };
+  }
 }
 
 void RunRecorder::appendNewtonRows(const fem::StepReport& r, double elapsed) {
@@ -126,8 +137,9 @@ void RunRecorder::onPoint(const fem::Solver& s, const fem::StepReport* r,
             std::to_string(run_.mesh.numGaussPoints()) + "  REV-steps " +
             std::to_string(st.revSteps);
     if (a_.tangent == "auto") extra += "  frozen fallbacks " + std::to_string(st.lastFallbacks);
-    if (p.stage == 1 && p.eps1 > 0) {
-      const double eta = el * std::max(0.0, a_.strain - p.eps1) / p.eps1;
+    if (p.stage == 1 && p.eps1 > eps1AtStart_) {
+      // The rate of this process: its wall time over the strain it has imposed.
+      const double eta = el * std::max(0.0, a_.strain - p.eps1) / (p.eps1 - eps1AtStart_);
       extra += "  ETA " + std::to_string(static_cast<long long>(eta)) + "s";
     }
     for (int g : a_.saveRevs)

@@ -41,6 +41,7 @@ private:
   double outputSeconds_ = 0;
   std::vector<CostPoint> costCurve_;
   long long isotropicRevSteps_ = -1; // at the end of the isotropic stage
+  double eps1AtStart_ = 0;           // the axial strain this process started from (a resume's)
 };
 
 // The checkpoint after every --checkpoint-every-th converged step: every rank writes its

@@ -39,6 +39,13 @@ resume_and_compare() { # DIR
   cmp full/curve.csv "$1/curve.csv" || fail "$1/curve.csv differs from the uninterrupted run"
   [ -d "$1/checkpoint" ] && fail "$1: checkpoint left after the resumed run finished"
   [ "$(cut -d, -f1-11,13 full/newton.csv)" = "$(cut -d, -f1-11,13 "$1/newton.csv")" ] || fail "$1/newton.csv: Newton history differs"
+  # The progress line's REV time is the step's own: at most the wall time of the resumed
+  # process so far, not the REV time the checkpoint had summed (both printed to 0.01 s).
+  local line wall revs
+  line=$(grep -m1 '^\[axial' "$1.resume.log")
+  wall=$(sed -E 's/.* ([0-9.]+)s  \(REVs ([0-9.]+)s.*/\1/' <<<"$line")
+  revs=$(sed -E 's/.* ([0-9.]+)s  \(REVs ([0-9.]+)s.*/\2/' <<<"$line")
+  awk -v w="$wall" -v r="$revs" 'BEGIN { exit !(r <= w + 0.01) }' || fail "$1.resume.log: the first step after the resume reports REVs ${revs}s in ${wall}s of wall time: $line"
   if [ -n "$py" ]; then
     "$py" - full/results.h5 "$1/results.h5" <<'PY' || fail "$1/results.h5 differs from the uninterrupted run"
 import sys, h5py, numpy as np
