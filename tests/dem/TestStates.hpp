@@ -3,8 +3,38 @@
 #include "batch/RevBatch.hpp"
 #include "batch/RevPreparation.hpp"
 
+#include <doctest/doctest.h>
+
 #include <cmath>
 #include <vector>
+
+// Every execution space the build enables, for the physics cases that must hold on each:
+// TEST_CASE_TEMPLATE("...", Exec, FEMXDEM_BACKENDS). The host build runs such a case on
+// Serial and OpenMP, the Cuda build (ctest --preset cuda) on Serial and Cuda, so that one
+// test file checks the GPU path with the same physics and the same tolerances. Each case
+// carries the backend in its name: "...<OpenMP>".
+#ifndef KOKKOS_ENABLE_SERIAL
+#error "the DEM tests need Kokkos' Serial backend (every femxdem build enables it)"
+#endif
+#ifdef KOKKOS_ENABLE_OPENMP
+#define FEMXDEM_BACKEND_OPENMP , Kokkos::OpenMP
+#else
+#define FEMXDEM_BACKEND_OPENMP
+#endif
+#ifdef KOKKOS_ENABLE_CUDA
+#define FEMXDEM_BACKEND_CUDA , Kokkos::Cuda
+#else
+#define FEMXDEM_BACKEND_CUDA
+#endif
+#define FEMXDEM_BACKENDS Kokkos::Serial FEMXDEM_BACKEND_OPENMP FEMXDEM_BACKEND_CUDA
+
+TYPE_TO_STRING_AS("Serial", Kokkos::Serial);
+#ifdef KOKKOS_ENABLE_OPENMP
+TYPE_TO_STRING_AS("OpenMP", Kokkos::OpenMP);
+#endif
+#ifdef KOKKOS_ENABLE_CUDA
+TYPE_TO_STRING_AS("Cuda", Kokkos::Cuda);
+#endif
 
 namespace femxdem::test {
 

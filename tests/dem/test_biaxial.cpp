@@ -2,7 +2,8 @@
 // test, no cohesion intercept without cohesion, tension in extension with cohesion, and a
 // clear end (never NaN) when the sample cannot go further. Small REVs (100 discs) at a
 // faster rate than the default keep each case to a few seconds; docs/validation.md has
-// the 400-6400 disc runs.
+// the 400-6400 disc runs. The cases of the REV's own response run on every enabled backend
+// (FEMXDEM_BACKENDS); the fits and the refusals are the host's.
 #include "TestStates.hpp"
 #include "batch/BiaxialTest.hpp"
 
@@ -53,6 +54,7 @@ struct Curve {
   batch::BiaxialResult result;
 };
 
+template <class Exec = Host>
 Curve run(const batch::RevState& s, batch::BiaxialMode mode, double strain,
           const batch::DemControls& c = fastControls(), double every = 5e-4) {
   batch::BiaxialOptions o;
@@ -60,7 +62,7 @@ Curve run(const batch::RevState& s, batch::BiaxialMode mode, double strain,
   o.strain = strain;
   o.pointEvery = every;
   Curve out;
-  out.result = batch::runBiaxial<Host>(
+  out.result = batch::runBiaxial<Exec>(
       s, o, c, [&](const batch::BiaxialPoint& p) { out.points.push_back(p); });
   return out;
 }
@@ -82,9 +84,10 @@ const batch::BiaxialPoint& peak(const Curve& c) {
 
 } // namespace
 
-TEST_CASE("RevLoading::relax = false: the REV goes idle right after its deformation phase") {
+TEST_CASE_TEMPLATE("RevLoading::relax = false: the REV goes idle right after its deformation phase",
+                   Exec, FEMXDEM_BACKENDS) {
   const auto& s = prepared(100, 1, 1.0);
-  auto b = test::makeBatch<Host>(1, 100, s.params, batch::DemControls{});
+  auto b = test::makeBatch<Exec>(1, 100, s.params, batch::DemControls{});
   b.load(0, s);
   batch::RevLoading l;
   l.dF = {0, 0, 0, -2e-4};
@@ -104,7 +107,7 @@ TEST_CASE("RevLoading::relax = false: the REV goes idle right after its deformat
     v2 += moving.vx[i] * moving.vx[i] + moving.vy[i] * moving.vy[i];
   CHECK(v2 > 0); // velocities kept: the next increment continues the same motion
   // The default (relax = true) relaxes to equilibrium afterwards: more steps.
-  auto b2 = test::makeBatch<Host>(1, 100, s.params, batch::DemControls{});
+  auto b2 = test::makeBatch<Exec>(1, 100, s.params, batch::DemControls{});
   b2.load(0, s);
   l.relax = true;
   b2.impose({l});
@@ -113,10 +116,11 @@ TEST_CASE("RevLoading::relax = false: the REV goes idle right after its deformat
   CHECK(rep2.maxStepsOneRev > steps);
 }
 
-TEST_CASE("biaxial compression: sigma_xx stays at sigma0 along the whole test, q peaks") {
+TEST_CASE_TEMPLATE("biaxial compression: sigma_xx stays at sigma0 along the whole test, q peaks",
+                   Exec, FEMXDEM_BACKENDS) {
   const auto& s = prepared(100, 1, 1.0);
   // The default controls (I = 1e-5), as the CLI runs them, through the peak (~0.6%).
-  const auto c = run(s, batch::BiaxialMode::Compression, 0.008, batch::DemControls{}, 4e-4);
+  const auto c = run<Exec>(s, batch::BiaxialMode::Compression, 0.008, batch::DemControls{}, 4e-4);
   REQUIRE(c.result.end == batch::BiaxialEnd::Completed);
   REQUIRE(c.points.size() == 21);
   CHECK(allFinite(c));
@@ -136,7 +140,8 @@ TEST_CASE("biaxial compression: sigma_xx stays at sigma0 along the whole test, q
     CHECK(p.inertialNumber <= 5e-5);
 }
 
-TEST_CASE("--free-shear: sigma_xy held at zero through F_xy, F_yx untouched") {
+TEST_CASE_TEMPLATE("--free-shear: sigma_xy held at zero through F_xy, F_yx untouched", Exec,
+                   FEMXDEM_BACKENDS) {
   const auto& s = prepared(100, 2, 1.0);
   batch::BiaxialOptions o;
   o.strain = 0.003;
@@ -144,7 +149,7 @@ TEST_CASE("--free-shear: sigma_xy held at zero through F_xy, F_yx untouched") {
   o.freeShear = true;
   std::vector<batch::BiaxialPoint> pts;
   const auto r =
-      batch::runBiaxial<Host>(s, o, batch::DemControls{}, [&](const auto& p) { pts.push_back(p); });
+      batch::runBiaxial<Exec>(s, o, batch::DemControls{}, [&](const auto& p) { pts.push_back(p); });
   REQUIRE(r.end == batch::BiaxialEnd::Completed);
   // The same servo as sigma_xx, so the same 2% bound (see the compression case).
   for (const auto& p : pts) {

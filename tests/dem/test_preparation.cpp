@@ -1,4 +1,5 @@
-// Preparation (paper Fig. 5), state files, and refusal of bad input.
+// Preparation (paper Fig. 5), state files, and refusal of bad input. The preparation's
+// physics runs on every enabled backend (FEMXDEM_BACKENDS).
 #include "TestStates.hpp"
 #include "batch/RevStateFile.hpp"
 
@@ -12,9 +13,9 @@ using namespace femxdem;
 using Host = Kokkos::DefaultHostExecutionSpace;
 
 namespace {
-batch::RevState prepared(int n, std::uint64_t seed) {
+template <class Exec = Host> batch::RevState prepared(int n, std::uint64_t seed) {
   auto s = batch::generateLoosePacking(test::tableOne(), n, seed, 0.5);
-  auto b = test::makeBatch<Host>(1, n, test::tableOne(), batch::DemControls{});
+  auto b = test::makeBatch<Exec>(1, n, test::tableOne(), batch::DemControls{});
   b.load(0, s);
   const auto rep = batch::prepareIsotropic(b, 4000000);
   REQUIRE(rep.notConverged == 0);
@@ -25,8 +26,9 @@ batch::RevState prepared(int n, std::uint64_t seed) {
 }
 } // namespace
 
-TEST_CASE("isotropic preparation: sigma0 I, dense, every contact cohesive (Fig. 5)") {
-  const auto s = prepared(120, 2);
+TEST_CASE_TEMPLATE("isotropic preparation: sigma0 I, dense, every contact cohesive (Fig. 5)", Exec,
+                   FEMXDEM_BACKENDS) {
+  const auto s = prepared<Exec>(120, 2);
   const auto sum = batch::summarize(s);
   // Equilibrium criterion of the preparation: |sigma - sigma0 I| <= 1e-4 sigma0.
   CHECK(std::abs(s.stress[0] - 1.0) <= 1e-4);

@@ -1,5 +1,7 @@
 // RevBatch on hand-built configurations: contact kinematics, periodicity, stress,
-// energy, cohesion history, batching and backends.
+// energy, cohesion history, batching and backends. Each case runs on every enabled backend
+// (FEMXDEM_BACKENDS): the arithmetic is a few operations on O(1) numbers, so the same
+// tolerances hold whatever the backend's order of summation.
 #include "TestStates.hpp"
 
 #include <doctest/doctest.h>
@@ -8,12 +10,11 @@
 
 using namespace femxdem;
 using femxdem::test::handState;
-using Host = Kokkos::DefaultHostExecutionSpace;
 
 namespace {
 
 // One DEM step on a single REV: load, relax for one step (the step limit stops it).
-template <class Exec = Host>
+template <class Exec>
 batch::RevState oneStep(const batch::RevState& s, const batch::DemControls& c) {
   auto b = test::makeBatch<Exec>(1, s.numParticles(), s.params, c);
   b.load(0, s);
@@ -25,10 +26,11 @@ const batch::RevParams P = test::tableOne(); // kn = kt = 1000, mu = 0.5, fc = -
 
 } // namespace
 
-TEST_CASE("two discs: normal force, accelerations and stress after one step") {
+TEST_CASE_TEMPLATE("two discs: normal force, accelerations and stress after one step", Exec,
+                   FEMXDEM_BACKENDS) {
   // r = 0.5 each, centres 0.99 apart along x: delta = -0.01, f_el = 10.
   auto s = handState(P, {10, 0, 0, 10}, {4.5, 5.49}, {5, 5}, {0.5, 0.5});
-  auto b = test::makeBatch<Host>(1, 2, P, test::undamped());
+  auto b = test::makeBatch<Exec>(1, 2, P, test::undamped());
   b.load(0, s);
   b.advance(1);
   const auto out = b.extract(0);
@@ -48,11 +50,12 @@ TEST_CASE("two discs: normal force, accelerations and stress after one step") {
   CHECK(std::abs(st[3]) < 1e-15);
 }
 
-TEST_CASE("two discs: tangential spring from relative sliding, torques on both") {
+TEST_CASE_TEMPLATE("two discs: tangential spring from relative sliding, torques on both", Exec,
+                   FEMXDEM_BACKENDS) {
   auto s = handState(P, {10, 0, 0, 10}, {4.5, 5.49}, {5, 5}, {0.5, 0.5});
   s.vy[1] = 0.1; // j slides along t = (0, 1) relative to i
   const auto c = test::undamped();
-  auto b = test::makeBatch<Host>(1, 2, P, c);
+  auto b = test::makeBatch<Exec>(1, 2, P, c);
   b.load(0, s);
   b.advance(1);
   const auto out = b.extract(0);
@@ -70,24 +73,25 @@ TEST_CASE("two discs: tangential spring from relative sliding, torques on both")
   CHECK(b.stresses()[0][2] == doctest::Approx(-ft * 0.99 / 100).epsilon(1e-12));
 }
 
-TEST_CASE("Coulomb slip caps the tangential force at mu f_el") {
+TEST_CASE_TEMPLATE("Coulomb slip caps the tangential force at mu f_el", Exec, FEMXDEM_BACKENDS) {
   auto s = handState(P, {10, 0, 0, 10}, {4.5, 5.49}, {5, 5}, {0.5, 0.5});
   s.vy[1] = 3.0; // trial kt * v * dt = 3000 dt ~ 17, above mu f_el = 5
   s.ci = {0}, s.cj = {1}, s.ft = {0.0}, s.cohesive = {1};
-  const auto out = oneStep(s, test::undamped());
+  const auto out = oneStep<Exec>(s, test::undamped());
   REQUIRE(out.ci.size() == 1);
   // f_el = 10 during the step (the cohesion adds -1 to f_n but nothing to the cap).
   CHECK(out.ft[0] == doctest::Approx(0.5 * 10.0).epsilon(1e-9));
   CHECK(out.cohesive[0] == 1);
 }
 
-TEST_CASE("cohesion is lost when a contact opens and never comes back") {
+TEST_CASE_TEMPLATE("cohesion is lost when a contact opens and never comes back", Exec,
+                   FEMXDEM_BACKENDS) {
   // Cohesive pair flying apart; in the periodic cell they meet again from the other side.
   auto s = handState(P, {6, 0, 0, 6}, {2.5, 3.49}, {3, 3}, {0.5, 0.5});
   s.ci = {0}, s.cj = {1}, s.ft = {0.0}, s.cohesive = {1};
   s.vx = {-0.3, 0.3}; // apart by 0.6 dt ~ 0.0034 a step: opens on the 3rd step
   auto c = test::undamped();
-  auto b = test::makeBatch<Host>(1, 2, P, c);
+  auto b = test::makeBatch<Exec>(1, 2, P, c);
   b.load(0, s);
   b.advance(1);
   auto first = b.extract(0);
@@ -109,7 +113,8 @@ TEST_CASE("cohesion is lost when a contact opens and never comes back") {
   CHECK(reclosed);
 }
 
-TEST_CASE("contact across the periodic boundary of a sheared cell") {
+TEST_CASE_TEMPLATE("contact across the periodic boundary of a sheared cell", Exec,
+                   FEMXDEM_BACKENDS) {
   // H = [10 3; 0 10]: a shear of 0.3. A at s = (0.5, 0.02), B at s = (0.515, 0.97): the
   // minimum image is ds = (0.015, -0.05), branch H ds = (0, -0.5); radii 0.26 each.
   const std::array<double, 4> H{10, 3, 0, 10};
@@ -119,7 +124,7 @@ TEST_CASE("contact across the periodic boundary of a sheared cell") {
   auto [ax, ay] = abs(0.5, 0.02);
   auto [bx, by] = abs(0.515, 0.97);
   auto s = handState(P, H, {ax, bx}, {ay, by}, {0.26, 0.26});
-  auto b = test::makeBatch<Host>(1, 2, P, test::undamped());
+  auto b = test::makeBatch<Exec>(1, 2, P, test::undamped());
   b.load(0, s);
   b.advance(1);
   const auto out = b.extract(0);
@@ -136,7 +141,8 @@ TEST_CASE("contact across the periodic boundary of a sheared cell") {
   CHECK(out.vy[1] < 0);
 }
 
-TEST_CASE("stress of a compressed square lattice matches the hand result") {
+TEST_CASE_TEMPLATE("stress of a compressed square lattice matches the hand result", Exec,
+                   FEMXDEM_BACKENDS) {
   // 4 x 4 discs of radius 0.5 at spacing 0.99 in a 3.96 cell: 32 contacts of f = kn 0.01,
   // sigma_xx = sigma_yy = kn delta / spacing = 10 / 0.99 (compression positive).
   std::vector<double> x, y, r;
@@ -144,7 +150,7 @@ TEST_CASE("stress of a compressed square lattice matches the hand result") {
     for (int i = 0; i < 4; ++i)
       x.push_back(0.5 + 0.99 * i), y.push_back(0.5 + 0.99 * j), r.push_back(0.5);
   auto s = handState(P, {3.96, 0, 0, 3.96}, x, y, r);
-  auto b = test::makeBatch<Host>(1, 16, P, test::undamped());
+  auto b = test::makeBatch<Exec>(1, 16, P, test::undamped());
   b.load(0, s);
   b.advance(1);
   const auto st = b.stresses()[0];

@@ -1,7 +1,6 @@
 // RevBatch on many-particle REVs: energy, time-step limit, batching, backends,
 // commit/restore and mixed stress/strain control.
 #include "TestStates.hpp"
-#include <cstdlib>
 
 #include <doctest/doctest.h>
 
@@ -35,11 +34,12 @@ batch::RevState elasticGas(std::uint64_t seed, double vscale) {
   return s;
 }
 
+template <class Exec>
 double runEnergy(const batch::RevState& s, double dtFactor, int steps, double* e0) {
   auto c = test::undamped();
   c.dtFactor = dtFactor;
   c.allowUnstableTimeStep = true;
-  auto b = test::makeBatch<Host>(1, s.numParticles(), s.params, c);
+  auto b = test::makeBatch<Exec>(1, s.numParticles(), s.params, c);
   b.load(0, s);
   b.advance(1);
   *e0 = test::totalEnergy(b.extract(0));
@@ -97,14 +97,15 @@ void checkIdentical(const batch::RevState& a, const batch::RevState& b) {
 
 } // namespace
 
-TEST_CASE("energy is conserved with damping off and blows up past the stability limit") {
+TEST_CASE_TEMPLATE("energy is conserved with damping off and blows up past the stability limit",
+                   Exec, FEMXDEM_BACKENDS) {
   const auto s = elasticGas(3, 0.3);
   // Leapfrog conserves a shadow energy: no drift, only a bounded error. Measured with
   // velocities half a step behind the positions, that error is O(dt) (measured here:
   // 9.8e-3 at dt_factor 0.2 over 20000 steps, 4.7e-4 at 0.05 over 40000); at 0.05 a bound
   // of 5e-3 excludes a secular drift while leaving the O(dt) offset room.
   double e0 = 0;
-  const double e1 = runEnergy(s, 0.05, 40000, &e0);
+  const double e1 = runEnergy<Exec>(s, 0.05, 40000, &e0);
   MESSAGE("relative energy change at dt_factor 0.05: " << (e1 - e0) / e0);
   CHECK(std::abs(e1 - e0) / e0 < 5e-3);
   // Far past the limit the explicit scheme is unstable: energy grows without bound or the
@@ -112,7 +113,7 @@ TEST_CASE("energy is conserved with damping off and blows up past the stability 
   bool visible = false;
   try {
     double f0 = 0;
-    const double f1 = runEnergy(s, 3.0, 2000, &f0);
+    const double f1 = runEnergy<Exec>(s, 3.0, 2000, &f0);
     visible = !(f1 < 10 * f0);
   } catch (const batch::RevBatchError& e) {
     visible = std::string(e.what()).find("diverged") != std::string::npos;
@@ -129,12 +130,14 @@ TEST_CASE("the default time step factor above the limit is refused") {
   CHECK_THROWS_AS(test::makeBatch<Host>(1, 10, test::tableOne(), c), batch::RevBatchError);
 }
 
-TEST_CASE("a batch of different REVs gives each REV the result it gets alone") {
+TEST_CASE_TEMPLATE("a batch of different REVs gives each REV the result it gets alone", Exec,
+                   FEMXDEM_BACKENDS) {
   const auto start = threeRevs();
-  const auto together = prepareAndDeform<Host>(start, {0, 1, 2});
+  const auto together = prepareAndDeform<Exec>(start, {0, 1, 2});
   for (int k = 0; k < 3; ++k) {
-    const auto alone = prepareAndDeform<Host>(start, {k});
-    // One REV is one thread's sequential work on the CPU: identical to the bit.
+    const auto alone = prepareAndDeform<Exec>(start, {k});
+    // One REV is one thread's sequential work on the host and one team's on Cuda, whose
+    // force sums are in fixed point (exact in any order): identical to the bit.
     checkIdentical(together[k], alone[0]);
   }
 }
@@ -187,9 +190,9 @@ TEST_CASE("the host SIMD contact and motion passes give the scalar loop's bits")
   }
 }
 
-TEST_CASE("restore goes back to the committed state exactly") {
+TEST_CASE_TEMPLATE("restore goes back to the committed state exactly", Exec, FEMXDEM_BACKENDS) {
   auto s = batch::generateLoosePacking(test::tableOne(), 50, 5, 0.5);
-  auto b = test::makeBatch<Host>(1, 50, test::tableOne(), batch::DemControls{});
+  auto b = test::makeBatch<Exec>(1, 50, test::tableOne(), batch::DemControls{});
   b.load(0, s);
   batch::prepareIsotropic(b, 2000000);
   b.advance(100000);
@@ -208,9 +211,10 @@ TEST_CASE("restore goes back to the committed state exactly") {
   CHECK(first[3] > committed.stress[3]); // vertical compression raised sigma_yy
 }
 
-TEST_CASE("mixed control: sigma_xx held at sigma0 while yy is strained") {
+TEST_CASE_TEMPLATE("mixed control: sigma_xx held at sigma0 while yy is strained", Exec,
+                   FEMXDEM_BACKENDS) {
   auto s = batch::generateLoosePacking(test::tableOne(), 80, 9, 0.5);
-  auto b = test::makeBatch<Host>(1, 80, test::tableOne(), batch::DemControls{});
+  auto b = test::makeBatch<Exec>(1, 80, test::tableOne(), batch::DemControls{});
   b.load(0, s);
   batch::prepareIsotropic(b, 2000000);
   batch::RevLoading l;

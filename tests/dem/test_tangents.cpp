@@ -1,6 +1,7 @@
 // Tangent operators of the REV (issue 5): device replication, numerical tangent against a
 // hand finite difference, agreement of the three tangents on an isotropic REV, symmetry
-// and definiteness of the frozen-contact tangent, the Piola -> Cauchy conversion.
+// and definiteness of the frozen-contact tangent, the Piola -> Cauchy conversion. The REV
+// cases run on every enabled backend (FEMXDEM_BACKENDS).
 #include "TestStates.hpp"
 #include "batch/RevTangent.hpp"
 
@@ -24,12 +25,13 @@ batch::RevState preparedRev() {
   return out;
 }
 
-template <class Exec = Host> batch::RevBatch<Exec> batchFor(const batch::RevState& s, int revs) {
+template <class Exec> batch::RevBatch<Exec> batchFor(const batch::RevState& s, int revs) {
   return test::makeBatch<Exec>(revs, s.numParticles(), s.params, batch::DemControls{});
 }
 
+template <class Exec>
 std::array<double, 4> stressAfter(const batch::RevState& s, const std::array<double, 4>& h) {
-  auto b = batchFor(s, 1);
+  auto b = batchFor<Exec>(s, 1);
   b.load(0, s);
   b.imposeIncrement({h});
   REQUIRE(b.advance(20000000).notConverged == 0);
@@ -38,9 +40,10 @@ std::array<double, 4> stressAfter(const batch::RevState& s, const std::array<dou
 
 } // namespace
 
-TEST_CASE("replicate: a copy advanced with the original's loading gives identical results") {
+TEST_CASE_TEMPLATE("replicate: a copy advanced with the original's loading gives identical results",
+                   Exec, FEMXDEM_BACKENDS) {
   const auto s = preparedRev();
-  auto b = batchFor(s, 3);
+  auto b = batchFor<Exec>(s, 3);
   b.load(0, s), b.load(1, s), b.load(2, s);
   // Make slot 0 different from the others first (a sheared, unrelaxed state with history).
   b.impose({batch::RevLoading{{0, 2e-4, 0, -1e-4}}, batch::RevLoading{}, batch::RevLoading{}});
@@ -51,7 +54,8 @@ TEST_CASE("replicate: a copy advanced with the original's loading gives identica
   CHECK(a0.ft == a2.ft);
   CHECK(b.phases()[2] == b.phases()[0]);
   // Continue both (the remaining deformation steps, then relaxation): bit-identical, since
-  // a REV's arithmetic depends on its own rows only.
+  // a REV's arithmetic depends on its own rows only (on Cuda, in fixed-point force sums
+  // whose result does not depend on the order of the shares).
   b.advance(20000000);
   const auto e0 = b.extract(0), e2 = b.extract(2);
   CHECK(e0.x == e2.x);
@@ -67,21 +71,22 @@ TEST_CASE("replicate: a copy advanced with the original's loading gives identica
   CHECK_THROWS_AS(b.replicate({0, 1}, {1, 2}), batch::RevBatchError);
 }
 
-TEST_CASE("numerical tangent equals a finite difference of two hand-run REVs") {
+TEST_CASE_TEMPLATE("numerical tangent equals a finite difference of two hand-run REVs", Exec,
+                   FEMXDEM_BACKENDS) {
   const auto s = preparedRev();
   const std::array<double, 4> h{0, 0, 0, -2e-4};
   batch::TangentLayout layout; // one point, forward differences
-  auto b = batchFor(s, layout.numRevs());
+  auto b = batchFor<Exec>(s, layout.numRevs());
   b.load(layout.base(0), s);
   batch::NumericalTangentOptions opt;
   opt.epsilon = 1e-5;
   const auto res = batch::numericalTangent(b, layout, {h}, opt);
-  const auto s0 = stressAfter(s, h);
+  const auto s0 = stressAfter<Exec>(s, h);
   CHECK(res.stress[0] == s0); // the base REV of the batch is the REV run alone
   for (int c : {0, 1, 3}) {
     auto hp = h;
     hp[c] += 1e-5;
-    const auto sp = stressAfter(s, hp);
+    const auto sp = stressAfter<Exec>(s, hp);
     // Same REV, same operations in the batch and by hand: equal up to the rounding of the
     // difference quotient itself (1e-16 sigma0 / 1e-5).
     for (int a = 0; a < 4; ++a)
@@ -91,12 +96,13 @@ TEST_CASE("numerical tangent equals a finite difference of two hand-run REVs") {
   CHECK(res.report.revSteps > 4 * res.report.maxStepsOneRev / 2);
 }
 
-TEST_CASE("isotropic REV at small strain: numerical, initial and frozen tangents agree") {
+TEST_CASE_TEMPLATE("isotropic REV at small strain: numerical, initial and frozen tangents agree",
+                   Exec, FEMXDEM_BACKENDS) {
   const auto s = preparedRev();
   batch::TangentLayout layout;
-  auto b = batchFor(s, layout.numRevs());
+  auto b = batchFor<Exec>(s, layout.numRevs());
   b.load(layout.base(0), s);
-  const batch::InitialTangent<Host> initial(b, layout); // kept: the prepared state's
+  const batch::InitialTangent<Exec> initial(b, layout); // kept: the prepared state's
   const auto num = batch::numericalTangent(b, layout, {{0, 0, 0, -1e-4}});
   const auto frozen = batch::frozenTangent(b, {layout.base(0)}); // current (trial) state
   const double dNF = batch::relativeDifference(num.tangent[0], frozen.tangent[0]);
@@ -114,9 +120,10 @@ TEST_CASE("isotropic REV at small strain: numerical, initial and frozen tangents
   CHECK(num.epsilon[0] == 1e-5); // the default rule at this increment: the floor
 }
 
-TEST_CASE("frozen-contact tangent: dP/dF major-symmetric, positive definite in strain") {
+TEST_CASE_TEMPLATE("frozen-contact tangent: dP/dF major-symmetric, positive definite in strain",
+                   Exec, FEMXDEM_BACKENDS) {
   const auto s = preparedRev();
-  auto b = batchFor(s, 1);
+  auto b = batchFor<Exec>(s, 1);
   b.load(0, s);
   const auto res = batch::frozenTangent(b, {0});
   const auto& A = res.dPdF[0]; // compression positive
@@ -160,13 +167,15 @@ TEST_CASE("frozen-contact tangent: dP/dF major-symmetric, positive definite in s
   CHECK(e < 1e-3 * scale);
 }
 
-TEST_CASE("frozen-contact tangent: a looser CG tolerance costs fewer iterations, changes little") {
+TEST_CASE_TEMPLATE(
+    "frozen-contact tangent: a looser CG tolerance costs fewer iterations, changes little", Exec,
+    FEMXDEM_BACKENDS) {
   // fem biaxial --frozen-tol: the CG stops at |r| <= tol |b|. At 1e-4 the tangent's change
   // must stay below what would matter to Newton: the frozen tangent is itself 42 % (median)
   // off the REV's response past the peak (docs/tangents.md) and 1.5e-3 off the numerical
   // tangent at small strain (test above). Bound: 1e-3 of its norm (measured: 4.6e-6).
   const auto s = preparedRev();
-  auto b = batchFor(s, 1);
+  auto b = batchFor<Exec>(s, 1);
   b.load(0, s);
   const auto tight = batch::frozenTangent(b, {0});
   batch::FrozenTangentOptions loose;
