@@ -120,11 +120,14 @@ void RunRecorder::onPoint(const fem::Solver& s, const fem::StepReport* r,
     costCurve_.push_back({p.eps1, p.qOverSigma0, dm->stats().revSteps});
   }
   const auto written = std::chrono::steady_clock::now();
+  // Collective for the REVs over MPI ranks: every rank gathers, rank 0 writes.
+  const auto fields = run_.material->pointFields();
   if (run_.writer)
     run_.writer->writeStep(s, p.time,
                            {p.eps1, p.qOverSigma0, p.sigma1, p.sigma2, p.epsV, p.time,
                             static_cast<double>(p.stage), static_cast<double>(p.step),
-                            static_cast<double>(p.iterations), static_cast<double>(p.cuts)});
+                            static_cast<double>(p.iterations), static_cast<double>(p.cuts)},
+                           fields);
   outputSeconds_ +=
       std::chrono::duration<double>(std::chrono::steady_clock::now() - written).count();
   if (!r) return;

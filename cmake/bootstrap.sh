@@ -26,7 +26,7 @@ log() { printf '[bootstrap] %s\n' "$*"; }
 # (docs/performance.md, "Macro solve against REV time").
 pkgs=(build-essential cmake ninja-build pkg-config libeigen3-dev libxsimd-dev
       libhdf5-dev doctest-dev libcli11-dev libtomlplusplus-dev libfmt-dev
-      python3-matplotlib python3-h5py python3-numpy xz-utils
+      python3-matplotlib python3-h5py python3-numpy python3-meshio xz-utils
       libopenmpi-dev openmpi-bin libsuitesparse-dev libopenblas0-pthread clang-format)
 missing=()
 for p in "${pkgs[@]}"; do

@@ -315,6 +315,18 @@ template <class ExecSpace> batch::RevState DemMaterial<ExecSpace>::revState(int 
   return batch_->extract(baseSlot(g));
 }
 
+template <class ExecSpace>
+std::vector<fem::PointField> DemMaterial<ExecSpace>::pointFields() const {
+  fem::PointField z{"coordination", {}}, cohesive{"cohesive_fraction", {}};
+  z.values.reserve(points_), cohesive.values.reserve(points_);
+  for (std::size_t g = 0; g < points_; ++g) {
+    const auto s = batch::summarize(batch_->extract(baseSlot(static_cast<int>(g))));
+    z.values.push_back(s.coordination);
+    cohesive.values.push_back(s.contacts ? double(s.cohesiveContacts) / s.contacts : 0.0);
+  }
+  return {z, cohesive};
+}
+
 template class DemMaterial<Kokkos::DefaultExecutionSpace>;
 
 } // namespace femxdem::coupling

@@ -72,6 +72,10 @@ public:
   void commit() override;
   void restore() override;
   std::string name() const override;
+  // Per Gauss point, of its REV as it stands: "coordination" (2 contacts per non-rattler
+  // disc, RevSummary::coordination) and "cohesive_fraction" (cohesive contacts over
+  // touching ones, 0 where none touch), as `dem biaxial` reports them for one REV.
+  std::vector<fem::PointField> pointFields() const override;
 
   // The committed state (every REV of the batch, raw, and the committed F of every point)
   // under `group` of an open file, and back: a run restarted from it continues bit for bit

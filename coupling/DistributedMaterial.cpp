@@ -157,6 +157,27 @@ template <class ExecSpace> batch::RevState DistributedMaterial<ExecSpace>::revSt
   return local_->revState(g - static_cast<int>(slice_.begin));
 }
 
+template <class ExecSpace>
+std::vector<fem::PointField> DistributedMaterial<ExecSpace>::pointFields() const {
+  auto fields = local_->pointFields(); // the same names on every rank
+  const std::size_t per = fields.size(), local = slice_.size();
+  if (per == 0) return fields;
+  std::vector<double> packed(per * local), all;
+  for (std::size_t p = 0; p < local; ++p)
+    for (std::size_t k = 0; k < per; ++k)
+      packed[per * p + k] = fields[k].values[p];
+  std::vector<int> counts(pointsPerRank_.size());
+  for (std::size_t r = 0; r < counts.size(); ++r)
+    counts[r] = static_cast<int>(per) * pointsPerRank_[r];
+  comm_.allGatherv(packed, counts, all);
+  for (std::size_t k = 0; k < per; ++k) {
+    fields[k].values.resize(totalPoints_);
+    for (std::size_t p = 0; p < totalPoints_; ++p)
+      fields[k].values[p] = all[per * p + k];
+  }
+  return fields;
+}
+
 template class DistributedMaterial<Kokkos::DefaultExecutionSpace>;
 
 } // namespace femxdem::coupling

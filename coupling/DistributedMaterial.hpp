@@ -59,6 +59,8 @@ public:
   void commit() override { local_->commit(); }
   void restore() override { local_->restore(); }
   std::string name() const override { return local_->name(); }
+  // Collective: every rank's local fields, gathered in point order.
+  std::vector<fem::PointField> pointFields() const override;
 
   const PointSlice& slice() const { return slice_; }
   bool owns(int g) const {

@@ -23,6 +23,12 @@ public:
   using std::runtime_error::runtime_error;
 };
 
+// A quantity of a material's own state at every point, for the outputs (fem/Output.hpp).
+struct PointField {
+  std::string name;
+  std::vector<double> values; // one per point
+};
+
 class BatchedMaterial {
 public:
   virtual ~BatchedMaterial();
@@ -49,6 +55,10 @@ public:
   virtual void restore() = 0;
   // Description for output files.
   virtual std::string name() const = 0;
+  // The material's own quantities at every point in its current state (after commit(), the
+  // converged one), for the outputs: the REVs' coordination and cohesive fraction; none by
+  // default. A distributed material gathers them: every rank calls it and gets them all.
+  virtual std::vector<PointField> pointFields() const { return {}; }
 };
 
 // Index of `tangentName` in material.tangentNames(); throws listing the offered names.

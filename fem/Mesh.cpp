@@ -201,4 +201,26 @@ void dropUnusedNodes(Mesh& m) {
   m.nodeIds = std::move(ids);
 }
 
+std::vector<double> atGaussPoints(const Mesh& mesh, const std::vector<double>& nodal) {
+  if (nodal.size() != 2 * static_cast<std::size_t>(mesh.numNodes()))
+    throw std::invalid_argument("atGaussPoints: a field of " + std::to_string(nodal.size()) +
+                                " values on a mesh of " + std::to_string(mesh.numNodes()) +
+                                " nodes (2 a node)");
+  std::vector<double> out;
+  out.reserve(2 * static_cast<std::size_t>(mesh.numGaussPoints()));
+  for (int e = 0; e < mesh.numElements(); ++e)
+    for (int g = 0; g < Gauss2x2::kPoints; ++g) {
+      double N[8], dxi[8], deta[8];
+      Q8::shape(Gauss2x2::xi(g), Gauss2x2::eta(g), N, dxi, deta);
+      double X = 0, Y = 0;
+      for (int a = 0; a < Q8::kNodes; ++a) {
+        const int n = mesh.conn[static_cast<std::size_t>(8 * e + a)];
+        X += N[a] * nodal[2 * static_cast<std::size_t>(n)];
+        Y += N[a] * nodal[2 * static_cast<std::size_t>(n) + 1];
+      }
+      out.push_back(X), out.push_back(Y);
+    }
+  return out;
+}
+
 } // namespace femxdem::fem

@@ -41,6 +41,10 @@ struct OrientedEdge {
 // Element (i, j) (column i, row j) has index j*nx + i and id index+1.
 Mesh structuredRectangle(int nx, int ny, double W, double H);
 
+// A two-component nodal field (2 values per node: the coordinates, a displacement) at the
+// Gauss points, 2 values per point in the solver's order (element by element, Gauss2x2).
+std::vector<double> atGaussPoints(const Mesh& mesh, const std::vector<double>& nodal);
+
 // Throws MeshError naming the element if one is inverted (clockwise nodes), degenerate
 // (vanishing Jacobian somewhere in it) or references a node twice; and if a node is used
 // by no element.

@@ -25,7 +25,13 @@ struct ResultWriter::Impl {
   Impl(fs::path d, const Mesh& m, std::vector<std::string> c, io::Hdf5File file)
       : dir(std::move(d)), mesh(m), columns(std::move(c)), h5(std::move(file)) {}
   std::string xdmf() const;
+  // The XDMF grids of step group g: the mesh's, into `grids`, and the Gauss points', into
+  // `gaussGrids` (for a step that has them: results from before they were written have not).
+  void addGrids(const std::string& g, double time);
   std::string gridXml(const std::string& g, double time) const;
+  std::string gaussGridXml(const std::string& g, double time) const;
+  std::ostringstream gaussGrids;
+  void writeGaussPointMesh();
 };
 
 namespace {
@@ -40,6 +46,44 @@ std::string dataItem(const std::string& path, std::size_t rows, int cols, bool i
 const char* const kCellFields[] = {"sigma_xx", "sigma_yy", "sigma_xy", "sigma_I",
                                    "sigma_II", "eps_xx",   "eps_yy",   "eps_xy",
                                    "eps_I",    "eps_II",   "eps_D"};
+// The name ParaView shows for a stress field: its sign convention with it, so that a
+// tension-positive Cauchy component is not read as a geomechanical (compression-positive)
+// one. Strains keep their names (extension positive, as everywhere).
+// "sigma_xx" -> "sigma_xx (tension +)", "sigma_1_compression_direction" ->
+// "sigma_1 (compression +) direction".
+std::string shownName(std::string field) {
+  std::string suffix;
+  const std::string dir = "_direction";
+  if (field.size() > dir.size() && field.compare(field.size() - dir.size(), dir.size(), dir) == 0)
+    field.resize(field.size() - dir.size()), suffix = " direction";
+  if (field.rfind("sigma_", 0) != 0) return field + suffix;
+  const auto c = field.find("_compression");
+  if (c != std::string::npos) return field.substr(0, c) + " (compression +)" + suffix;
+  return field + " (tension +)" + suffix;
+}
+// Compression-positive major and minor principal stresses sigma_1 >= sigma_2 and the
+// direction of sigma_1 (3 components, z = 0) from the tension-positive principal values
+// v_I >= v_II and the angle of v_I: sigma_1 = -v_II acts normal to v_I's direction.
+void compressionPrincipal(double vI, double vII, double angleI, double& s1, double& s2,
+                          double dir[3]) {
+  s1 = -vII, s2 = -vI;
+  dir[0] = -std::sin(angleI), dir[1] = std::cos(angleI), dir[2] = 0;
+}
+void attribute(std::ostringstream& x, const std::string& name, const char* type, const char* center,
+               const std::string& path, std::size_t rows, int cols) {
+  x << "    <Attribute Name=\"" << name << "\" AttributeType=\"" << type << "\" Center=\"" << center
+    << "\">\n     " << dataItem(path, rows, cols, false) << "\n    </Attribute>\n";
+}
+// The per-point fields of the material that step g holds (its attribute point_fields,
+// comma-separated names under g/gauss/).
+std::vector<std::string> pointFieldNames(const io::Hdf5File& h5, const std::string& g) {
+  std::vector<std::string> out;
+  if (!h5.hasAttribute(g, "point_fields")) return out;
+  std::stringstream in(h5.readAttributeString(g, "point_fields"));
+  for (std::string n; std::getline(in, n, ',');)
+    if (!n.empty()) out.push_back(n);
+  return out;
+}
 } // namespace
 
 std::string ResultWriter::Impl::gridXml(const std::string& g, double time) const {
@@ -55,18 +99,68 @@ std::string ResultWriter::Impl::gridXml(const std::string& g, double time) const
     << "    <Attribute Name=\"displacement\" AttributeType=\"Vector\" Center=\"Node\">\n     "
     << dataItem(g + "/displacement", nn, 3, false) << "\n    </Attribute>\n";
   for (const char* n : kCellFields)
-    x << "    <Attribute Name=\"" << n << "\" AttributeType=\"Scalar\" Center=\"Cell\">\n     "
-      << dataItem(g + "/cell/" + n, ne, 1, false) << "\n    </Attribute>\n";
-  x << "    <Attribute Name=\"sigma_I_direction\" AttributeType=\"Vector\" Center=\"Cell\">\n     "
-    << dataItem(g + "/cell/sigma_I_direction", ne, 3, false) << "\n    </Attribute>\n"
-    << "   </Grid>\n";
+    attribute(x, shownName(n), "Scalar", "Cell", g + "/cell/" + n, ne, 1);
+  attribute(x, shownName("sigma_I_direction"), "Vector", "Cell", g + "/cell/sigma_I_direction", ne,
+            3);
+  if (h5.exists(g + "/cell/sigma_1_compression")) {
+    for (const char* n : {"sigma_1_compression", "sigma_2_compression"})
+      attribute(x, shownName(n), "Scalar", "Cell", g + "/cell/" + n, ne, 1);
+    attribute(x, shownName("sigma_1_compression_direction"), "Vector", "Cell",
+              g + "/cell/sigma_1_compression_direction", ne, 3);
+  }
+  x << "   </Grid>\n";
   return x.str();
+}
+
+std::string ResultWriter::Impl::gaussGridXml(const std::string& g, double time) const {
+  const auto np = static_cast<std::size_t>(mesh.numGaussPoints());
+  std::ostringstream x;
+  x << "   <Grid Name=\"" << g.substr(1) << "_gauss\" GridType=\"Uniform\">\n"
+    << "    <Time Value=\"" << std::setprecision(12) << time << "\"/>\n"
+    << "    <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"" << np
+    << "\" NodesPerElement=\"1\">\n     " << dataItem("/mesh/gauss_topology", np, 1, true)
+    << "\n    </Topology>\n"
+    << "    <Geometry GeometryType=\"XY\">\n     " << dataItem("/mesh/gauss_points", np, 2, false)
+    << "\n    </Geometry>\n";
+  attribute(x, "displacement", "Vector", "Node", g + "/gauss/displacement", np, 3);
+  for (const char* n : {"sigma_1_compression", "sigma_2_compression"})
+    attribute(x, shownName(n), "Scalar", "Node", g + "/gauss/" + n, np, 1);
+  attribute(x, shownName("sigma_1_compression_direction"), "Vector", "Node",
+            g + "/gauss/sigma_1_compression_direction", np, 3);
+  attribute(x, "eps_D", "Scalar", "Node", g + "/gauss/eps_D", np, 1);
+  for (const auto& n : pointFieldNames(h5, g))
+    attribute(x, n, "Scalar", "Node", g + "/gauss/" + n, np, 1);
+  x << "   </Grid>\n";
+  return x.str();
+}
+
+void ResultWriter::Impl::addGrids(const std::string& g, double time) {
+  grids << gridXml(g, time);
+  if (h5.exists(g + "/gauss/displacement") && h5.exists("/mesh/gauss_points"))
+    gaussGrids << gaussGridXml(g, time);
+}
+
+void ResultWriter::Impl::writeGaussPointMesh() {
+  const auto np = static_cast<std::uint64_t>(mesh.numGaussPoints());
+  h5.write("/mesh/gauss_points", atGaussPoints(mesh, mesh.x), {np, 2});
+  std::vector<std::int32_t> topo(np);
+  for (std::uint64_t p = 0; p < np; ++p)
+    topo[p] = static_cast<std::int32_t>(p);
+  h5.write("/mesh/gauss_topology", topo);
 }
 
 std::string ResultWriter::Impl::xdmf() const {
   std::ostringstream x;
-  x << "<?xml version=\"1.0\" ?>\n<Xdmf Version=\"3.0\">\n <Domain>\n"
-    << "  <Grid Name=\"steps\" GridType=\"Collection\" CollectionType=\"Temporal\">\n"
+  x << "<?xml version=\"1.0\" ?>\n<Xdmf Version=\"3.0\">\n <Domain>\n";
+  // The Gauss points as a point set, one per integration point, with the values the
+  // element averages of the mesh grid smooth over (the material's own fields among them).
+  // ParaView opens both collections; readers that take one (meshio's TimeSeriesReader)
+  // take the last, so the mesh comes last.
+  const std::string gauss = gaussGrids.str();
+  if (!gauss.empty())
+    x << "  <Grid Name=\"gauss_points\" GridType=\"Collection\" CollectionType=\"Temporal\">\n"
+      << gauss << "  </Grid>\n";
+  x << "  <Grid Name=\"steps\" GridType=\"Collection\" CollectionType=\"Temporal\">\n"
     << grids.str() << "  </Grid>\n </Domain>\n</Xdmf>\n";
   return x.str();
 }
@@ -110,9 +204,10 @@ ResultWriter::ResultWriter(const std::string& dir, const Mesh& mesh,
       throw std::runtime_error(from.dir + "/" + kH5 + " lacks " + name + " of its curve row " +
                                std::to_string(im.steps + 1));
     im.csv << line << "\n";
-    im.grids << im.gridXml(name, im.h5.readAttributeDouble(name, "time"));
+    im.addGrids(name, im.h5.readAttributeDouble(name, "time"));
     ++im.steps;
   }
+  if (!im.h5.exists("/mesh/gauss_points")) im.writeGaussPointMesh(); // results of an older run
 }
 
 int ResultWriter::steps() const {
@@ -152,6 +247,7 @@ ResultWriter::ResultWriter(const std::string& dir, const Mesh& mesh,
   std::vector<std::int32_t> ids(mesh.elementIds.begin(), mesh.elementIds.end());
   h5.write("/mesh/element_ids", ids);
   h5.writeAttribute("/mesh", "source", mesh.source);
+  impl_->writeGaussPointMesh();
   h5.writeAttribute("/", "tensor_order", std::string("xx,xy,yx,yy; stress Cauchy, tension +"));
   for (std::size_t i = 0; i < impl_->columns.size(); ++i)
     impl_->csv << (i ? "," : "") << impl_->columns[i];
@@ -166,11 +262,21 @@ ResultWriter::~ResultWriter() {
   } // the Hdf5File removes its own .part
 }
 
-void ResultWriter::writeStep(const Solver& s, double time, const std::vector<double>& values) {
+void ResultWriter::writeStep(const Solver& s, double time, const std::vector<double>& values,
+                             const std::vector<PointField>& pointFields) {
   Impl& im = *impl_;
   if (values.size() != im.columns.size())
     throw std::invalid_argument("ResultWriter: curve row has the wrong number of columns");
   const Mesh& m = im.mesh;
+  for (const auto& f : pointFields) {
+    if (f.values.size() != static_cast<std::size_t>(m.numGaussPoints()))
+      throw std::invalid_argument("ResultWriter: the point field '" + f.name + "' has " +
+                                  std::to_string(f.values.size()) + " values for " +
+                                  std::to_string(m.numGaussPoints()) + " Gauss points");
+    if (f.name.empty() || f.name.find_first_of(",/ ") != std::string::npos)
+      throw std::invalid_argument("ResultWriter: the point field name '" + f.name +
+                                  "' is not a plain name (no comma, slash or space)");
+  }
   char name[32];
   std::snprintf(name, sizeof name, "/step_%05d", im.steps);
   const std::string g = name;
@@ -199,11 +305,26 @@ void ResultWriter::writeStep(const Solver& s, double time, const std::vector<dou
   im.h5.write(g + "/gauss/principal_stress", ps, {np64, 3});
   im.h5.write(g + "/gauss/principal_strain", pe, {np64, 3});
   im.h5.write(g + "/gauss/eps_D", epsD);
+  std::vector<double> uG3(3 * np, 0.0), c1(np), c2(np), c1dir(3 * np);
+  const auto uG = atGaussPoints(m, s.displacement());
+  for (std::size_t p = 0; p < np; ++p) {
+    uG3[3 * p] = uG[2 * p], uG3[3 * p + 1] = uG[2 * p + 1];
+    compressionPrincipal(ps[3 * p], ps[3 * p + 1], ps[3 * p + 2], c1[p], c2[p], &c1dir[3 * p]);
+  }
+  im.h5.write(g + "/gauss/displacement", uG3, {np64, 3});
+  im.h5.write(g + "/gauss/sigma_1_compression", c1);
+  im.h5.write(g + "/gauss/sigma_2_compression", c2);
+  im.h5.write(g + "/gauss/sigma_1_compression_direction", c1dir, {np64, 3});
+  std::string names;
+  for (const auto& f : pointFields) {
+    im.h5.write(g + "/gauss/" + f.name, f.values);
+    names += (names.empty() ? "" : ",") + f.name;
+  }
   // Element averages.
   std::vector<std::pair<std::string, std::vector<double>>> cell; // kCellFields' order
   for (const char* n : kCellFields)
     cell.push_back({n, {}});
-  std::vector<double> dirI(3 * ne, 0.0);
+  std::vector<double> dirI(3 * ne, 0.0), cellC1(ne), cellC2(ne), cellC1dir(3 * ne);
   for (std::size_t e = 0; e < ne; ++e) {
     double sa[4] = {0, 0, 0, 0}, ea[4] = {0, 0, 0, 0};
     for (int q = 0; q < 4; ++q)
@@ -217,12 +338,17 @@ void ResultWriter::writeStep(const Solver& s, double time, const std::vector<dou
     for (int k = 0; k < 11; ++k)
       cell[static_cast<std::size_t>(k)].second.push_back(v[k]);
     dirI[3 * e] = std::cos(a1), dirI[3 * e + 1] = std::sin(a1);
+    compressionPrincipal(s1, s2, a1, cellC1[e], cellC2[e], &cellC1dir[3 * e]);
   }
   for (const auto& [n, v] : cell)
     im.h5.write(g + "/cell/" + n, v);
   im.h5.write(g + "/cell/sigma_I_direction", dirI, {ne, 3});
-  im.grids << im.gridXml(g, time);
+  im.h5.write(g + "/cell/sigma_1_compression", cellC1);
+  im.h5.write(g + "/cell/sigma_2_compression", cellC2);
+  im.h5.write(g + "/cell/sigma_1_compression_direction", cellC1dir, {ne, 3});
   im.h5.writeAttribute(g, "time", time);
+  if (!names.empty()) im.h5.writeAttribute(g, "point_fields", names);
+  im.addGrids(g, time);
   for (std::size_t i = 0; i < values.size(); ++i) {
     im.h5.writeAttribute(g, im.columns[i], values[i]);
     im.csv << (i ? "," : "") << std::setprecision(12) << values[i];

@@ -5,13 +5,24 @@
 // directory with results.xdmf in it is a finished run. A writer destroyed before finish()
 // removes its temporary files.
 //
-// Per step (HDF5 group /step_NNNNN, attributes time and the curve columns):
+// Per step (HDF5 group /step_NNNNN, attributes time, the curve columns and point_fields):
 //   displacement       nodes x 3 (ux, uy, 0: three components so ParaView can warp by it)
 //   gauss/F, gauss/cauchy, gauss/strain    points x 4 (xx, xy, yx, yy); strain = sym(F) - I
 //   gauss/principal_stress, gauss/principal_strain   points x 3 (v_I >= v_II, angle of I)
 //   gauss/eps_D        points: eps_I - eps_II
+//   gauss/sigma_1_compression, gauss/sigma_2_compression   points: the principal stresses
+//                      as geomechanics counts them, compression positive, sigma_1 >= sigma_2
+//   gauss/sigma_1_compression_direction    points x 3: the unit direction of sigma_1
+//   gauss/displacement points x 3, interpolated at the Gauss points
+//   gauss/NAME         points: the material's own fields (BatchedMaterial::pointFields: the
+//                      REVs' coordination and cohesive_fraction), named in point_fields
 //   cell/*             element averages of the Gauss values (principal values of the
 //                      averaged tensor), the XDMF cell attributes.
+// /mesh holds the nodes (geometry), the Q8 elements (topology), element_ids and the Gauss
+// points' reference coordinates (gauss_points, points x 2, in the solver's order). The XDMF
+// has two temporal collections: "steps", the mesh with the cell fields, and "gauss_points",
+// a point set with the Gauss values. Each stress field carries its convention in the name
+// ParaView shows: "sigma_xx (tension +)", "sigma_1 (compression +)".
 #include "fem/Mesh.hpp"
 #include "fem/Solver.hpp"
 
@@ -40,8 +51,10 @@ public:
   ResultWriter(const ResultWriter&) = delete;
   ResultWriter& operator=(const ResultWriter&) = delete;
 
-  // One converged state; curveValues go to curve.csv and to the step's attributes.
-  void writeStep(const Solver& solver, double time, const std::vector<double>& curveValues);
+  // One converged state; curveValues go to curve.csv and to the step's attributes,
+  // pointFields (one value per Gauss point each) under gauss/.
+  void writeStep(const Solver& solver, double time, const std::vector<double>& curveValues,
+                 const std::vector<PointField>& pointFields = {});
   // Publishes the three files (renames them); nothing is visible before.
   void finish();
   // Complete copies of the three files as they stand (the steps written so far) in

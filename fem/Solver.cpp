@@ -201,19 +201,7 @@ Solver::Solver(const Mesh& mesh, BatchedMaterial& material, SolverOptions option
 }
 
 std::vector<double> Solver::gaussPoints() const {
-  std::vector<double> out;
-  for (int e = 0; e < mesh_.numElements(); ++e)
-    for (int g = 0; g < 4; ++g) {
-      double N[8], dxi[8], deta[8];
-      Q8::shape(Gauss2x2::xi(g), Gauss2x2::eta(g), N, dxi, deta);
-      double X = 0, Y = 0;
-      for (int a = 0; a < 8; ++a) {
-        const int n = mesh_.conn[static_cast<std::size_t>(8 * e + a)];
-        X += N[a] * mesh_.x[2 * n], Y += N[a] * mesh_.x[2 * n + 1];
-      }
-      out.push_back(X), out.push_back(Y);
-    }
-  return out;
+  return atGaussPoints(mesh_, mesh_.x);
 }
 
 SolverState Solver::state() const {

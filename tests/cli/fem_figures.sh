@@ -19,6 +19,34 @@ grep -q "elements 0, 1" fig2.log || fail "the chosen elements are not reported: 
 grep -q "two indices in \[0, 1\]" bad.log || fail "no clear message for a bad element: $(cat bad.log)"
 "$py" "$scripts/biaxial_figures.py" rev gp5.png run/rev_gp5.h5 > rev.log 2>&1 || fail "REV picture: $(cat rev.log)"
 [ -s gp5.png ] || fail "gp5.png not written"
+# results.xdmf as a reader of XDMF time series sees it (Debian's python3-meshio, which reads
+# the last temporal collection of the file: the mesh with its cell fields), and the Gauss
+# points' collection before it, with the REVs' own fields.
+"$py" - run/results.xdmf > xdmf.log 2>&1 <<'PY' || fail "results.xdmf as meshio reads it: $(cat xdmf.log)"
+import re, sys
+import meshio
+path = sys.argv[1]
+with meshio.xdmf.TimeSeriesReader(path) as r:
+    points, cells = r.read_points_cells()
+    assert [c.type for c in cells] == ["quad8"] and len(points) == 13, (len(points), cells)
+    t, point_data, cell_data = r.read_data(r.num_steps - 1)
+    assert r.num_steps == 4, r.num_steps
+    for n in ["sigma_1 (compression +)", "sigma_xx (tension +)", "eps_D"]:
+        assert n in cell_data, sorted(cell_data)
+text = open(path).read()
+gauss = re.sub(r'  <Grid Name="steps".*?\n  </Grid>\n', "", text, flags=re.S)
+assert gauss != text, "no mesh collection to take away"
+open(path + ".gauss.xdmf", "w").write(gauss) # beside results.h5, which it names
+with meshio.xdmf.TimeSeriesReader(path + ".gauss.xdmf") as r:
+    points, cells = r.read_points_cells()
+    assert [c.type for c in cells] == ["vertex"] and len(points) == 8, (len(points), cells)
+    t, point_data, cell_data = r.read_data(r.num_steps - 1)
+    z, c = point_data["coordination"], point_data["cohesive_fraction"]
+    assert len(z) == 8 and min(z) > 2 and 0 < min(c) <= max(c) <= 1, (z, c)
+    s1, s2 = point_data["sigma_1 (compression +)"], point_data["sigma_2 (compression +)"]
+    assert (s1 >= s2).all() and s1.min() > 0.9, (s1, s2)
+print("ok")
+PY
 # The band needs a mesh that can hold one: on 1x2 band.py refuses, saying why.
 "$py" "$scripts/band.py" run > band.log 2>&1 && fail "band.py placed a band on a 1x2 mesh: $(cat band.log)"
 grep -q "too coarse to place a band" band.log || fail "no clear message for a coarse mesh: $(cat band.log)"

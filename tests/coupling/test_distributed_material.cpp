@@ -104,6 +104,34 @@ TEST_CASE("the gathered stresses and tangents are the bits of one material of al
   CHECK(dist.stats().tangentEvaluations == whole.stats().tangentEvaluations);
 }
 
+TEST_CASE("the REVs' point fields, gathered, are those of one material of all points") {
+  const auto comm = coupling::Communicator::world();
+  const auto slice = coupling::pointSlice(kPoints, comm.size(), comm.rank());
+  coupling::DemMaterialOptions o;
+  o.numericalCopies = false;
+  coupling::DistributedMaterial<Exec> dist(comm, kPoints, slice, sliceOf(slice), o);
+  coupling::DemMaterial<Exec> whole(revs(), o);
+  std::vector<double> s;
+  dist.evaluate(trialF(), s, nullptr, 2);
+  whole.evaluate(trialF(), s, nullptr, 2);
+  dist.commit(), whole.commit();
+  const auto fd = dist.pointFields(), fw = whole.pointFields();
+  REQUIRE(fd.size() == 2);
+  REQUIRE(fw.size() == 2);
+  for (std::size_t k = 0; k < 2; ++k) {
+    CHECK(fd[k].name == fw[k].name);
+    REQUIRE(fd[k].values.size() == kPoints);
+    if (batch::DemAdvanceKernel<Exec, double>::kSerialTeam) CHECK(fd[k].values == fw[k].values);
+  }
+  CHECK(fd[0].name == "coordination");
+  CHECK(fd[1].name == "cohesive_fraction");
+  for (std::size_t p = 0; p < kPoints; ++p) {
+    CHECK(fd[0].values[p] > 3.0); // a prepared, dense REV: z ~ 4 on its non-rattlers
+    CHECK(fd[1].values[p] > 0.5); // and still mostly cohesive after a small increment
+    CHECK(fd[1].values[p] <= 1.0);
+  }
+}
+
 TEST_CASE("statistics are those of one material of all points") {
   const auto comm = coupling::Communicator::world();
   const auto slice = coupling::pointSlice(kPoints, comm.size(), comm.rank());

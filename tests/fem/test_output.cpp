@@ -55,7 +55,25 @@ TEST_CASE("biaxial results: XDMF time series whose datasets exist in the HDF5 fi
   {
     ResultWriter w(dir.string(), m, {"eps1", "q_over_sigma0"});
     runBiaxial(m, mat, o, [&](const Solver& s, const StepReport*, const BiaxialPoint& p) {
-      w.writeStep(s, p.time, {p.eps1, p.qOverSigma0});
+      // A material field of the kind the REVs give (here the point's index), from step 2 on.
+      std::vector<PointField> fields;
+      if (written >= 2) {
+        fields.push_back({"coordination", {}});
+        for (int g = 0; g < m.numGaussPoints(); ++g)
+          fields.back().values.push_back(g + 0.5);
+      }
+      if (written == 3) {
+        auto bad = fields;
+        bad[0].values.pop_back();
+        CHECK_THROWS_WITH_AS(w.writeStep(s, p.time, {p.eps1, p.qOverSigma0}, bad),
+                             doctest::Contains("has 31 values for 32 Gauss points"),
+                             std::invalid_argument);
+        bad = fields;
+        bad[0].name = "a,b";
+        CHECK_THROWS_AS(w.writeStep(s, p.time, {p.eps1, p.qOverSigma0}, bad),
+                        std::invalid_argument);
+      }
+      w.writeStep(s, p.time, {p.eps1, p.qOverSigma0}, fields);
       ++written;
     });
     CHECK_FALSE(fs::exists(dir / ResultWriter::kXdmf)); // nothing looks finished yet
@@ -75,7 +93,13 @@ TEST_CASE("biaxial results: XDMF time series whose datasets exist in the HDF5 fi
   for (auto it = std::sregex_iterator(xml.begin(), xml.end(), timeRe); it != std::sregex_iterator();
        ++it)
     ++grids;
-  CHECK(grids == written);
+  CHECK(grids == 2 * written); // the mesh's and the Gauss points' grid of every step
+  CHECK(xml.find("Name=\"gauss_points\"") != std::string::npos);
+  CHECK(xml.find("TopologyType=\"Polyvertex\"") != std::string::npos);
+  // Each stress field shows its sign convention.
+  CHECK(xml.find("Name=\"sigma_xx (tension +)\"") != std::string::npos);
+  CHECK(xml.find("Name=\"sigma_1 (compression +)\"") != std::string::npos);
+  CHECK(xml.find("Name=\"sigma_xx\"") == std::string::npos);
 
   // Every DataItem: read the dataset it names and compare its dimensions.
   const auto h5 = femxdem::io::Hdf5File::openRead((dir / ResultWriter::kH5).string());
@@ -100,12 +124,42 @@ TEST_CASE("biaxial results: XDMF time series whose datasets exist in the HDF5 fi
       prod *= d;
     CHECK(count == prod);
   }
-  CHECK(items == written * (3 + 12)); // topology, geometry, displacement + 12 cell fields
+  // Mesh grid: topology, geometry, displacement, 12 cell fields and 3 compression-positive
+  // ones; Gauss grid: topology, geometry, displacement, sigma_1, sigma_2, sigma_1's
+  // direction, eps_D, and coordination where the step had it (all but the first 2).
+  CHECK(items == written * (3 + 12 + 3) + written * 7 + (written - 2));
 
   // Content: last step's eps_D and curve.csv agree with the run.
   const auto epsD = h5.readDoubles("/step_00005/gauss/eps_D");
   CHECK(epsD.size() == 32);
   CHECK(epsD[0] > 0.04); // homogeneous: eps_I - eps_II ~ 0.05 axial + lateral expansion
+  // Compression-positive principal stresses are the tension-positive ones negated and
+  // swapped; sigma_1 of a vertical compression is vertical.
+  const auto ps = h5.readDoubles("/step_00005/gauss/principal_stress");
+  const auto s1 = h5.readDoubles("/step_00005/gauss/sigma_1_compression");
+  const auto s2 = h5.readDoubles("/step_00005/gauss/sigma_2_compression");
+  const auto d1 = h5.readDoubles("/step_00005/gauss/sigma_1_compression_direction");
+  for (std::size_t p = 0; p < 32; ++p) {
+    CHECK(s1[p] == -ps[3 * p + 1]);
+    CHECK(s2[p] == -ps[3 * p]);
+    CHECK(s1[p] >= s2[p]);
+    CHECK(std::abs(d1[3 * p + 1]) == doctest::Approx(1.0).epsilon(1e-9));
+  }
+  CHECK(s1[0] > 1.0); // sigma0 = 1 laterally, more axially
+  // The Gauss points' displacement is the nodal one interpolated. The test is homogeneous
+  // with the bottom at y = 0, so u_y = c y at every point, c the total vertical strain
+  // (the isotropic stage's and eps1); the quadratic elements interpolate that exactly.
+  const auto gp = h5.readDoubles("/mesh/gauss_points");
+  const auto ug = h5.readDoubles("/step_00005/gauss/displacement");
+  CHECK(gp.size() == 64);
+  const double c = ug[1] / gp[1], eps1 = h5.readAttributeDouble("/step_00005", "eps1");
+  CHECK(c < -eps1);
+  for (std::size_t p = 0; p < 32; ++p)
+    CHECK(ug[3 * p + 1] == doctest::Approx(c * gp[2 * p + 1]).epsilon(1e-9));
+  const auto z = h5.readDoubles("/step_00005/gauss/coordination");
+  CHECK(z[31] == 31.5);
+  CHECK(h5.readAttributeString("/step_00005", "point_fields") == "coordination");
+  CHECK_FALSE(h5.exists("/step_00001/gauss/coordination"));
   const std::string csv = slurp(dir / ResultWriter::kCurve);
   CHECK(csv.rfind("eps1,q_over_sigma0\n", 0) == 0);
   CHECK(std::count(csv.begin(), csv.end(), '\n') == written + 1);
