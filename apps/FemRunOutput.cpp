@@ -38,17 +38,19 @@ struct CostSplit {
 };
 // The DEM work per unit of strain before the peak of q and after it (issue of cost past the
 // peak): from the first point whose work is known to the peak, and from the peak to the end.
+// In an extension test (eps1 < 0) the peak is the least q, the strain counted as |eps1|.
 CostSplit costAroundPeak(const std::vector<CostPoint>& c, int revs) {
   CostSplit out;
   if (c.empty() || revs < 1) return out;
+  const double sign = c.back().eps1 < 0 ? -1.0 : 1.0;
   std::size_t peak = 0, first = c.size();
   for (std::size_t i = 0; i < c.size(); ++i) {
-    if (c[i].q > c[peak].q) peak = i;
+    if (sign * c[i].q > sign * c[peak].q) peak = i;
     if (first == c.size() && c[i].revSteps >= 0) first = i;
   }
   out.peakQ = c[peak].q, out.peakEps = c[peak].eps1;
   auto per = [&](std::size_t i, std::size_t j) {
-    const double de = c[j].eps1 - c[i].eps1;
+    const double de = sign * (c[j].eps1 - c[i].eps1);
     if (!(de > 0) || c[i].revSteps < 0 || c[j].revSteps < 0) return 0.0;
     return static_cast<double>(c[j].revSteps - c[i].revSteps) / revs / (de / 1e-3);
   };
@@ -140,9 +142,10 @@ void RunRecorder::onPoint(const fem::Solver& s, const fem::StepReport* r,
             std::to_string(run_.mesh.numGaussPoints()) + "  REV-steps " +
             std::to_string(st.revSteps);
     if (a_.tangent == "auto") extra += "  frozen fallbacks " + std::to_string(st.lastFallbacks);
-    if (p.stage == 1 && p.eps1 > eps1AtStart_) {
+    const double done = p.eps1 - eps1AtStart_; // < 0 in an extension test, as the strain
+    if (p.stage == 1 && done * a_.strain > 0) {
       // The rate of this process: its wall time over the strain it has imposed.
-      const double eta = el * std::max(0.0, a_.strain - p.eps1) / (p.eps1 - eps1AtStart_);
+      const double eta = el * std::max(0.0, (a_.strain - p.eps1) / done);
       extra += "  ETA " + std::to_string(static_cast<long long>(eta)) + "s";
     }
     for (int g : a_.saveRevs)

@@ -71,6 +71,23 @@ inline CLI::Validator finiteIn(double lo, double hi, bool openLo = false, bool o
       },
       "in " + range);
 }
+// A finite number in (-limit, 0) or (0, limit): an axial strain, whose sign says
+// compression (+) or extension (-) and which cannot be zero.
+inline CLI::Validator signedStrain(double limit) {
+  std::ostringstream d;
+  d << "(-" << limit << ", 0) or (0, " << limit << ")";
+  const std::string range = d.str();
+  return CLI::Validator(
+      [=](std::string& text) -> std::string {
+        double v = 0;
+        if (!parseFiniteNumber(text, v)) return "must be a finite number, not '" + text + "'";
+        if (!(std::abs(v) > 0 && std::abs(v) < limit))
+          return "must be in " + range + " (positive: compression, negative: extension), not " +
+                 text;
+        return "";
+      },
+      "in " + range);
+}
 constexpr double kInf = std::numeric_limits<double>::infinity();
 inline CLI::Validator positive() {
   return finiteIn(0, kInf, true, true);

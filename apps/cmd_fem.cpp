@@ -103,9 +103,11 @@ void addFemCommands(CLI::App& root) {
                    ->capture_default_str();
   b->add_option("--msh", args->msh, "gmsh .msh (2.2 or 4.1) with groups bottom,right,top,left")
       ->excludes(mesh);
-  b->add_option("--strain", args->strain, "final axial strain eps1")
+  b->add_option("--strain", args->strain,
+                "final axial strain eps1, compression positive: in (0, 1), or in (-1, 0) for "
+                "an extension test")
       ->capture_default_str()
-      ->check(finiteIn(0, 1, true, true));
+      ->check(signedStrain(1));
   b->add_option("--steps", args->steps, "steps of the axial stage")
       ->capture_default_str()
       ->check(finiteIn(1, 1e6));

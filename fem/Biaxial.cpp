@@ -10,9 +10,10 @@ void checkBiaxial(const Mesh& mesh, const BiaxialOptions& o) {
   if (!(o.sigma0 > 0.0) || !std::isfinite(o.sigma0))
     throw std::invalid_argument("sigma0 = " + std::to_string(o.sigma0) +
                                 " must be a positive lateral pressure");
-  if (!(o.strain > 0.0 && o.strain < 1.0))
+  if (!(std::abs(o.strain) > 0.0 && std::abs(o.strain) < 1.0))
     throw std::invalid_argument("strain = " + std::to_string(o.strain) +
-                                " must lie in (0, 1) (axial strain, compression positive)");
+                                " must lie in (-1, 0) or (0, 1) (axial strain, compression "
+                                "positive: a negative strain is an extension test)");
   if (o.steps < 1 || o.isotropicSteps < 1) throw std::invalid_argument("steps must be >= 1");
   requireGroups(mesh, {"bottom", "right", "top", "left"});
   const auto b = groupNodes(mesh, "bottom"), l = groupNodes(mesh, "left");

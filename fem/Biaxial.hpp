@@ -9,7 +9,9 @@
 //                material this builds the paper's initial isotropic state sigma = -sigma0 I;
 //                for a material already at sigma0 (the DEM REVs) it is in equilibrium at once.
 //   "axial":     top uy decreases by strain * H (H = current height at the start of the
-//                stage), the right pressure stays sigma0.
+//                stage), the right pressure stays sigma0. A negative strain pulls the top
+//                up: an extension test, in which sigma1 falls below sigma0 (q < 0) and,
+//                for a cohesive material, into tension.
 // Curve: eps1 = -(mean top uy - its start value)/H (compression positive); sigma1 = minus
 // the vertical platen force over the current top width, sigma2 = sigma0, q = sigma1 - sigma2
 // (compression-positive principal stresses as in the paper).
@@ -25,7 +27,7 @@ namespace femxdem::fem {
 
 struct BiaxialOptions {
   double sigma0 = 1.0;    // lateral pressure (compression positive), > 0
-  double strain = 0.05;   // final axial strain eps1, in (0, 1)
+  double strain = 0.05;   // final axial strain eps1: in (0, 1) compression, (-1, 0) extension
   int steps = 50;         // steps of the axial stage
   int isotropicSteps = 4; // steps of the isotropic stage
   SolverOptions solver;

@@ -131,7 +131,10 @@ def main():
     # The two elements at the peak of the curve and at the last step, as numbers (in the band
     # eps_D keeps growing after the peak; outside it, it falls back: unloading).
     x0 = series[chosen[0]][0]
-    top = max(axial, key=lambda r: float(r["q_over_sigma0"]))
+    # The peak in the direction of the test: the largest q in compression, the least
+    # (most negative) in extension (eps1 < 0).
+    sign = -1.0 if float(axial[-1]["eps1"]) < 0 else 1.0
+    top = max(axial, key=lambda r: sign * float(r["q_over_sigma0"]))
     peak = min(range(len(x0)), key=lambda i: abs(x0[i] - 100 * float(top["eps1"])))
     for e in chosen:
         x, s1, _, th, eD = series[e]

@@ -106,35 +106,49 @@ double closedFormQ(const std::function<void(const double*, double*)>& law, doubl
 } // namespace
 
 TEST_CASE("homogeneous biaxial matches the closed form (elastic and neo-Hookean)") {
-  const double sigma0 = 10.0, strain = 0.1;
+  const double sigma0 = 10.0;
   const Mesh structured = structuredRectangle(4, 8, 1.0, 2.0);
   const Mesh unstructured = readGmsh(std::string(FEMXDEM_MESH_DIR) + "/biaxial_fd106.msh");
-  for (const Mesh* m : {&structured, &unstructured})
-    for (const std::string name : {"elastic", "neo-hookean"}) {
-      auto mat = makeAnalyticMaterial(name, static_cast<std::size_t>(m->numGaussPoints()), kC);
-      BiaxialOptions o;
-      o.sigma0 = sigma0;
-      o.strain = strain;
-      o.steps = 4;
-      const auto pts = runBiaxial(*m, *mat, o);
-      auto law = [&](const double* f, double* out) {
-        if (name == "elastic")
-          LinearElastic::stress(kC, f, out, nullptr);
-        else
-          NeoHookean::stress(kC, f, out, nullptr);
-      };
-      double epsV = 0;
-      const double q = closedFormQ(law, sigma0, strain, &epsV);
-      MESSAGE(m->source << " " << name << ": q/sigma0 FEM " << pts.back().qOverSigma0
-                        << " closed form " << q << ", eps_v " << pts.back().epsV << " vs " << epsV);
-      CHECK(pts.back().eps1 == doctest::Approx(strain).epsilon(1e-12));
-      // The FE solution of a homogeneous state is exact; the error budget is the Newton
-      // tolerance (1e-9 relative) amplified by q/sigma0 ~ 10.
-      CHECK(pts.back().qOverSigma0 == doctest::Approx(q).epsilon(1e-7));
-      CHECK(pts.back().epsV == doctest::Approx(epsV).epsilon(1e-7));
-      // Isotropic stage: q = 0 at its end.
-      CHECK(std::abs(pts[static_cast<std::size_t>(o.isotropicSteps)].qOverSigma0) < 1e-8);
-    }
+  // Compression, and extension (a negative strain: the top pulled up, sigma1 below sigma0).
+  for (const double strain : {0.1, -0.1})
+    for (const Mesh* m : {&structured, &unstructured})
+      for (const std::string name : {"elastic", "neo-hookean"}) {
+        auto mat = makeAnalyticMaterial(name, static_cast<std::size_t>(m->numGaussPoints()), kC);
+        BiaxialOptions o;
+        o.sigma0 = sigma0;
+        o.strain = strain;
+        o.steps = 4;
+        const auto pts = runBiaxial(*m, *mat, o);
+        auto law = [&](const double* f, double* out) {
+          if (name == "elastic")
+            LinearElastic::stress(kC, f, out, nullptr);
+          else
+            NeoHookean::stress(kC, f, out, nullptr);
+        };
+        double epsV = 0;
+        const double q = closedFormQ(law, sigma0, strain, &epsV);
+        MESSAGE(m->source << " " << name << " strain " << strain << ": q/sigma0 FEM "
+                          << pts.back().qOverSigma0 << " closed form " << q << ", eps_v "
+                          << pts.back().epsV << " vs " << epsV);
+        CHECK(pts.back().eps1 == doctest::Approx(strain).epsilon(1e-12));
+        // The FE solution of a homogeneous state is exact; the error budget is the Newton
+        // tolerance (1e-9 relative) amplified by q/sigma0 ~ 10.
+        CHECK(pts.back().qOverSigma0 == doctest::Approx(q).epsilon(1e-7));
+        CHECK(pts.back().epsV == doctest::Approx(epsV).epsilon(1e-7));
+        // Isotropic stage: q = 0 at its end.
+        CHECK(std::abs(pts[static_cast<std::size_t>(o.isotropicSteps)].qOverSigma0) < 1e-8);
+        CHECK((strain > 0 ? pts.back().qOverSigma0 > 0 : pts.back().qOverSigma0 < 0));
+      }
+}
+
+TEST_CASE("the biaxial test refuses a zero strain or one of 100 % or more") {
+  const Mesh m = structuredRectangle(1, 2, 1.0, 2.0);
+  for (const double strain : {0.0, 1.0, -1.0, 1.5}) {
+    BiaxialOptions o;
+    o.strain = strain;
+    CHECK_THROWS_WITH_AS(checkBiaxial(m, o), doctest::Contains("must lie in (-1, 0) or (0, 1)"),
+                         std::invalid_argument);
+  }
 }
 
 TEST_CASE("rigid rotation of the whole sample: no stress change with neo-Hookean") {
