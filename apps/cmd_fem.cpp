@@ -71,8 +71,8 @@ int runBiaxialCommand(BiaxialArgs& a, const CLI::App& cmd) {
     checkpoints.clear(); // the finished results replace it
   }
   reportDemWork(run, recorder.costCurve());
-  say("done: %s/%s, %s, %s\n", a.out.c_str(), fem::ResultWriter::kCurve, fem::ResultWriter::kH5,
-      fem::ResultWriter::kXdmf);
+  say("done: %s/%s, %s, %s, %s\n", a.out.c_str(), fem::ResultWriter::kCurve,
+      fem::ResultWriter::kGroups, fem::ResultWriter::kH5, fem::ResultWriter::kXdmf);
   // No rank leaves before rank 0 has published the results (a launcher may tear the job
   // down when the first rank exits).
   comm.barrier();

@@ -32,6 +32,10 @@ struct ResultWriter::Impl {
   std::string gaussGridXml(const std::string& g, double time) const;
   std::ostringstream gaussGrids;
   void writeGaussPointMesh();
+  // groups.csv: its header, then one row per step from the step's groups/* datasets.
+  std::ostringstream groupsCsv;
+  void groupsHeader();
+  void addGroupsRow(const std::string& g, int step, double time);
 };
 
 namespace {
@@ -140,6 +144,27 @@ void ResultWriter::Impl::addGrids(const std::string& g, double time) {
     gaussGrids << gaussGridXml(g, time);
 }
 
+void ResultWriter::Impl::groupsHeader() {
+  groupsCsv << "step,time";
+  for (const auto& [name, edges] : mesh.boundaries)
+    groupsCsv << "," << name << "_ux," << name << "_uy," << name << "_Rx," << name << "_Ry";
+  groupsCsv << "\n";
+}
+
+void ResultWriter::Impl::addGroupsRow(const std::string& g, int step, double time) {
+  groupsCsv << step << "," << std::setprecision(12) << time;
+  for (const auto& [name, edges] : mesh.boundaries) {
+    const std::string path = g + "/groups/" + name;
+    if (!h5.exists(path)) { // a step of results from before groups were written
+      groupsCsv << ",,,,";
+      continue;
+    }
+    for (double v : h5.readDoubles(path))
+      groupsCsv << "," << v;
+  }
+  groupsCsv << "\n";
+}
+
 void ResultWriter::Impl::writeGaussPointMesh() {
   const auto np = static_cast<std::uint64_t>(mesh.numGaussPoints());
   h5.write("/mesh/gauss_points", atGaussPoints(mesh, mesh.x), {np, 2});
@@ -187,6 +212,7 @@ ResultWriter::ResultWriter(const std::string& dir, const Mesh& mesh,
   impl_ = std::make_unique<Impl>(d, mesh, std::move(curveColumns),
                                  io::Hdf5File::openAppend((d / kH5).string()));
   Impl& im = *impl_;
+  im.groupsHeader();
   std::ifstream in(src / kCurve);
   std::string line;
   if (!std::getline(in, line)) throw std::runtime_error(from.dir + "/" + kCurve + " is empty");
@@ -205,6 +231,7 @@ ResultWriter::ResultWriter(const std::string& dir, const Mesh& mesh,
                                std::to_string(im.steps + 1));
     im.csv << line << "\n";
     im.addGrids(name, im.h5.readAttributeDouble(name, "time"));
+    im.addGroupsRow(name, im.steps, im.h5.readAttributeDouble(name, "time"));
     ++im.steps;
   }
   if (!im.h5.exists("/mesh/gauss_points")) im.writeGaussPointMesh(); // results of an older run
@@ -220,6 +247,7 @@ void ResultWriter::snapshot(const std::string& dir) {
   im.h5.flush();
   fs::copy_file(im.h5.openedPath(), d / kH5, fs::copy_options::overwrite_existing);
   writeTextFile(d / kCurve, im.csv.str());
+  writeTextFile(d / kGroups, im.groupsCsv.str());
   writeTextFile(d / kXdmf, im.xdmf());
 }
 
@@ -231,7 +259,7 @@ ResultWriter::ResultWriter(const std::string& dir, const Mesh& mesh,
   if (ec || !fs::is_directory(d))
     throw std::runtime_error("output directory '" + dir + "' cannot be created: " + ec.message());
   // With overwrite the earlier results stay until finish() renames the new ones over them.
-  for (const char* f : {kH5, kXdmf, kCurve})
+  for (const char* f : {kH5, kXdmf, kCurve, kGroups})
     if (fs::exists(d / f) && !overwrite)
       throw std::runtime_error("output directory '" + dir + "' already holds " + f +
                                " from an earlier run; choose another directory or allow "
@@ -252,6 +280,7 @@ ResultWriter::ResultWriter(const std::string& dir, const Mesh& mesh,
   for (std::size_t i = 0; i < impl_->columns.size(); ++i)
     impl_->csv << (i ? "," : "") << impl_->columns[i];
   impl_->csv << "\n";
+  impl_->groupsHeader();
 }
 
 ResultWriter::~ResultWriter() {
@@ -259,6 +288,7 @@ ResultWriter::~ResultWriter() {
     std::error_code ec;
     fs::remove(impl_->dir / (std::string(kXdmf) + ".part"), ec);
     fs::remove(impl_->dir / (std::string(kCurve) + ".part"), ec);
+    fs::remove(impl_->dir / (std::string(kGroups) + ".part"), ec);
   } // the Hdf5File removes its own .part
 }
 
@@ -346,9 +376,26 @@ void ResultWriter::writeStep(const Solver& s, double time, const std::vector<dou
   im.h5.write(g + "/cell/sigma_1_compression", cellC1);
   im.h5.write(g + "/cell/sigma_2_compression", cellC2);
   im.h5.write(g + "/cell/sigma_1_compression_direction", cellC1dir, {ne, 3});
+  // Every boundary group: its mean displacement and the resultant of the internal nodal
+  // forces on its nodes, the force that the supports and loads there exert on the body
+  // (a held group's reaction, a loaded group's load): the load-displacement curve of a
+  // platen or a footing.
+  const auto& u = s.displacement();
+  const auto& fint = s.internalForce();
+  for (const auto& [group, edges] : m.boundaries) {
+    const auto nodes = groupNodes(m, group);
+    double r[4] = {0, 0, 0, 0};
+    for (int n : nodes) {
+      const auto k = 2 * static_cast<std::size_t>(n);
+      r[0] += u[k], r[1] += u[k + 1], r[2] += fint[k], r[3] += fint[k + 1];
+    }
+    r[0] /= static_cast<double>(nodes.size()), r[1] /= static_cast<double>(nodes.size());
+    im.h5.write(g + "/groups/" + group, std::vector<double>(r, r + 4));
+  }
   im.h5.writeAttribute(g, "time", time);
   if (!names.empty()) im.h5.writeAttribute(g, "point_fields", names);
   im.addGrids(g, time);
+  im.addGroupsRow(g, im.steps, time);
   for (std::size_t i = 0; i < values.size(); ++i) {
     im.h5.writeAttribute(g, im.columns[i], values[i]);
     im.csv << (i ? "," : "") << std::setprecision(12) << values[i];
@@ -362,8 +409,10 @@ void ResultWriter::finish() {
   im.h5.writeAttribute("/", "num_steps", static_cast<std::int64_t>(im.steps));
   writeTextFile(im.dir / (std::string(kXdmf) + ".part"), im.xdmf());
   writeTextFile(im.dir / (std::string(kCurve) + ".part"), im.csv.str());
+  writeTextFile(im.dir / (std::string(kGroups) + ".part"), im.groupsCsv.str());
   im.h5.commit();
   fs::rename(im.dir / (std::string(kCurve) + ".part"), im.dir / kCurve);
+  fs::rename(im.dir / (std::string(kGroups) + ".part"), im.dir / kGroups);
   // results.xdmf last: its presence marks a finished run.
   fs::rename(im.dir / (std::string(kXdmf) + ".part"), im.dir / kXdmf);
   im.finished = true;

@@ -1,6 +1,7 @@
 #pragma once
 // Results of a run in a directory: results.h5 (mesh, then one group per converged step),
-// results.xdmf (a temporal collection ParaView opens as a time series) and curve.csv.
+// results.xdmf (a temporal collection ParaView opens as a time series), curve.csv and
+// groups.csv (each boundary group's displacement and force).
 // Everything is written under temporary names (".part") and only renamed by finish(): a
 // directory with results.xdmf in it is a finished run. A writer destroyed before finish()
 // removes its temporary files.
@@ -18,6 +19,10 @@
 //                      REVs' coordination and cohesive_fraction), named in point_fields
 //   cell/*             element averages of the Gauss values (principal values of the
 //                      averaged tensor), the XDMF cell attributes.
+//   groups/NAME        per boundary group: mean ux, mean uy, and Rx, Ry, the resultant of
+//                      the internal nodal forces on its nodes (the force the supports and
+//                      loads there exert on the body), also in groups.csv, a row per step:
+//                      step,time,NAME_ux,NAME_uy,NAME_Rx,NAME_Ry,... (groups in name order)
 // /mesh holds the nodes (geometry), the Q8 elements (topology), element_ids and the Gauss
 // points' reference coordinates (gauss_points, points x 2, in the solver's order). The XDMF
 // has two temporal collections: "steps", the mesh with the cell fields, and "gauss_points",
@@ -55,9 +60,9 @@ public:
   // pointFields (one value per Gauss point each) under gauss/.
   void writeStep(const Solver& solver, double time, const std::vector<double>& curveValues,
                  const std::vector<PointField>& pointFields = {});
-  // Publishes the three files (renames them); nothing is visible before.
+  // Publishes the files (renames them, results.xdmf last); nothing is visible before.
   void finish();
-  // Complete copies of the three files as they stand (the steps written so far) in
+  // Complete copies of the files as they stand (the steps written so far) in
   // `dir`, which must exist: the results of a run that has not finished (a checkpoint).
   void snapshot(const std::string& dir);
   int steps() const;
@@ -65,6 +70,7 @@ public:
   static constexpr const char* kH5 = "results.h5";
   static constexpr const char* kXdmf = "results.xdmf";
   static constexpr const char* kCurve = "curve.csv";
+  static constexpr const char* kGroups = "groups.csv";
 
 private:
   struct Impl;

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # fem_figures.sh FEMXDEM TMPDIR PYTHON SCRIPTS: the figure scripts of a coupled run work on
 # what `fem biaxial` writes (Fig. 7, 8, 10-11 from the run directory, Fig. 12-13 from a
-# saved Gauss-point REV) and refuse bad element choices with a message.
+# saved Gauss-point REV), the load-displacement curve of a boundary group, and refuse bad
+# element or group choices with a message.
 set -u
 exe=$1; tmp=$2/fem_figures; py=$3; scripts=$4
 rm -rf "$tmp"; mkdir -p "$tmp"; cd "$tmp" || exit 1
@@ -47,6 +48,12 @@ with meshio.xdmf.TimeSeriesReader(path + ".gauss.xdmf") as r:
     assert (s1 >= s2).all() and s1.min() > 0.9, (s1, s2)
 print("ok")
 PY
+# The platen's load-displacement curve from groups.csv; a group the mesh lacks is named.
+"$py" "$scripts/load_displacement.py" run --group top > ld.log 2>&1 || fail "load_displacement: $(cat ld.log)"
+[ -s run/load_displacement_top.png ] || fail "run/load_displacement_top.png not written"
+grep -q "top: largest load" ld.log || fail "no largest load reported: $(cat ld.log)"
+"$py" "$scripts/load_displacement.py" run --group footing > ld2.log 2>&1 && fail "--group footing accepted on a biaxial mesh"
+grep -q "no such group (groups: bottom, left, right, top)" ld2.log || fail "no clear message for a missing group: $(cat ld2.log)"
 # The band needs a mesh that can hold one: on 1x2 band.py refuses, saying why.
 "$py" "$scripts/band.py" run > band.log 2>&1 && fail "band.py placed a band on a 1x2 mesh: $(cat band.log)"
 grep -q "too coarse to place a band" band.log || fail "no clear message for a coarse mesh: $(cat band.log)"

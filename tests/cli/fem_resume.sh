@@ -23,12 +23,12 @@ nrows=$(wc -l < full/curve.csv)
 
 check_killed() { # DIR STEP: killed run, last complete checkpoint is STEP
   local d=$1 k=$2
-  for f in results.xdmf curve.csv results.h5 newton.csv; do
+  for f in results.xdmf curve.csv groups.csv results.h5 newton.csv; do
     [ -e "$d/$f" ] && fail "$d/$f exists after the kill: a killed run must not look finished"
   done
   local last; last=$(ls -d "$d"/checkpoint/step_* | grep -v '\.part$' | sort | tail -1)
   [ "$last" = "$d/checkpoint/$(printf 'step_%05d' "$k")" ] || fail "$d: last checkpoint is $last, expected step $k"
-  for f in state.h5 results.h5 results.xdmf curve.csv newton.csv; do
+  for f in state.h5 results.h5 results.xdmf curve.csv groups.csv newton.csv; do
     [ -s "$last/$f" ] || fail "$last/$f missing"
   done
   # the checkpoint's curve is the uninterrupted curve up to that step (initial row + k steps)
@@ -37,6 +37,7 @@ check_killed() { # DIR STEP: killed run, last complete checkpoint is STEP
 resume_and_compare() { # DIR
   "$exe" fem biaxial --resume "$1" --threads 2 > "$1.resume.log" 2>&1 || fail "resume $1: $(cat "$1.resume.log")"
   cmp full/curve.csv "$1/curve.csv" || fail "$1/curve.csv differs from the uninterrupted run"
+  cmp full/groups.csv "$1/groups.csv" || fail "$1/groups.csv differs from the uninterrupted run"
   [ -d "$1/checkpoint" ] && fail "$1: checkpoint left after the resumed run finished"
   [ "$(cut -d, -f1-11,13 full/newton.csv)" = "$(cut -d, -f1-11,13 "$1/newton.csv")" ] || fail "$1/newton.csv: Newton history differs"
   # The progress line's REV time is the step's own: at most the wall time of the resumed

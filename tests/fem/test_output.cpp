@@ -163,6 +163,31 @@ TEST_CASE("biaxial results: XDMF time series whose datasets exist in the HDF5 fi
   const std::string csv = slurp(dir / ResultWriter::kCurve);
   CHECK(csv.rfind("eps1,q_over_sigma0\n", 0) == 0);
   CHECK(std::count(csv.begin(), csv.end(), '\n') == written + 1);
+
+  // groups.csv: per step and boundary group the mean displacement and the force on the
+  // body. Vertical equilibrium: what the top platen exerts the bottom supports take back;
+  // the right side carries the pressure sigma0 = 1 over the current height (about 2).
+  std::istringstream groups(slurp(dir / ResultWriter::kGroups));
+  std::string header, row, last;
+  std::getline(groups, header);
+  CHECK(header == "step,time,bottom_ux,bottom_uy,bottom_Rx,bottom_Ry,left_ux,left_uy,left_Rx,"
+                  "left_Ry,right_ux,right_uy,right_Rx,right_Ry,top_ux,top_uy,top_Rx,top_Ry");
+  int rows = 0;
+  while (std::getline(groups, row))
+    ++rows, last = row;
+  CHECK(rows == written);
+  std::vector<double> v;
+  std::stringstream fields(last);
+  for (std::string f; std::getline(fields, f, ',');)
+    v.push_back(std::stod(f));
+  REQUIRE(v.size() == 18);
+  const double sigma1 = 1.0 + h5.readAttributeDouble("/step_00005", "q_over_sigma0");
+  const double width = 1.0 + v[10]; // the right side's mean ux: the sample's new width
+  CHECK(v[0] == 5);
+  CHECK(v[17] == doctest::Approx(-sigma1 * width).epsilon(1e-6)); // top_Ry: the platen
+  CHECK(v[5] == doctest::Approx(-v[17]).epsilon(1e-8));           // bottom_Ry
+  CHECK(v[12] == doctest::Approx(-(2.0 + v[15])).epsilon(1e-6));  // right_Rx = -sigma0 H
+  CHECK(v[15] < 0);                                               // the top went down
   fs::remove_all(dir);
 }
 
