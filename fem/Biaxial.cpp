@@ -51,6 +51,35 @@ Measures measure(const Solver& s, const std::vector<int>& top) {
 }
 } // namespace
 
+Problem biaxialProblem(const BiaxialOptions& o) {
+  auto held = [](const char* group, int component) {
+    GroupCondition g;
+    g.group = group;
+    g.dof[static_cast<std::size_t>(component)] = GroupCondition::Dof::Displacement;
+    return g;
+  };
+  auto pressed = [](const char* group, double p) {
+    GroupCondition g;
+    g.group = group;
+    g.pressured = true;
+    g.pressure = p;
+    return g;
+  };
+  GroupCondition platen;
+  platen.group = "top";
+  platen.dof[1] = GroupCondition::Dof::Strain;
+  platen.value[1] = -o.strain; // eps1 is compression positive, the nominal strain is not
+  platen.strainFrom = "bottom";
+  Problem p;
+  p.stages.push_back(
+      {"isotropic",
+       o.isotropicSteps,
+       {held("bottom", 1), held("left", 0), pressed("right", o.sigma0), pressed("top", o.sigma0)}});
+  p.stages.push_back(
+      {"axial", o.steps, {held("bottom", 1), held("left", 0), pressed("right", o.sigma0), platen}});
+  return p;
+}
+
 std::vector<BiaxialPoint> runBiaxial(const Mesh& mesh, BatchedMaterial& material,
                                      const BiaxialOptions& o, const BiaxialObserver& onPoint,
                                      const BiaxialResume* resume,
@@ -62,9 +91,6 @@ std::vector<BiaxialPoint> runBiaxial(const Mesh& mesh, BatchedMaterial& material
     if (resume->restoreMaterial) resume->restoreMaterial();
   }
   const auto top = groupNodes(mesh, "top");
-  std::vector<int> supports = solver.groupDofs("bottom", 1);
-  for (int d : solver.groupDofs("left", 0))
-    supports.push_back(d);
 
   std::vector<BiaxialPoint> points;
   double H = 0.0, topStart = 0.0, areaStart = 0.0;
@@ -94,7 +120,6 @@ std::vector<BiaxialPoint> runBiaxial(const Mesh& mesh, BatchedMaterial& material
       onState(st);
     }
   };
-  const int resumeStage = resume ? resume->state.solver.stage : 0;
   if (resume) {
     points = resume->state.points;
     H = resume->state.height, topStart = resume->state.topStart;
@@ -102,15 +127,10 @@ std::vector<BiaxialPoint> runBiaxial(const Mesh& mesh, BatchedMaterial& material
   } else {
     record(nullptr, 0, 0.0);
   }
-
-  Stage iso;
-  iso.name = "isotropic";
-  iso.steps = o.isotropicSteps;
-  iso.dofs = supports;
-  iso.increments.assign(supports.size(), 0.0);
-  iso.pressures = {{"right", 0.0, o.sigma0}, {"top", 0.0, o.sigma0}};
-  if (resumeStage == 0) {
-    solver.runStage(iso, [&](const StepReport& r) { record(&r, 0, r.loadFactor); });
+  // The axial stage's reference: the height, top and area after the isotropic stage (the
+  // platen's nominal strain of biaxialProblem is measured from the same two means).
+  auto onStageStart = [&](const Solver&, std::size_t stage) {
+    if (stage != 1) return;
     const Measures start = measure(solver, top);
     topStart = start.topY;
     areaStart = start.area;
@@ -119,19 +139,11 @@ std::vector<BiaxialPoint> runBiaxial(const Mesh& mesh, BatchedMaterial& material
       bottomY += mesh.x[2 * n + 1];
     bottomY /= static_cast<double>(groupNodes(mesh, "bottom").size());
     H = topStart - bottomY;
-  }
-
-  Stage axial;
-  axial.name = "axial";
-  axial.steps = o.steps;
-  axial.dofs = supports;
-  axial.increments.assign(supports.size(), 0.0);
-  for (int n : top) {
-    axial.dofs.push_back(2 * n + 1);
-    axial.increments.push_back(-o.strain * H);
-  }
-  axial.pressures = {{"right", o.sigma0, o.sigma0}};
-  solver.runStage(axial, [&](const StepReport& r) { record(&r, 1, r.loadFactor); });
+  };
+  runProblem(
+      solver, biaxialProblem(o), onStageStart,
+      [&](const StepReport& r) { record(&r, r.stageIndex, r.loadFactor); },
+      resume ? &resume->state.solver : nullptr);
   return points;
 }
 

@@ -17,6 +17,7 @@
 // (compression-positive principal stresses as in the paper).
 #include "fem/Material.hpp"
 #include "fem/Mesh.hpp"
+#include "fem/Problem.hpp"
 #include "fem/Solver.hpp"
 
 #include <functional>
@@ -50,6 +51,10 @@ struct BiaxialPoint {
 // or without a single bottom-left node. Called by runBiaxial; public so a CLI can refuse
 // bad input before any work.
 void checkBiaxial(const Mesh& mesh, const BiaxialOptions& options);
+
+// The test as a boundary-value problem (fem/Problem.hpp): the two stages above, the platen a
+// nominal strain -strain of the height measured from the bottom group.
+Problem biaxialProblem(const BiaxialOptions& options);
 
 using BiaxialObserver = std::function<void(const Solver&, const StepReport*, const BiaxialPoint&)>;
 

@@ -6,6 +6,7 @@ add_library(femxdem_fem
   Mesh.cpp
   Gmsh.cpp
   Solver.cpp
+  Problem.cpp
   Biaxial.cpp
   Output.cpp
   Checkpoint.cpp)

@@ -6,7 +6,8 @@ add_executable(test_fem
   test_patch_biaxial.cpp
   test_convergence.cpp
   test_newton.cpp
-  test_output.cpp)
+  test_output.cpp
+  test_problem.cpp)
 target_link_libraries(test_fem PRIVATE femxdem::fem femxdem::io doctest::doctest femxdem_warnings
                       ${HDF5_C_LIBRARIES})
 # The raw HDF5 API: test_output.cpp edits a checkpoint into the shape older versions wrote.

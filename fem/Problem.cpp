@@ -1,0 +1,231 @@
+#include "fem/Problem.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <set>
+#include <stdexcept>
+
+namespace femxdem::fem {
+
+namespace {
+
+const char* componentName(int c) {
+  return c == 0 ? "ux" : "uy";
+}
+
+std::string where(const ProblemStage& s, std::size_t k) {
+  return "stage " + std::to_string(k + 1) + " ('" + s.name + "')";
+}
+
+// What a group imposes on one component, as compared between groups that share a node.
+struct Imposed {
+  GroupCondition::Dof dof;
+  double value;
+  std::string strainFrom;
+  std::string group;
+  bool operator==(const Imposed& o) const {
+    return dof == o.dof && value == o.value && strainFrom == o.strainFrom;
+  }
+};
+
+std::string describe(const Imposed& i, int c) {
+  std::string s = componentName(c);
+  char b[64];
+  if (i.dof == GroupCondition::Dof::Strain) {
+    std::snprintf(b, sizeof b, " by a strain of %g from '", i.value);
+    return s + b + i.strainFrom + "'";
+  }
+  std::snprintf(b, sizeof b, " = %g", i.value);
+  return s + b;
+}
+
+// Throws when the imposed DOFs leave a rigid-body mode of the plane free: the Gram matrix of
+// the three modes (x and y translation, rotation about the centroid) restricted to the
+// imposed DOFs must be regular.
+void checkRigidModes(const Mesh& mesh, const std::map<int, Imposed>& imposed,
+                     const std::string& at) {
+  double cx = 0, cy = 0, lo[2] = {1e300, 1e300}, hi[2] = {-1e300, -1e300};
+  const int n = mesh.numNodes();
+  for (int i = 0; i < n; ++i)
+    for (int c = 0; c < 2; ++c) {
+      lo[c] = std::min(lo[c], mesh.x[2 * i + c]);
+      hi[c] = std::max(hi[c], mesh.x[2 * i + c]);
+    }
+  cx = 0.5 * (lo[0] + hi[0]), cy = 0.5 * (lo[1] + hi[1]);
+  const double L = std::max(1e-300, std::hypot(hi[0] - lo[0], hi[1] - lo[1]));
+  double G[3][3] = {};
+  bool x = false, y = false;
+  for (const auto& [d, imp] : imposed) {
+    (void)imp;
+    const int node = d / 2, c = d % 2;
+    const double px = (mesh.x[2 * node] - cx) / L, py = (mesh.x[2 * node + 1] - cy) / L;
+    const double m[3] = {c == 0 ? 1.0 : 0.0, c == 1 ? 1.0 : 0.0, c == 0 ? -py : px};
+    for (int a = 0; a < 3; ++a)
+      for (int b = 0; b < 3; ++b)
+        G[a][b] += m[a] * m[b];
+    (c == 0 ? x : y) = true;
+  }
+  const double det = G[0][0] * (G[1][1] * G[2][2] - G[1][2] * G[2][1]) -
+                     G[0][1] * (G[1][0] * G[2][2] - G[1][2] * G[2][0]) +
+                     G[0][2] * (G[1][0] * G[2][1] - G[1][1] * G[2][0]);
+  const double trace = G[0][0] + G[1][1] + G[2][2];
+  // Scale-free: the modes are normalised by the mesh size, so a regular set of supports has
+  // det of order 1 (one support per node along a side: of order the nodes); 1e-10 of trace^3
+  // is far below any support set that holds the body and far above round-off.
+  if (x && y && det > 1e-10 * trace * trace * trace) return;
+  const std::string mode = !x   ? "the translation in x (no group imposes ux)"
+                           : !y ? "the translation in y (no group imposes uy)"
+                                : "the rotation (the imposed DOFs all lie on one node, or "
+                                  "only one component is held along one straight line)";
+  throw std::invalid_argument(at + ": the imposed displacements leave " + mode +
+                              " free: the stiffness is singular; impose ux or uy on more "
+                              "groups (e.g. rollers on two sides)");
+}
+
+} // namespace
+
+double meanCoordinate(const Mesh& mesh, const std::string& group, const std::vector<double>& u,
+                      int component) {
+  const auto nodes = groupNodes(mesh, group);
+  double s = 0.0;
+  for (int n : nodes)
+    s += mesh.x[2 * n + component] + u[2 * n + component];
+  return s / static_cast<double>(nodes.size());
+}
+
+double pressureAtStart(const Problem& p, std::size_t k, const std::string& group) {
+  for (const auto& g : p.stages[k].groups)
+    if (g.group == group && g.pressured && !std::isnan(g.pressureStart)) return g.pressureStart;
+  if (k == 0) return 0.0;
+  for (const auto& g : p.stages[k - 1].groups)
+    if (g.group == group && g.pressured) return g.pressure;
+  return 0.0;
+}
+
+void checkProblem(const Mesh& mesh, const Problem& p) {
+  if (p.stages.empty())
+    throw std::invalid_argument("the problem has no stage: give at least one [[stage]]");
+  std::set<std::string> names;
+  for (std::size_t k = 0; k < p.stages.size(); ++k) {
+    const ProblemStage& s = p.stages[k];
+    const std::string at = where(s, k);
+    if (s.name.empty())
+      throw std::invalid_argument("stage " + std::to_string(k + 1) + " has no name");
+    if (!names.insert(s.name).second)
+      throw std::invalid_argument(at + ": another stage has this name; give each its own");
+    if (s.steps < 1)
+      throw std::invalid_argument(at + ": steps = " + std::to_string(s.steps) +
+                                  " must be at least 1");
+    std::vector<std::string> used;
+    for (const auto& g : s.groups) {
+      used.push_back(g.group);
+      if (!g.strainFrom.empty()) used.push_back(g.strainFrom);
+    }
+    try {
+      requireGroups(mesh, used);
+    } catch (const MeshError& e) {
+      throw MeshError(at + ": " + e.what());
+    }
+    std::set<std::string> seen;
+    std::map<int, Imposed> imposed; // DOF -> what imposes it
+    for (const auto& g : s.groups) {
+      const std::string gat = at + ", group '" + g.group + "'";
+      if (!seen.insert(g.group).second)
+        throw std::invalid_argument(gat + ": named twice in the stage; give its conditions once");
+      const bool anyImposed =
+          g.dof[0] != GroupCondition::Dof::Free || g.dof[1] != GroupCondition::Dof::Free;
+      if (g.pressured && anyImposed)
+        throw std::invalid_argument(
+            gat + ": has a pressure and an imposed displacement; a DOF is either imposed or "
+                  "loaded: split the boundary into two groups, or drop one of them");
+      if (!g.pressured && !anyImposed)
+        throw std::invalid_argument(gat + ": sets nothing (give ux, uy, strain_x, strain_y or "
+                                          "pressure, or leave the group out: it is free)");
+      if (g.pressured) {
+        if (!std::isfinite(g.pressure) ||
+            (!std::isnan(g.pressureStart) && !std::isfinite(g.pressureStart)))
+          throw std::invalid_argument(gat + ": the pressure must be a finite number");
+        orientedEdges(mesh, g.group); // the group lies on the outer boundary
+      }
+      bool byStrain = false;
+      for (int c = 0; c < 2; ++c) {
+        if (g.dof[c] == GroupCondition::Dof::Free) continue;
+        if (!std::isfinite(g.value[c]))
+          throw std::invalid_argument(gat + ": " + componentName(c) + " must be finite");
+        if (g.dof[c] == GroupCondition::Dof::Strain) {
+          byStrain = true;
+          if (!(std::abs(g.value[c]) < 1.0))
+            throw std::invalid_argument(gat + ": the nominal strain " + std::to_string(g.value[c]) +
+                                        " must lie in (-1, 1)");
+        }
+        const Imposed here{g.dof[c], g.value[c],
+                           g.dof[c] == GroupCondition::Dof::Strain ? g.strainFrom : "", g.group};
+        for (int node : groupNodes(mesh, g.group)) {
+          const auto [it, fresh] = imposed.emplace(2 * node + c, here);
+          if (!fresh && !(it->second == here))
+            throw std::invalid_argument(
+                at + ": groups '" + it->second.group + "' and '" + g.group +
+                "' impose different displacements on node " +
+                std::to_string(mesh.nodeIds[static_cast<std::size_t>(node)]) + " (" +
+                describe(it->second, c) + " against " + describe(here, c) +
+                "); give the shared node one condition (the same in both groups, or one "
+                "group free in that component)");
+        }
+      }
+      if (byStrain && g.strainFrom.empty())
+        throw std::invalid_argument(gat + ": a strain needs strain_from, the group its length "
+                                          "is measured from");
+      if (byStrain && g.strainFrom == g.group)
+        throw std::invalid_argument(gat + ": strain_from names the group itself; name the "
+                                          "opposite boundary");
+      if (!byStrain && !g.strainFrom.empty())
+        throw std::invalid_argument(gat + ": strain_from without strain_x or strain_y");
+    }
+    checkRigidModes(mesh, imposed, at);
+  }
+}
+
+Stage solverStage(const Mesh& mesh, const Problem& p, std::size_t k,
+                  const std::vector<double>& uStart) {
+  const ProblemStage& s = p.stages[k];
+  Stage st;
+  st.name = s.name;
+  st.steps = s.steps;
+  for (const auto& g : s.groups) {
+    for (int c = 0; c < 2; ++c) {
+      if (g.dof[c] == GroupCondition::Dof::Free) continue;
+      double increment = g.value[c];
+      if (g.dof[c] == GroupCondition::Dof::Strain)
+        increment = g.value[c] * (meanCoordinate(mesh, g.group, uStart, c) -
+                                  meanCoordinate(mesh, g.strainFrom, uStart, c));
+      for (int node : groupNodes(mesh, g.group)) {
+        st.dofs.push_back(2 * node + c);
+        st.increments.push_back(increment);
+      }
+    }
+    if (g.pressured) st.pressures.push_back({g.group, pressureAtStart(p, k, g.group), g.pressure});
+  }
+  return st;
+}
+
+void runProblem(Solver& solver, const Problem& p,
+                const std::function<void(const Solver&, std::size_t)>& onStageStart,
+                const std::function<void(const StepReport&)>& onStep, const SolverState* resume) {
+  checkProblem(solver.mesh(), p);
+  const std::size_t first = resume ? static_cast<std::size_t>(resume->stage) : 0;
+  if (first >= p.stages.size())
+    throw SolverError("the state to go on from is in stage " + std::to_string(first + 1) +
+                      ", the problem has " + std::to_string(p.stages.size()));
+  for (std::size_t k = first; k < p.stages.size(); ++k) {
+    const bool goingOn = resume && k == first;
+    if (!goingOn && onStageStart) onStageStart(solver, k);
+    // The stage's imposed increments from the state it started in (a resume's: the one the
+    // checkpoint records), so that a resumed stage imposes what the uninterrupted one did.
+    const Stage st =
+        solverStage(solver.mesh(), p, k, goingOn ? resume->stageStart : solver.displacement());
+    solver.runStage(st, onStep);
+  }
+}
+
+} // namespace femxdem::fem

@@ -1,0 +1,80 @@
+#pragma once
+// A plane-strain boundary-value problem on a mesh with named boundary groups: an ordered
+// list of load stages, each saying for every group it names which displacement components
+// are imposed and which follower pressure acts. A stage states all its conditions: a group
+// or component it does not name is free during it (the state reached, displacements and the
+// material's, carries over). The material and Newton's controls are the solver's.
+//
+// Sign conventions: displacements and nominal strains are tension positive (x right, y up);
+// pressures are compression positive (they push on the boundary, fem/Solver.hpp).
+#include "fem/Mesh.hpp"
+#include "fem/Solver.hpp"
+
+#include <array>
+#include <functional>
+#include <limits>
+#include <string>
+#include <vector>
+
+namespace femxdem::fem {
+
+struct GroupCondition {
+  std::string group;
+  // How each displacement component (x, y) is held during the stage.
+  enum class Dof { Free, Displacement, Strain };
+  std::array<Dof, 2> dof{Dof::Free, Dof::Free};
+  // Displacement: the component's increment over the stage, relative to its value at the
+  // stage's start (0: held where it is), reached linearly in the load factor.
+  // Strain: a nominal strain e; the increment is e * L, L the group's mean current
+  // coordinate minus that of group `strainFrom`, both at the stage's start (a strain-
+  // controlled platen: the biaxial test's top, e = -eps1 relative to the bottom).
+  std::array<double, 2> value{0.0, 0.0};
+  std::string strainFrom;
+  // Follower pressure on the group's edges, ramped from pressureStart to pressure over the
+  // stage. pressureStart NaN: the group's pressure at the end of the previous stage (0 in
+  // the first stage, or when the previous stage put none on it).
+  bool pressured = false;
+  double pressure = 0.0;
+  double pressureStart = std::numeric_limits<double>::quiet_NaN();
+};
+
+struct ProblemStage {
+  std::string name;
+  int steps = 1;
+  std::vector<GroupCondition> groups;
+};
+
+struct Problem {
+  std::vector<ProblemStage> stages;
+};
+
+// Throws std::invalid_argument naming the stage and the group (MeshError for a group the
+// mesh lacks, naming the groups it has) when: a stage has no name, a repeated one or fewer
+// than one step; a group is named twice in a stage; a strain refers to a missing group or to
+// its own; a group has both a pressure and an imposed component (a DOF is either imposed or
+// loaded); two groups impose different values on a node they share; a pressure or strain is
+// not finite; or the imposed DOFs of a stage leave a rigid-body mode free (a translation or
+// the rotation: the stiffness would be singular).
+void checkProblem(const Mesh& mesh, const Problem& problem);
+
+// The pressure group `group` starts stage k with (GroupCondition::pressureStart).
+double pressureAtStart(const Problem& problem, std::size_t stage, const std::string& group);
+
+// The solver's stage k of the problem in the state u the stage starts from.
+Stage solverStage(const Mesh& mesh, const Problem& problem, std::size_t stage,
+                  const std::vector<double>& uStart);
+
+// Runs the stages on a solver, from the first, or from the stage of `resume` when given
+// (the solver's state set to it, the material restored: the stages before it are skipped).
+// onStageStart is called before the first step of every stage it starts (not for the stage
+// a resume goes on in); onStep after every converged step.
+void runProblem(Solver& solver, const Problem& problem,
+                const std::function<void(const Solver&, std::size_t stage)>& onStageStart,
+                const std::function<void(const StepReport&)>& onStep,
+                const SolverState* resume = nullptr);
+
+// The group's mean current coordinate `component` (0 x, 1 y) in displacement u.
+double meanCoordinate(const Mesh& mesh, const std::string& group, const std::vector<double>& u,
+                      int component);
+
+} // namespace femxdem::fem

@@ -1,0 +1,161 @@
+// Boundary-value problems from stages of group conditions (fem/Problem.hpp): what is
+// refused before any step, and a problem with a closed form.
+#include "Helpers.hpp"
+
+#include "fem/AnalyticMaterials.hpp"
+#include "fem/Problem.hpp"
+
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <string>
+
+using namespace femxdem::fem;
+using femxdem::fem::test::has;
+using femxdem::fem::test::messageOf;
+
+namespace {
+
+GroupCondition held(const std::string& group, int component, double value = 0.0) {
+  GroupCondition g;
+  g.group = group;
+  g.dof[static_cast<std::size_t>(component)] = GroupCondition::Dof::Displacement;
+  g.value[static_cast<std::size_t>(component)] = value;
+  return g;
+}
+
+GroupCondition pressed(const std::string& group, double p) {
+  GroupCondition g;
+  g.group = group;
+  g.pressured = true;
+  g.pressure = p;
+  return g;
+}
+
+std::string refusal(const Mesh& m, const Problem& p) {
+  return messageOf<std::exception>([&] { checkProblem(m, p); });
+}
+
+} // namespace
+
+TEST_CASE("a problem whose supports leave a rigid-body mode free is refused") {
+  const Mesh m = structuredRectangle(2, 2, 1.0, 1.0);
+  Problem p;
+  p.stages.push_back({"load", 2, {held("bottom", 1), pressed("top", 1.0)}});
+  CHECK(has(refusal(m, p), "the translation in x"));
+  p.stages[0].groups = {held("left", 0), pressed("top", 1.0)};
+  CHECK(has(refusal(m, p), "the translation in y"));
+  p.stages[0].groups = {held("left", 0), held("left", 1)};
+  CHECK(has(refusal(m, p), "named twice"));
+  // ux and uy along the left side (a clamped side) hold all three modes.
+  GroupCondition both = held("left", 0);
+  both.dof[1] = GroupCondition::Dof::Displacement;
+  p.stages[0].groups = {both, pressed("right", 1.0)};
+  CHECK(refusal(m, p) == "(no exception)");
+  // ux along the bottom, uy along the left: each moves like a translation under the
+  // rotation about any point, which stays free.
+  p.stages[0].groups = {held("bottom", 0), held("left", 1)};
+  CHECK(has(refusal(m, p), "the rotation"));
+  p.stages[0].groups = {held("bottom", 1), held("left", 0)}; // the biaxial test's rollers
+  CHECK(refusal(m, p) == "(no exception)");
+}
+
+TEST_CASE("a problem refuses conflicting, unknown and empty conditions, naming them") {
+  const Mesh m = structuredRectangle(2, 4, 1.0, 2.0);
+  Problem p;
+  p.stages.push_back({"load", 2, {held("bottom", 1), held("left", 0), pressed("top", 1.0)}});
+  REQUIRE(refusal(m, p) == "(no exception)");
+
+  Problem q = p;
+  q.stages[0].groups.push_back(held("footing", 1));
+  const std::string missing = refusal(m, q);
+  CHECK(has(missing, "stage 1 ('load')"));
+  CHECK(has(missing, "footing"));
+
+  q = p; // bottom and left share the corner node: different values on one DOF
+  q.stages[0].groups[1] = held("left", 1, -0.1);
+  q.stages[0].groups.push_back(held("right", 0));
+  const std::string shared = refusal(m, q);
+  CHECK(has(shared, "groups 'bottom' and 'left' impose different displacements on node"));
+
+  q = p;
+  GroupCondition both = pressed("top", 1.0);
+  both.dof[1] = GroupCondition::Dof::Displacement;
+  q.stages[0].groups[2] = both;
+  CHECK(has(refusal(m, q), "either imposed or loaded"));
+
+  q = p;
+  q.stages[0].groups.push_back(GroupCondition{});
+  q.stages[0].groups.back().group = "right";
+  CHECK(has(refusal(m, q), "sets nothing"));
+
+  q = p;
+  q.stages.push_back(p.stages[0]);
+  CHECK(has(refusal(m, q), "another stage has this name"));
+
+  q = p;
+  q.stages[0].steps = 0;
+  CHECK(has(refusal(m, q), "steps = 0"));
+
+  q = p;
+  GroupCondition platen;
+  platen.group = "top";
+  platen.dof[1] = GroupCondition::Dof::Strain;
+  platen.value[1] = -0.01;
+  q.stages[0].groups[2] = platen;
+  CHECK(has(refusal(m, q), "strain_from"));
+  q.stages[0].groups[2].strainFrom = "top";
+  CHECK(has(refusal(m, q), "names the group itself"));
+  q.stages[0].groups[2].strainFrom = "bottom";
+  CHECK(refusal(m, q) == "(no exception)");
+  q.stages[0].groups[2].value[1] = -1.5;
+  CHECK(has(refusal(m, q), "(-1, 1)"));
+}
+
+TEST_CASE("pressures start where the previous stage left them") {
+  Problem p;
+  p.stages.push_back({"a", 1, {pressed("top", 2.0)}});
+  p.stages.push_back({"b", 1, {pressed("top", 3.0), pressed("right", 1.0)}});
+  p.stages.push_back({"c", 1, {pressed("right", 1.0)}});
+  GroupCondition jump = pressed("top", 5.0);
+  jump.pressureStart = 4.0;
+  p.stages.push_back({"d", 1, {jump}});
+  CHECK(pressureAtStart(p, 0, "top") == 0.0);
+  CHECK(pressureAtStart(p, 1, "top") == 2.0);
+  CHECK(pressureAtStart(p, 1, "right") == 0.0);
+  CHECK(pressureAtStart(p, 2, "right") == 1.0);
+  CHECK(pressureAtStart(p, 3, "top") == 4.0); // its own start
+}
+
+TEST_CASE("oedometric compression in two stages matches the closed form") {
+  // Lateral ux = 0 on both sides, uy = 0 at the bottom, the top pushed down by d in stage 1
+  // and held in stage 2 while nothing else changes: uniaxial strain eps = -d/H, for the
+  // small-strain elastic law sigma_yy = (lambda + 2 mu) eps, sigma_xx = lambda eps in every
+  // point, whatever the mesh. d = 1e-3 H: the law is linear in the strain measure, the
+  // geometry is not; the closed form is the small-strain one, so it holds to O(eps) = 1e-3.
+  const ElasticConstants c{1000.0, 0.3};
+  const double lambda = c.E * c.nu / ((1 + c.nu) * (1 - 2 * c.nu)), mu = c.E / (2 * (1 + c.nu));
+  const Mesh m = structuredRectangle(2, 3, 1.0, 1.5);
+  const double H = 1.5, d = 1.5e-3, eps = -d / H;
+  auto mat = makeAnalyticMaterial("elastic", static_cast<std::size_t>(m.numGaussPoints()), c);
+  Problem p;
+  p.stages.push_back(
+      {"press", 3, {held("bottom", 1), held("left", 0), held("right", 0), held("top", 1, -d)}});
+  p.stages.push_back(
+      {"hold", 1, {held("bottom", 1), held("left", 0), held("right", 0), held("top", 1)}});
+  REQUIRE(refusal(m, p) == "(no exception)");
+  Solver s(m, *mat);
+  int steps = 0;
+  runProblem(s, p, {}, [&](const StepReport&) { ++steps; });
+  CHECK(steps == 4);
+  double top = 0.0;
+  for (int n : groupNodes(m, "top"))
+    top += s.internalForce()[2 * n + 1];
+  CHECK(meanCoordinate(m, "top", s.displacement(), 1) == doctest::Approx(H - d).epsilon(1e-12));
+  // The top's reaction over its width 1 is sigma_yy.
+  CHECK(top / 1.0 == doctest::Approx((lambda + 2 * mu) * eps).epsilon(2e-3));
+  for (std::size_t q = 0; q < s.gaussCauchy().size() / 4; ++q) {
+    CHECK(s.gaussCauchy()[4 * q + 3] == doctest::Approx((lambda + 2 * mu) * eps).epsilon(2e-3));
+    CHECK(s.gaussCauchy()[4 * q] == doctest::Approx(lambda * eps).epsilon(2e-3));
+  }
+}
