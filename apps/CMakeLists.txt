@@ -1,5 +1,5 @@
 add_executable(femxdem main.cpp cmd_rev.cpp cmd_tangent.cpp cmd_fem.cpp cmd_bench.cpp cmd_dem.cpp
-                       FemRunArgs.cpp FemRunSetup.cpp FemRunOutput.cpp)
+                       FemRunArgs.cpp FemRunSetup.cpp FemRunOutput.cpp ProblemFile.cpp)
 target_include_directories(femxdem PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(femxdem PRIVATE femxdem::coupling femxdem::batch
                                       femxdem::fem femxdem::io femxdem_warnings)

@@ -1,10 +1,11 @@
 #pragma once
-// A `femxdem fem biaxial` run as set up on every rank before its first step: the mesh, the
-// material (an analytic law, or a REV at every Gauss point spread over the MPI ranks),
+// A `femxdem fem biaxial` or `fem solve` run as set up on every rank before its first step: the
+// mesh, the material (an analytic law, or a REV at every Gauss point spread over the MPI ranks),
 // Newton's options and, with --resume, the checkpoint it goes on from. The run loop
 // (apps/cmd_fem.cpp) and its outputs (apps/FemRunOutput.hpp) take it from here.
 #include "apps/FemRunArgs.hpp"
 #include "apps/KokkosSession.hpp"
+#include "apps/ProblemFile.hpp"
 
 #include "coupling/Communicator.hpp"
 #include "coupling/DistributedMaterial.hpp"
@@ -15,6 +16,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -27,11 +29,12 @@ struct FemRun {
   fem::Mesh mesh;
   std::unique_ptr<KokkosSession> kokkos; // declared before the material, which it outlives
   std::unique_ptr<fem::BatchedMaterial> material;
-  Material* demMaterial = nullptr; // the REVs of --rev; nullptr for an analytic material
-  coupling::PointSlice slice;      // this rank's Gauss points (REVs)
-  batch::RevState rev;             // the REV of --rev every point starts from
-  fem::BiaxialOptions options;
-  std::string meshPrint, revPrint; // fingerprints the checkpoints record
+  Material* demMaterial = nullptr;        // the REVs of --rev; nullptr for an analytic material
+  coupling::PointSlice slice;             // this rank's Gauss points (REVs)
+  batch::RevState rev;                    // the REV of --rev every point starts from
+  fem::BiaxialOptions options;            // fem solve: its solver options alone
+  std::optional<ProblemFile> problemFile; // fem solve's problem
+  std::string meshPrint, revPrint, problemPrint; // fingerprints the checkpoints record
   std::unique_ptr<io::Hdf5File> resumeFile, rankResumeFile;
   fem::BiaxialResume resume;
   std::string newtonLog;                     // newton.csv: its header, a resume's earlier rows
@@ -39,10 +42,15 @@ struct FemRun {
   std::vector<std::int64_t> placement;       // this rank's first point, end, device
 
   bool dem() const { return demMaterial != nullptr; }
+  bool solve() const { return problemFile.has_value(); }
+  // "fem biaxial" or "fem solve", for messages.
+  std::string command() const { return solve() ? "fem solve" : "fem biaxial"; }
 };
 
-// The columns of curve.csv.
+// The columns of curve.csv: fem biaxial's, or fem solve's (where, the groups in groups.csv
+// being the problem's load-displacement curves, it lists the steps).
 const std::vector<std::string>& curveColumns();
+const std::vector<std::string>& solveCurveColumns();
 
 // Every rank checks the same options, reads the same files and builds its slice of the
 // REVs; whatever fails on any rank stops all of them here with one message

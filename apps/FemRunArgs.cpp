@@ -1,6 +1,7 @@
 // The settings a checkpoint records, the fingerprints of the mesh and the REV, and the
 // reading of them by --resume.
 #include "apps/FemRunArgs.hpp"
+#include "apps/ProblemFile.hpp"
 
 #include "fem/Checkpoint.hpp"
 #include "fem/Output.hpp"
@@ -104,6 +105,39 @@ std::string fingerprint(const batch::RevState& r) {
   return f.hex();
 }
 
+std::string fingerprint(const ProblemFile& p) {
+  Fingerprint f;
+  auto text = [&](const std::string& t) {
+    const std::uint64_t n = t.size();
+    f.bytes(&n, sizeof n);
+    f.bytes(t.data(), t.size());
+  };
+  text(p.meshFile), text(p.law), text(p.rev);
+  const double q[] = {
+      static_cast<double>(p.nx), static_cast<double>(p.ny), p.width, p.height, p.E, p.nu};
+  f.bytes(q, sizeof q);
+  f.add(p.revSeeds);
+  for (const auto& s : p.problem.stages) {
+    text(s.name);
+    f.bytes(&s.steps, sizeof s.steps);
+    for (const auto& g : s.groups) {
+      text(g.group), text(g.strainFrom);
+      const int dofs[] = {static_cast<int>(g.dof[0]), static_cast<int>(g.dof[1]),
+                          g.pressured ? 1 : 0};
+      f.bytes(dofs, sizeof dofs);
+      const double v[] = {g.value[0], g.value[1], g.pressure, g.pressureStart};
+      f.bytes(v, sizeof v);
+    }
+  }
+  return f.hex();
+}
+
+bool givenOption(const CLI::App& cmd, const std::string& key) {
+  const CLI::Option* o = cmd.get_option_no_throw(key);
+  if (!o && key.rfind("--", 0) == 0) o = cmd.get_option_no_throw(key.substr(2));
+  return o && o->count() > 0;
+}
+
 namespace {
 // Newton's own controls, which a resumed run may change (the way on from a step that failed
 // at the REVs' noise floor, or from an iteration limit): the steps from the checkpoint on
@@ -122,7 +156,8 @@ bool changeableOnResume(const std::string& key) {
 const char* whereNotRecorded(const std::string& key) {
   if (key == "--max-floor" || key == "--extra-iterations") return "0";
   if (key == "--residual-scale" || key == "--frozen-tol" || key == "--quasi-newton" ||
-      key == "--noise-factor" || key == "--rev-iterates" || key == "--tangent-update")
+      key == "--noise-factor" || key == "--rev-iterates" || key == "--tangent-update" ||
+      key == "--problem")
     return "";
   return nullptr;
 }
@@ -138,10 +173,12 @@ std::string resumeSettings(BiaxialArgs& a, const CLI::App& cmd) {
     throw std::invalid_argument("--resume " + dir + ": the run there has finished (" +
                                 fem::ResultWriter::kXdmf + " exists); nothing to resume");
   if (cp.empty())
-    throw std::invalid_argument("--resume " + dir + ": no checkpoint in " + dir +
-                                "/checkpoint (the run stopped before its first step converged, or "
-                                "the directory is not a femxdem fem biaxial run); start it again "
-                                "without --resume");
+    throw std::invalid_argument(
+        "--resume " + dir + ": no checkpoint in " + dir +
+        "/checkpoint (the run stopped before its first step converged, or "
+        "the directory is not a femxdem fem biaxial or fem solve run); start it "
+        "again "
+        "without --resume");
   auto f = io::Hdf5File::openRead((fs::path(cp) / kStateFile).string());
   std::string mismatches;
   visitRunSettings(a, [&](const char* key, auto& field) {
@@ -150,13 +187,13 @@ std::string resumeSettings(BiaxialArgs& a, const CLI::App& cmd) {
       const char* was = whereNotRecorded(key);
       if (!was)
         throw std::invalid_argument(f.path() + " does not record the setting " + key +
-                                    ": it is not the checkpoint of a femxdem fem biaxial run, "
+                                    ": it is not the checkpoint of a femxdem fem run, "
                                     "or it is damaged");
-      if (*was && cmd.get_option(key)->count() == 0) parseSetting(was, field);
+      if (*was && !givenOption(cmd, key)) parseSetting(was, field);
       return; // an option given again holds from here on
     }
     const std::string stored = f.readAttributeString("/options", name);
-    const bool given = key[0] == '-' && cmd.get_option(key)->count() > 0;
+    const bool given = key[0] == '-' && givenOption(cmd, key);
     if (given && changeableOnResume(key)) return; // the new value holds from here on
     if ((given || key[0] != '-') && settingText(field) != stored)
       mismatches +=
@@ -173,7 +210,7 @@ std::string resumeSettings(BiaxialArgs& a, const CLI::App& cmd) {
                                 ": these settings differ from the run's:" + mismatches +
                                 "\n  leave them out to go on with the run's own settings, or "
                                 "start a new run in another directory");
-  if (cmd.get_option("--out")->count() > 0 && a.out != dir)
+  if (givenOption(cmd, "--out") && a.out != dir)
     throw std::invalid_argument("--resume " + dir + " goes on writing into " + dir +
                                 "; leave out --out " + a.out);
   a.out = dir;

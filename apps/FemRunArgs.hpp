@@ -13,7 +13,11 @@
 
 namespace femxdem::apps {
 
+// The options of `fem biaxial` and of `fem solve` (which has no --mesh, --msh, --strain,
+// --steps, --iso-steps, --sigma0: its problem file says what they would).
 struct BiaxialArgs {
+  // `fem solve PROBLEM.toml`: the problem file (apps/ProblemFile.hpp); "" for fem biaxial.
+  std::string problem;
   std::string material = "neo-hookean";
   double E = 1000.0;
   double nu = 0.3;
@@ -87,7 +91,7 @@ template <class Visit> void visitRunSettings(BiaxialArgs& a, Visit&& v) {
   v("--frozen-tol", a.frozenTol), v("--quasi-newton", a.quasiNewton);
   v("--noise-factor", a.noiseFactor), v("--rev-iterates", a.revIterates);
   v("--max-floor", a.maxFloor), v("--extra-iterations", a.extraIterations);
-  v("--tangent-update", a.tangentUpdate);
+  v("--tangent-update", a.tangentUpdate), v("--problem", a.problem);
   auto& c = a.dem.controls;
   v("--dt-factor", c.dtFactor), v("--damping", c.localDamping), v("--inertial", c.inertialNumber);
   v("--tol-unbalanced", c.unbalancedTol), v("--tol-stress", c.stressTol), v("--skin", c.skin);
@@ -115,6 +119,14 @@ void parseSetting(const std::string& t, std::vector<int>& x);
 // REV it was computed with, and a resume refuses others.
 std::string fingerprint(const fem::Mesh& m);
 std::string fingerprint(const batch::RevState& r);
+// Of what a problem file decides (its stages, mesh and material as read, not its bytes: a
+// comment edited does not stop a resume).
+struct ProblemFile;
+std::string fingerprint(const ProblemFile& p);
+
+// Whether the option `key` ("--rev", or a positional's name) was given on cmd's command
+// line; false for an option cmd does not have.
+bool givenOption(const CLI::App& cmd, const std::string& key);
 
 // The files of a checkpoint directory beside the results' snapshot.
 constexpr const char* kStateFile = "state.h5";

@@ -116,19 +116,22 @@ void RunRecorder::appendNewtonRows(const fem::StepReport& r, double elapsed) {
 void RunRecorder::onPoint(const fem::Solver& s, const fem::StepReport* r,
                           const fem::BiaxialPoint& p) {
   Material* dm = run_.demMaterial;
-  if (dm && p.stage == 0) isotropicRevSteps_ = dm->stats().revSteps;
-  if (dm && p.stage == 1) {
+  const bool biaxial = !run_.solve();
+  if (dm && biaxial && p.stage == 0) isotropicRevSteps_ = dm->stats().revSteps;
+  if (dm && biaxial && p.stage == 1) {
     if (costCurve_.empty()) costCurve_.push_back({0.0, 0.0, isotropicRevSteps_});
     costCurve_.push_back({p.eps1, p.qOverSigma0, dm->stats().revSteps});
   }
   const auto written = std::chrono::steady_clock::now();
   // Collective for the REVs over MPI ranks: every rank gathers, rank 0 writes.
   const auto fields = run_.material->pointFields();
+  const double stage = p.stage, step = p.step, iterations = p.iterations, cuts = p.cuts;
   if (run_.writer)
     run_.writer->writeStep(s, p.time,
-                           {p.eps1, p.qOverSigma0, p.sigma1, p.sigma2, p.epsV, p.time,
-                            static_cast<double>(p.stage), static_cast<double>(p.step),
-                            static_cast<double>(p.iterations), static_cast<double>(p.cuts)},
+                           biaxial
+                               ? std::vector<double>{p.eps1, p.qOverSigma0, p.sigma1, p.sigma2,
+                                                     p.epsV, p.time, stage, step, iterations, cuts}
+                               : std::vector<double>{p.time, stage, step, iterations, cuts},
                            fields);
   outputSeconds_ +=
       std::chrono::duration<double>(std::chrono::steady_clock::now() - written).count();
@@ -143,7 +146,7 @@ void RunRecorder::onPoint(const fem::Solver& s, const fem::StepReport* r,
             std::to_string(st.revSteps);
     if (a_.tangent == "auto") extra += "  frozen fallbacks " + std::to_string(st.lastFallbacks);
     const double done = p.eps1 - eps1AtStart_; // < 0 in an extension test, as the strain
-    if (p.stage == 1 && done * a_.strain > 0) {
+    if (biaxial && p.stage == 1 && done * a_.strain > 0) {
       // The rate of this process: its wall time over the strain it has imposed.
       const double eta = el * std::max(0.0, (a_.strain - p.eps1) / done);
       extra += "  ETA " + std::to_string(static_cast<long long>(eta)) + "s";
@@ -174,12 +177,31 @@ void RunRecorder::onPoint(const fem::Solver& s, const fem::StepReport* r,
   if (r->acceptedAtFloor)
     std::snprintf(noise + std::strlen(noise), sizeof noise - std::strlen(noise),
                   ", accepted at the floor %.1e", r->floor);
-  say("[%-9s step %3d  lf %.4f] eps1 %.5f  q/sigma0 %+.6f  newton %d (res %.1e%s)%s  "
+  const std::string state = biaxial ? formatted("eps1 %.5f  q/sigma0 %+.6f", p.eps1, p.qOverSigma0)
+                                    : leadGroup(s, static_cast<std::size_t>(p.stage));
+  say("[%-9s step %3d  lf %.4f] %s  newton %d (res %.1e%s)%s  "
       "%.2fs%s%s\n",
-      r->stage.c_str(), r->step, r->loadFactor, p.eps1, p.qOverSigma0, p.iterations,
-      r->residuals.back(), noise, p.cuts ? ("  cuts " + std::to_string(p.cuts)).c_str() : "", el,
-      split, extra.c_str());
+      r->stage.c_str(), r->step, r->loadFactor, state.c_str(), p.iterations, r->residuals.back(),
+      noise, p.cuts ? ("  cuts " + std::to_string(p.cuts)).c_str() : "", el, split, extra.c_str());
   std::fflush(stdout);
+}
+
+std::string RunRecorder::leadGroup(const fem::Solver& s, std::size_t stage) const {
+  // The group that drives the stage: the first with an imposed displacement that is not
+  // zero, else the first pressed; its mean displacement and its force.
+  const auto& groups = run_.problemFile->problem.stages[stage].groups;
+  const fem::GroupCondition* lead = nullptr;
+  for (const auto& g : groups)
+    for (int c = 0; c < 2; ++c)
+      if (!lead && g.dof[static_cast<std::size_t>(c)] != fem::GroupCondition::Dof::Free &&
+          g.value[static_cast<std::size_t>(c)] != 0.0)
+        lead = &g;
+  for (const auto& g : groups)
+    if (!lead && g.pressured) lead = &g;
+  if (!lead) return "all held";
+  const auto r = fem::groupResponse(s.mesh(), lead->group, s.displacement(), s.internalForce());
+  return formatted("%s: ux %+.4e uy %+.4e  Rx %+.4e Ry %+.4e", lead->group.c_str(), r[0], r[1],
+                   r[2], r[3]);
 }
 
 RunCheckpoints::RunCheckpoints(const BiaxialArgs& a, FemRun& run,
@@ -198,11 +220,12 @@ RunCheckpoints::RunCheckpoints(const BiaxialArgs& a, FemRun& run,
 }
 
 void RunCheckpoints::updateStopMessage(const std::string& last) {
-  setStopMessage("\nfemxdem fem biaxial: stopped by a signal (under mpirun: another rank died "
+  setStopMessage("\nfemxdem " + run_.command() +
+                 ": stopped by a signal (under mpirun: another rank died "
                  "or the job was cancelled); " +
                  (last.empty() ? std::string("no step had converged, start it again\n")
-                               : "the run goes on from " + last + " with: " + launcher_ +
-                                     " fem biaxial --resume " + recorded_.out + "\n"));
+                               : "the run goes on from " + last + " with: " + launcher_ + " " +
+                                     run_.command() + " --resume " + recorded_.out + "\n"));
 }
 
 void RunCheckpoints::writeRankFile(const std::string& dir) {
@@ -245,6 +268,7 @@ void RunCheckpoints::write(const fem::BiaxialState& st) {
           });
           f.writeAttribute("/options", "mesh_fingerprint", run_.meshPrint);
           f.writeAttribute("/options", "rev_fingerprint", run_.revPrint);
+          if (run_.solve()) f.writeAttribute("/options", "problem_fingerprint", run_.problemPrint);
           f.createGroup("/parallel");
           f.writeAttribute("/parallel", "ranks", static_cast<std::int64_t>(comm_.size()));
           fem::writeBiaxialState(f, "/fem", st);

@@ -32,6 +32,8 @@ public:
 
 private:
   void appendNewtonRows(const fem::StepReport& r, double elapsed);
+  // fem solve's progress: the stage's leading group, its displacement and force.
+  std::string leadGroup(const fem::Solver& s, std::size_t stage) const;
 
   const BiaxialArgs& a_;
   FemRun& run_;

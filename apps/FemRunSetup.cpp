@@ -14,6 +14,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -34,9 +35,23 @@ const std::vector<std::string>& curveColumns() {
   return columns;
 }
 
+const std::vector<std::string>& solveCurveColumns() {
+  static const std::vector<std::string> columns{"time", "stage", "step", "iterations", "cuts"};
+  return columns;
+}
+
 namespace {
 
-fem::Mesh loadMesh(const BiaxialArgs& a) {
+fem::Mesh loadMesh(const BiaxialArgs& a, const FemRun& run) {
+  if (run.problemFile) {
+    const ProblemFile& p = *run.problemFile;
+    if (p.meshFile.empty()) return fem::structuredRectangle(p.nx, p.ny, p.width, p.height);
+    if (!std::filesystem::is_regular_file(p.meshFile))
+      throw std::invalid_argument(a.problem + ": [mesh] file " + p.meshFile +
+                                  " does not exist (or is not a file); it is read relative "
+                                  "to the problem file's folder");
+    return fem::readGmsh(p.meshFile);
+  }
   if (!a.msh.empty()) {
     if (!std::filesystem::is_regular_file(a.msh))
       throw std::invalid_argument("--msh " + a.msh + " does not exist (or is not a file)");
@@ -63,11 +78,54 @@ int deviceOfRank(const coupling::Communicator& comm) {
 #endif
 }
 
+// The problem file's [material] as the options it stands for; refused where the command line
+// names the material too.
+void applyProblemMaterial(BiaxialArgs& a, const CLI::App& cmd, const ProblemFile& p) {
+  if (!p.hasMaterial) return;
+  for (const char* o : {"--material", "--E", "--nu", "--rev", "--rev-seeds"})
+    if (givenOption(cmd, o))
+      throw std::invalid_argument(std::string(o) + " and the [material] of " + a.problem +
+                                  " both name the material: give it in one place");
+  if (!p.rev.empty()) {
+    a.rev = p.rev;
+    a.revSeeds = p.revSeeds;
+    return;
+  }
+  if (p.law != "elastic" && p.law != "neo-hookean")
+    throw std::invalid_argument(a.problem + ": [material] law = '" + p.law +
+                                "': use elastic or neo-hookean (or rev = \"REV.h5\")");
+  a.material = p.law;
+  if (!std::isnan(p.E)) a.E = p.E;
+  if (!std::isnan(p.nu)) a.nu = p.nu;
+  if (!(a.E > 0 && std::isfinite(a.E)))
+    throw std::invalid_argument(a.problem + ": [material] E = " + formatted("%g", a.E) +
+                                " must be a positive modulus");
+  if (!(a.nu > -1 && a.nu < 0.5))
+    throw std::invalid_argument(a.problem + ": [material] nu = " + formatted("%g", a.nu) +
+                                " must lie in (-1, 0.5)");
+}
+
 // The options that need no file: refused before anything is read. Sets the defaults that
 // depend on the material (a REV at every point or an analytic law).
 void checkOptions(BiaxialArgs& a, const CLI::App& cmd, FemRun& run) {
   std::string& checkpoint = run.checkpoint;
+  const bool solve = cmd.get_name() == "solve";
+  if (solve && a.resume.empty() && a.problem.empty())
+    throw std::invalid_argument("no problem file: femxdem fem solve PROBLEM.toml --out DIR "
+                                "(examples/ has some; docs/problems.md), or --resume DIR");
+  // Recorded as an absolute path: a resume from another folder finds it.
+  if (!a.problem.empty())
+    a.problem = std::filesystem::absolute(a.problem).lexically_normal().string();
   checkpoint = a.resume.empty() ? "" : resumeSettings(a, cmd);
+  if (solve != !a.problem.empty())
+    throw std::invalid_argument("--resume " + a.resume + ": the run there is a fem " +
+                                (solve ? "biaxial" : "solve") +
+                                " run; go on with it with femxdem fem " +
+                                (solve ? "biaxial" : "solve") + " --resume " + a.resume);
+  if (solve) {
+    run.problemFile = readProblemFile(a.problem);
+    if (checkpoint.empty()) applyProblemMaterial(a, cmd, *run.problemFile);
+  }
   const bool dem = !a.rev.empty();
   // A coupled run imposes its REVs' increments at the paper's quasi-static bound I = 1e-4
   // unless told otherwise (docs/validation.md, "Through the peak", measures its error
@@ -95,8 +153,12 @@ void checkOptions(BiaxialArgs& a, const CLI::App& cmd, FemRun& run) {
   if (a.extraIterations < 0) a.extraIterations = dem ? 15 : 0;
   if (a.out.empty()) throw std::invalid_argument("--out DIR (or --resume DIR) is required");
   if (gRoot) // rank 0 alone writes the results
-    io::checkOutputFolder({checkpoint.empty() ? "--out" : "--resume", a.out},
-                          {{"--rev", a.rev}, {"--msh", a.msh}});
+    io::checkOutputFolder(
+        {checkpoint.empty() ? "--out" : "--resume", a.out},
+        {{"--rev", a.rev},
+         {"--msh", a.msh},
+         {"the problem file", a.problem},
+         {"the problem's mesh", run.problemFile ? run.problemFile->meshFile : std::string()}});
   if (!(a.frozenTol > 0 && a.frozenTol < 1))
     throw std::invalid_argument("--frozen-tol " + formatted("%g", a.frozenTol) +
                                 ": the relative residual of the frozen tangent's CG, in "
@@ -226,6 +288,10 @@ void readResumeCheckpoint(const BiaxialArgs& a, const coupling::Communicator& co
     throw std::invalid_argument("--resume " + a.resume + ": the REV file " + a.rev +
                                 " no longer holds the REV the run started with; restore it "
                                 "or start a new run");
+  if (run.solve() && f.readAttributeString("/options", "problem_fingerprint") != run.problemPrint)
+    throw std::invalid_argument("--resume " + a.resume + ": the problem file " + a.problem +
+                                " no longer says what it said when the run started (its mesh, "
+                                "material or stages differ); restore it or start a new run");
   const std::int64_t runRanks = f.readAttributeInt("/parallel", "ranks");
   if (runRanks != ranks)
     throw std::invalid_argument(
@@ -277,7 +343,15 @@ FemRun setUpBiaxialRun(BiaxialArgs& a, const CLI::App& cmd, const coupling::Comm
   try {
     checkOptions(a, cmd, run);
     const bool dem = !a.rev.empty();
-    run.mesh = loadMesh(a);
+    run.mesh = loadMesh(a, run);
+    if (run.solve()) { // before any REV is built or prepared
+      try {
+        fem::checkProblem(run.mesh, run.problemFile->problem);
+      } catch (const std::exception& e) {
+        throw std::invalid_argument(a.problem + ": " + e.what());
+      }
+      run.problemPrint = fingerprint(*run.problemFile);
+    }
     if (!a.revSeeds.empty() && !dem)
       throw std::invalid_argument("--rev-seeds needs --rev (the REVs' parameters and disc count)");
     for (int seed : a.revSeeds)
@@ -312,14 +386,15 @@ FemRun setUpBiaxialRun(BiaxialArgs& a, const CLI::App& cmd, const coupling::Comm
     o.solver.noiseFactor = a.noiseFactor;
     o.solver.maxFloor = a.maxFloor;
     o.solver.extraIterations = a.extraIterations;
-    fem::checkBiaxial(run.mesh, o);
+    if (!run.solve()) fem::checkBiaxial(run.mesh, o);
     run.meshPrint = fingerprint(run.mesh), run.revPrint = dem ? fingerprint(run.rev) : "";
     if (!run.checkpoint.empty()) readResumeCheckpoint(a, comm, run);
+    const auto& columns = run.solve() ? solveCurveColumns() : curveColumns();
     if (gRoot)
       run.writer =
           run.checkpoint.empty()
-              ? std::make_unique<fem::ResultWriter>(a.out, run.mesh, curveColumns(), a.overwrite)
-              : std::make_unique<fem::ResultWriter>(a.out, run.mesh, curveColumns(),
+              ? std::make_unique<fem::ResultWriter>(a.out, run.mesh, columns, a.overwrite)
+              : std::make_unique<fem::ResultWriter>(a.out, run.mesh, columns,
                                                     fem::ResultWriter::ResumeFrom{run.checkpoint});
   } catch (const std::exception& e) {
     setupError = e.what();

@@ -18,10 +18,14 @@ inline void say(const char* format, ...) {
   va_end(ap);
 }
 
-// One number in printf's format, as a string.
-inline std::string formatted(const char* format, double x) {
-  char b[64];
-  std::snprintf(b, sizeof b, format, x);
+// printf's format, as a string (up to 255 characters).
+inline std::string formatted(const char* format, ...) __attribute__((format(printf, 1, 2)));
+inline std::string formatted(const char* format, ...) {
+  char b[256];
+  va_list ap;
+  va_start(ap, format);
+  std::vsnprintf(b, sizeof b, format, ap);
+  va_end(ap);
   return b;
 }
 

@@ -21,14 +21,56 @@ namespace femxdem::apps {
 
 namespace {
 
-int runBiaxialCommand(BiaxialArgs& a, const CLI::App& cmd) {
+// fem solve: the problem's stages (fem::runProblem), a point per converged step.
+void runSolveStages(FemRun& run, RunRecorder& recorder, RunCheckpoints& checkpoints) {
+  fem::Solver solver(run.mesh, *run.material, run.options.solver);
+  const bool resumed = !run.checkpoint.empty();
+  if (resumed) {
+    solver.setState(run.resume.state.solver);
+    if (run.resume.restoreMaterial) run.resume.restoreMaterial();
+  }
+  std::vector<fem::BiaxialPoint> points;
+  if (resumed) points = run.resume.state.points;
+  auto record = [&](const fem::StepReport* r) {
+    fem::BiaxialPoint p;
+    p.stage = r ? r->stageIndex : 0;
+    p.step = r ? r->step : 0;
+    p.time = r ? r->stageIndex + r->loadFactor : 0.0;
+    p.iterations = r ? static_cast<int>(r->residuals.size()) - 1 : 0;
+    p.cuts = r ? r->cuts : 0;
+    points.push_back(p);
+    recorder.onPoint(solver, r, p);
+    if (!r) return;
+    fem::BiaxialState st;
+    st.solver = solver.state();
+    st.points = points;
+    checkpoints.write(st);
+  };
+  if (!resumed) record(nullptr);
+  fem::runProblem(
+      solver, run.problemFile->problem, {}, [&](const fem::StepReport& r) { record(&r); },
+      resumed ? &run.resume.state.solver : nullptr);
+}
+
+int runFemCommand(BiaxialArgs& a, const CLI::App& cmd) {
   const auto comm = coupling::Communicator::world();
   gRoot = comm.rank() == 0;
   FemRun run = setUpBiaxialRun(a, cmd, comm);
   RunRecorder recorder(a, run);
   RunCheckpoints checkpoints(a, run, comm, recorder.outputSeconds());
   const fem::Mesh& mesh = run.mesh;
-  if (run.dem())
+  if (run.solve()) {
+    const auto& stages = run.problemFile->problem.stages;
+    int steps = 0;
+    for (const auto& st : stages)
+      steps += st.steps;
+    say("femxdem fem solve: %s, %s, %d elements, %d Gauss points, material %s, tangent %s, "
+        "%zu stages of %d steps%s -> %s\n",
+        a.problem.c_str(), mesh.source.c_str(), mesh.numElements(), mesh.numGaussPoints(),
+        run.material->name().c_str(), a.tangent.c_str(), stages.size(), steps,
+        run.dem() ? formatted(", inertial number %.1e", a.dem.controls.inertialNumber).c_str() : "",
+        a.out.c_str());
+  } else if (run.dem())
     say("femxdem fem biaxial: %s, %d elements, %d Gauss points, material %s, tangent "
         "%s, sigma0=%g, strain=%g in %d steps, inertial number %.1e -> %s\n",
         mesh.source.c_str(), mesh.numElements(), mesh.numGaussPoints(),
@@ -42,13 +84,16 @@ int runBiaxialCommand(BiaxialArgs& a, const CLI::App& cmd) {
         a.out.c_str());
   std::fflush(stdout);
   try {
-    fem::runBiaxial(
-        mesh, *run.material, run.options,
-        [&](const fem::Solver& s, const fem::StepReport* r, const fem::BiaxialPoint& p) {
-          recorder.onPoint(s, r, p);
-        },
-        run.checkpoint.empty() ? nullptr : &run.resume,
-        [&](const fem::BiaxialState& st) { checkpoints.write(st); });
+    if (run.solve())
+      runSolveStages(run, recorder, checkpoints);
+    else
+      fem::runBiaxial(
+          mesh, *run.material, run.options,
+          [&](const fem::Solver& s, const fem::StepReport* r, const fem::BiaxialPoint& p) {
+            recorder.onPoint(s, r, p);
+          },
+          run.checkpoint.empty() ? nullptr : &run.resume,
+          [&](const fem::BiaxialState& st) { checkpoints.write(st); });
   } catch (const fem::SolverError& e) {
     const std::string last = checkpoints.latest();
     // Every rank ran the same Newton iterations: all of them stop here with this message.
@@ -79,129 +124,125 @@ int runBiaxialCommand(BiaxialArgs& a, const CLI::App& cmd) {
   return 0;
 }
 
-} // namespace
-
-void addFemCommands(CLI::App& root) {
-  auto* fem = root.add_subcommand("fem", "FEM layer with analytic materials");
-  fem->require_subcommand(1);
-  auto args = std::make_shared<BiaxialArgs>();
-  auto* b = fem->add_subcommand("biaxial", "Biaxial compression of the paper's Fig. 6 "
-                                           "(width 1, height 2)");
-  b->add_option("--material", args->material, "elastic | neo-hookean")
+// The options of a run, fem biaxial's (biaxial) or fem solve's (all but the geometry and
+// loading of the biaxial test, which its problem file gives).
+void addRunOptions(CLI::App* b, BiaxialArgs& a, bool biaxial) {
+  b->add_option("--material", a.material, "elastic | neo-hookean")
       ->check(CLI::IsMember({"elastic", "neo-hookean"}))
       ->capture_default_str();
-  b->add_option("--E", args->E, "Young's modulus")->capture_default_str()->check(positive());
-  b->add_option("--nu", args->nu, "Poisson ratio")
+  b->add_option("--E", a.E, "Young's modulus")->capture_default_str()->check(positive());
+  b->add_option("--nu", a.nu, "Poisson ratio")
       ->capture_default_str()
       ->check(finiteIn(-1, 0.5, true, true));
-  b->add_option("--sigma0", args->sigma0, "lateral pressure (compression positive)")
-      ->capture_default_str()
-      ->check(positive());
-  auto* mesh = b->add_option("--mesh", args->mesh,
-                             "structured NXxNY Q8 mesh (8x8 = FD64, "
-                             "8x16 = FD128)")
-                   ->capture_default_str();
-  b->add_option("--msh", args->msh, "gmsh .msh (2.2 or 4.1) with groups bottom,right,top,left")
-      ->excludes(mesh);
-  b->add_option("--strain", args->strain,
-                "final axial strain eps1, compression positive: in (0, 1), or in (-1, 0) for "
-                "an extension test")
-      ->capture_default_str()
-      ->check(signedStrain(1));
-  b->add_option("--steps", args->steps, "steps of the axial stage")
-      ->capture_default_str()
-      ->check(finiteIn(1, 1e6));
-  b->add_option("--iso-steps", args->isotropicSteps, "steps of the isotropic stage")
-      ->capture_default_str()
-      ->check(finiteIn(1, 1e6));
+  if (biaxial) {
+    b->add_option("--sigma0", a.sigma0, "lateral pressure (compression positive)")
+        ->capture_default_str()
+        ->check(positive());
+    auto* mesh = b->add_option("--mesh", a.mesh,
+                               "structured NXxNY Q8 mesh (8x8 = FD64, "
+                               "8x16 = FD128)")
+                     ->capture_default_str();
+    b->add_option("--msh", a.msh, "gmsh .msh (2.2 or 4.1) with groups bottom,right,top,left")
+        ->excludes(mesh);
+    b->add_option("--strain", a.strain,
+                  "final axial strain eps1, compression positive: in (0, 1), or in (-1, 0) for "
+                  "an extension test")
+        ->capture_default_str()
+        ->check(signedStrain(1));
+    b->add_option("--steps", a.steps, "steps of the axial stage")
+        ->capture_default_str()
+        ->check(finiteIn(1, 1e6));
+    b->add_option("--iso-steps", a.isotropicSteps, "steps of the isotropic stage")
+        ->capture_default_str()
+        ->check(finiteIn(1, 1e6));
+  }
   b->add_option(
-      "--tangent", args->tangent,
+      "--tangent", a.tangent,
       "exact | initial (analytic, default exact); numerical | initial | frozen | auto (with "
       "--rev, default frozen; auto: numerical, frozen where that is not positive definite)");
-  b->add_option("--quasi-newton", args->quasiNewton,
+  b->add_option("--quasi-newton", a.quasiNewton,
                 "none (default): the material's tangent at every iteration; secant: the tangent "
                 "of each Gauss point corrected after every iteration by a Broyden update along "
                 "its own strain change, the material asked for its tangent once per attempt; "
                 "anderson: the corrections mixed with those of the last 4 iterates "
                 "(docs/validation.md compares them); may change on --resume")
       ->capture_default_str();
-  b->add_option("--rev-iterates", args->revIterates,
+  b->add_option("--rev-iterates", a.revIterates,
                 "restart: every Newton iteration re-runs the REVs from the last converged step "
                 "to the iterate; continue: the REVs go on from the last iterate, each "
                 "iteration costing only its own correction (the default with the frozen and "
                 "initial tangents; numerical and auto restart); may change on --resume");
-  b->add_option("--tangent-update", args->tangentUpdate,
+  b->add_option("--tangent-update", a.tangentUpdate,
                 "iteration: a new tangent at every Newton iteration; attempt: the tangent of "
                 "the last converged state serves all iterations of a step (modified Newton: "
                 "no tangent and no factorisation after the first); may change on --resume")
       ->capture_default_str();
-  b->add_option("--noise-factor", args->noiseFactor,
+  b->add_option("--noise-factor", a.noiseFactor,
                 "when Newton stalls, measure the residual's noise at that state (one more "
                 "evaluation) and accept at this many times it (default 2 with --rev, 0 = off "
                 "analytic); the level is in newton.csv; may change on --resume")
       ->check(finiteIn(0, 100));
-  b->add_option("--max-floor", args->maxFloor,
+  b->add_option("--max-floor", a.maxFloor,
                 "where Newton would fail at a residual that stopped falling (in an attempt's "
                 "last iterations, or in three cut attempts however small the step), accept at "
                 "that floor if it is at most this (default 3e-2 with --rev, 0 = off analytic; "
                 "docs/design.md); the floor is in newton.csv; may change on --resume")
       ->check(finiteIn(0, 1));
-  b->add_option("--extra-iterations", args->extraIterations,
+  b->add_option("--extra-iterations", a.extraIterations,
                 "an attempt at --max-iterations whose residual is still falling, at a rate that "
                 "reaches the tolerance within this many more iterations, goes on for them "
                 "instead of being cut (default 15 with --rev, 0 = off analytic; docs/design.md); "
                 "may change on --resume")
       ->check(finiteIn(0, 10000));
-  b->add_option("--max-cuts", args->maxCuts, "step halvings allowed per step")
+  b->add_option("--max-cuts", a.maxCuts, "step halvings allowed per step")
       ->capture_default_str()
       ->check(finiteIn(0, 60));
-  b->add_option("--max-iterations", args->maxIterations, "Newton iterations before a step is cut")
+  b->add_option("--max-iterations", a.maxIterations, "Newton iterations before a step is cut")
       ->capture_default_str()
       ->check(finiteIn(1, 10000));
-  b->add_option("--out", args->out, "output directory");
-  b->add_option("--resume", args->resume,
+  b->add_option("--out", a.out, "output directory");
+  b->add_option("--resume", a.resume,
                 "go on with the run in DIR from its last checkpoint (written after every "
                 "converged step to DIR/checkpoint/step_NNNNN), with that run's settings");
-  b->add_option("--checkpoint-every", args->checkpointEvery,
+  b->add_option("--checkpoint-every", a.checkpointEvery,
                 "write a checkpoint after every N-th converged step only (a killed run then "
                 "resumes from the last multiple of N; on large meshes a checkpoint costs about "
                 "a third of a step, docs/parallel.md); not recorded, may change on --resume")
       ->capture_default_str();
-  b->add_option("--test-kill-after-step", args->testKillAfterStep,
+  b->add_option("--test-kill-after-step", a.testKillAfterStep,
                 "test only: SIGKILL after the checkpoint of this step")
       ->group("");
-  b->add_flag("--test-kill-during-checkpoint", args->testKillDuringCheckpoint,
+  b->add_flag("--test-kill-during-checkpoint", a.testKillDuringCheckpoint,
               "test only: with --test-kill-after-step, die before that checkpoint is published")
       ->group("");
-  b->add_option("--test-kill-rank", args->testKillRank,
+  b->add_option("--test-kill-rank", a.testKillRank,
                 "test only: the MPI rank that --test-kill-after-step kills")
       ->group("");
-  b->add_option("--linear-solver", args->linearSolver,
+  b->add_option("--linear-solver", a.linearSolver,
                 "sparse direct solver of the Newton systems: eigen-lu (Eigen SparseLU) or "
                 "umfpack (SuiteSparse)")
       ->capture_default_str();
-  b->add_flag("--overwrite", args->overwrite, "replace results of an earlier run in --out");
-  b->add_option("--rev", args->rev,
-                "FEM x DEM: a prepared REV file; every Gauss point starts from it");
-  b->add_option("--rev-seeds", args->revSeeds,
+  b->add_flag("--overwrite", a.overwrite, "replace results of an earlier run in --out");
+  b->add_option("--rev", a.rev, "FEM x DEM: a prepared REV file; every Gauss point starts from it");
+  b->add_option("--rev-seeds", a.revSeeds,
                 "FEM x DEM: Gauss point g starts from its own REV, prepared from seed "
                 "S[g mod k] of this list with the --rev file's parameters and disc count")
       ->delimiter(',');
-  b->add_option("--save-revs", args->saveRevs,
+  b->add_option("--save-revs", a.saveRevs,
                 "Gauss points (4 e + g) whose REV state is written to DIR/rev_gpN.h5")
       ->delimiter(',');
-  b->add_option("--newton-tol", args->newtonTol,
+  b->add_option("--newton-tol", a.newtonTol,
                 "relative residual of Newton (default 1e-9 analytic, 1e-2 with --rev: past "
                 "the peak the REVs' stick-slip keeps the residual at 1e-3..1e-2, "
                 "docs/validation.md); may change on --resume")
       ->check(finiteIn(0, 1, true, true));
-  b->add_option("--residual-scale", args->residualScale,
+  b->add_option("--residual-scale", a.residualScale,
                 "the force --newton-tol is relative to: reactions (the boundary reactions, "
                 "max(|f_int|, |f_ext|)) or nodal-forces (|q|, q the sum of the elements' "
                 "absolute nodal forces at each free DOF: a mesh-independent measure of REV "
                 "noise, docs/validation.md); may change on --resume")
       ->capture_default_str();
-  b->add_option("--frozen-tol", args->frozenTol,
+  b->add_option("--frozen-tol", a.frozenTol,
                 "relative residual of the CG of the frozen-contact tangent (frozen, auto, "
                 "initial). The tangent only steers Newton: at 1e-4 the CG of a 100-disc REV "
                 "takes 39 iterations instead of 92 and the tangent moves by 5e-6 "
@@ -209,34 +250,59 @@ void addFemCommands(CLI::App& root) {
                 "the iterations of 1e-10 in 0.78 of the time (docs/validation.md); may change "
                 "on --resume")
       ->capture_default_str();
-  addDemOptions(b, args->dem);
+  addDemOptions(b, a.dem);
   // A coupled run's own default (apps/FemRunSetup.cpp), not DemControls' 1e-5.
   b->get_option("--inertial")
       ->description("inertial number I = eps_dot a sqrt(rho/sigma0) of the REVs' imposed "
                     "increments (default 1e-4 with --rev, the paper's quasi-static bound)")
       ->default_str("");
-  b->callback([args, b]() {
+}
+
+void addRunCallback(CLI::App* b, const std::shared_ptr<BiaxialArgs>& a) {
+  b->callback([a, b]() {
     const auto comm = coupling::Communicator::world();
     try {
-      runBiaxialCommand(*args, *b);
+      runFemCommand(*a, *b);
     } catch (const coupling::ReplicatedError& e) {
       // Every rank has this error: rank 0 says it, all return.
-      if (comm.rank() == 0) std::fprintf(stderr, "femxdem fem biaxial: error: %s\n", e.what());
+      if (comm.rank() == 0)
+        std::fprintf(stderr, "femxdem fem %s: error: %s\n", b->get_name().c_str(), e.what());
       throw CLI::RuntimeError(1);
     } catch (const std::exception& e) {
       if (comm.size() == 1) {
-        std::fprintf(stderr, "femxdem fem biaxial: error: %s\n", e.what());
+        std::fprintf(stderr, "femxdem fem %s: error: %s\n", b->get_name().c_str(), e.what());
         throw CLI::RuntimeError(1);
       }
       // This rank alone: the others may wait for it in a collective, so the job ends here.
       std::fprintf(stderr,
-                   "femxdem fem biaxial: error on MPI rank %d of %d: %s\n  stopping all ranks "
+                   "femxdem fem %s: error on MPI rank %d of %d: %s\n  stopping all ranks "
                    "(MPI_Abort); the last checkpoint in the --out directory is resumable\n",
-                   comm.rank(), comm.size(), e.what());
+                   b->get_name().c_str(), comm.rank(), comm.size(), e.what());
       std::fflush(stderr);
       comm.abort(1);
     }
   });
+}
+
+} // namespace
+
+void addFemCommands(CLI::App& root) {
+  auto* fem = root.add_subcommand("fem", "FEM layer with analytic materials");
+  fem->require_subcommand(1);
+  auto biaxialArgs = std::make_shared<BiaxialArgs>();
+  auto* b = fem->add_subcommand("biaxial", "Biaxial compression of the paper's Fig. 6 "
+                                           "(width 1, height 2)");
+  addRunOptions(b, *biaxialArgs, true);
+  addRunCallback(b, biaxialArgs);
+  auto solveArgs = std::make_shared<BiaxialArgs>();
+  auto* s = fem->add_subcommand("solve", "Any plane-strain boundary-value problem from a problem "
+                                         "file: its mesh, material and load stages "
+                                         "(docs/problems.md)");
+  s->add_option("problem", solveArgs->problem,
+                "PROBLEM.toml: [mesh], [material] and the [[stage]]s (examples/ has some); "
+                "left out with --resume");
+  addRunOptions(s, *solveArgs, false);
+  addRunCallback(s, solveArgs);
 }
 
 } // namespace femxdem::apps

@@ -1,4 +1,5 @@
 #include "fem/Output.hpp"
+#include "fem/Problem.hpp"
 
 #include "fem/Kinematics.hpp"
 #include "io/Hdf5File.hpp"
@@ -380,17 +381,10 @@ void ResultWriter::writeStep(const Solver& s, double time, const std::vector<dou
   // forces on its nodes, the force that the supports and loads there exert on the body
   // (a held group's reaction, a loaded group's load): the load-displacement curve of a
   // platen or a footing.
-  const auto& u = s.displacement();
-  const auto& fint = s.internalForce();
   for (const auto& [group, edges] : m.boundaries) {
-    const auto nodes = groupNodes(m, group);
-    double r[4] = {0, 0, 0, 0};
-    for (int n : nodes) {
-      const auto k = 2 * static_cast<std::size_t>(n);
-      r[0] += u[k], r[1] += u[k + 1], r[2] += fint[k], r[3] += fint[k + 1];
-    }
-    r[0] /= static_cast<double>(nodes.size()), r[1] /= static_cast<double>(nodes.size());
-    im.h5.write(g + "/groups/" + group, std::vector<double>(r, r + 4));
+    (void)edges;
+    const auto r = groupResponse(m, group, s.displacement(), s.internalForce());
+    im.h5.write(g + "/groups/" + group, std::vector<double>(r.begin(), r.end()));
   }
   im.h5.writeAttribute(g, "time", time);
   if (!names.empty()) im.h5.writeAttribute(g, "point_fields", names);

@@ -94,6 +94,18 @@ double meanCoordinate(const Mesh& mesh, const std::string& group, const std::vec
   return s / static_cast<double>(nodes.size());
 }
 
+std::array<double, 4> groupResponse(const Mesh& mesh, const std::string& group,
+                                    const std::vector<double>& u, const std::vector<double>& fint) {
+  const auto nodes = groupNodes(mesh, group);
+  std::array<double, 4> r{0, 0, 0, 0};
+  for (int n : nodes) {
+    const auto k = 2 * static_cast<std::size_t>(n);
+    r[0] += u[k], r[1] += u[k + 1], r[2] += fint[k], r[3] += fint[k + 1];
+  }
+  r[0] /= static_cast<double>(nodes.size()), r[1] /= static_cast<double>(nodes.size());
+  return r;
+}
+
 double pressureAtStart(const Problem& p, std::size_t k, const std::string& group) {
   for (const auto& g : p.stages[k].groups)
     if (g.group == group && g.pressured && !std::isnan(g.pressureStart)) return g.pressureStart;

@@ -77,4 +77,10 @@ void runProblem(Solver& solver, const Problem& problem,
 double meanCoordinate(const Mesh& mesh, const std::string& group, const std::vector<double>& u,
                       int component);
 
+// A boundary group's response in the state (u, f_int): its mean ux, mean uy, and Rx, Ry,
+// the resultant of the internal nodal forces on its nodes (the force the supports and loads
+// there exert on the body: a held group's reaction, a loaded group's load).
+std::array<double, 4> groupResponse(const Mesh& mesh, const std::string& group,
+                                    const std::vector<double>& u, const std::vector<double>& fint);
+
 } // namespace femxdem::fem

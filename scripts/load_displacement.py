@@ -9,8 +9,11 @@ NAME_ux, NAME_uy and the force NAME_Rx, NAME_Ry the supports and loads there exe
 body) and draws, for the chosen group and component, the force against the displacement,
 both with their sign turned as geomechanics counts them (a settlement and a load pushing
 into the body positive): -R against -u. Writes RUN_DIR/load_displacement_GROUP.png unless
---out says otherwise, and prints the largest load and the displacement at it. The eps_D
-map of the same run: scripts/fem_dem_figures.py RUN_DIR.
+--out says otherwise, and prints the largest load and the displacement at it. With --map
+it also draws the eps_D map (eps_I - eps_II per element, on the deformed mesh) at the last
+step, or at --map-step N, from RUN_DIR/results.h5 into RUN_DIR/epsD_map.png: where the
+failure mechanism of a footing or a band shows. `femxdem fem solve` problems and
+`fem biaxial` runs alike (the biaxial test's own figures: scripts/fem_dem_figures.py).
 """
 import argparse
 import csv
@@ -28,6 +31,8 @@ def main():
     ap.add_argument("--group", required=True, help="a boundary group of the mesh, e.g. top")
     ap.add_argument("--component", choices=["x", "y"], default="y")
     ap.add_argument("--out", default="")
+    ap.add_argument("--map", action="store_true", help="also draw the eps_D map")
+    ap.add_argument("--map-step", type=int, default=-1, help="the step of the map (default last)")
     a = ap.parse_args()
     path = f"{a.run}/groups.csv"
     try:
@@ -59,6 +64,47 @@ def main():
     out = a.out or f"{a.run}/load_displacement_{a.group}.png"
     fig.savefig(out, dpi=130)
     print(f"wrote {out}")
+    if a.map:
+        draw_map(a.run, a.map_step)
+
+
+def draw_map(run, step):
+    import h5py
+    from matplotlib.collections import PolyCollection
+
+    path = f"{run}/results.h5"
+    try:
+        f = h5py.File(path, "r")
+    except OSError as e:
+        sys.exit(f"{path}: cannot read it ({e})")
+    with f:
+        steps = sorted(k for k in f.keys() if k.startswith("step_"))
+        if not steps:
+            sys.exit(f"{path}: no steps")
+        if not -len(steps) <= step < len(steps):
+            sys.exit(f"--map-step {step}: the run has steps 0 to {len(steps) - 1}")
+        name = steps[step]
+        geo = f["mesh/geometry"][()]
+        topo = f["mesh/topology"][()]
+        u = f[f"{name}/displacement"][()]
+        eps_d = f[f"{name}/cell/eps_D"][()]
+        time = float(f[name].attrs.get("time", float("nan")))
+    xy = geo[:, :2] + u[:, :2]
+    # Q8 corner nodes then mid-side nodes: corner, mid, corner, ... outlines each element.
+    order = [0, 4, 1, 5, 2, 6, 3, 7]
+    polys = [xy[e[order]] for e in topo]
+    w, h = xy[:, 0].ptp(), xy[:, 1].ptp()
+    fig, ax = plt.subplots(figsize=(min(9.0, 2.0 + 5.0 * w / max(h, 1e-12)), 5.0))
+    pc = PolyCollection(polys, array=eps_d, cmap="viridis", edgecolors="k", linewidths=0.3)
+    ax.add_collection(pc)
+    ax.autoscale()
+    ax.set_aspect("equal")
+    ax.set_title(rf"$\varepsilon_D$ at {name} (time {time:g})")
+    fig.colorbar(pc, ax=ax, shrink=0.8)
+    fig.tight_layout()
+    out = f"{run}/epsD_map.png"
+    fig.savefig(out, dpi=130)
+    print(f"wrote {out} (eps_D up to {eps_d.max():.4g})")
 
 
 if __name__ == "__main__":

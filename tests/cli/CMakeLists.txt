@@ -152,3 +152,12 @@ add_test(NAME "cli: outputs onto a full disk"
                  ${CMAKE_CURRENT_BINARY_DIR}/disk_full)
 set_tests_properties("cli: outputs onto a full disk" PROPERTIES SKIP_RETURN_CODE 77 ENVIRONMENT
                      "OMP_PROC_BIND=false;OMP_WAIT_POLICY=passive")
+
+# `fem solve PROBLEM.toml` (issue 33, docs/problems.md): the biaxial example against fem
+# biaxial bit for bit, kill and resume, every example on a coarse variant, the elastic
+# strip load against Flamant, bad problem files.
+add_test(NAME "cli: fem solve, examples and bad problem files"
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/fem_solve.sh ${exe} ${PROJECT_SOURCE_DIR}/examples
+                 ${tmp} ${resume_python})
+set_tests_properties("cli: fem solve, examples and bad problem files"
+                     PROPERTIES ENVIRONMENT "OMP_PROC_BIND=false;OMP_WAIT_POLICY=passive")

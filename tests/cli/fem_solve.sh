@@ -1,0 +1,152 @@
+#!/usr/bin/env bash
+# fem_solve.sh FEMXDEM EXAMPLES TMPDIR [PYTHON]: `femxdem fem solve PROBLEM.toml`.
+# - examples/biaxial.toml, on a coarse variant (1x2, 4 steps), gives what `fem biaxial`
+#   gives for the same test bit for bit (groups.csv and every results.h5 dataset), with
+#   REVs and with an analytic law;
+# - killed after a checkpoint, --resume goes on to the uninterrupted result; a resume whose
+#   problem file changed, or by the other fem command, is refused;
+# - every example runs on a coarse variant (fewer, smaller steps) and writes the load-
+#   displacement curve and the eps_D map;
+# - the flexible strip load of examples/footing_elastic.toml matches the half-space's
+#   closed form (Flamant) under the axis near the surface (with a PYTHON that has h5py);
+# - bad problem files are refused before any REV is advanced, naming the line or group.
+set -u
+exe=$1; ex=$2; tmp=$3/fem_solve; py=${4:-}
+rm -rf "$tmp"; mkdir -p "$tmp"; cd "$tmp" || exit 1
+fail() { echo "FAIL: $*"; exit 1; }
+ok() { echo "ok: $*"; }
+export OMP_PROC_BIND=false OMP_WAIT_POLICY=passive
+
+# A coarse variant of an example: its files named from here, fewer and smaller steps.
+coarse() { # EXAMPLE OUT [sed expressions...]
+  local src=$1 out=$2; shift 2
+  sed -e "s#\"rev100_s1.h5\"#\"$ex/rev100_s1.h5\"#" -e "s#\"footing.msh\"#\"$ex/footing.msh\"#" "$@" \
+    "$ex/$src" > "$out"
+}
+
+# 1. The biaxial example against fem biaxial.
+coarse biaxial.toml bx.toml -e 's/"2x4"/"1x2"/' -e 's/steps = 20/steps = 4/' -e 's/-0.02,/-0.004,/'
+"$exe" fem solve bx.toml --out solve --threads 1 > solve.log 2>&1 || fail "fem solve: $(cat solve.log)"
+"$exe" fem biaxial --mesh 1x2 --rev "$ex/rev100_s1.h5" --strain 0.004 --steps 4 --threads 1 \
+  --out biaxial > biaxial.log 2>&1 || fail "fem biaxial: $(cat biaxial.log)"
+cmp solve/groups.csv biaxial/groups.csv || fail "groups.csv of fem solve and fem biaxial differ"
+grep -q "top: ux .* Ry" solve.log || fail "the progress line does not show the platen: $(tail -3 solve.log)"
+[ "$(head -1 solve/curve.csv)" = "time,stage,step,iterations,cuts" ] || fail "curve.csv header: $(head -1 solve/curve.csv)"
+[ "$(wc -l < solve/curve.csv)" = "$(wc -l < biaxial/curve.csv)" ] || fail "fem solve and fem biaxial differ in steps"
+ok "biaxial.toml with REVs: groups.csv bit for bit that of fem biaxial"
+# The same with an analytic law and the isotropic stage in 4 steps (fem biaxial's default).
+coarse biaxial.toml an.toml -e 's/"2x4"/"1x2"/' -e 's/steps = 20/steps = 4/' -e 's/steps = 1$/steps = 4/' \
+  -e 's/-0.02,/-0.05,/' -e 's#^rev = .*#law = "neo-hookean"#'
+"$exe" fem solve an.toml --out an_solve > an_solve.log 2>&1 || fail "fem solve (analytic): $(cat an_solve.log)"
+"$exe" fem biaxial --mesh 1x2 --strain 0.05 --steps 4 --out an_biaxial > an_biaxial.log 2>&1 || fail "$(cat an_biaxial.log)"
+cmp an_solve/groups.csv an_biaxial/groups.csv || fail "analytic: groups.csv of fem solve and fem biaxial differ"
+ok "biaxial.toml with neo-Hookean: the same bit for bit"
+if [ -n "$py" ]; then
+  "$py" - solve/results.h5 biaxial/results.h5 <<'EOF' || fail "results.h5 of fem solve and fem biaxial differ"
+import sys, h5py, numpy as np
+a, b = h5py.File(sys.argv[1], "r"), h5py.File(sys.argv[2], "r")
+names = []
+a.visit(lambda n: names.append(n) if isinstance(a[n], h5py.Dataset) else None)
+assert names, "no datasets"
+for n in names:
+    assert np.array_equal(a[n][()], b[n][()]), n
+print(f"{len(names)} datasets equal")
+EOF
+fi
+
+# 2. Killed and resumed.
+"$exe" fem solve bx.toml --out killed --threads 1 --test-kill-after-step 3 > killed.log 2>&1
+[ -d killed/checkpoint/step_00003 ] || fail "no checkpoint after the kill: $(cat killed.log)"
+"$exe" fem biaxial --resume killed > wrong_cmd.log 2>&1 && fail "fem biaxial resumed a fem solve run"
+grep -q "fem solve --resume" wrong_cmd.log || fail "wrong command's message: $(cat wrong_cmd.log)"
+sed 's/steps = 4/steps = 5/' bx.toml > bx_changed.toml
+cp bx.toml bx_orig.toml; cp bx_changed.toml bx.toml
+"$exe" fem solve --resume killed > changed.log 2>&1 && fail "resumed with a changed problem file"
+grep -q "no longer says what it said" changed.log || fail "changed problem's message: $(cat changed.log)"
+cp bx_orig.toml bx.toml
+"$exe" fem solve --resume killed --threads 1 > resumed.log 2>&1 || fail "resume: $(cat resumed.log)"
+cmp killed/groups.csv solve/groups.csv || fail "the resumed run's groups.csv differs from the uninterrupted one"
+cmp killed/curve.csv solve/curve.csv || fail "the resumed run's curve.csv differs"
+ok "killed at step 3 and resumed: the uninterrupted result; a changed problem file refused"
+
+# 3. Every example, coarse: the REV ones on fewer, smaller steps.
+coarse footing.toml footing.toml -e 's/steps = 20/steps = 2/' -e 's/uy = -0.04/uy = -0.002/'
+coarse extension.toml extension.toml -e 's/"2x4"/"1x2"/' -e 's/steps = 12/steps = 2/' -e 's/0.006,/0.001,/'
+coarse footing_elastic.toml footing_elastic.toml
+for p in footing extension footing_elastic; do
+  "$exe" fem solve $p.toml --out $p --threads 1 > $p.log 2>&1 || fail "$p: $(cat $p.log)"
+  [ -s $p/groups.csv ] && [ -s $p/results.xdmf ] || fail "$p: results missing"
+  ok "example $p (coarse) runs"
+done
+# The footing's force grows with its settlement; the rough footing holds ux = 0.
+awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) c[$i] = i; next }
+         { uy = $c["footing_uy"]; ry = $c["footing_Ry"]; ux = $c["footing_ux"] }
+         NR > 2 && !(ry < prev) { bad = 1 } { prev = ry }
+         ux != 0 { bad = 1 }
+         END { if (bad || uy > -0.0019) exit 1 }' footing/groups.csv ||
+  fail "footing: the load does not grow with the settlement: $(cat footing/groups.csv)"
+if [ -n "$py" ]; then
+  "$py" "$ex/../scripts/load_displacement.py" footing --group footing --map > fig.log 2>&1 ||
+    fail "figures: $(cat fig.log)"
+  [ -s footing/load_displacement_footing.png ] && [ -s footing/epsD_map.png ] || fail "figures missing"
+  ok "load-displacement curve and eps_D map drawn"
+  # Flamant's strip load on a half-space: sigma_yy(0, z) = p/pi (a + sin a), a = 2 atan(b/z).
+  # Near the surface (z < 0.9 b) the layer's rigid base (depth 4 b) and the coarse mesh
+  # move it by at most 0.8 % (docs/problems.md; 0.05 % on the large fine mesh there): 2 %
+  # fails a load on the wrong group, a wrong sign or a pressure not followed, never that.
+  "$py" - footing_elastic/results.h5 <<'EOF' || fail "footing_elastic: not Flamant's stresses"
+import sys, math, h5py
+f = h5py.File(sys.argv[1], "r")
+last = sorted(k for k in f if k.startswith("step_"))[-1]
+xy, s = f["mesh/gauss_points"][()], f[f"{last}/gauss/cauchy"][()]
+b, depth, p = 0.5, 2.0, 1.0
+x0 = xy[:, 0].min()
+n = 0
+for (x, y), c in zip(xy, s):
+    z = depth - y
+    if x > x0 + 1e-9 or z > 0.9 * b:
+        continue
+    a = 2 * math.atan(b / z)
+    want = p / math.pi * (a + math.sin(a))
+    assert abs(-c[3] / want - 1) < 0.02, (z, -c[3], want)
+    n += 1
+assert n >= 3, n
+print(f"{n} Gauss points under the axis within 2 % of Flamant's sigma_yy")
+EOF
+  ok "footing_elastic: Flamant's stresses under the axis"
+fi
+
+# 4. Bad problem files: refused before any REV is advanced, nothing written.
+bad() { # NAME REGEX (the file is NAME.toml here)
+  "$exe" fem solve "$1.toml" --out "out_$1" > "$1.log" 2>&1 && fail "$1: accepted"
+  grep -Eq "$2" "$1.log" || fail "$1: message does not match '$2': $(cat "$1.log")"
+  grep -q "REV-steps" "$1.log" && fail "$1: REVs were advanced before the refusal"
+  [ -e "out_$1/results.xdmf" ] && fail "$1: wrote results"
+  ok "refused $1"
+}
+base='[mesh]\nstructured = "1x2"\nwidth = 1.0\nheight = 2.0\n'
+stage='[[stage]]\nname = "load"\nsteps = 2\nbottom = { uy = 0.0 }\nleft = { ux = 0.0 }\n'
+printf "$base[material]\nrev = \"$ex/rev100_s1.h5\"\n$stage""top = { uy = -0.01, pressure = 1.0 }\n" > imposed_and_loaded.toml
+bad imposed_and_loaded "group 'top': has a pressure and an imposed displacement"
+printf "$base[material]\nrev = \"$ex/rev100_s1.h5\"\n$stage""footing = { uy = -0.01 }\n" > missing_group.toml
+bad missing_group "stage 1 \('load'\).*footing.*present: 'bottom' 'left' 'right' 'top'"
+printf "$base[[stage]]\nname = \"load\"\nsteps = 2\nbottom = { uy = 0.0 }\ntop = { uy = -0.01 }\n" > rigid_mode.toml
+bad rigid_mode "leave the translation in x .* free"
+printf "$base$stage""top = { uy = -0.01, uz = 0 }\n" > unknown_key.toml
+bad unknown_key "unknown_key.toml line 10: group 'top': unknown key 'uz'"
+printf "$base[boundary]\n$stage" > unknown_table.toml
+bad unknown_table "line 5: \[boundary\]: unknown table"
+printf "$base$stage""top = { uy = -1e-2.5 }\n" > bad_number.toml
+bad bad_number "line 10: '-1e-2.5' is not a value"
+printf "$base" > no_stage.toml
+bad no_stage "no \[\[stage\]\]"
+printf "$base$stage""top = { ux = 0.1, uy = -0.01 }\n" > conflict.toml
+bad conflict "groups 'left' and 'top' impose different displacements on node"
+printf "$base[material]\nlaw = \"elastic\"\n$stage""top = { uy = -0.01 }\n" > material_twice.toml
+"$exe" fem solve material_twice.toml --rev "$ex/rev100_s1.h5" --out out_twice > twice.log 2>&1 && fail "material twice: accepted"
+grep -q "both name the material" twice.log || fail "material twice: $(cat twice.log)"
+ok "refused material_twice"
+"$exe" fem solve --out nothing > none.log 2>&1 && fail "fem solve without a problem file: accepted"
+grep -q "no problem file" none.log || fail "no problem file: $(cat none.log)"
+ok "refused a fem solve without a problem file"
+echo "fem solve: all passed"
