@@ -1,7 +1,10 @@
 // The outputs of a running `femxdem fem biaxial` (apps/FemRunOutput.hpp).
 #include "apps/FemRunOutput.hpp"
-#include "apps/Say.hpp"
 
+#include "apps/Say.hpp"
+#include "batch/RevSnapshot.hpp"
+
+#include "batch/RevSnapshot.hpp"
 #include "batch/RevStateFile.hpp"
 #include "io/OutputFiles.hpp"
 
@@ -9,6 +12,7 @@
 #include <csignal>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <iomanip>
 #include <sstream>
@@ -64,6 +68,14 @@ CostSplit costAroundPeak(const std::vector<CostPoint>& c, int revs) {
 RunRecorder::RunRecorder(const BiaxialArgs& a, FemRun& run) : a_(a), run_(run) {
   revSecondsSeen_ = run.demMaterial ? run.demMaterial->stats().seconds : 0;
   if (run.checkpoint.empty()) return;
+  // The REV snapshots of the steps before the checkpoint are on disk from before the stop.
+  for (int g : a.saveRevs)
+    for (std::size_t k = 0; k < run.resume.state.points.size(); ++k) {
+      char name[32];
+      std::snprintf(name, sizeof name, "step_%05zu.vtp", k);
+      revSeries_[g].emplace_back(run.resume.state.points[k].time,
+                                 "gp" + std::to_string(g) + "/" + name);
+    }
   // The points from before a resume: their work is not known.
   for (const auto& p : run.resume.state.points)
     if (p.stage == 1) {
@@ -133,6 +145,7 @@ void RunRecorder::onPoint(const fem::Solver& s, const fem::StepReport* r,
                                                      p.epsV, p.time, stage, step, iterations, cuts}
                                : std::vector<double>{p.time, stage, step, iterations, cuts},
                            fields);
+  if (!r) saveRevSnapshots(0, p.time); // the REVs' state at the start
   outputSeconds_ +=
       std::chrono::duration<double>(std::chrono::steady_clock::now() - written).count();
   if (!r) return;
@@ -154,6 +167,7 @@ void RunRecorder::onPoint(const fem::Solver& s, const fem::StepReport* r,
     for (int g : a_.saveRevs)
       if (dm->owns(g)) // written by the rank that holds the REV
         batch::writeRevState(a_.out + "/rev_gp" + std::to_string(g) + ".h5", dm->revState(g));
+    saveRevSnapshots(r->totalSteps, p.time);
   }
   // Where the time of this step's Newton iterations went (the macro solve is replicated
   // on every rank; the REV time includes the exchange between ranks).
@@ -184,6 +198,28 @@ void RunRecorder::onPoint(const fem::Solver& s, const fem::StepReport* r,
       r->stage.c_str(), r->step, r->loadFactor, state.c_str(), p.iterations, r->residuals.back(),
       noise, p.cuts ? ("  cuts " + std::to_string(p.cuts)).c_str() : "", el, split, extra.c_str());
   std::fflush(stdout);
+}
+
+void RunRecorder::saveRevSnapshots(int step, double time) {
+  Material* dm = run_.demMaterial;
+  if (!dm) return;
+  namespace fs = std::filesystem;
+  for (int g : a_.saveRevs) {
+    if (!dm->owns(g)) continue; // written by the rank that holds the REV
+    const std::string gp = "gp" + std::to_string(g);
+    const fs::path dir = fs::path(a_.out) / "revs" / gp;
+    fs::create_directories(dir);
+    char name[32];
+    std::snprintf(name, sizeof name, "step_%05d.vtp", step);
+    io::writeTextAtomically((dir / name).string(), batch::revSnapshotVtp(dm->revState(g)));
+    auto& series = revSeries_[g];
+    // A resumed run redoes no step it has: only steps after the checkpoint come here.
+    while (!series.empty() && series.back().first >= time)
+      series.pop_back();
+    series.emplace_back(time, gp + "/" + name);
+    io::writeTextAtomically((fs::path(a_.out) / "revs" / (gp + ".pvd")).string(),
+                            batch::revSnapshotCollection(series));
+  }
 }
 
 std::string RunRecorder::leadGroup(const fem::Solver& s, std::size_t stage) const {

@@ -7,7 +7,9 @@
 #include "fem/Checkpoint.hpp"
 
 #include <chrono>
+#include <map>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace femxdem::apps {
@@ -32,6 +34,9 @@ public:
 
 private:
   void appendNewtonRows(const fem::StepReport& r, double elapsed);
+  // --save-revs: each chosen REV's state at this step as DIR/revs/gpN/step_NNNNN.vtp and the
+  // series so far as DIR/revs/gpN.pvd (ParaView's time series; batch/RevSnapshot.hpp).
+  void saveRevSnapshots(int step, double time);
   // fem solve's progress: the stage's leading group, its displacement and force.
   std::string leadGroup(const fem::Solver& s, std::size_t stage) const;
 
@@ -42,6 +47,7 @@ private:
   double revSecondsSeen_ = 0;
   double outputSeconds_ = 0;
   std::vector<CostPoint> costCurve_;
+  std::map<int, std::vector<std::pair<double, std::string>>> revSeries_; // per --save-revs point
   long long isotropicRevSteps_ = -1; // at the end of the isotropic stage
   double eps1AtStart_ = 0;           // the axial strain this process started from (a resume's)
 };

@@ -1,5 +1,5 @@
 # batch/: RevBatch owns the REV data and launches the kernels.
-add_library(femxdem_batch RevBatch.cpp RevPreparation.cpp RevStateFile.cpp RevTangent.cpp
+add_library(femxdem_batch RevBatch.cpp RevPreparation.cpp RevStateFile.cpp RevSnapshot.cpp RevTangent.cpp
                           BiaxialTest.cpp)
 add_library(femxdem::batch ALIAS femxdem_batch)
 target_include_directories(femxdem_batch PUBLIC ${PROJECT_SOURCE_DIR})

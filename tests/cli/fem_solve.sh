@@ -26,7 +26,7 @@ coarse() { # EXAMPLE OUT [sed expressions...]
 
 # 1. The biaxial example against fem biaxial.
 coarse biaxial.toml bx.toml -e 's/"2x4"/"1x2"/' -e 's/steps = 20/steps = 4/' -e 's/-0.02,/-0.004,/'
-"$exe" fem solve bx.toml --out solve --threads 1 > solve.log 2>&1 || fail "fem solve: $(cat solve.log)"
+"$exe" fem solve bx.toml --out solve --threads 1 --save-revs 0,5 > solve.log 2>&1 || fail "fem solve: $(cat solve.log)"
 "$exe" fem biaxial --mesh 1x2 --rev "$ex/rev100_s1.h5" --strain 0.004 --steps 4 --threads 1 \
   --out biaxial > biaxial.log 2>&1 || fail "fem biaxial: $(cat biaxial.log)"
 cmp solve/groups.csv biaxial/groups.csv || fail "groups.csv of fem solve and fem biaxial differ"
@@ -54,8 +54,50 @@ print(f"{len(names)} datasets equal")
 EOF
 fi
 
+# The REV snapshots of --save-revs: a .vtp per step (the initial state and 5 steps) and
+# the .pvd that lists them at the steps' times.
+for g in 0 5; do
+  [ "$(grep -c '<DataSet' solve/revs/gp$g.pvd)" = 6 ] || fail "revs/gp$g.pvd: $(cat solve/revs/gp$g.pvd)"
+  for k in 0 1 2 3 4 5; do
+    [ -s solve/revs/gp$g/step_0000$k.vtp ] || fail "revs/gp$g/step_0000$k.vtp missing"
+  done
+done
+grep -q 'timestep="1.25" part="0" file="gp5/step_00002.vtp"' solve/revs/gp5.pvd || fail "gp5.pvd times: $(cat solve/revs/gp5.pvd)"
+if [ -n "$py" ]; then
+  # Each .vtp well formed, and every contact line from disc i to disc j (or its nearest
+  # periodic image) as long as r_i + r_j to the overlap equilibrium allows (1 % here):
+  # a wrong image or index would be off by a cell size or a disc.
+  "$py" - solve/revs/gp5/step_00005.vtp <<'EOF' || fail "revs/gp5/step_00005.vtp is not the REV's state"
+import sys, math, xml.etree.ElementTree as ET
+piece = ET.parse(sys.argv[1]).getroot().find("PolyData/Piece")
+npts, nv, nl = (int(piece.get(k)) for k in ("NumberOfPoints", "NumberOfVerts", "NumberOfLines"))
+def arr(path, name=None):
+    for a in piece.findall(path):
+        if name is None or a.get("Name") == name:
+            return [float(v) for v in a.text.split()]
+    raise SystemExit(f"no {path} {name}")
+pts = arr("Points/DataArray")
+rad, disc = arr("PointData/DataArray", "radius"), [int(v) for v in arr("PointData/DataArray", "disc")]
+assert len(pts) == 3 * npts and len(rad) == npts and len(disc) == npts
+for name in ("kind", "f_n", "f_t", "cohesive"):
+    assert len(arr("CellData/DataArray", name)) == nv + nl, name
+conn = [int(v) for v in arr("Lines/DataArray", "connectivity")]
+off = [int(v) for v in arr("Lines/DataArray", "offsets")]
+assert len(off) == nl and off[-1] == len(conn) and nv == 100
+images = 0
+for c in range(nl - 1):
+    i, j = conn[2 * c], conn[2 * c + 1]
+    images += j >= nv
+    gap = math.dist(pts[3 * i:3 * i + 2], pts[3 * j:3 * j + 2]) / (rad[i] + rad[disc[j]]) - 1
+    assert -0.02 < gap < 0.02, (c, i, j, gap)
+assert images > 0
+print(f"{nl - 1} contacts, {images} across the periodic boundary, all touching")
+EOF
+fi
+ok "--save-revs: a .vtp per step and the .pvd series"
+
 # 2. Killed and resumed.
-"$exe" fem solve bx.toml --out killed --threads 1 --test-kill-after-step 3 > killed.log 2>&1
+"$exe" fem solve bx.toml --out killed --threads 1 --save-revs 0,5 --test-kill-after-step 3 > killed.log 2>&1
 [ -d killed/checkpoint/step_00003 ] || fail "no checkpoint after the kill: $(cat killed.log)"
 "$exe" fem biaxial --resume killed > wrong_cmd.log 2>&1 && fail "fem biaxial resumed a fem solve run"
 grep -q "fem solve --resume" wrong_cmd.log || fail "wrong command's message: $(cat wrong_cmd.log)"
@@ -67,6 +109,7 @@ cp bx_orig.toml bx.toml
 "$exe" fem solve --resume killed --threads 1 > resumed.log 2>&1 || fail "resume: $(cat resumed.log)"
 cmp killed/groups.csv solve/groups.csv || fail "the resumed run's groups.csv differs from the uninterrupted one"
 cmp killed/curve.csv solve/curve.csv || fail "the resumed run's curve.csv differs"
+cmp killed/revs/gp5.pvd solve/revs/gp5.pvd || fail "the resumed run's REV series differs: $(cat killed/revs/gp5.pvd)"
 ok "killed at step 3 and resumed: the uninterrupted result; a changed problem file refused"
 
 # 3. Every example, coarse: the REV ones on fewer, smaller steps.
