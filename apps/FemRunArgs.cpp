@@ -125,7 +125,14 @@ std::string fingerprint(const ProblemFile& p) {
       const int dofs[] = {static_cast<int>(g.dof[0]), static_cast<int>(g.dof[1]),
                           g.pressured ? 1 : 0};
       f.bytes(dofs, sizeof dofs);
-      const double v[] = {g.value[0], g.value[1], g.pressure, g.pressureStart};
+      const double v[] = {g.value[0],
+                          g.value[1],
+                          g.pressure,
+                          g.pressureStart,
+                          g.traction[0],
+                          g.traction[1],
+                          double(g.tractioned[0]),
+                          double(g.tractioned[1])};
       f.bytes(v, sizeof v);
     }
   }

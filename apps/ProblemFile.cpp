@@ -232,11 +232,15 @@ fem::GroupCondition groupCondition(const std::string& file, const std::string& g
       g.pressure = numberOf(file, name, f);
     } else if (k == "pressure_start") {
       g.pressureStart = numberOf(file, name, f);
+    } else if (k == "traction_x" || k == "traction_y") {
+      const std::size_t c = k.back() == 'x' ? 0 : 1;
+      g.tractioned[c] = true;
+      g.traction[c] = numberOf(file, name, f);
     } else {
       throw std::invalid_argument(lineOf(file, e.line) + "group '" + group + "': unknown key '" +
                                   k +
                                   "'; a group takes ux, uy, strain_x, strain_y, strain_from, "
-                                  "pressure, pressure_start");
+                                  "pressure, pressure_start, traction_x, traction_y");
     }
   }
   if (!std::isnan(g.pressureStart) && !g.pressured)

@@ -115,6 +115,14 @@ double pressureAtStart(const Problem& p, std::size_t k, const std::string& group
   return 0.0;
 }
 
+double tractionAtStart(const Problem& p, std::size_t k, const std::string& group, int c) {
+  if (k == 0) return 0.0;
+  for (const auto& g : p.stages[k - 1].groups)
+    if (g.group == group && g.tractioned[static_cast<std::size_t>(c)])
+      return g.traction[static_cast<std::size_t>(c)];
+  return 0.0;
+}
+
 void checkProblem(const Mesh& mesh, const Problem& p) {
   if (p.stages.empty())
     throw std::invalid_argument("the problem has no stage: give at least one [[stage]]");
@@ -151,9 +159,22 @@ void checkProblem(const Mesh& mesh, const Problem& p) {
         throw std::invalid_argument(
             gat + ": has a pressure and an imposed displacement; a DOF is either imposed or "
                   "loaded: split the boundary into two groups, or drop one of them");
-      if (!g.pressured && !anyImposed)
-        throw std::invalid_argument(gat + ": sets nothing (give ux, uy, strain_x, strain_y or "
-                                          "pressure, or leave the group out: it is free)");
+      const bool anyTraction = g.tractioned[0] || g.tractioned[1];
+      if (!g.pressured && !anyImposed && !anyTraction)
+        throw std::invalid_argument(gat + ": sets nothing (give ux, uy, strain_x, strain_y, "
+                                          "pressure, traction_x or traction_y, or leave the "
+                                          "group out: it is free)");
+      for (int c = 0; c < 2; ++c) {
+        const auto ck = static_cast<std::size_t>(c);
+        if (!g.tractioned[ck]) continue;
+        if (g.dof[ck] != GroupCondition::Dof::Free)
+          throw std::invalid_argument(gat + ": holds " + componentName(c) + " and has a traction_" +
+                                      (c ? "y" : "x") +
+                                      "; a DOF is either imposed or loaded: drop one of them");
+        if (!std::isfinite(g.traction[ck]))
+          throw std::invalid_argument(gat + ": the traction must be a finite number");
+      }
+      if (anyTraction) orientedEdges(mesh, g.group);
       if (g.pressured) {
         if (!std::isfinite(g.pressure) ||
             (!std::isnan(g.pressureStart) && !std::isfinite(g.pressureStart)))
@@ -217,6 +238,18 @@ Stage solverStage(const Mesh& mesh, const Problem& p, std::size_t k,
       }
     }
     if (g.pressured) st.pressures.push_back({g.group, pressureAtStart(p, k, g.group), g.pressure});
+    if (g.tractioned[0] || g.tractioned[1]) {
+      TractionLoad t;
+      t.group = g.group;
+      for (int c = 0; c < 2; ++c) {
+        // A component the stage does not give has no traction in it (as a pressure a stage
+        // does not repeat is gone).
+        const bool given = g.tractioned[static_cast<std::size_t>(c)];
+        t.start[c] = given ? tractionAtStart(p, k, g.group, c) : 0.0;
+        t.end[c] = given ? g.traction[static_cast<std::size_t>(c)] : 0.0;
+      }
+      st.tractions.push_back(t);
+    }
   }
   return st;
 }

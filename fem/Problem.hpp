@@ -36,6 +36,12 @@ struct GroupCondition {
   bool pressured = false;
   double pressure = 0.0;
   double pressureStart = std::numeric_limits<double>::quiet_NaN();
+  // Dead traction per component (x, y): a force per unit reference length of the group's
+  // edges on the body, fixed in direction, ramped from its value at the end of the
+  // previous stage (0 if that stage had none) to `traction`. Not in a component the group
+  // holds.
+  std::array<bool, 2> tractioned{false, false};
+  std::array<double, 2> traction{0.0, 0.0};
 };
 
 struct ProblemStage {
@@ -59,6 +65,9 @@ void checkProblem(const Mesh& mesh, const Problem& problem);
 
 // The pressure group `group` starts stage k with (GroupCondition::pressureStart).
 double pressureAtStart(const Problem& problem, std::size_t stage, const std::string& group);
+// The traction component c (0 x, 1 y) group `group` starts stage k with.
+double tractionAtStart(const Problem& problem, std::size_t stage, const std::string& group,
+                       int component);
 
 // The solver's stage k of the problem in the state u the stage starts from.
 Stage solverStage(const Mesh& mesh, const Problem& problem, std::size_t stage,

@@ -396,6 +396,27 @@ void Solver::assembleSystem(const Stage& stage, double lam, const std::vector<do
       }
     }
   }
+  // 5. Dead tractions: f_a += int N_a t0 |dX/ds| ds over the reference edge (no stiffness:
+  // the load does not follow the body).
+  for (const auto& load : stage.tractions) {
+    double t0[2];
+    for (int i = 0; i < 2; ++i)
+      t0[i] = load.start[i] + lam * (load.end[i] - load.start[i]);
+    if (t0[0] == 0.0 && t0[1] == 0.0) continue;
+    for (const auto& edge : orientedEdges(mesh_, load.group))
+      for (int gp = 0; gp < 3; ++gp) {
+        double N[3], dN[3];
+        Line3::shape(s3[gp], N, dN);
+        double dX[2] = {0, 0};
+        for (int q = 0; q < 3; ++q)
+          for (int i = 0; i < 2; ++i)
+            dX[i] += dN[q] * mesh_.x[2 * edge.nodes[q] + i];
+        const double ds0 = std::hypot(dX[0], dX[1]);
+        for (int a = 0; a < 3; ++a)
+          for (int i = 0; i < 2; ++i)
+            fext[2 * edge.nodes[a] + i] += w3[gp] * N[a] * t0[i] * ds0;
+      }
+  }
   R.resize(u_.size());
   fextNorm = 0.0;
   nodalForceNorm_ = 0.0;
@@ -646,6 +667,8 @@ void Solver::runStage(const Stage& stage, const std::function<void(const StepRep
   im.patternAnalysed = false;
   for (const auto& p : stage.pressures)
     orientedEdges(mesh_, p.group); // fails early
+  for (const auto& t : stage.tractions)
+    orientedEdges(mesh_, t.group);
   const double nominal = 1.0 / stage.steps;
   std::vector<double> stageStart = u_;
   double lam = 0.0, dlam = nominal;

@@ -130,6 +130,14 @@ struct PressureLoad {
   double end = 0.0;
 };
 
+// Dead traction on a boundary group: a force per unit reference length, fixed in direction
+// and magnitude (x, y; the force on the body), ramped start -> end.
+struct TractionLoad {
+  std::string group;
+  double start[2] = {0.0, 0.0};
+  double end[2] = {0.0, 0.0};
+};
+
 struct Stage {
   std::string name;
   int steps = 1;
@@ -138,6 +146,7 @@ struct Stage {
   std::vector<int> dofs;
   std::vector<double> increments;
   std::vector<PressureLoad> pressures;
+  std::vector<TractionLoad> tractions;
 };
 
 struct StepReport {

@@ -159,3 +159,46 @@ TEST_CASE("oedometric compression in two stages matches the closed form") {
     CHECK(s.gaussCauchy()[4 * q] == doctest::Approx(lambda * eps).epsilon(2e-3));
   }
 }
+
+TEST_CASE("a dead traction pulls a free sample in uniaxial stress") {
+  // Bottom on rollers (uy = 0, ux = 0 on the left), the top pulled by t per unit length:
+  // sigma_yy = t, sigma_xx = 0 in every point (plane strain, the sides free), the bottom's
+  // reaction -t W. t/E = 1e-6: what is left of the geometry's nonlinearity is O(1e-6), so
+  // 1e-5 holds the small-strain closed form and fails a load on the wrong length or side.
+  const ElasticConstants c{1000.0, 0.3};
+  const Mesh m = structuredRectangle(2, 3, 1.5, 1.0);
+  const double t = 1e-3;
+  auto mat = makeAnalyticMaterial("elastic", static_cast<std::size_t>(m.numGaussPoints()), c);
+  GroupCondition pull;
+  pull.group = "top";
+  pull.tractioned[1] = true;
+  pull.traction[1] = t;
+  Problem p;
+  p.stages.push_back({"pull", 2, {held("bottom", 1), held("left", 0), pull}});
+  REQUIRE(refusal(m, p) == "(no exception)");
+  Solver s(m, *mat);
+  runProblem(s, p, {}, {});
+  for (std::size_t q = 0; q < s.gaussCauchy().size() / 4; ++q) {
+    CHECK(s.gaussCauchy()[4 * q + 3] == doctest::Approx(t).epsilon(1e-5));
+    CHECK(std::abs(s.gaussCauchy()[4 * q]) < 1e-5 * t);
+  }
+  const auto bottom = groupResponse(m, "bottom", s.displacement(), s.internalForce());
+  CHECK(bottom[3] == doctest::Approx(-t * 1.5).epsilon(1e-9));
+
+  // A component both held and pulled is refused; the next stage without the traction
+  // unloads at once (it is gone, as a pressure not repeated).
+  Problem q = p;
+  q.stages[0].groups[2].dof[1] = GroupCondition::Dof::Displacement;
+  CHECK(has(refusal(m, q), "either imposed or loaded"));
+  q = p;
+  GroupCondition stay = pull;
+  stay.traction[1] = 2 * t;
+  q.stages.push_back({"more", 1, {held("bottom", 1), held("left", 0), stay}});
+  CHECK(solverStage(m, q, 1, std::vector<double>(2 * m.numNodes(), 0.0)).tractions[0].start[1] ==
+        t);
+  q.stages[1].groups[2].tractioned[1] = false;
+  q.stages[1].groups[2].tractioned[0] = true;
+  const Stage st = solverStage(m, q, 1, std::vector<double>(2 * m.numNodes(), 0.0));
+  CHECK(st.tractions[0].start[1] == 0.0);
+  CHECK(st.tractions[0].end[1] == 0.0);
+}
