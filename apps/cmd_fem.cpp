@@ -287,7 +287,9 @@ void addRunCallback(CLI::App* b, const std::shared_ptr<BiaxialArgs>& a) {
 } // namespace
 
 void addFemCommands(CLI::App& root) {
-  auto* fem = root.add_subcommand("fem", "FEM layer with analytic materials");
+  auto* fem = root.add_subcommand("fem", "FEM layer: the biaxial test and any boundary-value "
+                                         "problem, with an analytic law or a REV at every "
+                                         "Gauss point");
   fem->require_subcommand(1);
   auto biaxialArgs = std::make_shared<BiaxialArgs>();
   auto* b = fem->add_subcommand("biaxial", "Biaxial compression of the paper's Fig. 6 "
