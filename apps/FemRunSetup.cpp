@@ -105,6 +105,34 @@ void applyProblemMaterial(BiaxialArgs& a, const CLI::App& cmd, const ProblemFile
                                 " must lie in (-1, 0.5)");
 }
 
+// Options that the material makes meaningless are refused, not ignored: the DEM's with an
+// analytic law, the analytic law's and the isotropic state's with REVs.
+void checkMaterialOptions(const BiaxialArgs& a, const CLI::App& cmd, bool dem) {
+  const std::string from = a.problem.empty() ? "--rev " + a.rev : "the REVs of " + a.problem;
+  if (dem) {
+    for (const char* o : {"--material", "--E", "--nu"})
+      if (givenOption(cmd, o))
+        throw std::invalid_argument(std::string(o) + " with " + from +
+                                    ": the REVs are the material; leave " + o + " out");
+    if (givenOption(cmd, "--sigma0"))
+      throw std::invalid_argument("--sigma0 with " + from +
+                                  ": the REVs hold the sigma0 they were prepared at (rev info "
+                                  "shows it); prepare REVs at another with rev prepare --sigma0");
+    if (givenOption(cmd, "--iso-steps"))
+      throw std::invalid_argument("--iso-steps with " + from +
+                                  ": the REVs hold sigma0 at F = I, so the isotropic stage is "
+                                  "one step in equilibrium; leave --iso-steps out");
+    return;
+  }
+  for (const char* o :
+       {"--inertial", "--dt-factor", "--damping", "--tol-unbalanced", "--tol-stress", "--skin",
+        "--max-steps", "--precision", "--kernel", "--save-revs", "--rev-iterates", "--frozen-tol"})
+    if (givenOption(cmd, o))
+      throw std::invalid_argument(std::string(o) + " sets the REVs (--rev); the analytic " +
+                                  a.material + " law has none: leave " + o +
+                                  " out, or give the REVs");
+}
+
 // The options that need no file: refused before anything is read. Sets the defaults that
 // depend on the material (a REV at every point or an analytic law).
 void checkOptions(BiaxialArgs& a, const CLI::App& cmd, FemRun& run) {
@@ -127,6 +155,7 @@ void checkOptions(BiaxialArgs& a, const CLI::App& cmd, FemRun& run) {
     if (checkpoint.empty()) applyProblemMaterial(a, cmd, *run.problemFile);
   }
   const bool dem = !a.rev.empty();
+  checkMaterialOptions(a, cmd, dem);
   // A coupled run imposes its REVs' increments at the paper's quasi-static bound I = 1e-4
   // unless told otherwise (docs/validation.md, "Through the peak", measures its error
   // against 2.5e-5); rev and dem commands keep DemControls' 1e-5.
