@@ -5,3 +5,18 @@ target_link_libraries(femxdem PRIVATE femxdem::coupling femxdem::batch
                                       femxdem::fem femxdem::io femxdem_warnings)
 # `dem mohr-coulomb --png` draws with the project's script (docs/biaxial.md).
 target_compile_definitions(femxdem PRIVATE FEMXDEM_SCRIPTS_DIR="${PROJECT_SOURCE_DIR}/scripts")
+# What a result file and --version say of the build: the git commit at build time and the
+# configuration (apps/BuildInfo.hpp).
+string(REPLACE ";" "," femxdem_devices "${Kokkos_DEVICES}")
+set(femxdem_build_config "Kokkos ${Kokkos_VERSION} (${femxdem_devices}), MPI ${FEMXDEM_ENABLE_MPI}, UMFPACK ${FEMXDEM_ENABLE_UMFPACK}, ${CMAKE_BUILD_TYPE}, ${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER_VERSION}")
+set(femxdem_build_info ${CMAKE_CURRENT_BINARY_DIR}/generated/FemxdemBuildInfo.hpp)
+add_custom_target(femxdem_build_info
+  COMMAND ${CMAKE_COMMAND} -DSRC=${PROJECT_SOURCE_DIR} -DOUT=${femxdem_build_info}
+          -DVERSION=${PROJECT_VERSION}
+          "-DCONFIG=${femxdem_build_config}" -P ${PROJECT_SOURCE_DIR}/cmake/BuildInfo.cmake
+  BYPRODUCTS ${femxdem_build_info}
+  COMMENT "femxdem: the git commit of this build"
+  VERBATIM)
+target_sources(femxdem PRIVATE BuildInfo.cpp)
+add_dependencies(femxdem femxdem_build_info)
+target_include_directories(femxdem PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)

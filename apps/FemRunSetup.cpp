@@ -1,5 +1,6 @@
 // The set-up of a `femxdem fem biaxial` run (apps/FemRun.hpp): options checked, mesh read,
 // material built (the REVs of this rank), the checkpoint of --resume read back.
+#include "apps/BuildInfo.hpp"
 #include "apps/FemRun.hpp"
 #include "apps/Say.hpp"
 
@@ -131,6 +132,35 @@ void checkMaterialOptions(const BiaxialArgs& a, const CLI::App& cmd, bool dem) {
       throw std::invalid_argument(std::string(o) + " sets the REVs (--rev); the analytic " +
                                   a.material + " law has none: leave " + o +
                                   " out, or give the REVs");
+}
+
+// What results.h5 records of how it was made (fem::ResultWriter::writeProvenance).
+std::vector<std::pair<std::string, std::string>> provenance(BiaxialArgs a, const FemRun& run) {
+  std::vector<std::pair<std::string, std::string>> p{
+      {"femxdem", buildDescription()},    {"version", buildVersion()},
+      {"git_commit", buildCommit()},      {"build", buildConfig()},
+      {"command", run.command()},         {"mesh", run.mesh.source},
+      {"mesh_fingerprint", run.meshPrint}};
+  // Not the number of MPI ranks nor the threads: neither changes a result
+  // (coupling/DistributedMaterial.hpp), and the results of 1 and 2 ranks are the same file.
+  visitRunSettings(a, [&](const char* key, auto& field) {
+    p.emplace_back(std::string("setting ") + key, settingText(field));
+  });
+  if (run.dem()) {
+    const auto& q = run.rev.params;
+    p.emplace_back("rev_fingerprint", run.revPrint);
+    p.emplace_back("rev_particles", std::to_string(run.rev.numParticles()));
+    for (const auto& [name, value] : {std::pair<const char*, double>{"rev_sigma0", q.sigma0},
+                                      {"rev_kn", q.kn()},
+                                      {"rev_kt", q.kt()},
+                                      {"rev_mu", q.mu},
+                                      {"rev_fc", q.fc()},
+                                      {"rev_density", q.density},
+                                      {"rev_mean_diameter", q.meanDiameter}})
+      p.emplace_back(name, settingText(value));
+  }
+  if (run.solve()) p.emplace_back("problem_fingerprint", run.problemPrint);
+  return p;
 }
 
 // The options that need no file: refused before anything is read. Sets the defaults that
@@ -425,6 +455,7 @@ FemRun setUpBiaxialRun(BiaxialArgs& a, const CLI::App& cmd, const coupling::Comm
               ? std::make_unique<fem::ResultWriter>(a.out, run.mesh, columns, a.overwrite)
               : std::make_unique<fem::ResultWriter>(a.out, run.mesh, columns,
                                                     fem::ResultWriter::ResumeFrom{run.checkpoint});
+    if (gRoot && run.checkpoint.empty()) run.writer->writeProvenance(provenance(a, run));
   } catch (const std::exception& e) {
     setupError = e.what();
   }

@@ -1,4 +1,5 @@
 // femxdem: two-scale FEM x DEM engine for cohesive granular materials.
+#include "apps/BuildInfo.hpp"
 #include "apps/Commands.hpp"
 #include "coupling/Communicator.hpp"
 
@@ -152,6 +153,8 @@ std::vector<std::string> runArguments(const std::string& file, CLI::App& app) {
 } // namespace
 
 int main(int argc, char** argv) {
+  // Line by line also into a pipe or a file: a run's progress is seen as it happens.
+  std::setvbuf(stdout, nullptr, _IOLBF, 0);
   // Every command runs under MPI_Init (a run without mpirun is one rank); only `fem
   // biaxial` spreads its work over ranks.
   femxdem::coupling::MpiEnvironment mpi(argc, argv);
@@ -159,7 +162,7 @@ int main(int argc, char** argv) {
   CLI::App app{"femxdem: FEM x DEM of cohesive granular materials (Nguyen, Combe, Caillerie, "
                "Desrues)"};
   app.require_subcommand(1);
-  app.set_version_flag("--version", "femxdem 0.1.0");
+  app.set_version_flag("--version", femxdem::apps::buildDescription());
   app.set_config("--config", "", "TOML file with any of the options (sections per subcommand)");
   // A misspelt key in a config file is an error, not a silently ignored setting.
   app.allow_config_extras(CLI::config_extras_mode::error);

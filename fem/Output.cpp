@@ -242,6 +242,14 @@ int ResultWriter::steps() const {
   return impl_->steps;
 }
 
+void ResultWriter::writeProvenance(
+    const std::vector<std::pair<std::string, std::string>>& attributes) {
+  Impl& im = *impl_;
+  im.h5.createGroup("/provenance");
+  for (const auto& [name, value] : attributes)
+    im.h5.writeAttribute("/provenance", name, value);
+}
+
 void ResultWriter::snapshot(const std::string& dir) {
   Impl& im = *impl_;
   const fs::path d(dir);

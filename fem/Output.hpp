@@ -23,6 +23,10 @@
 //                      the internal nodal forces on its nodes (the force the supports and
 //                      loads there exert on the body), also in groups.csv, a row per step:
 //                      step,time,NAME_ux,NAME_uy,NAME_Rx,NAME_Ry,... (groups in name order)
+// /provenance (attributes): what made the results: femxdem's version, the git commit and
+//                      configuration of its build, the command, every setting of the run
+//                      (as a checkpoint records them), the mesh's and the REV's fingerprints
+//                      and the REV's contact parameters.
 // /mesh holds the nodes (geometry), the Q8 elements (topology), element_ids and the Gauss
 // points' reference coordinates (gauss_points, points x 2, in the solver's order). The XDMF
 // has two temporal collections: "steps", the mesh with the cell fields, and "gauss_points",
@@ -33,6 +37,7 @@
 
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace femxdem::fem {
@@ -60,6 +65,10 @@ public:
   // pointFields (one value per Gauss point each) under gauss/.
   void writeStep(const Solver& solver, double time, const std::vector<double>& curveValues,
                  const std::vector<PointField>& pointFields = {});
+  // How the results were made, as string attributes of the group /provenance of results.h5
+  // (the program, its build, every setting of the run, its inputs' fingerprints). Call once,
+  // before the first step; a writer that goes on from a snapshot has its run's already.
+  void writeProvenance(const std::vector<std::pair<std::string, std::string>>& attributes);
   // Publishes the files (renames them, results.xdmf last); nothing is visible before.
   void finish();
   // Complete copies of the files as they stand (the steps written so far) in

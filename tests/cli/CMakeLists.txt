@@ -161,3 +161,8 @@ add_test(NAME "cli: fem solve, examples and bad problem files"
                  ${tmp} ${resume_python})
 set_tests_properties("cli: fem solve, examples and bad problem files"
                      PROPERTIES ENVIRONMENT "OMP_PROC_BIND=false;OMP_WAIT_POLICY=passive")
+
+# --version names the build: version, git commit and configuration.
+add_test(NAME "cli: --version names the commit and the build" COMMAND femxdem --version)
+set_tests_properties("cli: --version names the commit and the build" PROPERTIES
+                     PASS_REGULAR_EXPRESSION "^femxdem [0-9]+\\.[0-9]+\\.[0-9]+ \\(commit [^;]+; Kokkos [^)]*\\(.*(SERIAL|OPENMP|CUDA).*\\), MPI (ON|OFF), UMFPACK (ON|OFF)")

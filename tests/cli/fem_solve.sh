@@ -52,6 +52,18 @@ for n in names:
     assert np.array_equal(a[n][()], b[n][()]), n
 print(f"{len(names)} datasets equal")
 EOF
+  # How the results were made: the build, every setting, the REV's parameters.
+  "$py" - solve/results.h5 <<'EOF' || fail "results.h5 lacks its provenance"
+import sys, h5py
+a = h5py.File(sys.argv[1], "r")["provenance"].attrs
+text = {k: (v.decode() if isinstance(v, bytes) else str(v)) for k, v in a.items()}
+assert text["command"] == "fem solve", text["command"]
+assert text["femxdem"].startswith("femxdem ") and "commit" in text["femxdem"], text["femxdem"]
+assert text["setting --inertial"] == "0.0001", text["setting --inertial"]
+assert text["setting --problem"].endswith("bx.toml"), text["setting --problem"]
+assert float(text["rev_sigma0"]) == 1.0 and int(text["rev_particles"]) == 100
+print(f"provenance: {len(text)} attributes")
+EOF
 fi
 
 # The REV snapshots of --save-revs: a .vtp per step (the initial state and 5 steps) and
