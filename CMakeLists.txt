@@ -27,7 +27,6 @@ message(STATUS "femxdem: Kokkos ${Kokkos_VERSION} from ${Kokkos_DIR}, devices: $
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(HDF5 REQUIRED COMPONENTS C)
 find_package(CLI11 QUIET CONFIG)
-find_package(tomlplusplus QUIET CONFIG)
 find_package(doctest QUIET CONFIG)
 # Gauss points over MPI ranks (issue 8): OpenMPI from Debian. Off, femxdem is one process
 # (the Cuda preset: the GPU machine has no MPI runtime; one GPU needs none).

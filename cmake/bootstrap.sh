@@ -25,7 +25,7 @@ log() { printf '[bootstrap] %s\n' "$*"; }
 # reference BLAS: UMFPACK factorises the 120,399 equations of the 100x200 mesh 2.6x faster
 # (docs/performance.md, "Macro solve against REV time").
 pkgs=(build-essential cmake ninja-build pkg-config libeigen3-dev libxsimd-dev
-      libhdf5-dev doctest-dev libcli11-dev libtomlplusplus-dev libfmt-dev
+      libhdf5-dev doctest-dev libcli11-dev
       python3-matplotlib python3-h5py python3-numpy python3-meshio xz-utils
       libopenmpi-dev openmpi-bin libsuitesparse-dev libopenblas0-pthread clang-format)
 missing=()
