@@ -54,6 +54,12 @@ PY
 grep -q "top: largest load" ld.log || fail "no largest load reported: $(cat ld.log)"
 "$py" "$scripts/load_displacement.py" run --group footing > ld2.log 2>&1 && fail "--group footing accepted on a biaxial mesh"
 grep -q "no such group (groups: bottom, left, right, top)" ld2.log || fail "no clear message for a missing group: $(cat ld2.log)"
+# Fig. 8 on several runs at one strain: the step nearest 0.1 % (the run's last), refused
+# beyond where the run got.
+"$py" "$scripts/epsd_maps.py" A=run B=run --at 0.1 --out maps.png > maps.log 2>&1 || fail "epsd_maps: $(cat maps.log)"
+[ -s maps.png ] && grep -q "A: step_00003, eps1 0.100 %" maps.log || fail "epsd_maps: $(cat maps.log)"
+"$py" "$scripts/epsd_maps.py" A=run --at 3.0 > maps2.log 2>&1 && fail "epsd_maps drew 3 % of a run that reached 0.1 %"
+grep -q "reached eps1 = 0.100 %, not 3.000 %" maps2.log || fail "epsd_maps: no clear refusal: $(cat maps2.log)"
 # The band needs a mesh that can hold one: on 1x2 band.py refuses, saying why.
 "$py" "$scripts/band.py" run > band.log 2>&1 && fail "band.py placed a band on a 1x2 mesh: $(cat band.log)"
 grep -q "too coarse to place a band" band.log || fail "no clear message for a coarse mesh: $(cat band.log)"
