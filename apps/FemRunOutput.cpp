@@ -81,8 +81,10 @@ RunRecorder::RunRecorder(const BiaxialArgs& a, FemRun& run) : a_(a), run_(run) {
     if (p.stage == 1) {
       if (costCurve_.empty()) costCurve_.push_back({0.0, 0.0, -1});
       costCurve_.push_back({p.eps1, p.qOverSigma0, -1});
-      eps1AtStart_ = p.eps1;
     }
+  // The ETA's rate starts from where this process starts: the checkpoint's strain, now.
+  if (!run.resume.state.points.empty() && run.resume.state.points.back().stage == 1)
+    recent_.emplace_back(run.resume.state.points.back().eps1, 0.0);
   // The REVs' statistics, their wall time among them, come back from the checkpoint when
   // the run restores its material, after this constructor: the first step's REV time is
   // counted from there, not from the zero of a fresh material.
@@ -158,11 +160,19 @@ void RunRecorder::onPoint(const fem::Solver& s, const fem::StepReport* r,
             std::to_string(run_.mesh.numGaussPoints()) + "  REV-steps " +
             std::to_string(st.revSteps);
     if (a_.tangent == "auto") extra += "  frozen fallbacks " + std::to_string(st.lastFallbacks);
-    const double done = p.eps1 - eps1AtStart_; // < 0 in an extension test, as the strain
-    if (biaxial && p.stage == 1 && done * a_.strain > 0) {
-      // The rate of this process: its wall time over the strain it has imposed.
-      const double eta = el * std::max(0.0, (a_.strain - p.eps1) / done);
-      extra += "  ETA " + std::to_string(static_cast<long long>(eta)) + "s";
+    if (biaxial && p.stage == 0) recent_.assign(1, {0.0, el}); // the axial stage starts here
+    if (biaxial && p.stage == 1) {
+      // The rate of the last steps (wall time over the strain they imposed), not of the whole
+      // run: past the peak a unit of strain costs more than before it, and an average from
+      // the start would promise too early an end.
+      recent_.emplace_back(p.eps1, el);
+      if (recent_.size() > kEtaWindow + 1) recent_.pop_front();
+      const double done = recent_.back().first - recent_.front().first;
+      const double took = recent_.back().second - recent_.front().second;
+      if (recent_.size() > 1 && done * a_.strain > 0) {
+        const double eta = took * std::max(0.0, (a_.strain - p.eps1) / done);
+        extra += "  ETA " + std::to_string(static_cast<long long>(eta)) + "s";
+      }
     }
     for (int g : a_.saveRevs)
       if (dm->owns(g)) // written by the rank that holds the REV

@@ -7,6 +7,7 @@
 #include "fem/Checkpoint.hpp"
 
 #include <chrono>
+#include <deque>
 #include <map>
 #include <string>
 #include <utility>
@@ -49,7 +50,9 @@ private:
   std::vector<CostPoint> costCurve_;
   std::map<int, std::vector<std::pair<double, std::string>>> revSeries_; // per --save-revs point
   long long isotropicRevSteps_ = -1; // at the end of the isotropic stage
-  double eps1AtStart_ = 0;           // the axial strain this process started from (a resume's)
+  // (eps1, wall seconds) of this process's last axial steps: the rate the ETA goes by.
+  static constexpr std::size_t kEtaWindow = 5;
+  std::deque<std::pair<double, double>> recent_;
 };
 
 // The checkpoint after every --checkpoint-every-th converged step: every rank writes its
