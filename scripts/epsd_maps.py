@@ -22,6 +22,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 from matplotlib.collections import PolyCollection  # noqa: E402
 
+from fem_dem_figures import deformed_elements  # noqa: E402  (beside this script)
+
 
 def nearest_step(run, at):
     """Index (into the results' steps) of the axial point nearest to `at` (a strain, not %)."""
@@ -64,13 +66,10 @@ def main():
             name = f"step_{k:05d}"
             if name not in f:
                 sys.exit(f"{path}: no {name} (curve.csv and results.h5 of different runs?)")
-            geo, topo = f["mesh/geometry"][()], f["mesh/topology"][()]
-            u, eps_d = f[f"{name}/displacement"][()], f[f"{name}/cell/eps_D"][()]
-        xy = geo[:, :2] + u[:, :2]
-        order = [0, 4, 1, 5, 2, 6, 3, 7]  # corner, mid, corner, ...: each Q8's outline
-        panels.append((label, e, name, [xy[el[order]] for el in topo], eps_d))
+            polys, eps_d = deformed_elements(f, name)
+        panels.append((label, e, name, polys, eps_d))
         print(f"{label}: {name}, eps1 {100 * e:.3f} %, eps_D up to {eps_d.max():.4f} "
-              f"({len(topo)} elements)")
+              f"({len(polys)} elements)")
     vmax = max(p[4].max() for p in panels)
     fig, axes = plt.subplots(1, len(panels), figsize=(2.6 * len(panels) + 1.0, 5.2), squeeze=False)
     for ax, (label, e, name, polys, eps_d) in zip(axes[0], panels):

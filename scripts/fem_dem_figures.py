@@ -35,6 +35,16 @@ def read_curve(path):
     return rows
 
 
+def deformed_elements(f, step):
+    """Each Q8 element of results.h5 (an open h5py file) at `step` (a /step_NNNNN name) as a
+    polygon on the deformed mesh, and its eps_D: what the eps_D maps draw."""
+    geo, topo = f["mesh/geometry"][()], f["mesh/topology"][()]
+    xy = geo[:, :2] + f[f"{step}/displacement"][()][:, :2]
+    # Q8 corner nodes then mid-side nodes: outline corner, mid, corner, ... for a smooth polygon.
+    order = [0, 4, 1, 5, 2, 6, 3, 7]
+    return [xy[e[order]] for e in topo], f[f"{step}/cell/eps_D"][()]
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
     ap.add_argument("run")
@@ -60,16 +70,8 @@ def main():
     fig.savefig(f"{a.run}/fig7_curve.png", dpi=130)
 
     with h5py.File(f"{a.run}/results.h5") as f:
-        geo = f["mesh/geometry"][()]
-        topo = f["mesh/topology"][()]
         steps = sorted(k for k in f.keys() if k.startswith("step_"))
-        last = steps[-1]
-        u = f[f"{last}/displacement"][()]
-        epsD = f[f"{last}/cell/eps_D"][()]
-    xy = geo[:, :2] + u[:, :2]
-    # Q8 corner nodes then mid-side nodes: outline corner, mid, corner, ... for a smooth polygon.
-    order = [0, 4, 1, 5, 2, 6, 3, 7]
-    polys = [xy[e[order]] for e in topo]
+        polys, epsD = deformed_elements(f, steps[-1])
     fig, ax = plt.subplots(figsize=(3.6, 6))
     pc = PolyCollection(polys, array=epsD, cmap="viridis", edgecolors="k", linewidths=0.3)
     ax.add_collection(pc)
@@ -89,8 +91,8 @@ def main():
             chosen = [int(x) for x in a.elements.split(",")]
         except ValueError:
             sys.exit(f"--elements {a.elements}: give two element indices, e.g. 3,12")
-        if len(chosen) != 2 or not all(0 <= e < len(topo) for e in chosen):
-            sys.exit(f"--elements {a.elements}: two indices in [0, {len(topo) - 1}] are needed")
+        if len(chosen) != 2 or not all(0 <= e < len(polys) for e in chosen):
+            sys.exit(f"--elements {a.elements}: two indices in [0, {len(polys) - 1}] are needed")
     else:
         chosen = [int(epsD.argmax()), int(epsD.argmin())]
     series = {e: ([], [], [], [], []) for e in chosen}

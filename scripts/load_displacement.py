@@ -70,7 +70,10 @@ def main():
 
 def draw_map(run, step):
     import h5py
+    import numpy as np
     from matplotlib.collections import PolyCollection
+
+    from fem_dem_figures import deformed_elements  # beside this script
 
     path = f"{run}/results.h5"
     try:
@@ -84,15 +87,9 @@ def draw_map(run, step):
         if not -len(steps) <= step < len(steps):
             sys.exit(f"--map-step {step}: the run has steps 0 to {len(steps) - 1}")
         name = steps[step]
-        geo = f["mesh/geometry"][()]
-        topo = f["mesh/topology"][()]
-        u = f[f"{name}/displacement"][()]
-        eps_d = f[f"{name}/cell/eps_D"][()]
+        polys, eps_d = deformed_elements(f, name)
         time = float(f[name].attrs.get("time", float("nan")))
-    xy = geo[:, :2] + u[:, :2]
-    # Q8 corner nodes then mid-side nodes: corner, mid, corner, ... outlines each element.
-    order = [0, 4, 1, 5, 2, 6, 3, 7]
-    polys = [xy[e[order]] for e in topo]
+    xy = np.concatenate(polys)
     w, h = xy[:, 0].ptp(), xy[:, 1].ptp()
     fig, ax = plt.subplots(figsize=(min(9.0, 2.0 + 5.0 * w / max(h, 1e-12)), 5.0))
     pc = PolyCollection(polys, array=eps_d, cmap="viridis", edgecolors="k", linewidths=0.3)
