@@ -134,11 +134,7 @@ std::vector<BiaxialPoint> runBiaxial(const Mesh& mesh, BatchedMaterial& material
     const Measures start = measure(solver, top);
     topStart = start.topY;
     areaStart = start.area;
-    double bottomY = 0.0;
-    for (int n : groupNodes(mesh, "bottom"))
-      bottomY += mesh.x[2 * n + 1];
-    bottomY /= static_cast<double>(groupNodes(mesh, "bottom").size());
-    H = topStart - bottomY;
+    H = topStart - meanCoordinate(mesh, "bottom", solver.displacement(), 1);
   };
   runProblem(
       solver, biaxialProblem(o), onStageStart,

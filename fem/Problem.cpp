@@ -45,19 +45,19 @@ std::string describe(const Imposed& i, int c) {
 // imposed DOFs must be regular.
 void checkRigidModes(const Mesh& mesh, const std::map<int, Imposed>& imposed,
                      const std::string& at) {
-  double cx = 0, cy = 0, lo[2] = {1e300, 1e300}, hi[2] = {-1e300, -1e300};
+  double lo[2] = {1e300, 1e300}, hi[2] = {-1e300, -1e300};
   const int n = mesh.numNodes();
   for (int i = 0; i < n; ++i)
     for (int c = 0; c < 2; ++c) {
       lo[c] = std::min(lo[c], mesh.x[2 * i + c]);
       hi[c] = std::max(hi[c], mesh.x[2 * i + c]);
     }
-  cx = 0.5 * (lo[0] + hi[0]), cy = 0.5 * (lo[1] + hi[1]);
+  const double cx = 0.5 * (lo[0] + hi[0]), cy = 0.5 * (lo[1] + hi[1]);
   const double L = std::max(1e-300, std::hypot(hi[0] - lo[0], hi[1] - lo[1]));
   double G[3][3] = {};
   bool x = false, y = false;
-  for (const auto& [d, imp] : imposed) {
-    (void)imp;
+  for (const auto& entry : imposed) {
+    const int d = entry.first;
     const int node = d / 2, c = d % 2;
     const double px = (mesh.x[2 * node] - cx) / L, py = (mesh.x[2 * node + 1] - cy) / L;
     const double m[3] = {c == 0 ? 1.0 : 0.0, c == 1 ? 1.0 : 0.0, c == 0 ? -py : px};
