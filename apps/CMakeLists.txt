@@ -1,10 +1,13 @@
-add_executable(femxdem main.cpp cmd_rev.cpp cmd_tangent.cpp cmd_fem.cpp cmd_bench.cpp cmd_dem.cpp
-                       FemRunArgs.cpp FemRunSetup.cpp FemRunOutput.cpp ProblemFile.cpp)
-target_include_directories(femxdem PRIVATE ${PROJECT_SOURCE_DIR})
-target_link_libraries(femxdem PRIVATE femxdem::coupling femxdem::batch
-                                      femxdem::fem femxdem::io femxdem_warnings)
+# The command line as a library: the femxdem executable (main.cpp) and the Python module
+# (apps/python) run the same commands through runCommandLine (apps/CommandLine.hpp).
+add_library(femxdem_cli STATIC CommandLine.cpp cmd_rev.cpp cmd_tangent.cpp cmd_fem.cpp cmd_bench.cpp
+                               cmd_dem.cpp FemRunArgs.cpp FemRunSetup.cpp FemRunOutput.cpp
+                               ProblemFile.cpp BuildInfo.cpp)
+target_include_directories(femxdem_cli PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(femxdem_cli PUBLIC femxdem::coupling femxdem::batch femxdem::fem femxdem::io
+                                  PRIVATE femxdem_warnings)
 # `dem mohr-coulomb --png` draws with the project's script (docs/biaxial.md).
-target_compile_definitions(femxdem PRIVATE FEMXDEM_SCRIPTS_DIR="${PROJECT_SOURCE_DIR}/scripts")
+target_compile_definitions(femxdem_cli PRIVATE FEMXDEM_SCRIPTS_DIR="${PROJECT_SOURCE_DIR}/scripts")
 # What a result file and --version say of the build: the git commit at build time and the
 # configuration (apps/BuildInfo.hpp).
 string(REPLACE ";" "," femxdem_devices "${Kokkos_DEVICES}")
@@ -17,6 +20,12 @@ add_custom_target(femxdem_build_info
   BYPRODUCTS ${femxdem_build_info}
   COMMENT "femxdem: the git commit of this build"
   VERBATIM)
-target_sources(femxdem PRIVATE BuildInfo.cpp)
-add_dependencies(femxdem femxdem_build_info)
-target_include_directories(femxdem PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
+add_dependencies(femxdem_cli femxdem_build_info)
+target_include_directories(femxdem_cli PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
+
+add_executable(femxdem main.cpp)
+target_link_libraries(femxdem PRIVATE femxdem_cli femxdem_warnings)
+
+if(FEMXDEM_ENABLE_PYTHON)
+  add_subdirectory(python)
+endif()

@@ -9,16 +9,24 @@ class KokkosSession {
 public:
   // device >= 0: the GPU to use (Cuda builds; ignored by host backends). One rank per GPU:
   // fem biaxial passes localRank % GPUs of the node (docs/parallel.md).
-  explicit KokkosSession(int threads, int device = -1) {
+  // Where Kokkos is open already (the Python module opens it once for the process, with its
+  // own thread count), the session uses it as it is and leaves it open.
+  explicit KokkosSession(int threads, int device = -1) : owner_(!Kokkos::is_initialized()) {
+    if (!owner_) return;
     Kokkos::InitArguments args;
     if (threads > 0) args.num_threads = threads;
     if (device >= 0) args.device_id = device;
     args.disable_warnings = true;
     Kokkos::initialize(args);
   }
-  ~KokkosSession() { Kokkos::finalize(); }
+  ~KokkosSession() {
+    if (owner_) Kokkos::finalize();
+  }
   KokkosSession(const KokkosSession&) = delete;
   KokkosSession& operator=(const KokkosSession&) = delete;
+
+private:
+  bool owner_;
 };
 
 } // namespace femxdem::apps

@@ -4,6 +4,7 @@
 #include "apps/KokkosSession.hpp"
 #include "batch/RevStateFile.hpp"
 #include "batch/RevTangent.hpp"
+#include "io/OutputFiles.hpp"
 
 #include <chrono>
 #include <cmath>
@@ -26,8 +27,26 @@ struct TangentOptions {
   double eps = 0;
   bool central = false;
   bool fem = false;
+  std::string csv;
   DemOptions dem;
 };
+
+// The tangent as a 4 x 4 CSV table: row a, column b holds d sigma_a / d h_b / sigma0 (REV
+// stress, compression positive; order xx xy yx yy), what the printed matrix shows.
+std::string tangentCsv(const batch::Tangent& T, double sigma0) {
+  static const char* names[4] = {"xx", "xy", "yx", "yy"};
+  std::string text = "sigma,d_hxx,d_hxy,d_hyx,d_hyy\n";
+  char buf[64];
+  for (int a = 0; a < 4; ++a) {
+    text += names[a];
+    for (int b = 0; b < 4; ++b) {
+      std::snprintf(buf, sizeof buf, ",%.17g", T[4 * a + b] / sigma0);
+      text += buf;
+    }
+    text += "\n";
+  }
+  return text;
+}
 
 void runTangent(const TangentOptions& o) {
   if (o.grad.size() != 4) throw std::runtime_error("--grad needs four numbers HXX,HXY,HYX,HYY");
@@ -35,6 +54,7 @@ void runTangent(const TangentOptions& o) {
     if (!std::isfinite(g)) throw std::runtime_error("--grad must be finite numbers");
   if (!(o.eps >= 0) || !std::isfinite(o.eps))
     throw std::runtime_error("--eps must be a finite number >= 0 (0: the default rule)");
+  io::checkOutputs({{"--rev", o.rev}}, {{"--csv", o.csv, true}});
   checkLoadingRate(o.dem.controls);
   KokkosSession kokkos(o.dem.threads);
   const auto state = batch::readRevState(o.rev);
@@ -99,6 +119,10 @@ void runTangent(const TangentOptions& o) {
     std::printf("FEM material tangent d sigma_a / d F_b / sigma0 (tension positive, "
                 "fem/Material.hpp) = minus the above:\n%s",
                 batch::formatTangent(batch::materialTangent(T), p.sigma0).c_str());
+  if (!o.csv.empty()) {
+    io::writeTextAtomically(o.csv, tangentCsv(T, p.sigma0));
+    std::printf("wrote %s\n", o.csv.c_str());
+  }
 }
 
 } // namespace
@@ -120,6 +144,7 @@ void addTangentCommands(CLI::App& root) {
       ->check(finiteIn(0, 0.01));
   t->add_flag("--central", opt->central, "numerical: central differences (8 copies)");
   t->add_flag("--fem", opt->fem, "also print the FEM-facing tangent (tension positive)");
+  t->add_option("--csv", opt->csv, "also write the printed matrix (/ sigma0) as a 4 x 4 table");
   addDemOptions(t, opt->dem);
   t->callback(guarded([opt]() { runTangent(*opt); }));
 }
