@@ -12,6 +12,22 @@ option(FEMXDEM_NATIVE_ARCH "Host code for this machine's CPU (-march=native): th
 lanes for the DEM contact pass (kernels/PairForcesSimd.hpp)" OFF)
 set(FEMXDEM_KOKKOS_BACKEND "OPENMP" CACHE STRING "Kokkos backend the build must find: OPENMP or CUDA")
 
+# The Python module (apps/python, pybind11 from Debian) for Debian's /usr/bin/python3; a
+# shared object, so every library it links is built position-independent. Host backends
+# only: the module is for scripting REVs and runs, the Cuda build serves long runs.
+if(FEMXDEM_KOKKOS_BACKEND STREQUAL "OPENMP")
+  option(FEMXDEM_ENABLE_PYTHON "Build the Python module femxdem" ON)
+else()
+  option(FEMXDEM_ENABLE_PYTHON "Build the Python module femxdem" OFF)
+endif()
+if(FEMXDEM_ENABLE_PYTHON)
+  set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+  set(Python_EXECUTABLE /usr/bin/python3 CACHE FILEPATH
+      "the Python the module is built for (Debian's, with numpy)")
+  set(PYBIND11_FINDPYTHON ON)
+  find_package(pybind11 2.6 REQUIRED CONFIG)
+endif()
+
 # Kokkos: our own build from Debian's trilinos source (cmake/bootstrap.sh), never the
 # Serial-only libtrilinos-kokkos-dev. Kokkos_ROOT comes from the preset.
 find_package(Kokkos 3.4 REQUIRED)
@@ -96,4 +112,4 @@ add_subdirectory(perf)
 
 message(STATUS "femxdem summary: backend=${FEMXDEM_KOKKOS_BACKEND} tests=${FEMXDEM_ENABLE_TESTS} "
                "sanitizers=${FEMXDEM_ENABLE_SANITIZERS} mpi=${FEMXDEM_ENABLE_MPI} "
-               "umfpack=${FEMXDEM_ENABLE_UMFPACK} build=${CMAKE_BUILD_TYPE}")
+               "umfpack=${FEMXDEM_ENABLE_UMFPACK} python=${FEMXDEM_ENABLE_PYTHON} build=${CMAKE_BUILD_TYPE}")

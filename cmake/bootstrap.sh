@@ -27,6 +27,7 @@ log() { printf '[bootstrap] %s\n' "$*"; }
 pkgs=(build-essential cmake ninja-build pkg-config libeigen3-dev libxsimd-dev
       libhdf5-dev doctest-dev libcli11-dev
       python3-matplotlib python3-h5py python3-numpy python3-meshio xz-utils
+      pybind11-dev python3-dev python3-pytest
       libopenmpi-dev openmpi-bin libsuitesparse-dev libopenblas0-pthread clang-format)
 missing=()
 for p in "${pkgs[@]}"; do
@@ -77,7 +78,11 @@ fi
 build_kokkos() { # name, cmake args...
   local name=$1; shift
   local prefix="$deps/kokkos-$name" bdir="$deps/build-kokkos-$name"
-  if [ -f "$prefix/lib/cmake/Kokkos/KokkosConfig.cmake" ] || [ -f "$prefix/lib64/cmake/Kokkos/KokkosConfig.cmake" ]; then
+  # The OpenMP install is built with position-independent code: the Python module is a
+  # shared object and links the static Kokkos libraries into it. Its stamp says so; an
+  # older install without it is rebuilt.
+  if { [ -f "$prefix/lib/cmake/Kokkos/KokkosConfig.cmake" ] || [ -f "$prefix/lib64/cmake/Kokkos/KokkosConfig.cmake" ]; } &&
+     { [ "$name" != openmp ] || [ -f "$prefix/femxdem-pic.stamp" ]; }; then
     return 0
   fi
   log "building Kokkos ($name) into $prefix"
@@ -86,11 +91,13 @@ build_kokkos() { # name, cmake args...
         -DCMAKE_INSTALL_PREFIX="$prefix" -DCMAKE_CXX_STANDARD=17 \
         -DKokkos_ENABLE_SERIAL=ON "$@" > "$bdir.log" 2>&1 || { tail -30 "$bdir.log"; exit 1; }
   cmake --build "$bdir" -j "$(nproc)" >> "$bdir.log" 2>&1 || { tail -30 "$bdir.log"; exit 1; }
+  rm -rf "$prefix"
   cmake --install "$bdir" >> "$bdir.log" 2>&1
+  [ "$name" != openmp ] || touch "$prefix/femxdem-pic.stamp"
   rm -rf "$bdir"
 }
 
-build_kokkos openmp -DKokkos_ENABLE_OPENMP=ON
+build_kokkos openmp -DKokkos_ENABLE_OPENMP=ON -DCMAKE_POSITION_INDEPENDENT_CODE=ON
 
 if [ "$want_cuda" = 1 ]; then
   # Kokkos 3.4.1 predates CUDA 13 and Hopper: build from a patched copy of the source
