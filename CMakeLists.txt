@@ -109,6 +109,7 @@ if(FEMXDEM_ENABLE_TESTS)
   add_subdirectory(tests)
 endif()
 add_subdirectory(perf)
+include(cmake/Install.cmake)
 
 message(STATUS "femxdem summary: backend=${FEMXDEM_KOKKOS_BACKEND} tests=${FEMXDEM_ENABLE_TESTS} "
                "sanitizers=${FEMXDEM_ENABLE_SANITIZERS} mpi=${FEMXDEM_ENABLE_MPI} "

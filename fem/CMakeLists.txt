@@ -11,7 +11,7 @@ add_library(femxdem_fem
   Output.cpp
   Checkpoint.cpp)
 add_library(femxdem::fem ALIAS femxdem_fem)
-target_include_directories(femxdem_fem PUBLIC ${PROJECT_SOURCE_DIR})
+target_include_directories(femxdem_fem PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
 target_link_libraries(femxdem_fem PUBLIC Eigen3::Eigen PRIVATE femxdem::io femxdem_warnings)
 if(FEMXDEM_ENABLE_UMFPACK)
   target_compile_definitions(femxdem_fem PRIVATE FEMXDEM_HAVE_UMFPACK=1)

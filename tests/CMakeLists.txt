@@ -15,3 +15,10 @@ if(FEMXDEM_ENABLE_PYTHON)
   set_tests_properties("python: the module is the command line (pytest)" PROPERTIES ENVIRONMENT
     "PYTHONPATH=${PROJECT_BINARY_DIR}/python;FEMXDEM_EXE=$<TARGET_FILE:femxdem>;OMP_PROC_BIND=false;OMP_WAIT_POLICY=passive")
 endif()
+# cmake --install, then a C++ project that finds the package and the Python module from the
+# prefix (tests/install).
+add_test(NAME "install: the prefix serves a C++ project and Python"
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install/install.sh ${PROJECT_BINARY_DIR}
+                 ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/install ${FEMXDEM_ENABLE_PYTHON})
+set_tests_properties("install: the prefix serves a C++ project and Python" PROPERTIES
+                     ENVIRONMENT "OMP_PROC_BIND=false;OMP_WAIT_POLICY=passive")
