@@ -63,6 +63,9 @@ struct BiaxialArgs {
   // a resume takes its own): on 80,000 REVs one checkpoint costs a third of a load step
   // (docs/parallel.md).
   int checkpointEvery = 1;
+  // Inside a step whose Newton iterations take long, a progress line at most every this many
+  // seconds (0: after every iteration). Not a run setting (output only).
+  double progressEvery = 60;
   // Test hooks (hidden options): SIGKILL this process after the checkpoint of this
   // converged step is published, or (killDuring) once its files are written but before it
   // is published.

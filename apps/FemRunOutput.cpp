@@ -4,7 +4,6 @@
 #include "apps/Say.hpp"
 #include "batch/RevSnapshot.hpp"
 
-#include "batch/RevSnapshot.hpp"
 #include "batch/RevStateFile.hpp"
 #include "io/OutputFiles.hpp"
 
@@ -15,6 +14,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
+#include <memory>
 #include <sstream>
 #include <stdexcept>
 #include <unistd.h>
@@ -64,6 +64,25 @@ CostSplit costAroundPeak(const std::vector<CostPoint>& c, int revs) {
 }
 
 } // namespace
+
+std::function<void(const fem::IterationProgress&)> inStepProgress(double every) {
+  using Clock = std::chrono::steady_clock;
+  struct Since {
+    int step = -1;
+    Clock::time_point stepStart, last;
+  };
+  auto since = std::make_shared<Since>();
+  return [since, every](const fem::IterationProgress& p) {
+    const auto now = Clock::now();
+    if (p.step != since->step) since->step = p.step, since->stepStart = since->last = now;
+    if (std::chrono::duration<double>(now - since->last).count() < every) return;
+    since->last = now;
+    // The step's own line follows when it converges.
+    say("  ... next step, attempt %d, iteration %d: residual %.2e, %.0f s into the step\n",
+        p.attempt + 1, p.iteration, p.residual,
+        std::chrono::duration<double>(now - since->stepStart).count());
+  };
+}
 
 RunRecorder::RunRecorder(const BiaxialArgs& a, FemRun& run) : a_(a), run_(run) {
   revSecondsSeen_ = run.demMaterial ? run.demMaterial->stats().seconds : 0;
@@ -127,6 +146,24 @@ void RunRecorder::appendNewtonRows(const fem::StepReport& r, double elapsed) {
       "", r.noise, r.acceptedAtNoise, r.floor, r.acceptedAtFloor);
 }
 
+void RunRecorder::writeRunningFiles() {
+  if (!run_.writer) return; // rank 0 writes
+  const auto t = std::chrono::steady_clock::now();
+  const std::filesystem::path dir = std::filesystem::path(a_.out) / kRunningDir;
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) throw std::runtime_error("cannot create " + dir.string() + ": " + ec.message());
+  io::writeTextAtomically((dir / fem::ResultWriter::kCurve).string(), run_.writer->curveText());
+  io::writeTextAtomically((dir / fem::ResultWriter::kGroups).string(), run_.writer->groupsText());
+  io::writeTextAtomically((dir / kNewtonLog).string(), run_.newtonLog);
+  outputSeconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
+}
+
+void removeRunningFiles(const BiaxialArgs& a) {
+  std::error_code ec;
+  std::filesystem::remove_all(std::filesystem::path(a.out) / kRunningDir, ec);
+}
+
 void RunRecorder::onPoint(const fem::Solver& s, const fem::StepReport* r,
                           const fem::BiaxialPoint& p) {
   Material* dm = run_.demMaterial;
@@ -153,6 +190,7 @@ void RunRecorder::onPoint(const fem::Solver& s, const fem::StepReport* r,
   if (!r) return;
   const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count();
   appendNewtonRows(*r, el);
+  writeRunningFiles();
   std::string extra;
   if (dm) {
     const auto& st = dm->stats();

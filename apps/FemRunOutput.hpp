@@ -8,6 +8,7 @@
 
 #include <chrono>
 #include <deque>
+#include <functional>
 #include <map>
 #include <string>
 #include <utility>
@@ -22,6 +23,16 @@ struct CostPoint {
   long long revSteps;
 };
 
+// Inside a step: a line on Newton's progress (attempt, iteration, residual, time in the
+// step) when `every` seconds have passed since the step began or since the last such
+// line (0: after every iteration), so that a step of many minutes is not silent. For rank 0.
+std::function<void(const fem::IterationProgress&)> inStepProgress(double every);
+
+// The folder of the tables of a run in progress (RunRecorder::writeRunningFiles), removed
+// once the run has finished.
+inline constexpr const char* kRunningDir = "running";
+void removeRunningFiles(const BiaxialArgs& a);
+
 // Per converged step: the results (rank 0), one newton.csv row per attempt, the progress
 // line, the REVs of --save-revs; the DEM work per point for the cost lines at the end.
 class RunRecorder {
@@ -35,6 +46,10 @@ public:
 
 private:
   void appendNewtonRows(const fem::StepReport& r, double elapsed);
+  // DIR/running/{curve,groups,newton}.csv: the run's tables up to this step, each file
+  // complete at any moment, for watching a run that has not finished (the final files
+  // appear in DIR only at the end; a killed run's stay in its checkpoint).
+  void writeRunningFiles();
   // --save-revs: each chosen REV's state at this step as DIR/revs/gpN/step_NNNNN.vtp and the
   // series so far as DIR/revs/gpN.pvd (ParaView's time series; batch/RevSnapshot.hpp).
   void saveRevSnapshots(int step, double time);

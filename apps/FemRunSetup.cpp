@@ -2,6 +2,7 @@
 // material built (the REVs of this rank), the checkpoint of --resume read back.
 #include "apps/BuildInfo.hpp"
 #include "apps/FemRun.hpp"
+#include "apps/FemRunOutput.hpp"
 #include "apps/Say.hpp"
 
 #include "batch/RevPreparation.hpp"
@@ -445,6 +446,7 @@ FemRun setUpBiaxialRun(BiaxialArgs& a, const CLI::App& cmd, const coupling::Comm
     o.solver.noiseFactor = a.noiseFactor;
     o.solver.maxFloor = a.maxFloor;
     o.solver.extraIterations = a.extraIterations;
+    if (gRoot) o.solver.onIteration = inStepProgress(a.progressEvery);
     if (!run.solve()) fem::checkBiaxial(run.mesh, o);
     run.meshPrint = fingerprint(run.mesh), run.revPrint = dem ? fingerprint(run.rev) : "";
     if (!run.checkpoint.empty()) readResumeCheckpoint(a, comm, run);

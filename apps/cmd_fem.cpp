@@ -114,6 +114,7 @@ int runFemCommand(BiaxialArgs& a, const CLI::App& cmd) {
     io::writeTextAtomically((std::filesystem::path(a.out) / kNewtonLog).string(), run.newtonLog);
     run.writer->finish();
     checkpoints.clear(); // the finished results replace it
+    removeRunningFiles(a);
   }
   reportDemWork(run, recorder.costCurve());
   say("done: %s/%s, %s, %s, %s\n", a.out.c_str(), fem::ResultWriter::kCurve,
@@ -209,6 +210,11 @@ void addRunOptions(CLI::App* b, BiaxialArgs& a, bool biaxial) {
                 "resumes from the last multiple of N; on large meshes a checkpoint costs about "
                 "a third of a step, docs/parallel.md); not recorded, may change on --resume")
       ->capture_default_str();
+  b->add_option("--progress-every", a.progressEvery,
+                "inside a long step, a line on Newton's progress at most every S seconds (0: "
+                "after every iteration); not recorded, may change on --resume")
+      ->capture_default_str()
+      ->check(finiteIn(0, 1e9));
   b->add_option("--test-kill-after-step", a.testKillAfterStep,
                 "test only: SIGKILL after the checkpoint of this step")
       ->group("");

@@ -242,6 +242,14 @@ int ResultWriter::steps() const {
   return impl_->steps;
 }
 
+std::string ResultWriter::curveText() const {
+  return impl_->csv.str();
+}
+
+std::string ResultWriter::groupsText() const {
+  return impl_->groupsCsv.str();
+}
+
 void ResultWriter::writeProvenance(
     const std::vector<std::pair<std::string, std::string>>& attributes) {
   Impl& im = *impl_;

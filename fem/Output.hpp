@@ -75,6 +75,9 @@ public:
   // `dir`, which must exist: the results of a run that has not finished (a checkpoint).
   void snapshot(const std::string& dir);
   int steps() const;
+  // curve.csv and groups.csv as they stand (the steps written so far).
+  std::string curveText() const;
+  std::string groupsText() const;
 
   static constexpr const char* kH5 = "results.h5";
   static constexpr const char* kXdmf = "results.xdmf";

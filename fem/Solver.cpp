@@ -489,6 +489,7 @@ Solver::Attempt Solver::attempt(const Stage& stage, const std::vector<double>& s
       if (it == 0 && opt_.secantUpdate) Fc = Fp = F_, sp = sigma_;
       bool haveK = wantK;
       measure();
+      if (opt_.onIteration) opt_.onIteration({totalSteps_ + 1, cutsOfStep_, it, rel, lam1});
       if (!std::isfinite(rn)) {
         out.failure = "residual is not finite";
         break;
@@ -688,6 +689,7 @@ void Solver::runStage(const Stage& stage, const std::function<void(const StepRep
   std::vector<StepReport::FailedAttempt> failed;
   while (lam < 1.0 - 1e-14) {
     const double target = std::min(1.0, lam + dlam);
+    cutsOfStep_ = cuts;
     Attempt a = attempt(stage, stageStart, target);
     if (!a.converged) {
       material_.restore();

@@ -51,6 +51,16 @@ enum class ResidualScale { Reactions, NodalForces };
 ResidualScale parseResidualScale(const std::string& name);
 std::string residualScaleName(ResidualScale s);
 
+// Where Newton stands inside a step, after each evaluation of an iteration
+// (SolverOptions::onIteration): for a caller that reports on steps that take long.
+struct IterationProgress {
+  int step = 0;          // the step being tried: the run's converged steps + 1
+  int attempt = 0;       // 0: the step as first tried; k: after k cuts
+  int iteration = 0;     // 0: the evaluation at the start of the attempt
+  double residual = 0;   // relative residual, as StepReport's
+  double loadFactor = 0; // the load factor the attempt aims at in its stage
+};
+
 struct SolverOptions {
   int tangent = 0; // index into material.tangentNames()
   LinearSolver linearSolver = LinearSolver::EigenLU;
@@ -121,6 +131,8 @@ struct SolverOptions {
   // evaluation's time); iterations converge as with a tangent that lags by one step.
   // Ignored with secantUpdate.
   bool tangentPerAttempt = false;
+  // Called after each iteration's evaluation (no effect on the solution).
+  std::function<void(const IterationProgress&)> onIteration;
 };
 
 // Follower pressure on a boundary group, compression positive, ramped start -> end.
@@ -279,6 +291,7 @@ private:
   int stageCount_ = 0;
   int totalSteps_ = 0;
   SolverState progress_; // stage, step, load factor, next increment, stage start
+  int cutsOfStep_ = 0;   // cuts of the step being tried (IterationProgress::attempt)
   bool resumePending_ = false;
   std::vector<IterationTiming> timings_;
   double lastMaterialSeconds_ = 0, lastAssemblySeconds_ = 0;

@@ -166,3 +166,10 @@ set_tests_properties("cli: fem solve, examples and bad problem files"
 add_test(NAME "cli: --version names the commit and the build" COMMAND femxdem --version)
 set_tests_properties("cli: --version names the commit and the build" PROPERTIES
                      PASS_REGULAR_EXPRESSION "^femxdem [0-9]+\\.[0-9]+\\.[0-9]+ \\(commit [^;]+; Kokkos [^)]*\\(.*(SERIAL|OPENMP|CUDA).*\\), MPI (ON|OFF), UMFPACK (ON|OFF)")
+
+# Inside a step, Newton's progress (--progress-every 0: after every iteration).
+add_test(NAME "cli: fem biaxial --progress-every prints inside a step"
+         COMMAND femxdem fem biaxial --mesh 1x2 --material neo-hookean --E 1000 --nu 0.3
+                 --strain 0.01 --steps 2 --progress-every 0 --out ${tmp}/progress --overwrite)
+set_tests_properties("cli: fem biaxial --progress-every prints inside a step" PROPERTIES
+                     PASS_REGULAR_EXPRESSION "\\.\\.\\. next step, attempt 1, iteration 1: residual [0-9.e+-]+, [0-9]+ s into the step")

@@ -33,12 +33,19 @@ check_killed() { # DIR STEP: killed run, last complete checkpoint is STEP
   done
   # the checkpoint's curve is the uninterrupted curve up to that step (initial row + k steps)
   head -n $((k + 2)) full/curve.csv | cmp -s - "$last/curve.csv" || fail "$last/curve.csv is not the first $k steps of the full curve"
+  # DIR/running/ holds the tables as far as the run got, at least to that checkpoint
+  for f in curve.csv groups.csv newton.csv; do
+    [ -s "$d/running/$f" ] || fail "$d/running/$f missing: a run in progress shows its tables there"
+  done
+  head -n $((k + 2)) "$d/running/curve.csv" | cmp -s - "$last/curve.csv" ||
+    fail "$d/running/curve.csv does not begin with the checkpoint's curve"
 }
 resume_and_compare() { # DIR
   "$exe" fem biaxial --resume "$1" --threads 2 > "$1.resume.log" 2>&1 || fail "resume $1: $(cat "$1.resume.log")"
   cmp full/curve.csv "$1/curve.csv" || fail "$1/curve.csv differs from the uninterrupted run"
   cmp full/groups.csv "$1/groups.csv" || fail "$1/groups.csv differs from the uninterrupted run"
   [ -d "$1/checkpoint" ] && fail "$1: checkpoint left after the resumed run finished"
+  [ -d "$1/running" ] && fail "$1: running/ left after the run finished"
   [ "$(cut -d, -f1-11,13 full/newton.csv)" = "$(cut -d, -f1-11,13 "$1/newton.csv")" ] || fail "$1/newton.csv: Newton history differs"
   # The progress line's REV time is the step's own: at most the wall time of the resumed
   # process so far, not the REV time the checkpoint had summed (both printed to 0.01 s).
