@@ -115,6 +115,23 @@ BiaxialResult runBiaxial(const RevState& start, const BiaxialOptions& o, const D
   report(last);
 
   const double sign = o.mode == BiaxialMode::Compression ? -1.0 : 1.0; // dF_yy per strain
+  // The test may go on from a REV already strained along its axis (the final state of an
+  // earlier test): eps1 = 1 - F_yy counts from preparation, so the points go on from there
+  // in the test's direction. A REV strained the other way, or already at the asked strain,
+  // is refused: |eps1| would first have to fall, and the curve would not be one test.
+  const double reached = -sign * last.eps1; // |eps1| so far, negative: strained the other way
+  if (reached < -1e-12 || reached >= o.strain - 1e-12) {
+    std::ostringstream m;
+    m << "biaxial " << modeName(o.mode) << ": the REV is at eps1 = 1 - F_yy = " << last.eps1
+      << " already; ";
+    if (reached < 0)
+      m << "a " << modeName(o.mode) << " test from it would first undo that strain. Start "
+        << "from a prepared REV (eps1 = 0) or from one strained in " << modeName(o.mode);
+    else
+      m << "--strain " << o.strain << " is the |eps1| at the end of the test, counted from "
+        << "preparation: ask for more than " << reached;
+    throw RevBatchError(m.str());
+  }
   RevLoading load;
   load.stressMask = 1u | (o.freeShear ? 2u : 0u);
   load.stressTarget = {p.sigma0, 0, 0, 0};
@@ -127,7 +144,9 @@ BiaxialResult runBiaxial(const RevState& start, const BiaxialOptions& o, const D
   const double dt = batch.timeStep(0);
   const auto t0 = std::chrono::steady_clock::now();
   const int total = static_cast<int>(std::ceil(o.strain / o.pointEvery - 1e-9));
-  for (int k = 1; k <= total; ++k) {
+  // The next point beyond the start (a point within 1e-6 of a spacing of it is the start).
+  const int first = static_cast<int>(std::floor(reached / o.pointEvery + 1e-6)) + 1;
+  for (int k = first; k <= total; ++k) {
     const double target = std::min(o.strain, k * o.pointEvery);
     const double dEps = target - std::abs(last.eps1);
     auto endWith = [&](BiaxialEnd e, const std::string& why) {

@@ -15,6 +15,21 @@ grep -qi nan c.csv && fail "NaN in c.csv"
 grep -q "peak q/sigma0" c.log || fail "no peak line: $(cat c.log)"
 "$exe" dem biaxial --rev rev.h5 --mode extension --strain 0.003 --point-every 5e-4 \
   --inertial 1e-4 --csv e.csv --out e.h5 --threads 1 > e.log 2>&1 || fail "extension: $(cat e.log)"
+# A test goes on from the final state of an earlier one: its points start where that one
+# stopped (eps1 counts from preparation) and go on in the same direction.
+"$exe" dem biaxial --rev c.h5 --mode compression --strain 0.004 --point-every 5e-4 \
+  --inertial 1e-4 --csv c2.csv --out c2.h5 --threads 1 > c2.log 2>&1 || fail "continued: $(cat c2.log)"
+[ "$(wc -l < c2.csv)" -eq 4 ] || fail "expected the start and 2 points in c2.csv: $(cat c2.csv)"
+awk -F, 'NR == 2 && ($1 < 0.00299 || $1 > 0.00301) { exit 1 } NR == 4 && ($1 < 0.00399 || $1 > 0.00401) { exit 1 }' c2.csv ||
+  fail "continued curve: $(cut -d, -f1 c2.csv | tr '\n' ' ')"
+# ... and refuses a test that would first undo that strain, or that has nothing left to do.
+"$exe" dem biaxial --rev c.h5 --mode extension --strain 0.003 --inertial 1e-4 --csv x.csv \
+  --out x.h5 --threads 1 > x.log 2>&1 && fail "extension of a compressed REV accepted"
+grep -q "would first undo that strain" x.log || fail "message: $(cat x.log)"
+"$exe" dem biaxial --rev c.h5 --mode compression --strain 0.002 --inertial 1e-4 --csv x.csv \
+  --out x.h5 --threads 1 > x.log 2>&1 && fail "a test already done accepted"
+grep -q "ask for more than 0.003" x.log || fail "message: $(cat x.log)"
+[ -e x.csv ] && fail "a refused test wrote x.csv"
 # Beyond what the sample can do: compressed until the cell would be too thin, or the lateral
 # stress is lost on the way; either way a message, a non-zero exit and finite points.
 "$exe" dem biaxial --rev rev.h5 --mode compression --strain 0.85 --point-every 0.01 \
