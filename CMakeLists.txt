@@ -35,6 +35,16 @@ if(FEMXDEM_KOKKOS_BACKEND STREQUAL "OPENMP")
   kokkos_check(DEVICES OpenMP Serial)
 elseif(FEMXDEM_KOKKOS_BACKEND STREQUAL "CUDA")
   kokkos_check(DEVICES Cuda)
+  # The GPU the build is for is the Kokkos install's: `FEMXDEM_CUDA_ARCH=AMPERE80
+  # scripts/build.sh cuda` builds that Kokkos (cmake/bootstrap.sh --cuda-arch) and
+  # configures with it. Checked here, so that a build never runs on a GPU it was not made for.
+  set(FEMXDEM_CUDA_ARCH "HOPPER90" CACHE STRING
+      "GPU architecture, Kokkos' name: TURING75, AMPERE80, AMPERE86 or HOPPER90 (sm_90)")
+  if(NOT FEMXDEM_CUDA_ARCH IN_LIST Kokkos_ARCH)
+    message(FATAL_ERROR "FEMXDEM_CUDA_ARCH=${FEMXDEM_CUDA_ARCH}, but the Kokkos at ${Kokkos_DIR} "
+                        "is built for '${Kokkos_ARCH}'; `FEMXDEM_CUDA_ARCH=${FEMXDEM_CUDA_ARCH} "
+                        "bash scripts/build.sh cuda` builds the Kokkos it needs and uses it")
+  endif()
 else()
   message(FATAL_ERROR "FEMXDEM_KOKKOS_BACKEND='${FEMXDEM_KOKKOS_BACKEND}': use OPENMP or CUDA")
 endif()

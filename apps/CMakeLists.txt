@@ -11,6 +11,9 @@ target_compile_definitions(femxdem_cli PRIVATE FEMXDEM_SCRIPTS_DIR="${PROJECT_SO
 # What a result file and --version say of the build: the git commit at build time and the
 # configuration (apps/BuildInfo.hpp).
 string(REPLACE ";" "," femxdem_devices "${Kokkos_DEVICES}")
+if(FEMXDEM_KOKKOS_BACKEND STREQUAL "CUDA")
+  string(APPEND femxdem_devices " ${FEMXDEM_CUDA_ARCH}")
+endif()
 set(femxdem_build_config "Kokkos ${Kokkos_VERSION} (${femxdem_devices}), MPI ${FEMXDEM_ENABLE_MPI}, UMFPACK ${FEMXDEM_ENABLE_UMFPACK}, ${CMAKE_BUILD_TYPE}, ${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER_VERSION}")
 set(femxdem_build_info ${CMAKE_CURRENT_BINARY_DIR}/generated/FemxdemBuildInfo.hpp)
 add_custom_target(femxdem_build_info

@@ -4,6 +4,8 @@
 #
 #   cmake/bootstrap.sh            # packages + Kokkos (OpenMP+Serial) into .deps/
 #   cmake/bootstrap.sh --cuda     # additionally Kokkos (Cuda sm_90 + Serial) into .deps/
+#   cmake/bootstrap.sh --cuda --cuda-arch AMPERE80   # Kokkos Cuda for another GPU
+#                                 # (TURING75, AMPERE80, AMPERE86; HOPPER90 is the default)
 #
 # Kokkos is never committed: the source is unpacked into .deps/src, the install trees
 # live in .deps/kokkos-openmp and .deps/kokkos-cuda (both ignored by git).
@@ -11,12 +13,26 @@ set -euo pipefail
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 deps="$here/.deps"
 want_cuda=0
-for a in "$@"; do
-  case "$a" in
+cuda_arch=HOPPER90
+while [ $# -gt 0 ]; do
+  case "$1" in
     --cuda) want_cuda=1 ;;
-    *) echo "bootstrap.sh: unknown option '$a' (known: --cuda)" >&2; exit 2 ;;
+    --cuda-arch) [ $# -ge 2 ] || { echo "bootstrap.sh: --cuda-arch needs a name (e.g. AMPERE80)" >&2; exit 2; }
+                 cuda_arch=$2; shift ;;
+    --cuda-arch=*) cuda_arch=${1#--cuda-arch=} ;;
+    *) echo "bootstrap.sh: unknown option '$1' (known: --cuda, --cuda-arch NAME)" >&2; exit 2 ;;
   esac
+  shift
 done
+# Kokkos' names of the CUDA 13 architectures (sm_75 and later): Kokkos 3.4 knows these, and
+# HOPPER90 through cmake/kokkos-cuda13-patch.sh.
+case "$cuda_arch" in
+  TURING75 | AMPERE80 | AMPERE86 | HOPPER90) ;;
+  *) echo "bootstrap.sh: --cuda-arch $cuda_arch: use TURING75, AMPERE80, AMPERE86 or HOPPER90 (sm_75, sm_80, sm_86, sm_90)" >&2; exit 2 ;;
+esac
+# HOPPER90 in .deps/kokkos-cuda, another architecture beside it (.deps/kokkos-cuda-ampere80).
+cuda_name=cuda
+[ "$cuda_arch" = HOPPER90 ] || cuda_name=cuda-$(tr 'A-Z' 'a-z' <<<"$cuda_arch")
 
 log() { printf '[bootstrap] %s\n' "$*"; }
 
@@ -105,7 +121,7 @@ if [ "$want_cuda" = 1 ]; then
   # new Kokkos_ARCH_HOPPER90 = sm_90, nvcc_wrapper default arch sm_90). The copy's
   # nvcc_wrapper is the C++ compiler; it is installed as kokkos-cuda/bin/nvcc_wrapper
   # and must be the CMAKE_CXX_COMPILER of downstream builds too.
-  cprefix="$deps/kokkos-cuda"
+  cprefix="$deps/kokkos-$cuda_name"
   if [ ! -f "$cprefix/lib/cmake/Kokkos/KokkosConfig.cmake" ] && [ ! -f "$cprefix/lib64/cmake/Kokkos/KokkosConfig.cmake" ]; then
     if ! command -v nvcc >/dev/null 2>&1; then
       [ -x /usr/local/cuda/bin/nvcc ] || { echo "bootstrap.sh: --cuda needs nvcc (CUDA 13) on PATH or in /usr/local/cuda/bin" >&2; exit 1; }
@@ -114,13 +130,13 @@ if [ "$want_cuda" = 1 ]; then
     log "preparing CUDA 13 patched Kokkos source in $deps/src/kokkos-cuda"
     "$here/cmake/kokkos-cuda13-patch.sh" "$ksrc" "$deps/src/kokkos-cuda" >/dev/null
     ksrc="$deps/src/kokkos-cuda"
-    build_kokkos cuda -DKokkos_ENABLE_CUDA=ON -DKokkos_ENABLE_CUDA_LAMBDA=ON \
-          -DKokkos_ARCH_HOPPER90=ON \
+    build_kokkos "$cuda_name" -DKokkos_ENABLE_CUDA=ON -DKokkos_ENABLE_CUDA_LAMBDA=ON \
+          -DKokkos_ARCH_"$cuda_arch"=ON \
           -DCMAKE_CXX_COMPILER="$ksrc/bin/nvcc_wrapper"
     ksrc="$deps/src/kokkos"
   fi
 fi
 log "ok: Kokkos OpenMP at $deps/kokkos-openmp"
 if [ "$want_cuda" = 1 ]; then
-  log "ok: Kokkos Cuda (sm_90) at $deps/kokkos-cuda (CXX compiler: $deps/kokkos-cuda/bin/nvcc_wrapper)"
+  log "ok: Kokkos Cuda ($cuda_arch) at $deps/kokkos-$cuda_name (CXX compiler: $deps/kokkos-$cuda_name/bin/nvcc_wrapper)"
 fi
