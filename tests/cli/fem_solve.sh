@@ -147,27 +147,10 @@ if [ -n "$py" ]; then
   ok "load-displacement curve and eps_D map drawn"
   # Flamant's strip load on a half-space: sigma_yy(0, z) = p/pi (a + sin a), a = 2 atan(b/z).
   # Near the surface (z < 0.9 b) the layer's rigid base (depth 4 b) and the coarse mesh
-  # move it by at most 0.8 % (docs/problems.md; 0.05 % on the large fine mesh there): 2 %
+  # move it by at most 0.82 % (docs/problems.md; 0.05 % on the large fine mesh there): 2 %
   # fails a load on the wrong group, a wrong sign or a pressure not followed, never that.
-  "$py" - footing_elastic/results.h5 <<'EOF' || fail "footing_elastic: not Flamant's stresses"
-import sys, math, h5py
-f = h5py.File(sys.argv[1], "r")
-last = sorted(k for k in f if k.startswith("step_"))[-1]
-xy, s = f["mesh/gauss_points"][()], f[f"{last}/gauss/cauchy"][()]
-b, depth, p = 0.5, 2.0, 1.0
-x0 = xy[:, 0].min()
-n = 0
-for (x, y), c in zip(xy, s):
-    z = depth - y
-    if x > x0 + 1e-9 or z > 0.9 * b:
-        continue
-    a = 2 * math.atan(b / z)
-    want = p / math.pi * (a + math.sin(a))
-    assert abs(-c[3] / want - 1) < 0.02, (z, -c[3], want)
-    n += 1
-assert n >= 3, n
-print(f"{n} Gauss points under the axis within 2 % of Flamant's sigma_yy")
-EOF
+  "$py" "$ex/../scripts/flamant.py" footing_elastic --check 0.02 --zmax 0.9 > flamant.log 2>&1 ||
+    fail "footing_elastic: not Flamant's stresses: $(cat flamant.log)"
   ok "footing_elastic: Flamant's stresses under the axis"
 fi
 
