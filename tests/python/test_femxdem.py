@@ -110,6 +110,22 @@ def test_batch_along_paths(rev30):
         batch.deform(np.zeros((3, 2, 2)))
 
 
+def test_batch_follows_paths_in_one_call(rev30):
+    # follow(h) is deform + commit per increment: the same bits as those calls one by one.
+    path = 5e-4 * np.array([[[[0, 0], [0, -1]], [[1, 0], [0, 0]]]] * 2)  # (2 steps, 2 REVs, 2, 2)
+    one = femxdem.RevBatch([rev30, rev30.copy()])
+    history = one.follow(path)
+    assert history.shape == (2, 2, 2, 2)
+    other = femxdem.RevBatch([rev30, rev30.copy()])
+    for step in path:
+        other.deform(step)
+        other.commit()
+    assert np.array_equal(history[-1], other.stress)
+    assert history[1, 0, 1, 1] > history[0, 0, 1, 1]  # REV 0 shortened twice: sigma_yy grows
+    with pytest.raises(ValueError, match="follow"):
+        one.follow(np.zeros((2, 3)))
+
+
 def test_errors_carry_the_commands_messages(rev30, tmp_path):
     with pytest.raises(femxdem.Error, match="at least 16"):
         femxdem.Rev.prepare(particles=5, quiet=True)

@@ -176,6 +176,26 @@ Rev.deform = _deform
 Rev.tangent = _tangent
 
 
+def _follow(self, h):
+    """Drive every REV along its path of increments of F in one call: h has the shape
+    (steps, n, 2, 2) (one path per REV) or (steps, 2, 2) (the same path for all). Each
+    increment is imposed on all REVs, advanced to equilibrium and committed. Returns the
+    stresses after each increment, shape (steps, n, 2, 2), compression positive."""
+    h = _np.asarray(h, dtype=float)
+    if h.ndim not in (3, 4) or h.shape[-2:] != (2, 2):
+        raise ValueError(f"RevBatch.follow: h of shape (steps, {len(self)}, 2, 2) or "
+                         f"(steps, 2, 2), not {h.shape}")
+    out = _np.empty((h.shape[0], len(self), 2, 2))
+    for k, step in enumerate(h):
+        self.deform(step)
+        self.commit()
+        out[k] = self.stress
+    return out
+
+
+RevBatch.follow = _follow
+
+
 def dem_biaxial(rev, mode="compression", strain=0.05, quiet=False, **options):
     """The pure-DEM biaxial test of one REV (paper Fig. 3a): `femxdem dem biaxial`.
 
