@@ -155,5 +155,8 @@ def test_fem_runs_are_the_commands(tmp_path):
     solved = femxdem.fem_solve(os.path.join(EXAMPLES, "footing_elastic.toml"), str(tmp_path / "f"),
                                quiet=True)
     assert (tmp_path / "f" / "results.h5").exists() and len(solved.curve["step"]) >= 2
+    # resume=True is --resume DIR: a finished run has nothing to go on with
+    with pytest.raises(femxdem.Error, match="finished"):
+        femxdem.fem_biaxial(str(tmp_path / "py"), resume=True, quiet=True)
     with pytest.raises(femxdem.Error, match="problem file"):
         femxdem.fem_solve(str(tmp_path / "none.toml"), str(tmp_path / "g"), quiet=True)

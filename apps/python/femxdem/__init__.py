@@ -266,21 +266,27 @@ class Run:
         return f"<femxdem.Run {self.out}: {n} curve points>"
 
 
-def fem_solve(problem, out, quiet=False, **options):
+def fem_solve(problem, out, quiet=False, resume=False, **options):
     """A boundary-value problem from its file (docs/problems.md): `femxdem fem solve`.
 
     options: fem biaxial's run options (rev, tangent, newton_tol, checkpoint_every,
-    resume=True, save_revs=[0, 28], ...). Returns a Run.
+    save_revs=[0, 28], ...). resume=True: go on with the killed run in out from its last
+    checkpoint (`fem solve --resume out`; problem may be None). Returns a Run.
     """
-    run_command(["fem", "solve", _os.fspath(problem), "--out", _os.fspath(out)]
-                + _options(options, ("out",)), quiet)
+    if resume:
+        args = ["fem", "solve", "--resume", _os.fspath(out)]
+    else:
+        args = ["fem", "solve", _os.fspath(problem), "--out", _os.fspath(out)]
+    run_command(args + _options(options, ("out",)), quiet)
     return Run(out)
 
 
-def fem_biaxial(out, quiet=False, **options):
+def fem_biaxial(out, quiet=False, resume=False, **options):
     """The biaxial test of the paper's Fig. 6 on a mesh: `femxdem fem biaxial`.
 
-    options: mesh="8x16" or msh=path, rev=path, strain, steps, ... Returns a Run.
+    options: mesh="8x16" or msh=path, rev=path, strain, steps, ... resume=True: go on with
+    the killed run in out from its last checkpoint (`fem biaxial --resume out`). Returns a Run.
     """
-    run_command(["fem", "biaxial", "--out", _os.fspath(out)] + _options(options, ("out",)), quiet)
+    args = ["fem", "biaxial", "--resume" if resume else "--out", _os.fspath(out)]
+    run_command(args + _options(options, ("out",)), quiet)
     return Run(out)
