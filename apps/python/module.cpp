@@ -94,16 +94,19 @@ private:
 };
 
 // The lines of `text` that report an error, without the program's "femxdem...: error: "
-// prefix; the whole text where none does.
+// prefix; where none does (CLI11's usage errors), the text without CLI11's --help advice.
 std::string errorLines(const std::string& text) {
   std::istringstream in(text);
-  std::string line, out;
+  std::string line, errors, rest;
   while (std::getline(in, line)) {
     const auto at = line.find("error: ");
-    if (at == std::string::npos) continue;
-    out += (out.empty() ? "" : "\n") + line.substr(at + 7);
+    if (at != std::string::npos)
+      errors += (errors.empty() ? "" : "\n") + line.substr(at + 7);
+    else if (line.rfind("Run with --help", 0) != 0) // CLI11's advice, which means nothing here
+      rest += (rest.empty() ? "" : "\n") + line;
   }
-  return out.empty() ? text : out;
+  // A usage error of CLI11 is its message alone, without the prefix.
+  return errors.empty() ? rest : errors;
 }
 
 // `femxdem ARGS...` in this process. Its stderr goes through a pipe: passed on as it comes
@@ -355,6 +358,8 @@ PYBIND11_MODULE(_femxdem, m) {
     } catch (const io::Hdf5Error& e) {
       error(e.what());
     } catch (const batch::RevBatchError& e) {
+      error(e.what());
+    } catch (const io::OutputError& e) {
       error(e.what());
     }
   });
