@@ -10,7 +10,7 @@ public:
   // device >= 0: the GPU to use (Cuda builds; ignored by host backends). One rank per GPU:
   // fem biaxial passes localRank % GPUs of the node (docs/parallel.md).
   // Where Kokkos is open already (the Python module opens it once for the process, with its
-  // own thread count), the session uses it as it is and leaves it open.
+  // own thread count), it is used as it is and left open.
   explicit KokkosSession(int threads, int device = -1) : owner_(!Kokkos::is_initialized()) {
     if (!owner_) return;
     Kokkos::InitArguments args;
