@@ -43,11 +43,8 @@ def window_mean(curve, lo, hi):
 
 
 def line(c1, c2):
-    """The Mohr-Coulomb line tangent to two circles (sigma1, sigma3), as mohrCoulombFit."""
-    pa, ra = (c1[0] + c1[1]) / 2, (c1[0] - c1[1]) / 2
-    pb, rb = (c2[0] + c2[1]) / 2, (c2[0] - c2[1]) / 2
-    s = (ra - rb) / (pa - pb)
-    return np.degrees(np.arcsin(s)), (ra - pa * s) / np.sqrt(1 - s * s)
+    """The Mohr-Coulomb line tangent to two circles (sigma1, sigma3): (phi, C)."""
+    return femxdem.mohr_coulomb_fit(c1[0], c1[1], c2[0], c2[1])
 
 
 print(f"{'seed':>4} {'window %':>9} {'phi deg':>8} {'C/sigma0':>9} {'cohesive c/e':>13}")

@@ -6,6 +6,7 @@
 #include "apps/BuildInfo.hpp"
 #include "apps/CommandLine.hpp"
 #include "apps/DemOptions.hpp"
+#include "batch/BiaxialTest.hpp"
 #include "batch/RevBatch.hpp"
 #include "batch/RevStateFile.hpp"
 #include "io/Hdf5File.hpp"
@@ -376,6 +377,17 @@ PYBIND11_MODULE(_femxdem, m) {
       },
       "The number of threads the engine runs with.");
   m.def("build_description", &apps::buildDescription, "What `femxdem --version` prints.");
+  m.def(
+      "mohr_coulomb_fit",
+      [](double s1a, double s3a, double s1b, double s3b) -> py::object {
+        const auto mc = batch::mohrCoulombFit(s1a, s3a, s1b, s3b);
+        if (!mc.valid) return py::none();
+        return py::make_tuple(mc.phiDegrees, mc.cohesion);
+      },
+      py::arg("s1a"), py::arg("s3a"), py::arg("s1b"), py::arg("s3b"),
+      "(phi in degrees, C) of the Mohr-Coulomb line tangent to two circles given by their "
+      "principal stresses (compression positive), as `dem mohr-coulomb` fits it; None where "
+      "no such line exists.");
   m.def("run_command", &runCommand, py::arg("args"), py::arg("quiet") = false,
         "Run `femxdem ARGS...` in this process; raises femxdem.Error with its message.");
 

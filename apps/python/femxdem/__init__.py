@@ -26,10 +26,12 @@ import numpy as _np
 
 import re as _re
 
-from ._femxdem import Error, Rev, RevBatch, build_description, initialize, threads
+from ._femxdem import (Error, Rev, RevBatch, build_description, initialize, mohr_coulomb_fit,
+                       threads)
 from ._femxdem import run_command as _run_command
 
 __all__ = ["Error", "Rev", "RevBatch", "initialize", "threads", "dem_biaxial", "mohr_coulomb",
+           "mohr_coulomb_fit",
            "fem_solve", "fem_biaxial", "read_curve", "run_command", "__version__"]
 
 __version__ = build_description().split()[1] if build_description().startswith("femxdem ") \
