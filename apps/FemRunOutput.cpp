@@ -283,7 +283,7 @@ std::string RunRecorder::leadGroup(const fem::Solver& s, std::size_t stage) cons
   for (const auto& g : groups)
     if (!lead && g.pressured) lead = &g;
   if (!lead) return "all held";
-  const auto r = fem::groupResponse(s.mesh(), lead->group, s.displacement(), s.internalForce());
+  const auto r = fem::groupResponse(s.mesh(), lead->group, s.displacement(), s.boundaryForce());
   return formatted("%s: ux %+.4e uy %+.4e  Rx %+.4e Ry %+.4e", lead->group.c_str(), r[0], r[1],
                    r[2], r[3]);
 }

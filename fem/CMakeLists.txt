@@ -1,6 +1,7 @@
 # fem/: Q8 finite-strain FEM; never sees a particle (no Kokkos here: it only needs Eigen).
 add_library(femxdem_fem
   Material.cpp
+  InitialStress.cpp
   AnalyticMaterials.cpp
   Kinematics.cpp
   Mesh.cpp

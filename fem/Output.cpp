@@ -399,7 +399,7 @@ void ResultWriter::writeStep(const Solver& s, double time, const std::vector<dou
   // platen or a footing.
   for (const auto& [group, edges] : m.boundaries) {
     (void)edges;
-    const auto r = groupResponse(m, group, s.displacement(), s.internalForce());
+    const auto r = groupResponse(m, group, s.displacement(), s.boundaryForce());
     im.h5.write(g + "/groups/" + group, std::vector<double>(r.begin(), r.end()));
   }
   im.h5.writeAttribute(g, "time", time);

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <limits>
 #include <map>
 #include <set>
 #include <stdexcept>
@@ -123,7 +125,65 @@ double tractionAtStart(const Problem& p, std::size_t k, const std::string& group
   return 0.0;
 }
 
+namespace {
+
+std::string number(double x) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%g", x);
+  return b;
+}
+
+double surfaceOf(const Mesh& mesh, const InitialState& s) {
+  if (!std::isnan(s.surface)) return s.surface;
+  double top = -std::numeric_limits<double>::infinity();
+  for (int n = 0; n < mesh.numNodes(); ++n)
+    top = std::max(top, mesh.x[2 * static_cast<std::size_t>(n) + 1]);
+  return top;
+}
+
+void checkInitialState(const Mesh& mesh, const InitialState& s) {
+  if (!(std::isfinite(s.unitWeight) && s.unitWeight >= 0))
+    throw std::invalid_argument("[initial] unit_weight = " + number(s.unitWeight) +
+                                ": the weight of a unit volume, >= 0 (gravity acts along -y)");
+  if (!s.geostatic) return;
+  if (!(std::isfinite(s.k0) && s.k0 > 0))
+    throw std::invalid_argument("[initial] k0 = " + number(s.k0) +
+                                ": the ratio sigma_h / sigma_v of the geostatic stress, > 0 "
+                                "(1 - sin(phi) for a normally consolidated soil)");
+  if (!(std::isfinite(s.surcharge) && s.surcharge >= 0))
+    throw std::invalid_argument("[initial] surcharge = " + number(s.surcharge) +
+                                ": the vertical stress at the surface, compression positive, >= 0");
+  if (!(std::isnan(s.surface) || std::isfinite(s.surface)))
+    throw std::invalid_argument("[initial] surface must be a finite height");
+  const auto sigma = geostaticStress(mesh, s);
+  const auto xg = atGaussPoints(mesh, mesh.x);
+  for (std::size_t g = 0; g < sigma.size() / 4; ++g)
+    if (!(-sigma[4 * g + 3] > 0))
+      throw std::invalid_argument(
+          "[initial]: the geostatic sigma_v is " + number(-sigma[4 * g + 3]) + " at Gauss point " +
+          std::to_string(g) + " of " + mesh.elementName(static_cast<int>(g / 4)) +
+          " (y = " + number(xg[2 * g + 1]) +
+          "), not a compression: give a surcharge > 0, or a surface at or above the mesh's "
+          "top (y = " +
+          number(surfaceOf(mesh, InitialState{})) + ")");
+}
+
+} // namespace
+
+std::vector<double> geostaticStress(const Mesh& mesh, const InitialState& s) {
+  const double top = surfaceOf(mesh, s);
+  const auto xg = atGaussPoints(mesh, mesh.x);
+  std::vector<double> sigma(2 * xg.size(), 0.0);
+  for (std::size_t g = 0; g < xg.size() / 2; ++g) {
+    const double sv = s.surcharge + s.unitWeight * (top - xg[2 * g + 1]);
+    sigma[4 * g] = -s.k0 * sv; // tension positive
+    sigma[4 * g + 3] = -sv;
+  }
+  return sigma;
+}
+
 void checkProblem(const Mesh& mesh, const Problem& p) {
+  checkInitialState(mesh, p.initial);
   if (p.stages.empty())
     throw std::invalid_argument("the problem has no stage: give at least one [[stage]]");
   std::set<std::string> names;
@@ -251,6 +311,10 @@ Stage solverStage(const Mesh& mesh, const Problem& p, std::size_t k,
       st.tractions.push_back(t);
     }
   }
+  // Gravity in every stage; ramped in over the first unless a geostatic stress carries it.
+  const double g = -p.initial.unitWeight;
+  st.bodyForce.start[1] = k == 0 && !p.initial.geostatic ? 0.0 : g;
+  st.bodyForce.end[1] = g;
   return st;
 }
 

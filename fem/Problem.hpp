@@ -50,9 +50,32 @@ struct ProblemStage {
   std::vector<GroupCondition> groups;
 };
 
+// What the problem starts from besides the material's own state (REVs at their sigma0 I, an
+// analytic law stress-free): gravity, and a geostatic stress at every Gauss point.
+struct InitialState {
+  // Gravity: the dead body force (0, -unitWeight) per unit reference area in every stage
+  // (the weight of a unit volume; with REVs in units of sigma0 per unit length). Without a
+  // geostatic stress it is ramped in over the first stage, from 0; with one it acts in full
+  // from the start, in equilibrium with that stress.
+  double unitWeight = 0.0;
+  // Geostatic: sigma_v = surcharge + unitWeight (surface - y) and sigma_h = k0 sigma_v
+  // (compression positive) at a point at height y, no shear. surface NaN: the mesh's highest
+  // node. The REVs are taken to it before the first stage; an analytic law carries it as an
+  // initial stress.
+  bool geostatic = false;
+  double k0 = 1.0;
+  double surcharge = 0.0;
+  double surface = std::numeric_limits<double>::quiet_NaN();
+};
+
 struct Problem {
   std::vector<ProblemStage> stages;
+  InitialState initial;
 };
+
+// The geostatic Cauchy stress (tension positive, 4 per Gauss point in the solver's order:
+// sigma_xx = -k0 sigma_v, sigma_yy = -sigma_v) of `initial` at every Gauss point of the mesh.
+std::vector<double> geostaticStress(const Mesh& mesh, const InitialState& initial);
 
 // Throws std::invalid_argument naming the stage and the group (MeshError for a group the
 // mesh lacks, naming the groups it has) when: a stage has no name, a repeated one or fewer
@@ -60,7 +83,9 @@ struct Problem {
 // its own; a group has both a pressure and an imposed component (a DOF is either imposed or
 // loaded); two groups impose different values on a node they share; a pressure or strain is
 // not finite; or the imposed DOFs of a stage leave a rigid-body mode free (a translation or
-// the rotation: the stiffness would be singular).
+// the rotation: the stiffness would be singular). And, of the initial state: a unit weight
+// that is negative or not finite; a geostatic stress with k0 <= 0, a negative surcharge, or a
+// Gauss point where sigma_v would not be a compression (above the surface).
 void checkProblem(const Mesh& mesh, const Problem& problem);
 
 // The pressure group `group` starts stage k with (GroupCondition::pressureStart).
@@ -86,9 +111,10 @@ void runProblem(Solver& solver, const Problem& problem,
 double meanCoordinate(const Mesh& mesh, const std::string& group, const std::vector<double>& u,
                       int component);
 
-// A boundary group's response in the state (u, f_int): its mean ux, mean uy, and Rx, Ry,
-// the resultant of the internal nodal forces on its nodes (the force the supports and loads
-// there exert on the body: a held group's reaction, a loaded group's load).
+// A boundary group's response in the state (u, f): its mean ux, mean uy, and Rx, Ry, the
+// resultant of f on its nodes, f the internal nodal forces less the body force
+// (Solver::boundaryForce): the force the supports and loads there exert on the body, a held
+// group's reaction, a loaded group's load.
 std::array<double, 4> groupResponse(const Mesh& mesh, const std::string& group,
                                     const std::vector<double>& u, const std::vector<double>& fint);
 

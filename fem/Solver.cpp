@@ -237,6 +237,13 @@ std::vector<int> Solver::groupDofs(const std::string& group, int component) cons
   return d;
 }
 
+std::vector<double> Solver::boundaryForce() const {
+  std::vector<double> f = fint_;
+  for (std::size_t d = 0; d < fbody_.size() && d < f.size(); ++d)
+    f[d] -= fbody_[d];
+  return f;
+}
+
 void Solver::assemble(const Stage& stage, double lam, const std::vector<double>& dup,
                       std::vector<double>& R, std::vector<double>& rhs, bool withK,
                       bool materialTangent, double& fextNorm) {
@@ -416,6 +423,30 @@ void Solver::assembleSystem(const Stage& stage, double lam, const std::vector<do
           for (int i = 0; i < 2; ++i)
             fext[2 * edge.nodes[a] + i] += w3[gp] * N[a] * t0[i] * ds0;
       }
+  }
+  // 6. Dead body force: f_a += int N_a b dA0 over the reference element (gravity).
+  double b[2];
+  for (int i = 0; i < 2; ++i)
+    b[i] = stage.bodyForce.start[i] + lam * (stage.bodyForce.end[i] - stage.bodyForce.start[i]);
+  fbody_.clear();
+  if (b[0] != 0.0 || b[1] != 0.0) {
+    fbody_.assign(u_.size(), 0.0);
+    double N[4][8];
+    for (int g = 0; g < 4; ++g) {
+      double dxi[8], deta[8];
+      Q8::shape(Gauss2x2::xi(g), Gauss2x2::eta(g), N[g], dxi, deta);
+    }
+    for (int e = 0; e < ne; ++e)
+      for (int g = 0; g < 4; ++g) {
+        const double w = wdet_[static_cast<std::size_t>(4 * e + g)];
+        for (int a = 0; a < 8; ++a) {
+          const int n = mesh_.conn[static_cast<std::size_t>(8 * e + a)];
+          for (int i = 0; i < 2; ++i)
+            fbody_[2 * static_cast<std::size_t>(n) + i] += w * N[g][a] * b[i];
+        }
+      }
+    for (std::size_t d = 0; d < fext.size(); ++d)
+      fext[d] += fbody_[d];
   }
   R.resize(u_.size());
   fextNorm = 0.0;

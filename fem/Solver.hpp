@@ -150,6 +150,13 @@ struct TractionLoad {
   double end[2] = {0.0, 0.0};
 };
 
+// Dead body force per unit reference area (x, y; gravity is (0, -unit weight)), ramped
+// start -> end: int N_a b dA0 on every element.
+struct BodyForce {
+  double start[2] = {0.0, 0.0};
+  double end[2] = {0.0, 0.0};
+};
+
 struct Stage {
   std::string name;
   int steps = 1;
@@ -159,6 +166,7 @@ struct Stage {
   std::vector<double> increments;
   std::vector<PressureLoad> pressures;
   std::vector<TractionLoad> tractions;
+  BodyForce bodyForce;
 };
 
 struct StepReport {
@@ -232,6 +240,9 @@ public:
   const std::vector<double>& gaussF() const { return F_; }
   const std::vector<double>& gaussCauchy() const { return sigma_; }
   const std::vector<double>& internalForce() const { return fint_; }
+  // f_int less the nodal body force (2 per node): the force the supports and the boundary
+  // loads exert on the body at each node (internalForce() where there is no gravity).
+  std::vector<double> boundaryForce() const;
   // Reference coordinates of the Gauss points (2 per point) and their weight*detJ0.
   std::vector<double> gaussPoints() const;
   const std::vector<double>& gaussWeights() const { return wdet_; }
@@ -284,6 +295,7 @@ private:
   std::vector<double> wdet_; // per point
   double length_ = 1.0;
   std::vector<double> u_, F_, sigma_, fint_;
+  std::vector<double> fbody_;   // the nodal body force of the last assembly (empty: none)
   double nodalForceNorm_ = 0.0; // ||q|| of ResidualScale::NodalForces, from the last assembly
   std::vector<double> dsdF_;
   struct Impl;

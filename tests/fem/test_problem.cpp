@@ -3,6 +3,7 @@
 #include "Helpers.hpp"
 
 #include "fem/AnalyticMaterials.hpp"
+#include "fem/InitialStress.hpp"
 #include "fem/Problem.hpp"
 
 #include <doctest/doctest.h>
@@ -201,4 +202,83 @@ TEST_CASE("a dead traction pulls a free sample in uniaxial stress") {
   const Stage st = solverStage(m, q, 1, std::vector<double>(2 * m.numNodes(), 0.0));
   CHECK(st.tractions[0].start[1] == 0.0);
   CHECK(st.tractions[0].end[1] == 0.0);
+}
+
+TEST_CASE("gravity on an elastic column matches the closed form, ramped or geostatic") {
+  // A column on a fixed base between rollers: uniaxial strain, so the small-strain elastic
+  // law gives sigma_yy = -gamma (H - y) and sigma_xx = nu / (1 - nu) sigma_yy at every point.
+  // The law is linear in its strain measure and the stress field is linear in y, which Q8
+  // with 2x2 Gauss points holds exactly: what is left is the geometry's nonlinearity,
+  // gamma H / E = 8e-6, so 1e-4 of the largest stress (and a reaction to 1e-6 of the weight)
+  // fails a body force of the wrong size, sign or distribution.
+  const ElasticConstants c{1000.0, 0.3};
+  const double W = 1.0, H = 4.0, gamma = 2e-3;
+  const Mesh m = structuredRectangle(2, 8, W, H);
+  const auto xg = atGaussPoints(m, m.x);
+  Problem p;
+  p.initial.unitWeight = gamma;
+  GroupCondition base = held("bottom", 0);
+  base.dof[1] = GroupCondition::Dof::Displacement; // both components held
+  p.stages.push_back({"gravity", 1, {base, held("left", 0), held("right", 0)}});
+  REQUIRE(refusal(m, p) == "(no exception)");
+  CHECK(solverStage(m, p, 0, std::vector<double>(2 * m.numNodes(), 0.0)).bodyForce.start[1] ==
+        0.0); // ramped in: no geostatic stress carries it
+  {
+    auto mat = makeAnalyticMaterial("elastic", static_cast<std::size_t>(m.numGaussPoints()), c);
+    Solver s(m, *mat);
+    runProblem(s, p, {}, {});
+    const double k0 = c.nu / (1 - c.nu), most = gamma * H;
+    for (std::size_t q = 0; q < xg.size() / 2; ++q) {
+      const double sv = gamma * (H - xg[2 * q + 1]);
+      CHECK(std::abs(s.gaussCauchy()[4 * q + 3] + sv) < 1e-4 * most);
+      CHECK(std::abs(s.gaussCauchy()[4 * q] + k0 * sv) < 1e-4 * most);
+    }
+    // The base carries the weight; the reaction is the boundary force, without the weight
+    // of the elements next to the base lumped on its nodes.
+    const auto r = groupResponse(m, "bottom", s.displacement(), s.boundaryForce());
+    CHECK(r[3] == doctest::Approx(gamma * W * H).epsilon(1e-6));
+  }
+  // The same weight carried by a geostatic stress (K0 0.6, a surcharge 0.5 on the top): in
+  // equilibrium at once, nothing moves, the stress stays the initial one.
+  p.initial.geostatic = true;
+  p.initial.k0 = 0.6;
+  p.initial.surcharge = 0.5;
+  p.stages[0].groups.push_back(pressed("top", 0.5));
+  REQUIRE(refusal(m, p) == "(no exception)");
+  auto law = makeAnalyticMaterial("elastic", static_cast<std::size_t>(m.numGaussPoints()), c);
+  InitialStressMaterial mat(std::move(law), geostaticStress(m, p.initial), "geostatic");
+  Solver s(m, mat);
+  runProblem(s, p, {}, {});
+  for (double u : s.displacement())
+    CHECK(std::abs(u) < 1e-12);
+  for (std::size_t q = 0; q < xg.size() / 2; ++q) {
+    const double sv = 0.5 + gamma * (H - xg[2 * q + 1]);
+    CHECK(s.gaussCauchy()[4 * q + 3] == doctest::Approx(-sv).epsilon(1e-12));
+    CHECK(s.gaussCauchy()[4 * q] == doctest::Approx(-0.6 * sv).epsilon(1e-12));
+  }
+  const auto r = groupResponse(m, "bottom", s.displacement(), s.boundaryForce());
+  CHECK(r[3] == doctest::Approx(gamma * W * H + 0.5 * W).epsilon(1e-9));
+}
+
+TEST_CASE("an initial state that cannot be is refused, naming the key") {
+  const Mesh m = structuredRectangle(1, 2, 1.0, 2.0);
+  Problem p;
+  p.stages.push_back({"hold", 1, {held("bottom", 1), held("left", 0), held("right", 0)}});
+  p.initial.unitWeight = -1.0;
+  CHECK(has(refusal(m, p), "unit_weight = -1"));
+  p.initial.unitWeight = 1.0;
+  p.initial.geostatic = true;
+  p.initial.k0 = 0.0;
+  CHECK(has(refusal(m, p), "k0 = 0"));
+  p.initial.k0 = 0.5;
+  p.initial.surcharge = -0.1;
+  CHECK(has(refusal(m, p), "surcharge = -0.1"));
+  // A surface below the top: the points above it would be in tension.
+  p.initial.surcharge = 0.0;
+  p.initial.surface = 1.0;
+  const std::string why = refusal(m, p);
+  CHECK(has(why, "not a compression"));
+  CHECK(has(why, "mesh's top (y = 2)"));
+  p.initial.surface = 2.0;
+  CHECK(refusal(m, p) == "(no exception)");
 }
