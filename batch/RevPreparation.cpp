@@ -357,6 +357,72 @@ std::vector<RevState> prepareFromSeeds(const RevParams& params, int particles,
   return out;
 }
 
+template <class ExecSpace>
+std::vector<RevState>
+prestressRevs(const std::vector<RevState>& revs, const std::vector<std::array<double, 4>>& target,
+              const DemControls& controls, std::int64_t maxSteps, AdvanceReport* report) {
+  if (revs.empty()) return {};
+  if (target.size() != revs.size()) throw RevBatchError("prestressRevs: one target stress per REV");
+  typename RevBatch<ExecSpace>::Config cfg;
+  cfg.numRevs = static_cast<int>(revs.size());
+  for (const auto& r : revs) {
+    if (!r.prepared) throw RevBatchError("prestressRevs: the REVs must be prepared states");
+    cfg.maxParticles = std::max(cfg.maxParticles, r.numParticles());
+  }
+  cfg.params = revs[0].params;
+  cfg.controls = controls;
+  RevBatch<ExecSpace> batch(cfg);
+  std::vector<RevLoading> loading(revs.size());
+  for (std::size_t k = 0; k < revs.size(); ++k) {
+    const auto& t = target[k];
+    if (!(std::isfinite(t[0]) && std::isfinite(t[1]) && std::isfinite(t[3])) || t[1] != t[2])
+      throw RevBatchError("prestressRevs: target stress " + std::to_string(k) +
+                          " is not a finite symmetric stress");
+    batch.load(static_cast<int>(k), revs[k]);
+    loading[k].stressMask = 1u | 2u | 8u; // as isotropicLoading: F_yx held, no rotation
+    loading[k].stressTarget = {t[0], t[1], 0.0, t[3]};
+  }
+  batch.setFriction(cfg.params.mu);
+  batch.setCohesionOnNewContacts(false);
+  batch.impose(loading);
+  const AdvanceReport rep = batch.advance(maxSteps);
+  if (report) *report = rep;
+  if (rep.notConverged > 0) {
+    std::ostringstream m;
+    m << rep.notConverged << " of " << revs.size()
+      << " REVs did not come to rest at their initial stress within " << maxSteps
+      << " DEM steps each; raise --max-steps, or start from a state nearer their sigma0";
+    throw RevBatchError(m.str());
+  }
+  batch.stopMotion();
+  std::vector<RevState> out(revs.size());
+  for (std::size_t k = 0; k < revs.size(); ++k) {
+    RevState s = batch.extract(static_cast<int>(k));
+    s.H0 = s.H;
+    s.F = {1, 0, 0, 1};
+    s.seed = revs[k].seed;
+    s.prepared = true;
+    out[k] = std::move(s);
+  }
+  return out;
+}
+
+template std::vector<RevState>
+prestressRevs<Kokkos::DefaultHostExecutionSpace>(const std::vector<RevState>&,
+                                                 const std::vector<std::array<double, 4>>&,
+                                                 const DemControls&, std::int64_t, AdvanceReport*);
+#if defined(KOKKOS_ENABLE_SERIAL) && defined(KOKKOS_ENABLE_OPENMP)
+template std::vector<RevState>
+prestressRevs<Kokkos::Serial>(const std::vector<RevState>&,
+                              const std::vector<std::array<double, 4>>&, const DemControls&,
+                              std::int64_t, AdvanceReport*);
+#endif
+#ifdef KOKKOS_ENABLE_CUDA
+template std::vector<RevState>
+prestressRevs<Kokkos::Cuda>(const std::vector<RevState>&, const std::vector<std::array<double, 4>>&,
+                            const DemControls&, std::int64_t, AdvanceReport*);
+#endif
+
 template std::vector<RevState> prepareFromSeeds<Kokkos::DefaultHostExecutionSpace>(
     const RevParams&, int, const std::vector<std::uint64_t>&, const DemControls&, std::int64_t);
 #ifdef KOKKOS_ENABLE_CUDA

@@ -4,6 +4,7 @@
 // re-equilibrated at sigma0. The contacts present at the end are the cohesive ones (Fig. 5).
 #include "batch/RevBatch.hpp"
 
+#include <array>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -54,5 +55,19 @@ template <class ExecSpace>
 std::vector<RevState> prepareFromSeeds(const RevParams& params, int particles,
                                        const std::vector<std::uint64_t>& seeds,
                                        const DemControls& controls, std::int64_t maxStepsPerStage);
+
+// Prepared REVs taken each to its own stress and left at rest there: the initial state of a
+// coupled run that does not start at sigma0 I (a geostatic stress). The servo holds sigma_xx,
+// sigma_yy and, through F_xy, sigma_xy at the target (F_yx fixed: no rigid rotation of the
+// cell), with friction and the bonds as prepared and no new cohesive contact, until the
+// final equilibrium tolerances (controls.unbalancedTol, stressTol) hold; then the cell
+// reached becomes the reference (F = I), as preparation leaves a REV. target: Love-Weber
+// stress, compression positive (xx, xy, yx, yy; xy = yx), one per REV. All REVs share the
+// contact parameters of the first. Throws RevBatchError naming the REVs that did not get
+// there within maxSteps DEM steps each.
+template <class ExecSpace>
+std::vector<RevState>
+prestressRevs(const std::vector<RevState>& revs, const std::vector<std::array<double, 4>>& target,
+              const DemControls& controls, std::int64_t maxSteps, AdvanceReport* report = nullptr);
 
 } // namespace femxdem::batch

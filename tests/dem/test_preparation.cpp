@@ -47,6 +47,39 @@ TEST_CASE_TEMPLATE("isotropic preparation: sigma0 I, dense, every contact cohesi
                                                            << sum.contacts);
 }
 
+TEST_CASE_TEMPLATE("prestressed REVs rest at their own stress, F = I, their bonds kept", Exec,
+                   FEMXDEM_BACKENDS) {
+  // Two targets of a geostatic state (sigma_h = K0 sigma_v): K0 0.5 under sigma_v = 1.6
+  // sigma0 (a mean stress of 1.2 sigma0 and a deviator), and K0 1 at 0.6 sigma0 (unloading).
+  const auto s = prepared<Exec>(120, 2);
+  const std::vector<std::array<double, 4>> target{{0.8, 0, 0, 1.6}, {0.6, 0, 0, 0.6}};
+  batch::AdvanceReport rep;
+  const auto out = batch::prestressRevs<Exec>({s, s}, target, batch::DemControls{}, 4000000, &rep);
+  REQUIRE(out.size() == 2);
+  CHECK(rep.notConverged == 0);
+  CHECK(rep.revSteps > 0);
+  const int bonds = batch::summarize(s).cohesiveContacts;
+  for (std::size_t k = 0; k < 2; ++k) {
+    // The final equilibrium tolerance, |sigma - target| <= stressTol sigma0 = 1e-4.
+    for (int c : {0, 1, 3})
+      CHECK(std::abs(out[k].stress[static_cast<std::size_t>(c)] - target[k][c]) <= 1e-4);
+    CHECK(out[k].F == std::array<double, 4>{1, 0, 0, 1});
+    CHECK(out[k].H == out[k].H0);
+    CHECK(out[k].prepared);
+    CHECK(out[k].seed == s.seed);
+    // No new bond; at most a few of the old ones break on the way (none at these stresses
+    // for this packing: the deviator is far below its peak).
+    CHECK(batch::summarize(out[k]).cohesiveContacts <= bonds);
+    CHECK(batch::summarize(out[k]).cohesiveContacts >= bonds - 2);
+  }
+  // At a higher mean stress the cell is smaller than the prepared one; unloaded, larger.
+  const auto area = [](const batch::RevState& r) { return r.H[0] * r.H[3] - r.H[1] * r.H[2]; };
+  CHECK(area(out[0]) < area(s));
+  CHECK(area(out[1]) > area(s));
+  CHECK_THROWS_AS(batch::prestressRevs<Exec>({s}, target, batch::DemControls{}, 1000),
+                  batch::RevBatchError);
+}
+
 TEST_CASE("compaction costs the same number of DEM steps at every size (issue 3: linear in N)") {
   // Stage 1a runs at the capped strain rate (inertial number compactionInertial) whatever the
   // cell size, so its step count is (strain from packing fraction 0.5 to ~0.8) / (rate dt):
