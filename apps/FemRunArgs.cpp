@@ -117,6 +117,11 @@ std::string fingerprint(const ProblemFile& p) {
       static_cast<double>(p.nx), static_cast<double>(p.ny), p.width, p.height, p.E, p.nu};
   f.bytes(q, sizeof q);
   f.add(p.revSeeds);
+  const auto& in = p.problem.initial;
+  if (in.unitWeight != 0 || in.geostatic) { // a problem without [initial] keeps its print
+    const double i[] = {in.unitWeight, double(in.geostatic), in.k0, in.surcharge, in.surface};
+    f.bytes(i, sizeof i);
+  }
   for (const auto& s : p.problem.stages) {
     text(s.name);
     f.bytes(&s.steps, sizeof s.steps);

@@ -12,6 +12,7 @@
 #include "fem/AnalyticMaterials.hpp"
 #include "fem/Checkpoint.hpp"
 #include "fem/Gmsh.hpp"
+#include "fem/InitialStress.hpp"
 #include "io/OutputFiles.hpp"
 
 #include <algorithm>
@@ -311,6 +312,30 @@ void setUpRevs(BiaxialArgs& a, const coupling::Communicator& comm, FemRun& run) 
         a.rev.c_str(), std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(),
         ranks > 1 ? " on rank 0 (each rank those of its points)" : "", k);
   }
+  const fem::InitialState* initial = run.solve() ? &run.problemFile->problem.initial : nullptr;
+  if (initial && initial->geostatic) {
+    // Every run, a resumed one too: the material's kept initial tangents are those of the
+    // REVs it is built from, so a resume builds it from the same states.
+    const auto sigma = fem::geostaticStress(mesh, *initial);
+    std::vector<std::array<double, 4>> target(slice.size());
+    double lo = 1e300, hi = -1e300;
+    for (std::size_t g = 0; g < points; ++g) {
+      lo = std::min(lo, -sigma[4 * g + 3]), hi = std::max(hi, -sigma[4 * g + 3]);
+      if (g >= slice.begin && g < slice.end) // Love-Weber: compression positive
+        target[g - slice.begin] = {-sigma[4 * g], -sigma[4 * g + 1], -sigma[4 * g + 2],
+                                   -sigma[4 * g + 3]};
+    }
+    const auto t0 = std::chrono::steady_clock::now();
+    batch::AdvanceReport rep;
+    revs = batch::prestressRevs<Kokkos::DefaultExecutionSpace>(revs, target, a.dem.controls,
+                                                               a.dem.maxSteps, &rep);
+    say("took the REVs to the geostatic stress (sigma_v/sigma0 %.4g to %.4g, K0 %g) in %.1f s, "
+        "%.3g DEM steps per REV%s\n",
+        lo / rev.params.sigma0, hi / rev.params.sigma0, initial->k0,
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(),
+        revs.empty() ? 0.0 : double(rep.revSteps) / double(revs.size()),
+        ranks > 1 ? " on rank 0 (each rank its own)" : "");
+  }
   auto m = std::make_unique<Material>(comm, points, slice, revs, mo);
   run.demMaterial = m.get();
   run.material = std::move(m);
@@ -427,6 +452,11 @@ FemRun setUpBiaxialRun(BiaxialArgs& a, const CLI::App& cmd, const coupling::Comm
     } else {
       fem::ElasticConstants c{a.E, a.nu};
       run.material = fem::makeAnalyticMaterial(a.material, run.mesh.numGaussPoints(), c);
+      const fem::InitialState* initial = run.solve() ? &run.problemFile->problem.initial : nullptr;
+      if (initial && initial->geostatic)
+        run.material = std::make_unique<fem::InitialStressMaterial>(
+            std::move(run.material), fem::geostaticStress(run.mesh, *initial),
+            "from the geostatic stress (K0 " + formatted("%g", initial->k0) + ")");
       o.isotropicSteps = a.isotropicSteps;
       if (a.newtonTol > 0) o.solver.residualTol = a.newtonTol;
       o.sigma0 = a.sigma0;

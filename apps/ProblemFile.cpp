@@ -282,8 +282,9 @@ ProblemFile readProblemFile(const std::string& path) {
     }
     if (std::regex_match(line, m, header)) {
       const std::string name = m[1];
-      if (name != "mesh" && name != "material")
-        r.fail("[" + name + "]: unknown table; a problem has [mesh], [material] and [[stage]]" +
+      if (name != "mesh" && name != "material" && name != "initial")
+        r.fail("[" + name +
+               "]: unknown table; a problem has [mesh], [material], [initial] and [[stage]]" +
                (name == "stage" ? std::string(" (a stage is [[stage]], in double brackets)") : ""));
       if (!singles.insert(name).second) r.fail("[" + name + "] is given twice");
       tables.push_back({name, lineNo, {}});
@@ -296,7 +297,8 @@ ProblemFile readProblemFile(const std::string& path) {
     Value v = r.value();
     if (!r.atEnd()) r.fail("text after the value of '" + k + "' (one key = value per line)");
     if (tables.empty())
-      r.fail("'" + k + "' before any table: put it under [mesh], [material] or [[stage]]");
+      r.fail("'" + k +
+             "' before any table: put it under [mesh], [material], [initial] or [[stage]]");
     for (const auto& e : tables.back().entries)
       if (e.first == k)
         r.fail("'" + k + "' is given twice in this table (first on line " +
@@ -376,6 +378,43 @@ ProblemFile readProblemFile(const std::string& path) {
       if (pf.rev.empty() && !pf.revSeeds.empty())
         throw std::invalid_argument(lineOf(path, t.line) +
                                     "[material]: rev_seeds needs rev (the REVs' parameters)");
+    } else if (t.name == "initial") {
+      auto& init = pf.problem.initial;
+      std::string stress;
+      bool k0 = false, surcharge = false, surface = false;
+      for (const auto& [k, e] : t.entries) {
+        if (k == "stress")
+          stress = textOf(path, "initial.stress", e);
+        else if (k == "unit_weight")
+          init.unitWeight = numberOf(path, "initial.unit_weight", e);
+        else if (k == "k0")
+          init.k0 = numberOf(path, "initial.k0", e), k0 = true;
+        else if (k == "surcharge")
+          init.surcharge = numberOf(path, "initial.surcharge", e), surcharge = true;
+        else if (k == "surface")
+          init.surface = numberOf(path, "initial.surface", e), surface = true;
+        else
+          throw std::invalid_argument(lineOf(path, e.line) + "[initial]: unknown key '" + k +
+                                      "'; [initial] takes unit_weight (gravity), and stress = "
+                                      "\"geostatic\" with k0, surcharge, surface");
+      }
+      if (!stress.empty() && stress != "geostatic")
+        throw std::invalid_argument(lineOf(path, t.line) + "[initial] stress = '" + stress +
+                                    "': the only initial stress to give is \"geostatic\" (leave "
+                                    "it out for the material's own: the REVs' sigma0, or none)");
+      init.geostatic = stress == "geostatic";
+      if (!init.geostatic && (k0 || surcharge || surface))
+        throw std::invalid_argument(lineOf(path, t.line) +
+                                    "[initial]: k0, surcharge and surface describe a geostatic "
+                                    "stress; add stress = \"geostatic\"");
+      if (init.geostatic && !k0)
+        throw std::invalid_argument(lineOf(path, t.line) +
+                                    "[initial] stress = \"geostatic\" needs k0 (sigma_h / "
+                                    "sigma_v, e.g. 1 - sin(phi))");
+      if (init.geostatic && init.unitWeight == 0 && !surcharge)
+        throw std::invalid_argument(lineOf(path, t.line) +
+                                    "[initial] stress = \"geostatic\" needs unit_weight or a "
+                                    "surcharge: without either there is no stress");
     } else {
       fem::ProblemStage s;
       s.steps = -1;

@@ -5,6 +5,8 @@
 //   [mesh]                       structured = "NXxNY", width, height; or file = "x.msh"
 //   [material]                   law = "elastic" | "neo-hookean", E, nu; or rev = "r.h5"
 //                                (rev_seeds = [1, 2, 3]); optional, the command line's else
+//   [initial]                    optional: unit_weight (gravity, -y, every stage), and
+//                                stress = "geostatic" with k0, surcharge, surface
 //   [[stage]]                    name, steps, and per boundary group an inline table:
 //   top = { uy = -0.01 }         ux, uy (increment over the stage), strain_x, strain_y with
 //                                strain_from (a nominal strain), pressure, pressure_start

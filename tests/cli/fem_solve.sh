@@ -7,6 +7,7 @@
 #   problem file changed, or by the other fem command, is refused;
 # - every example runs on a coarse variant (fewer, smaller steps) and writes the load-
 #   displacement curve and the eps_D map;
+# - examples/footing_geostatic.toml starts in equilibrium with the layer's weight;
 # - the flexible strip load of examples/footing_elastic.toml matches the half-space's
 #   closed form (Flamant) under the axis near the surface (with a PYTHON that has h5py);
 # - bad problem files are refused before any REV is advanced, naming the line or group.
@@ -128,7 +129,8 @@ ok "killed at step 3 and resumed: the uninterrupted result; a changed problem fi
 coarse footing.toml footing.toml -e 's/steps = 20/steps = 2/' -e 's/uy = -0.04/uy = -0.002/'
 coarse extension.toml extension.toml -e 's/"2x4"/"1x2"/' -e 's/steps = 12/steps = 2/' -e 's/0.006,/0.001,/'
 coarse footing_elastic.toml footing_elastic.toml
-for p in footing extension footing_elastic; do
+coarse footing_geostatic.toml footing_geostatic.toml -e 's/steps = 20/steps = 2/' -e 's/uy = -0.04/uy = -0.002/'
+for p in footing extension footing_elastic footing_geostatic; do
   "$exe" fem solve $p.toml --out $p --threads 1 > $p.log 2>&1 || fail "$p: $(cat $p.log)"
   [ -s $p/groups.csv ] && [ -s $p/results.xdmf ] || fail "$p: results missing"
   ok "example $p (coarse) runs"
@@ -140,6 +142,28 @@ awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) c[$i] = i; next }
          ux != 0 { bad = 1 }
          END { if (bad || uy > -0.0019) exit 1 }' footing/groups.csv ||
   fail "footing: the load does not grow with the settlement: $(cat footing/groups.csv)"
+# The geostatic state holds the layer's weight from the start: the surcharge stage is in
+# equilibrium at once (one Newton iteration, the fewest a step takes), and the base carries
+# the weight 0.5 x 2.5 x 2 = 2.5 and the surcharge 1 x 2.5 (2 on the surface, 0.5 on the
+# held footing): Ry = 5 within 1e-3 (the REVs' stress tolerance, 1e-4 sigma0, over the
+# base's 2.5 is 2.5e-4; a weight lumped wrongly or a REV off its depth's stress is more).
+grep -q "took the REVs to the geostatic stress (sigma_v/sigma0 1.034 to 1.925, K0 0.5)" \
+  footing_geostatic.log || fail "footing_geostatic: no geostatic REVs: $(head -3 footing_geostatic.log)"
+grep -q "^\[surcharge step   1 .* newton 1 (" footing_geostatic.log ||
+  fail "footing_geostatic: the surcharge stage needed iterations: $(grep surcharge footing_geostatic.log)"
+awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) c[$i] = i; next }
+         NR == 3 { r = $c["base_Ry"]; if (r < 5 - 1e-3 || r > 5 + 1e-3) exit 1 }' \
+  footing_geostatic/groups.csv ||
+  fail "footing_geostatic: the base does not carry the weight: $(head -2 footing_geostatic/groups.csv)"
+ok "footing_geostatic: REVs at the geostatic stress, in equilibrium with gravity at once"
+# A resume takes the REVs to the geostatic stress again and goes on bit for bit.
+"$exe" fem solve footing_geostatic.toml --out geo_killed --threads 1 --test-kill-after-step 2 \
+  > geo_killed.log 2>&1
+"$exe" fem solve --resume geo_killed --threads 1 > geo_resumed.log 2>&1 ||
+  fail "footing_geostatic resume: $(cat geo_resumed.log)"
+cmp geo_killed/groups.csv footing_geostatic/groups.csv ||
+  fail "footing_geostatic: the resumed run's groups.csv differs from the uninterrupted one"
+ok "footing_geostatic killed and resumed: the uninterrupted result"
 if [ -n "$py" ]; then
   "$py" "$ex/../scripts/load_displacement.py" footing --group footing --map > fig.log 2>&1 ||
     fail "figures: $(cat fig.log)"
@@ -180,6 +204,19 @@ printf "$base" > no_stage.toml
 bad no_stage "no \[\[stage\]\]"
 printf "$base$stage""top = { ux = 0.1, uy = -0.01 }\n" > conflict.toml
 bad conflict "groups 'left' and 'top' impose different displacements on node"
+rev="[material]\nrev = \"$ex/rev100_s1.h5\"\n"
+printf "$base$rev[initial]\nk_0 = 0.5\n$stage" > initial_key.toml
+bad initial_key "initial_key.toml line 8: \[initial\]: unknown key 'k_0'"
+printf "$base$rev[initial]\nstress = \"K0\"\nk0 = 0.5\n$stage" > initial_stress.toml
+bad initial_stress "line 7: \[initial\] stress = 'K0': the only initial stress to give is \"geostatic\""
+printf "$base$rev[initial]\nunit_weight = 1.0\nk0 = 0.5\n$stage" > initial_k0_alone.toml
+bad initial_k0_alone "k0, surcharge and surface describe a geostatic stress; add stress = \"geostatic\""
+printf "$base$rev[initial]\nunit_weight = 1.0\nstress = \"geostatic\"\n$stage" > initial_no_k0.toml
+bad initial_no_k0 "stress = \"geostatic\" needs k0"
+printf "$base$rev[initial]\nunit_weight = 1.0\nstress = \"geostatic\"\nk0 = -0.5\n$stage" > initial_k0.toml
+bad initial_k0 "\[initial\] k0 = -0.5: the ratio sigma_h / sigma_v"
+printf "$base$rev[initial]\nunit_weight = 1.0\nstress = \"geostatic\"\nk0 = 0.5\nsurface = 1.0\n$stage" > initial_surface.toml
+bad initial_surface "sigma_v is -[0-9.]+ at Gauss point [0-9]+ of element .* not a compression: give a surcharge > 0, or a surface at or above the mesh's top \(y = 2\)"
 printf "$base[material]\nlaw = \"elastic\"\n$stage""top = { uy = -0.01 }\n" > material_twice.toml
 "$exe" fem solve material_twice.toml --rev "$ex/rev100_s1.h5" --out out_twice > twice.log 2>&1 && fail "material twice: accepted"
 grep -q "both name the material" twice.log || fail "material twice: $(cat twice.log)"
