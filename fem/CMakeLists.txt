@@ -2,6 +2,7 @@
 add_library(femxdem_fem
   Material.cpp
   InitialStress.cpp
+  CompositeMaterial.cpp
   AnalyticMaterials.cpp
   Kinematics.cpp
   Mesh.cpp

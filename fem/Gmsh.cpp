@@ -111,6 +111,7 @@ struct RawElement {
   int type;
   int physical; // -1 when none
   std::vector<long> nodes;
+  std::vector<int> surfaces; // 4.1: the physical surfaces of its entity (all of them)
 };
 
 } // namespace
@@ -240,6 +241,7 @@ Mesh readGmsh(const std::string& path) {
             e.id = r.get<long>("element tag");
             e.type = type;
             e.physical = phys.empty() ? -1 : phys.front();
+            if (dim == 2) e.surfaces = phys;
             for (int k = 0; k < nn; ++k)
               e.nodes.push_back(r.get<long>("element node"));
             elems.push_back(std::move(e));
@@ -268,9 +270,16 @@ Mesh readGmsh(const std::string& path) {
              ", unsupported: femxdem needs 8-node quadrangles; " + kRemesh);
     if (dim == 3) r.fail("element " + std::to_string(e.id) + " is 3D; femxdem is plane strain");
     if (e.type == 16) {
+      const int index = static_cast<int>(m.elementIds.size());
       for (long id : e.nodes)
         m.conn.push_back(node(id, e.id));
       m.elementIds.push_back(e.id);
+      std::vector<int> tags = e.surfaces;
+      if (version == "2.2" && e.physical >= 0) tags = {e.physical};
+      for (int tag : tags) {
+        auto nm = physNames.find({2, tag});
+        m.regions[nm != physNames.end() ? nm->second : std::to_string(tag)].push_back(index);
+      }
     } else if (dim == 1 && e.physical >= 0) {
       if (e.type != 8)
         r.fail("boundary element " + std::to_string(e.id) + " is a " + typeName(e.type) +

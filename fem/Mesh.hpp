@@ -23,6 +23,9 @@ struct Mesh {
   std::vector<long> elementIds; // source id of each element
   // Boundary edges (corner, corner, mid) by group name, orientation as in the source.
   std::map<std::string, std::vector<std::array<int, 3>>> boundaries;
+  // Element indices (ascending) by region: the physical surfaces of a gmsh mesh (an element
+  // may be in several); none for a structured mesh. A problem may give each its material.
+  std::map<std::string, std::vector<int>> regions;
 
   int numNodes() const { return static_cast<int>(x.size() / 2); }
   int numElements() const { return static_cast<int>(conn.size() / 8); }

@@ -79,7 +79,8 @@ TEST_CASE("gmsh 2.2 and 4.1 readers give the same two-element mesh") {
     CHECK(m->boundaries.at("bottom").size() == 2);
     CHECK(m->boundaries.at("right").size() == 1);
     CHECK(groupNodes(*m, "top").size() == 5);
-    CHECK(m->boundaries.count("domain") == 0); // surface groups are not boundaries
+    CHECK(m->boundaries.count("domain") == 0);                // surface groups are not boundaries
+    CHECK(m->regions.at("domain") == std::vector<int>{0, 1}); // they are regions
   }
   CHECK(a.conn == b.conn);
   for (std::size_t i = 0; i < a.x.size(); ++i)

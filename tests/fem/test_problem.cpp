@@ -3,6 +3,7 @@
 #include "Helpers.hpp"
 
 #include "fem/AnalyticMaterials.hpp"
+#include "fem/CompositeMaterial.hpp"
 #include "fem/InitialStress.hpp"
 #include "fem/Problem.hpp"
 
@@ -281,4 +282,50 @@ TEST_CASE("an initial state that cannot be is refused, naming the key") {
   CHECK(has(why, "mesh's top (y = 2)"));
   p.initial.surface = 2.0;
   CHECK(refusal(m, p) == "(no exception)");
+}
+
+TEST_CASE("a material per region: two elastic layers in series match the closed form") {
+  // An oedometric column of two layers, the lower of height H1 with E1, the upper H2 with
+  // E2 (the same nu): the top pushed down by d, the stress sigma_yy is one value through
+  // both, -d / (H1 / M1 + H2 / M2) with M = lambda + 2 mu the constrained modulus. The
+  // small-strain closed form of a nonlinear geometry: to O(d / H) = 1e-3, as in the
+  // one-layer oedometer above; a part's stress put at the other's points is 5x off.
+  const ElasticConstants soft{1000.0, 0.3}, stiff{5000.0, 0.3};
+  const double M1 = stiff.lambda() + 2 * stiff.mu(), M2 = soft.lambda() + 2 * soft.mu();
+  const Mesh m = structuredRectangle(2, 4, 1.0, 2.0); // rows 0-1 the lower layer
+  const double d = 2e-3, sigma = -d / (1.0 / M1 + 1.0 / M2);
+  std::vector<int> lower, upper;
+  for (int g = 0; g < m.numGaussPoints(); ++g)
+    (g / 4 < 4 ? lower : upper).push_back(g);
+  std::vector<MaterialPart> parts;
+  parts.push_back({"rock", makeAnalyticMaterial("elastic", lower.size(), stiff), lower});
+  parts.push_back({"sand", makeAnalyticMaterial("neo-hookean", upper.size(), soft), upper});
+  CompositeMaterial mat(std::move(parts), static_cast<std::size_t>(m.numGaussPoints()));
+  CHECK(mat.tangentNames() == std::vector<std::string>{"exact", "initial"});
+  CHECK(mat.name() == "rock: elastic; sand: neo-hookean");
+  Problem p;
+  p.stages.push_back(
+      {"press", 2, {held("bottom", 1), held("left", 0), held("right", 0), held("top", 1, -d)}});
+  Solver s(m, mat);
+  runProblem(s, p, {}, {});
+  for (std::size_t q = 0; q < s.gaussCauchy().size() / 4; ++q)
+    CHECK(s.gaussCauchy()[4 * q + 3] == doctest::Approx(sigma).epsilon(2e-3));
+  // The interface (y = 1) moves by the lower layer's strain alone.
+  double uMid = 0.0;
+  int n = 0;
+  for (int k = 0; k < m.numNodes(); ++k)
+    if (std::abs(m.x[2 * static_cast<std::size_t>(k) + 1] - 1.0) < 1e-12)
+      uMid += s.displacement()[2 * static_cast<std::size_t>(k) + 1], ++n;
+  CHECK(uMid / n == doctest::Approx(sigma / M1).epsilon(2e-3));
+
+  // A point in two parts, or in none, is refused, naming it.
+  std::vector<MaterialPart> twice;
+  twice.push_back({"a", makeAnalyticMaterial("elastic", 2, soft), {0, 1}});
+  twice.push_back({"b", makeAnalyticMaterial("elastic", 2, soft), {1, 2}});
+  CHECK(has(messageOf<std::invalid_argument>([&] { CompositeMaterial c(std::move(twice), 3); }),
+            "Gauss point 1 is in regions 'a' and 'b'"));
+  std::vector<MaterialPart> gap;
+  gap.push_back({"a", makeAnalyticMaterial("elastic", 2, soft), {0, 2}});
+  CHECK(has(messageOf<std::invalid_argument>([&] { CompositeMaterial c(std::move(gap), 3); }),
+            "Gauss point 1 has no material"));
 }
