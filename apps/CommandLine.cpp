@@ -193,14 +193,15 @@ int runCommandLine(std::vector<std::string> args) {
     }
   }
   if (world.size() > 1) {
-    bool femBiaxial = false;
+    bool coupled = false; // fem biaxial and fem solve spread their REVs over the ranks
     for (std::size_t i = 1; i + 1 < args.size(); ++i)
-      femBiaxial = femBiaxial || (args[i] == "fem" && args[i + 1] == "biaxial");
-    if (!femBiaxial) {
+      coupled =
+          coupled || (args[i] == "fem" && (args[i + 1] == "biaxial" || args[i + 1] == "solve"));
+    if (!coupled) {
       if (world.rank() == 0)
         std::fprintf(stderr,
-                     "femxdem: error: %d MPI ranks: only `fem biaxial` runs over several "
-                     "ranks; run this command without mpirun (or with -np 1)\n",
+                     "femxdem: error: %d MPI ranks: only `fem biaxial` and `fem solve` run over "
+                     "several ranks; run this command without mpirun (or with -np 1)\n",
                      world.size());
       return 1;
     }

@@ -40,6 +40,22 @@ struct FemRun {
   std::string newtonLog;                     // newton.csv: its header, a resume's earlier rows
   std::unique_ptr<fem::ResultWriter> writer; // rank 0 alone writes the results
   std::vector<std::int64_t> placement;       // this rank's first point, end, device
+  // A material per region ([material.REGION]): the parts, REVs first; empty when one
+  // material covers the mesh. revPoints: the Gauss point of every REV, ascending (empty:
+  // every Gauss point has one, REV r at point r); revOfPoint its inverse (-1: no REV).
+  struct Part {
+    std::string region;
+    MaterialSpec spec;
+    std::vector<int> points;
+  };
+  std::vector<Part> parts;
+  std::vector<int> revPoints, revOfPoint;
+  int revIndex(int g) const {
+    return revOfPoint.empty() ? g : revOfPoint[static_cast<std::size_t>(g)];
+  }
+  int pointOfRev(std::size_t r) const {
+    return revPoints.empty() ? static_cast<int>(r) : revPoints[r];
+  }
 
   bool dem() const { return demMaterial != nullptr; }
   bool solve() const { return problemFile.has_value(); }

@@ -144,6 +144,24 @@ std::string fingerprint(const ProblemFile& p) {
   return f.hex();
 }
 
+std::string regionsFingerprint(const ProblemFile& p, const fem::Mesh& m) {
+  Fingerprint f;
+  auto text = [&](const std::string& t) {
+    const std::uint64_t n = t.size();
+    f.bytes(&n, sizeof n);
+    f.bytes(t.data(), t.size());
+  };
+  for (const auto& [region, spec] : p.regionMaterials) {
+    text(region), text(spec.law), text(spec.rev);
+    const double q[] = {spec.E, spec.nu};
+    f.bytes(q, sizeof q);
+    f.add(spec.revSeeds);
+    const auto it = m.regions.find(region);
+    f.add(it == m.regions.end() ? std::vector<int>() : it->second);
+  }
+  return f.hex();
+}
+
 bool givenOption(const CLI::App& cmd, const std::string& key) {
   const CLI::Option* o = cmd.get_option_no_throw(key);
   if (!o && key.rfind("--", 0) == 0) o = cmd.get_option_no_throw(key.substr(2));

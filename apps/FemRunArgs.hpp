@@ -126,6 +126,8 @@ std::string fingerprint(const batch::RevState& r);
 // comment edited does not stop a resume).
 struct ProblemFile;
 std::string fingerprint(const ProblemFile& p);
+// Of the problem's [material.REGION] tables and the elements of those regions in the mesh.
+std::string regionsFingerprint(const ProblemFile& p, const fem::Mesh& m);
 
 // Whether the option `key` ("--rev", or a positional's name) was given on cmd's command
 // line; false for an option cmd does not have.

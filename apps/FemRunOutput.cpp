@@ -195,8 +195,7 @@ void RunRecorder::onPoint(const fem::Solver& s, const fem::StepReport* r,
   if (dm) {
     const auto& st = dm->stats();
     extra = "  REVs active " + std::to_string(st.lastActive) + "/" +
-            std::to_string(run_.mesh.numGaussPoints()) + "  REV-steps " +
-            std::to_string(st.revSteps);
+            std::to_string(dm->numPoints()) + "  REV-steps " + std::to_string(st.revSteps);
     if (a_.tangent == "auto") extra += "  frozen fallbacks " + std::to_string(st.lastFallbacks);
     if (biaxial && p.stage == 0) recent_.assign(1, {0.0, el}); // the axial stage starts here
     if (biaxial && p.stage == 1) {
@@ -213,8 +212,9 @@ void RunRecorder::onPoint(const fem::Solver& s, const fem::StepReport* r,
       }
     }
     for (int g : a_.saveRevs)
-      if (dm->owns(g)) // written by the rank that holds the REV
-        batch::writeRevState(a_.out + "/rev_gp" + std::to_string(g) + ".h5", dm->revState(g));
+      if (dm->owns(run_.revIndex(g))) // written by the rank that holds the REV
+        batch::writeRevState(a_.out + "/rev_gp" + std::to_string(g) + ".h5",
+                             dm->revState(run_.revIndex(g)));
     saveRevSnapshots(r->totalSteps, p.time);
   }
   // Where the time of this step's Newton iterations went (the macro solve is replicated
@@ -253,13 +253,14 @@ void RunRecorder::saveRevSnapshots(int step, double time) {
   if (!dm) return;
   namespace fs = std::filesystem;
   for (int g : a_.saveRevs) {
-    if (!dm->owns(g)) continue; // written by the rank that holds the REV
+    if (!dm->owns(run_.revIndex(g))) continue; // written by the rank that holds the REV
     const std::string gp = "gp" + std::to_string(g);
     const fs::path dir = fs::path(a_.out) / "revs" / gp;
     fs::create_directories(dir);
     char name[32];
     std::snprintf(name, sizeof name, "step_%05d.vtp", step);
-    io::writeTextAtomically((dir / name).string(), batch::revSnapshotVtp(dm->revState(g)));
+    io::writeTextAtomically((dir / name).string(),
+                            batch::revSnapshotVtp(dm->revState(run_.revIndex(g))));
     auto& series = revSeries_[g];
     // A resumed run redoes no step it has: only steps after the checkpoint come here.
     while (!series.empty() && series.back().first >= time)

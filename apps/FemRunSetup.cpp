@@ -11,6 +11,7 @@
 
 #include "fem/AnalyticMaterials.hpp"
 #include "fem/Checkpoint.hpp"
+#include "fem/CompositeMaterial.hpp"
 #include "fem/Gmsh.hpp"
 #include "fem/InitialStress.hpp"
 #include "io/OutputFiles.hpp"
@@ -108,6 +109,14 @@ void applyProblemMaterial(BiaxialArgs& a, const CLI::App& cmd, const ProblemFile
                                 " must lie in (-1, 0.5)");
 }
 
+// Whether a region of the problem has REVs ([material.REGION] rev = ...).
+bool regionalRevs(const FemRun& run) {
+  if (!run.problemFile) return false;
+  for (const auto& [region, spec] : run.problemFile->regionMaterials)
+    if (!spec.rev.empty()) return true;
+  return false;
+}
+
 // Options that the material makes meaningless are refused, not ignored: the DEM's with an
 // analytic law, the analytic law's and the isotropic state's with REVs.
 void checkMaterialOptions(const BiaxialArgs& a, const CLI::App& cmd, bool dem) {
@@ -186,7 +195,7 @@ void checkOptions(BiaxialArgs& a, const CLI::App& cmd, FemRun& run) {
     run.problemFile = readProblemFile(a.problem);
     if (checkpoint.empty()) applyProblemMaterial(a, cmd, *run.problemFile);
   }
-  const bool dem = !a.rev.empty();
+  const bool dem = !a.rev.empty() || regionalRevs(run);
   checkMaterialOptions(a, cmd, dem);
   // A coupled run imposes its REVs' increments at the paper's quasi-static bound I = 1e-4
   // unless told otherwise (docs/validation.md, "Through the peak", measures its error
@@ -241,6 +250,118 @@ void checkOptions(BiaxialArgs& a, const CLI::App& cmd, FemRun& run) {
                                     "--overwrite to replace its results when this run ends");
 }
 
+// [material.REGION]: which material every element has (run.parts, REVs first) and the
+// Gauss points of the REVs; nothing where the problem gives no region a material.
+void planParts(const BiaxialArgs& a, const CLI::App& cmd, FemRun& run) {
+  if (!run.problemFile || run.problemFile->regionMaterials.empty()) return;
+  const ProblemFile& pf = *run.problemFile;
+  const fem::Mesh& mesh = run.mesh;
+  std::string have;
+  for (const auto& [name, elements] : mesh.regions)
+    have += " '" + name + "'";
+  const int ne = mesh.numElements();
+  std::vector<int> owner(static_cast<std::size_t>(ne), -1);
+  for (std::size_t k = 0; k < pf.regionMaterials.size(); ++k) {
+    const auto& [region, spec] = pf.regionMaterials[k];
+    const std::string at =
+        a.problem + " line " + std::to_string(spec.line) + ": [material." + region + "]";
+    const auto it = mesh.regions.find(region);
+    if (it == mesh.regions.end())
+      throw std::invalid_argument(
+          at + ": the mesh " + mesh.source + " has no region '" + region + "' (" +
+          (have.empty() ? std::string("it has none: mark them in gmsh with Physical Surface(\"" +
+                                      region + "\") = {...}")
+                        : "regions present:" + have) +
+          ")");
+    if (spec.law.empty()) continue;
+    if (spec.law != "elastic" && spec.law != "neo-hookean")
+      throw std::invalid_argument(at + " law = '" + spec.law +
+                                  "': use elastic or neo-hookean (or rev = \"REV.h5\")");
+    if (!(spec.E > 0 && std::isfinite(spec.E)) || !(spec.nu > -1 && spec.nu < 0.5))
+      throw std::invalid_argument(
+          at + ": " + spec.law + " needs E > 0 and nu in (-1, 0.5), both given (E = " +
+          formatted("%g", spec.E) + ", nu = " + formatted("%g", spec.nu) + ")");
+  }
+  for (std::size_t k = 0; k < pf.regionMaterials.size(); ++k)
+    for (int e : mesh.regions.at(pf.regionMaterials[k].first)) {
+      int& o = owner[static_cast<std::size_t>(e)];
+      if (o >= 0)
+        throw std::invalid_argument(a.problem + ": " + mesh.elementName(e) + " is in regions '" +
+                                    pf.regionMaterials[static_cast<std::size_t>(o)].first +
+                                    "' and '" + pf.regionMaterials[k].first +
+                                    "', both given a material: give it one");
+      o = static_cast<int>(k);
+    }
+  const bool defaultGiven =
+      pf.hasMaterial || givenOption(cmd, "--rev") || givenOption(cmd, "--material");
+  std::vector<FemRun::Part> parts;
+  MaterialSpec fallback;
+  if (!a.rev.empty())
+    fallback.rev = a.rev, fallback.revSeeds = a.revSeeds;
+  else
+    fallback.law = a.material, fallback.E = a.E, fallback.nu = a.nu;
+  for (int k = -1; k < static_cast<int>(pf.regionMaterials.size()); ++k) {
+    FemRun::Part part;
+    part.region = k < 0 ? "elsewhere" : pf.regionMaterials[static_cast<std::size_t>(k)].first;
+    part.spec = k < 0 ? fallback : pf.regionMaterials[static_cast<std::size_t>(k)].second;
+    for (int e = 0; e < ne; ++e)
+      if (owner[static_cast<std::size_t>(e)] == k)
+        for (int g = 0; g < 4; ++g)
+          part.points.push_back(4 * e + g);
+    if (part.points.empty()) continue;
+    if (k < 0 && !defaultGiven)
+      throw std::invalid_argument(a.problem + ": " + std::to_string(part.points.size() / 4) +
+                                  " elements (the first " +
+                                  mesh.elementName(part.points.front() / 4) +
+                                  ") are in no region with a material: give [material] for "
+                                  "them, or a [material.REGION] for their region");
+    parts.push_back(std::move(part));
+  }
+  // REVs first: the composite offers their tangents (fem/CompositeMaterial.hpp).
+  std::stable_partition(parts.begin(), parts.end(),
+                        [](const FemRun::Part& p) { return !p.spec.rev.empty(); });
+  run.parts = std::move(parts);
+  run.revOfPoint.assign(static_cast<std::size_t>(mesh.numGaussPoints()), -1);
+  for (const auto& part : run.parts)
+    if (!part.spec.rev.empty())
+      run.revPoints.insert(run.revPoints.end(), part.points.begin(), part.points.end());
+  std::sort(run.revPoints.begin(), run.revPoints.end());
+  for (std::size_t r = 0; r < run.revPoints.size(); ++r)
+    run.revOfPoint[static_cast<std::size_t>(run.revPoints[r])] = static_cast<int>(r);
+}
+
+// The material of a problem with a material per region: the REVs (built by setUpRevs over
+// run.revPoints, in run.material) as the first part, an analytic law on each other region.
+void buildComposite(FemRun& run) {
+  std::vector<fem::MaterialPart> parts;
+  const fem::InitialState* initial = &run.problemFile->problem.initial;
+  const std::vector<double> sigma =
+      initial->geostatic ? fem::geostaticStress(run.mesh, *initial) : std::vector<double>();
+  if (run.dem()) {
+    std::string regions;
+    for (const auto& part : run.parts)
+      if (!part.spec.rev.empty()) regions += (regions.empty() ? "" : "+") + part.region;
+    parts.push_back({regions, std::move(run.material), run.revPoints});
+  }
+  for (const auto& part : run.parts) {
+    if (!part.spec.rev.empty()) continue;
+    auto law = fem::makeAnalyticMaterial(part.spec.law, part.points.size(),
+                                         fem::ElasticConstants{part.spec.E, part.spec.nu});
+    if (initial->geostatic) {
+      std::vector<double> own;
+      for (int g : part.points)
+        own.insert(own.end(), &sigma[4 * static_cast<std::size_t>(g)],
+                   &sigma[4 * static_cast<std::size_t>(g) + 4]);
+      law = std::make_unique<fem::InitialStressMaterial>(std::move(law), own,
+                                                         "from the geostatic stress (K0 " +
+                                                             formatted("%g", initial->k0) + ")");
+    }
+    parts.push_back({part.region, std::move(law), part.points});
+  }
+  run.material = std::make_unique<fem::CompositeMaterial>(
+      std::move(parts), static_cast<std::size_t>(run.mesh.numGaussPoints()));
+}
+
 // The REVs of this rank's Gauss points, from the --rev file or prepared from --rev-seeds,
 // and the DEM material that advances them.
 void setUpRevs(BiaxialArgs& a, const coupling::Communicator& comm, FemRun& run) {
@@ -249,20 +370,60 @@ void setUpRevs(BiaxialArgs& a, const coupling::Communicator& comm, FemRun& run) 
   auto& slice = run.slice;
   auto& rev = run.rev;
   auto& o = run.options;
-  const std::size_t points = static_cast<std::size_t>(mesh.numGaussPoints());
+  // Every Gauss point's REV, or those of the regions with REVs (run.revPoints).
+  const std::size_t points =
+      run.parts.empty() ? static_cast<std::size_t>(mesh.numGaussPoints()) : run.revPoints.size();
   try {
     slice = coupling::pointSlice(points, ranks, rank);
   } catch (const std::invalid_argument& e) {
     throw std::invalid_argument("mpirun -np " + std::to_string(ranks) + " with " + mesh.source +
                                 ": " + e.what());
   }
-  rev = batch::readRevState(a.rev);
-  if (!rev.prepared)
-    throw std::invalid_argument("--rev " + a.rev + " is not a prepared REV (rev prepare)");
-  for (int g : a.saveRevs)
+  // The REV sources: --rev (--rev-seeds), or one per part with REVs, all with the contact
+  // parameters of the first (a batch holds one set).
+  struct Source {
+    std::string file;
+    std::vector<int> seeds;
+    batch::RevState state;
+  };
+  std::vector<Source> sources;
+  std::vector<int> sourceOfRev(points, 0);
+  if (run.parts.empty()) {
+    sources.push_back({a.rev, a.revSeeds, batch::readRevState(a.rev)});
+  } else {
+    for (const auto& part : run.parts) {
+      if (part.spec.rev.empty()) continue;
+      const int k = static_cast<int>(sources.size());
+      sources.push_back({part.spec.rev, part.spec.revSeeds, batch::readRevState(part.spec.rev)});
+      for (int g : part.points)
+        sourceOfRev[static_cast<std::size_t>(run.revIndex(g))] = k;
+    }
+  }
+  rev = sources.front().state;
+  for (const auto& src : sources) {
+    if (!src.state.prepared)
+      throw std::invalid_argument((run.parts.empty() ? "--rev " : "REV file ") + src.file +
+                                  " is not a prepared REV (rev prepare)");
+    const auto &p = src.state.params, &q = rev.params;
+    if (p.kappa != q.kappa || p.knOverKt != q.knOverKt || p.mu != q.mu || p.pstar != q.pstar ||
+        p.sigma0 != q.sigma0 || p.density != q.density || p.meanDiameter != q.meanDiameter ||
+        p.radiusRatio != q.radiusRatio)
+      throw std::invalid_argument(
+          "the REVs of " + src.file + " and of " + sources.front().file +
+          " have different parameters (kappa, mu, p*, sigma0, density or mean diameter), and "
+          "one batch advances them all with one set: give the regions REVs of one file, "
+          "another packing of it through rev_seeds");
+  }
+  for (int g : a.saveRevs) {
     if (g < 0 || g >= mesh.numGaussPoints())
       throw std::invalid_argument("--save-revs: Gauss point " + std::to_string(g) +
                                   " outside [0, " + std::to_string(mesh.numGaussPoints()) + ")");
+    if (run.revIndex(g) < 0)
+      throw std::invalid_argument("--save-revs: Gauss point " + std::to_string(g) + " (" +
+                                  mesh.elementName(g / 4) +
+                                  ") has an analytic law, no REV: choose points of the "
+                                  "regions with REVs");
+  }
   o.sigma0 = rev.params.sigma0; // the REVs are at sigma0: the isotropic state is theirs
   const std::vector<std::string> names{"numerical", "initial", "frozen", "auto"};
   if (std::find(names.begin(), names.end(), a.tangent) == names.end())
@@ -284,32 +445,42 @@ void setUpRevs(BiaxialArgs& a, const coupling::Communicator& comm, FemRun& run) 
                                 ": the numerical tangent's REV copies start from the "
                                 "committed REVs; use --tangent frozen or initial");
   // Only this rank's REVs exist here (80,000 REVs of 400 discs would be ~4 GB per rank).
-  std::vector<batch::RevState> revs(slice.size(), rev);
-  if (!a.revSeeds.empty()) {
+  std::vector<batch::RevState> revs(slice.size());
+  for (std::size_t r = slice.begin; r < slice.end; ++r)
+    revs[r - slice.begin] = sources[static_cast<std::size_t>(sourceOfRev[r])].state;
+  for (std::size_t si = 0; si < sources.size(); ++si) {
+    if (sources[si].seeds.empty()) continue;
+    const auto& seedList = sources[si].seeds;
     // One batch prepares the distinct seeds this rank's points need (rev prepare's
     // protocol and default controls); point g takes seed (g mod k). A REV's preparation
     // depends on its seed alone, so a rank prepares what one rank would for its points.
-    const std::size_t k = a.revSeeds.size();
+    const std::size_t k = seedList.size();
     std::vector<std::size_t> need;
-    for (std::size_t g = slice.begin; g < slice.end; ++g)
-      need.push_back(g % k);
+    for (std::size_t r = slice.begin; r < slice.end; ++r)
+      if (sourceOfRev[r] == static_cast<int>(si))
+        need.push_back(static_cast<std::size_t>(run.pointOfRev(r)) % k);
+    if (need.empty()) continue;
     std::sort(need.begin(), need.end());
     need.erase(std::unique(need.begin(), need.end()), need.end());
     std::vector<std::uint64_t> seeds;
     for (std::size_t i : need)
-      seeds.push_back(static_cast<std::uint64_t>(a.revSeeds[i]));
+      seeds.push_back(static_cast<std::uint64_t>(seedList[i]));
+    const auto& from = sources[si].state;
     const auto t0 = std::chrono::steady_clock::now();
     const auto prepared = batch::prepareFromSeeds<Kokkos::DefaultExecutionSpace>(
-        rev.params, rev.numParticles(), seeds, batch::DemControls{}, a.dem.maxSteps);
-    for (std::size_t g = slice.begin; g < slice.end; ++g) {
+        from.params, from.numParticles(), seeds, batch::DemControls{}, a.dem.maxSteps);
+    for (std::size_t r = slice.begin; r < slice.end; ++r) {
+      if (sourceOfRev[r] != static_cast<int>(si)) continue;
+      const std::size_t g = static_cast<std::size_t>(run.pointOfRev(r));
       const auto at = std::lower_bound(need.begin(), need.end(), g % k) - need.begin();
-      revs[g - slice.begin] = prepared[static_cast<std::size_t>(at)];
+      revs[r - slice.begin] = prepared[static_cast<std::size_t>(at)];
     }
-    say("prepared %zu REVs of %d discs (seeds", need.size(), rev.numParticles());
+    say("prepared %zu REVs of %d discs (seeds", need.size(), from.numParticles());
     for (std::uint64_t seed : seeds)
       say(" %llu", static_cast<unsigned long long>(seed));
     say(") with the parameters of %s in %.1f s%s; Gauss point g takes the (g mod %zu)-th\n",
-        a.rev.c_str(), std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(),
+        sources[si].file.c_str(),
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(),
         ranks > 1 ? " on rank 0 (each rank those of its points)" : "", k);
   }
   const fem::InitialState* initial = run.solve() ? &run.problemFile->problem.initial : nullptr;
@@ -319,10 +490,11 @@ void setUpRevs(BiaxialArgs& a, const coupling::Communicator& comm, FemRun& run) 
     const auto sigma = fem::geostaticStress(mesh, *initial);
     std::vector<std::array<double, 4>> target(slice.size());
     double lo = 1e300, hi = -1e300;
-    for (std::size_t g = 0; g < points; ++g) {
+    for (std::size_t r = 0; r < points; ++r) {
+      const std::size_t g = static_cast<std::size_t>(run.pointOfRev(r));
       lo = std::min(lo, -sigma[4 * g + 3]), hi = std::max(hi, -sigma[4 * g + 3]);
-      if (g >= slice.begin && g < slice.end) // Love-Weber: compression positive
-        target[g - slice.begin] = {-sigma[4 * g], -sigma[4 * g + 1], -sigma[4 * g + 2],
+      if (r >= slice.begin && r < slice.end) // Love-Weber: compression positive
+        target[r - slice.begin] = {-sigma[4 * g], -sigma[4 * g + 1], -sigma[4 * g + 2],
                                    -sigma[4 * g + 3]};
     }
     const auto t0 = std::chrono::steady_clock::now();
@@ -427,7 +599,7 @@ FemRun setUpBiaxialRun(BiaxialArgs& a, const CLI::App& cmd, const coupling::Comm
   std::string setupError;
   try {
     checkOptions(a, cmd, run);
-    const bool dem = !a.rev.empty();
+    const bool dem = !a.rev.empty() || regionalRevs(run);
     run.mesh = loadMesh(a, run);
     if (run.solve()) { // before any REV is built or prepared
       try {
@@ -435,7 +607,10 @@ FemRun setUpBiaxialRun(BiaxialArgs& a, const CLI::App& cmd, const coupling::Comm
       } catch (const std::exception& e) {
         throw std::invalid_argument(a.problem + ": " + e.what());
       }
+      planParts(a, cmd, run);
       run.problemPrint = fingerprint(*run.problemFile);
+      if (!run.parts.empty())
+        run.problemPrint += "-" + regionsFingerprint(*run.problemFile, run.mesh);
     }
     if (!a.revSeeds.empty() && !dem)
       throw std::invalid_argument("--rev-seeds needs --rev (the REVs' parameters and disc count)");
@@ -449,6 +624,8 @@ FemRun setUpBiaxialRun(BiaxialArgs& a, const CLI::App& cmd, const coupling::Comm
     o.solver.residualScale = fem::parseResidualScale(a.residualScale);
     if (dem) {
       setUpRevs(a, comm, run);
+    } else if (!run.parts.empty()) {
+      if (a.newtonTol > 0) o.solver.residualTol = a.newtonTol;
     } else {
       fem::ElasticConstants c{a.E, a.nu};
       run.material = fem::makeAnalyticMaterial(a.material, run.mesh.numGaussPoints(), c);
@@ -461,6 +638,7 @@ FemRun setUpBiaxialRun(BiaxialArgs& a, const CLI::App& cmd, const coupling::Comm
       if (a.newtonTol > 0) o.solver.residualTol = a.newtonTol;
       o.sigma0 = a.sigma0;
     }
+    if (!run.parts.empty()) buildComposite(run);
     o.strain = a.strain;
     o.steps = a.steps;
     try {

@@ -282,9 +282,15 @@ ProblemFile readProblemFile(const std::string& path) {
     }
     if (std::regex_match(line, m, header)) {
       const std::string name = m[1];
-      if (name != "mesh" && name != "material" && name != "initial")
+      const bool regional = name.rfind("material.", 0) == 0;
+      if (regional && !std::regex_match(name.substr(9), std::regex(R"([A-Za-z0-9_-]+)")))
         r.fail("[" + name +
-               "]: unknown table; a problem has [mesh], [material], [initial] and [[stage]]" +
+               "]: a region's material is [material.REGION], REGION the name of "
+               "a physical surface of the mesh (letters, digits, _ and -)");
+      if (name != "mesh" && name != "material" && name != "initial" && !regional)
+        r.fail("[" + name +
+               "]: unknown table; a problem has [mesh], [material], [material.REGION], "
+               "[initial] and [[stage]]" +
                (name == "stage" ? std::string(" (a stage is [[stage]], in double brackets)") : ""));
       if (!singles.insert(name).second) r.fail("[" + name + "] is given twice");
       tables.push_back({name, lineNo, {}});
@@ -345,39 +351,49 @@ ProblemFile readProblemFile(const std::string& path) {
           throw std::invalid_argument(lineOf(path, t.line) +
                                       "[mesh]: width and height must be positive lengths");
       }
-    } else if (t.name == "material") {
-      pf.hasMaterial = true;
+    } else if (t.name == "material" || t.name.rfind("material.", 0) == 0) {
+      const std::string tn = t.name;
+      MaterialSpec spec;
+      spec.line = t.line;
       for (const auto& [k, e] : t.entries) {
         if (k == "law")
-          pf.law = textOf(path, "material.law", e);
+          spec.law = textOf(path, tn + ".law", e);
         else if (k == "E")
-          pf.E = numberOf(path, "material.E", e);
+          spec.E = numberOf(path, tn + ".E", e);
         else if (k == "nu")
-          pf.nu = numberOf(path, "material.nu", e);
+          spec.nu = numberOf(path, tn + ".nu", e);
         else if (k == "rev")
-          pf.rev = resolved(path, textOf(path, "material.rev", e));
+          spec.rev = resolved(path, textOf(path, tn + ".rev", e));
         else if (k == "rev_seeds") {
           if (e.value.kind != Value::Array)
-            throw std::invalid_argument(lineOf(path, e.line) +
-                                        "material.rev_seeds must be an array, e.g. [1, 2, 3]");
+            throw std::invalid_argument(lineOf(path, e.line) + tn +
+                                        ".rev_seeds must be an array, e.g. [1, 2, 3]");
           for (const auto& item : e.value.items)
-            pf.revSeeds.push_back(integerOf(path, "material.rev_seeds", Entry{item, e.line}));
+            spec.revSeeds.push_back(integerOf(path, tn + ".rev_seeds", Entry{item, e.line}));
         } else
-          throw std::invalid_argument(lineOf(path, e.line) + "[material]: unknown key '" + k +
-                                      "'; [material] takes law, E, nu (an analytic law) or rev, "
+          throw std::invalid_argument(lineOf(path, e.line) + "[" + tn + "]: unknown key '" + k +
+                                      "'; [" + tn +
+                                      "] takes law, E, nu (an analytic law) or rev, "
                                       "rev_seeds (REVs)");
       }
-      if (pf.law.empty() == pf.rev.empty())
-        throw std::invalid_argument(lineOf(path, t.line) +
-                                    "[material] needs law = \"elastic\" or \"neo-hookean\" (with "
+      if (spec.law.empty() == spec.rev.empty())
+        throw std::invalid_argument(lineOf(path, t.line) + "[" + tn +
+                                    "] needs law = \"elastic\" or \"neo-hookean\" (with "
                                     "E and nu), or rev = \"REV.h5\", one of them");
-      if (!pf.rev.empty() && (!std::isnan(pf.E) || !std::isnan(pf.nu)))
-        throw std::invalid_argument(lineOf(path, t.line) +
-                                    "[material]: E and nu belong to an analytic law; the REVs "
+      if (!spec.rev.empty() && (!std::isnan(spec.E) || !std::isnan(spec.nu)))
+        throw std::invalid_argument(lineOf(path, t.line) + "[" + tn +
+                                    "]: E and nu belong to an analytic law; the REVs "
                                     "have their own contact parameters");
-      if (pf.rev.empty() && !pf.revSeeds.empty())
-        throw std::invalid_argument(lineOf(path, t.line) +
-                                    "[material]: rev_seeds needs rev (the REVs' parameters)");
+      if (spec.rev.empty() && !spec.revSeeds.empty())
+        throw std::invalid_argument(lineOf(path, t.line) + "[" + tn +
+                                    "]: rev_seeds needs rev (the REVs' parameters)");
+      if (tn == "material") {
+        pf.hasMaterial = true;
+        pf.law = spec.law, pf.rev = spec.rev, pf.E = spec.E, pf.nu = spec.nu;
+        pf.revSeeds = spec.revSeeds;
+      } else {
+        pf.regionMaterials.emplace_back(tn.substr(9), spec);
+      }
     } else if (t.name == "initial") {
       auto& init = pf.problem.initial;
       std::string stress;

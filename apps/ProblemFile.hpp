@@ -5,6 +5,7 @@
 //   [mesh]                       structured = "NXxNY", width, height; or file = "x.msh"
 //   [material]                   law = "elastic" | "neo-hookean", E, nu; or rev = "r.h5"
 //                                (rev_seeds = [1, 2, 3]); optional, the command line's else
+//   [material.REGION]            the same for the elements of a physical surface
 //   [initial]                    optional: unit_weight (gravity, -y, every stage), and
 //                                stress = "geostatic" with k0, surcharge, surface
 //   [[stage]]                    name, steps, and per boundary group an inline table:
@@ -21,9 +22,20 @@
 
 #include <limits>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace femxdem::apps {
+
+// A material of the problem file: an analytic law (E, nu: NaN where not given), or a REV
+// file (resolved) and its seeds.
+struct MaterialSpec {
+  std::string law, rev;
+  double E = std::numeric_limits<double>::quiet_NaN(),
+         nu = std::numeric_limits<double>::quiet_NaN();
+  std::vector<int> revSeeds;
+  int line = 0; // of its table header
+};
 
 struct ProblemFile {
   std::string path;
@@ -40,6 +52,9 @@ struct ProblemFile {
   double E = std::numeric_limits<double>::quiet_NaN(),
          nu = std::numeric_limits<double>::quiet_NaN();
   std::vector<int> revSeeds;
+  // [material.REGION]: the material of the elements of a physical surface of the mesh, in
+  // the file's order; the elements in none of them take [material] (or the command line's).
+  std::vector<std::pair<std::string, MaterialSpec>> regionMaterials;
 };
 
 ProblemFile readProblemFile(const std::string& path);

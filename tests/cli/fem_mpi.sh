@@ -1,9 +1,11 @@
 #!/usr/bin/env bash
-# fem_mpi.sh FEMXDEM MPIRUN TMPDIR PYTHON equal|kill: `fem biaxial` over MPI ranks (issue 8);
+# fem_mpi.sh FEMXDEM MPIRUN TMPDIR PYTHON equal|kill: `fem biaxial` (and `fem solve`) over MPI
+# ranks (issue 8);
 # "equal" runs parts 1 and 3, "kill" part 2 (two CTest tests, each well under a minute).
 #  1. 2 ranks give the 1-rank result bit for bit: curve.csv byte for byte, the Newton
 #     history, every dataset and attribute of results.h5, the --save-revs files written by
-#     the rank that owns each point; also with --rev-seeds (each rank prepares its own).
+#     the rank that owns each point; also with --rev-seeds (each rank prepares its own), and
+#     for a fem solve with REVs in one region and an elastic law in another.
 #  2. A rank killed (SIGKILL) right after a checkpoint, and one killed while a checkpoint
 #     is being written, stop the whole job (no hang: every wait here has a time limit) and
 #     leave a complete checkpoint; --resume with 2 ranks continues to the uninterrupted
@@ -28,7 +30,9 @@ for n in names + ["/"]:
     for k in a[n].attrs:
         assert np.array_equal(a[n].attrs[k], b[n].attrs[k]), (n, k)
     if isinstance(a[n], h5py.Dataset):
-        assert a[n].dtype == b[n].dtype and np.array_equal(a[n][()], b[n][()]), n
+        # NaN where a field has no value (the REVs' fields at the points of an analytic law)
+        nan = a[n].dtype.kind == "f"
+        assert a[n].dtype == b[n].dtype and np.array_equal(a[n][()], b[n][()], equal_nan=nan), n
 PY
 }
 same_run() { # REF DIR: the same results
@@ -59,6 +63,18 @@ seeds=(fem biaxial --mesh 1x2 --rev rev.h5 --rev-seeds 3,4,5,6,7,8,9,10 --tangen
 mpi 2 "${seeds[@]}" --out seeds2 > seeds2.log 2>&1 || fail "2-rank --rev-seeds: $(cat seeds2.log)"
 grep -q "prepared 4 REVs of 30 discs (seeds 3 4 5 6)" seeds2.log || fail "rank 0 should prepare the seeds of its 4 points: $(cat seeds2.log)"
 same_run seeds1 seeds2
+# fem solve with a material per region: the sand's REVs over the ranks, the rock's elastic
+# law on both (examples/footing_on_rock.toml, coarse).
+ex=$(cd "$(dirname "$0")/../../examples" && pwd)
+sed -e "s#\"rev100_s1.h5\"#\"$ex/rev100_s1.h5\"#" -e "s#\"footing_on_rock.msh\"#\"$ex/footing_on_rock.msh\"#" \
+  -e 's/steps = 20/steps = 1/' -e 's/uy = -0.04/uy = -0.001/' "$ex/footing_on_rock.toml" > rock.toml
+"$exe" fem solve rock.toml --out rock1 --threads 1 --save-revs 60,130 > rock1.log 2>&1 || fail "1-rank fem solve: $(cat rock1.log)"
+mpi 2 fem solve rock.toml --out rock2 --threads 1 --save-revs 60,130 > rock2.log 2>&1 || fail "2-rank fem solve: $(cat rock2.log)"
+grep -q "MPI: 2 ranks, one RevBatch each: rank 0 points 0-41 rank 1 points 42-83" rock2.log ||
+  fail "fem solve: not the sand's 84 REVs over 2 ranks: $(grep MPI rock2.log)"
+cmp rock1/groups.csv rock2/groups.csv || fail "fem solve: groups.csv of 1 and 2 ranks differ"
+same_run rock1 rock2
+for g in 60 130; do same_h5 "rock1/rev_gp$g.h5" "rock2/rev_gp$g.h5" || fail "fem solve: rev_gp$g.h5 differs"; done
 fi
 
 if [ "$part" = kill ]; then
@@ -126,5 +142,5 @@ grep -q "mpirun -np 9 with structured 1x2: 9 MPI ranks for 8 Gauss points.*at mo
 out=$(mpi 2 fem biaxial --mesh 1x2 --out ana 2>&1) && fail "an analytic material on 2 ranks accepted"
 grep -q "only the REVs of --rev are spread over ranks" <<<"$out" || fail "message: $out"
 out=$(mpi 2 rev info --rev rev.h5 2>&1) && fail "rev info on 2 ranks accepted"
-grep -q "only \`fem biaxial\` runs over several ranks" <<<"$out" || fail "message: $out"
+grep -q "only \`fem biaxial\` and \`fem solve\` run over several ranks" <<<"$out" || fail "message: $out"
 echo "ok: 2 ranks = 1 rank (curve.csv, newton.csv, results.h5, saved REVs, --rev-seeds); bad input refused once"

@@ -8,6 +8,7 @@
 # - every example runs on a coarse variant (fewer, smaller steps) and writes the load-
 #   displacement curve and the eps_D map;
 # - examples/footing_geostatic.toml starts in equilibrium with the layer's weight;
+# - examples/footing_on_rock.toml has REVs in one region and an elastic law in another;
 # - the flexible strip load of examples/footing_elastic.toml matches the half-space's
 #   closed form (Flamant) under the axis near the surface (with a PYTHON that has h5py);
 # - bad problem files are refused before any REV is advanced, naming the line or group.
@@ -21,8 +22,8 @@ export OMP_PROC_BIND=false OMP_WAIT_POLICY=passive
 # A coarse variant of an example: its files named from here, fewer and smaller steps.
 coarse() { # EXAMPLE OUT [sed expressions...]
   local src=$1 out=$2; shift 2
-  sed -e "s#\"rev100_s1.h5\"#\"$ex/rev100_s1.h5\"#" -e "s#\"footing.msh\"#\"$ex/footing.msh\"#" "$@" \
-    "$ex/$src" > "$out"
+  sed -e "s#\"rev100_s1.h5\"#\"$ex/rev100_s1.h5\"#" -e "s#\"\(footing[a-z_]*\.msh\)\"#\"$ex/\1\"#" \
+    "$@" "$ex/$src" > "$out"
 }
 
 # 1. The biaxial example against fem biaxial.
@@ -130,7 +131,8 @@ coarse footing.toml footing.toml -e 's/steps = 20/steps = 2/' -e 's/uy = -0.04/u
 coarse extension.toml extension.toml -e 's/"2x4"/"1x2"/' -e 's/steps = 12/steps = 2/' -e 's/0.006,/0.001,/'
 coarse footing_elastic.toml footing_elastic.toml
 coarse footing_geostatic.toml footing_geostatic.toml -e 's/steps = 20/steps = 2/' -e 's/uy = -0.04/uy = -0.002/'
-for p in footing extension footing_elastic footing_geostatic; do
+coarse footing_on_rock.toml footing_on_rock.toml -e 's/steps = 20/steps = 2/' -e 's/uy = -0.04/uy = -0.002/'
+for p in footing extension footing_elastic footing_geostatic footing_on_rock; do
   "$exe" fem solve $p.toml --out $p --threads 1 > $p.log 2>&1 || fail "$p: $(cat $p.log)"
   [ -s $p/groups.csv ] && [ -s $p/results.xdmf ] || fail "$p: results missing"
   ok "example $p (coarse) runs"
@@ -156,6 +158,22 @@ awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) c[$i] = i; next }
   footing_geostatic/groups.csv ||
   fail "footing_geostatic: the base does not carry the weight: $(head -2 footing_geostatic/groups.csv)"
 ok "footing_geostatic: REVs at the geostatic stress, in equilibrium with gravity at once"
+# A material per region: REVs in the sand (84 of the 140 Gauss points), the elastic law in
+# the rock; a REV of the sand is saved, one of the rock refused.
+grep -q "material sand: DEM REVs (100 discs.*; rock: elastic, from the geostatic stress" \
+  footing_on_rock.log || fail "footing_on_rock: not two materials: $(head -2 footing_on_rock.log)"
+grep -q "REVs active 84/84" footing_on_rock.log ||
+  fail "footing_on_rock: not the sand's 84 REVs: $(grep active footing_on_rock.log | head -1)"
+"$exe" fem solve footing_on_rock.toml --out rock_revs --threads 1 --save-revs 60 > rock_revs.log 2>&1 ||
+  fail "footing_on_rock --save-revs 60: $(cat rock_revs.log)"
+[ -s rock_revs/rev_gp60.h5 ] && [ -s rock_revs/revs/gp60/step_00003.vtp ] ||
+  fail "footing_on_rock: the REV of Gauss point 60 not saved: $(ls rock_revs rock_revs/revs/gp60)"
+cmp rock_revs/groups.csv footing_on_rock/groups.csv || fail "footing_on_rock: --save-revs changed the run"
+"$exe" fem solve footing_on_rock.toml --out rock_gp0 --save-revs 0 > rock_gp0.log 2>&1 &&
+  fail "footing_on_rock: a REV of the rock was saved"
+grep -q "Gauss point 0 (element .*) has an analytic law, no REV" rock_gp0.log ||
+  fail "footing_on_rock --save-revs 0: $(cat rock_gp0.log)"
+ok "footing_on_rock: REVs in the sand, an elastic rock, the sand's REVs saved"
 # A resume takes the REVs to the geostatic stress again and goes on bit for bit.
 "$exe" fem solve footing_geostatic.toml --out geo_killed --threads 1 --test-kill-after-step 2 \
   > geo_killed.log 2>&1
@@ -217,6 +235,24 @@ printf "$base$rev[initial]\nunit_weight = 1.0\nstress = \"geostatic\"\nk0 = -0.5
 bad initial_k0 "\[initial\] k0 = -0.5: the ratio sigma_h / sigma_v"
 printf "$base$rev[initial]\nunit_weight = 1.0\nstress = \"geostatic\"\nk0 = 0.5\nsurface = 1.0\n$stage" > initial_surface.toml
 bad initial_surface "sigma_v is -[0-9.]+ at Gauss point [0-9]+ of element .* not a compression: give a surcharge > 0, or a surface at or above the mesh's top \(y = 2\)"
+rock="[mesh]\nfile = \"$ex/footing_on_rock.msh\"\n"
+rstage='[[stage]]\nname = "load"\nsteps = 2\naxis = { ux = 0.0 }\nside = { ux = 0.0 }\nbase = { uy = 0.0 }\nfooting = { uy = -0.01 }\n'
+sand="[material.sand]\nrev = \"$ex/rev100_s1.h5\"\n"
+printf "$rock$sand[material.clay]\nlaw = \"elastic\"\nE = 1.0\nnu = 0.3\n$rstage" > region_unknown.toml
+bad region_unknown "line 5: \[material.clay\]: the mesh .*footing_on_rock.msh has no region 'clay' \(regions present: 'rock' 'sand'\)"
+printf "$base$rev[material.top]\nlaw = \"elastic\"\nE = 1.0\nnu = 0.3\n$stage" > region_structured.toml
+bad region_structured "has no region 'top' \(it has none: mark them in gmsh with Physical Surface"
+printf "$rock$sand[material.rock]\nlaw = \"elastic\"\nnu = 0.3\n$rstage" > region_no_E.toml
+bad region_no_E "\[material.rock\]: elastic needs E > 0 and nu in \(-1, 0.5\), both given \(E = nan"
+printf "$rock$sand$rstage" > region_gap.toml
+bad region_gap "14 elements \(the first element [0-9]+ of .*\) are in no region with a material: give \[material\]"
+# REVs of other contact parameters in the rock: one batch holds one set.
+"$exe" rev prepare --particles 20 --seed 1 --mu 0.3 --threads 1 --out mu03.h5 > mu03.log 2>&1 ||
+  fail "rev prepare --mu 0.3: $(cat mu03.log)"
+printf "$rock$sand[material.rock]\nrev = \"mu03.h5\"\n$rstage" > region_params.toml
+bad region_params "the REVs of .*mu03.h5 and of .*rev100_s1.h5 have different parameters .* one batch advances them all with one set"
+printf "$rock[material.]\nlaw = \"elastic\"\n$rstage" > region_empty.toml
+bad region_empty "line 3: \[material.\]: a region's material is \[material.REGION\]"
 printf "$base[material]\nlaw = \"elastic\"\n$stage""top = { uy = -0.01 }\n" > material_twice.toml
 "$exe" fem solve material_twice.toml --rev "$ex/rev100_s1.h5" --out out_twice > twice.log 2>&1 && fail "material twice: accepted"
 grep -q "both name the material" twice.log || fail "material twice: $(cat twice.log)"
