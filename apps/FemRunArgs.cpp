@@ -139,6 +139,11 @@ std::string fingerprint(const ProblemFile& p) {
                           double(g.tractioned[0]),
                           double(g.tractioned[1])};
       f.bytes(v, sizeof v);
+      if (g.rotatedHeld[0] || g.rotatedHeld[1]) { // a problem without them keeps its print
+        const double r[] = {double(g.rotatedHeld[0]), double(g.rotatedHeld[1]), g.rotatedValue[0],
+                            g.rotatedValue[1]};
+        f.bytes(r, sizeof r);
+      }
     }
   }
   return f.hex();

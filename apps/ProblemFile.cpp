@@ -225,6 +225,10 @@ fem::GroupCondition groupCondition(const std::string& file, const std::string& g
                                     (c ? "y" : "x") + " component twice (u and strain): give one");
       g.dof[c] = k[0] == 'u' ? Dof::Displacement : Dof::Strain;
       g.value[c] = numberOf(file, name, f);
+    } else if (k == "un" || k == "ut") {
+      const std::size_t c = k == "un" ? 0 : 1;
+      g.rotatedHeld[c] = true;
+      g.rotatedValue[c] = numberOf(file, name, f);
     } else if (k == "strain_from") {
       g.strainFrom = textOf(file, name, f);
     } else if (k == "pressure") {
@@ -239,8 +243,9 @@ fem::GroupCondition groupCondition(const std::string& file, const std::string& g
     } else {
       throw std::invalid_argument(lineOf(file, e.line) + "group '" + group + "': unknown key '" +
                                   k +
-                                  "'; a group takes ux, uy, strain_x, strain_y, strain_from, "
-                                  "pressure, pressure_start, traction_x, traction_y");
+                                  "'; a group takes ux, uy, un, ut, strain_x, strain_y, "
+                                  "strain_from, pressure, pressure_start, traction_x, "
+                                  "traction_y");
     }
   }
   if (!std::isnan(g.pressureStart) && !g.pressured)

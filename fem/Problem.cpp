@@ -45,8 +45,14 @@ std::string describe(const Imposed& i, int c) {
 // Throws when the imposed DOFs leave a rigid-body mode of the plane free: the Gram matrix of
 // the three modes (x and y translation, rotation about the centroid) restricted to the
 // imposed DOFs must be regular.
+// A held component along a unit vector at a node (a rotated support).
+struct Constraint {
+  int node;
+  double e[2];
+};
+
 void checkRigidModes(const Mesh& mesh, const std::map<int, Imposed>& imposed,
-                     const std::string& at) {
+                     const std::vector<Constraint>& rotated, const std::string& at) {
   double lo[2] = {1e300, 1e300}, hi[2] = {-1e300, -1e300};
   const int n = mesh.numNodes();
   for (int i = 0; i < n; ++i)
@@ -58,15 +64,21 @@ void checkRigidModes(const Mesh& mesh, const std::map<int, Imposed>& imposed,
   const double L = std::max(1e-300, std::hypot(hi[0] - lo[0], hi[1] - lo[1]));
   double G[3][3] = {};
   bool x = false, y = false;
+  std::vector<Constraint> all = rotated;
   for (const auto& entry : imposed) {
-    const int d = entry.first;
-    const int node = d / 2, c = d % 2;
+    const int c = entry.first % 2;
+    all.push_back({entry.first / 2, {c == 0 ? 1.0 : 0.0, c == 1 ? 1.0 : 0.0}});
+  }
+  for (const auto& k : all) {
+    const int node = k.node;
     const double px = (mesh.x[2 * node] - cx) / L, py = (mesh.x[2 * node + 1] - cy) / L;
-    const double m[3] = {c == 0 ? 1.0 : 0.0, c == 1 ? 1.0 : 0.0, c == 0 ? -py : px};
+    // The constraint's value on each mode: e . (1, 0), e . (0, 1), e . (-py, px).
+    const double m[3] = {k.e[0], k.e[1], -py * k.e[0] + px * k.e[1]};
     for (int a = 0; a < 3; ++a)
       for (int b = 0; b < 3; ++b)
         G[a][b] += m[a] * m[b];
-    (c == 0 ? x : y) = true;
+    x = x || std::abs(k.e[0]) > 1e-12;
+    y = y || std::abs(k.e[1]) > 1e-12;
   }
   const double det = G[0][0] * (G[1][1] * G[2][2] - G[1][2] * G[2][1]) -
                      G[0][1] * (G[1][0] * G[2][2] - G[1][2] * G[2][0]) +
@@ -76,8 +88,10 @@ void checkRigidModes(const Mesh& mesh, const std::map<int, Imposed>& imposed,
   // det of order 1 (one support per node along a side: of order the nodes); 1e-10 of trace^3
   // is far below any support set that holds the body and far above round-off.
   if (x && y && det > 1e-10 * trace * trace * trace) return;
-  const std::string mode = !x   ? "the translation in x (no group imposes ux)"
-                           : !y ? "the translation in y (no group imposes uy)"
+  const std::string mode = !x   ? "the translation in x (no group imposes ux, nor un or ut "
+                                  "across x)"
+                           : !y ? "the translation in y (no group imposes uy, nor un or ut "
+                                  "across y)"
                                 : "the rotation (the imposed DOFs all lie on one node, or "
                                   "only one component is held along one straight line)";
   throw std::invalid_argument(at + ": the imposed displacements leave " + mode +
@@ -85,7 +99,112 @@ void checkRigidModes(const Mesh& mesh, const std::map<int, Imposed>& imposed,
                               "groups (e.g. rollers on two sides)");
 }
 
+// The x, y supports of a stage, as rotatedSupports needs them: DOF -> (group, increment).
+using XYSupports = std::map<int, std::pair<std::string, double>>;
+
+// The rotated supports of a stage at every node where they apply. At a node another group
+// holds in both x and y, that group's condition holds (a fixed corner). A corner where the
+// normal component held by a rotated group meets one other held component (of x, y, or the
+// normal of another rotated group) is fixed by the two: in the frame of n, u = v n + b t
+// with b from e . u = w, b = (w - v e . n) / (e . t); the x, y DOF is then no longer the
+// stage's own (solverStage drops it). Anything else at a shared node is refused.
+std::vector<RotatedSupport> rotatedSupports(const Mesh& mesh, const ProblemStage& s,
+                                            const XYSupports& xy, const std::string& at) {
+  std::vector<RotatedSupport> out;
+  std::map<int, std::pair<std::string, std::size_t>> seen; // node -> group, index in out
+  auto fix = [&](RotatedSupport& r, const double e[2], double w, const std::string& other,
+                 const std::string& group, const std::string& id) {
+    const double en = e[0] * r.n[0] + e[1] * r.n[1], et = -e[0] * r.n[1] + e[1] * r.n[0];
+    if (!(r.held[0] && !r.held[1]) || std::abs(et) < 1e-6)
+      throw std::invalid_argument(at + ": node " + id + " is held by group '" + group +
+                                  "' (un, ut) and by group '" + other +
+                                  "' in a way that does not fix it; give the shared node one "
+                                  "condition (hold both ux and uy there, or un alone on each "
+                                  "side)");
+    r.held[1] = true;
+    r.increment[1] = (w - r.increment[0] * en) / et;
+  };
+  for (const auto& g : s.groups) {
+    if (!(g.rotatedHeld[0] || g.rotatedHeld[1])) continue;
+    const auto n = groupNormal(mesh, g.group);
+    for (int node : groupNodes(mesh, g.group)) {
+      const auto hx = xy.find(2 * node), hy = xy.find(2 * node + 1);
+      const std::string id = std::to_string(mesh.nodeIds[static_cast<std::size_t>(node)]);
+      if (hx != xy.end() && hy != xy.end()) continue; // a fixed corner: held in x and y
+      RotatedSupport r;
+      r.node = node;
+      r.n[0] = n[0], r.n[1] = n[1];
+      for (int c = 0; c < 2; ++c) {
+        r.held[c] = g.rotatedHeld[static_cast<std::size_t>(c)];
+        r.increment[c] = g.rotatedValue[static_cast<std::size_t>(c)];
+      }
+      const auto it = seen.find(node);
+      if (it != seen.end()) {
+        auto& o = out[it->second.second];
+        const bool same = o.n[0] == r.n[0] && o.n[1] == r.n[1] && o.held[0] == r.held[0] &&
+                          o.held[1] == r.held[1] && o.increment[0] == r.increment[0] &&
+                          o.increment[1] == r.increment[1];
+        if (!same && !(r.held[0] && !r.held[1]))
+          throw std::invalid_argument(at + ": groups '" + it->second.first + "' and '" + g.group +
+                                      "' hold node " + id +
+                                      " in different frames; give the corner one condition "
+                                      "(un alone on each side fixes it)");
+        if (!same) fix(o, r.n, r.increment[0], g.group, it->second.first, id);
+        continue;
+      }
+      if (hx != xy.end() || hy != xy.end()) { // one of x, y held by another group
+        const auto h = hx != xy.end() ? hx : hy;
+        const double e[2] = {hx != xy.end() ? 1.0 : 0.0, hx != xy.end() ? 0.0 : 1.0};
+        fix(r, e, h->second.second, h->second.first, g.group, id);
+      }
+      seen[node] = {g.group, out.size()};
+      out.push_back(r);
+    }
+  }
+  return out;
+}
+
+std::vector<Constraint> rotatedConstraints(const Mesh& mesh, const ProblemStage& s,
+                                           const std::map<int, Imposed>& imposed,
+                                           const std::string& at) {
+  XYSupports xy;
+  for (const auto& [d, i] : imposed)
+    xy.emplace(d, std::make_pair(i.group, i.value));
+  std::vector<Constraint> c;
+  for (const auto& r : rotatedSupports(mesh, s, xy, at)) {
+    if (r.held[0]) c.push_back({r.node, {r.n[0], r.n[1]}});
+    if (r.held[1]) c.push_back({r.node, {-r.n[1], r.n[0]}});
+  }
+  return c;
+}
+
 } // namespace
+
+std::array<double, 2> groupNormal(const Mesh& mesh, const std::string& group) {
+  const auto edges = orientedEdges(mesh, group);
+  std::array<double, 2> n{0.0, 0.0};
+  const std::size_t o = 2 * static_cast<std::size_t>(edges.front().nodes[0]);
+  for (const auto& e : edges) {
+    // Counter-clockwise, the domain on the left: the outward normal is the edge's direction
+    // turned clockwise.
+    const std::size_t a = 2 * static_cast<std::size_t>(e.nodes[0]);
+    const std::size_t b = 2 * static_cast<std::size_t>(e.nodes[1]);
+    const double dx = mesh.x[b] - mesh.x[a], dy = mesh.x[b + 1] - mesh.x[a + 1];
+    const double len = std::hypot(dx, dy);
+    const std::array<double, 2> here{dy / len, -dx / len};
+    if (n[0] == 0.0 && n[1] == 0.0) n = here;
+    // Every node of the edge on the line of the first edge (to 1e-6 of the edge's length).
+    for (int q = 0; q < 3; ++q) {
+      const std::size_t c = 2 * static_cast<std::size_t>(e.nodes[static_cast<std::size_t>(q)]);
+      const double off = (mesh.x[c] - mesh.x[o]) * n[0] + (mesh.x[c + 1] - mesh.x[o + 1]) * n[1];
+      if (std::abs(off) > 1e-6 * len || here[0] * n[0] + here[1] * n[1] < 1.0 - 1e-9)
+        throw std::invalid_argument("group '" + group +
+                                    "' is not straight: un and ut need one normal; split it "
+                                    "into straight groups");
+    }
+  }
+  return n;
+}
 
 double meanCoordinate(const Mesh& mesh, const std::string& group, const std::vector<double>& u,
                       int component) {
@@ -213,17 +332,35 @@ void checkProblem(const Mesh& mesh, const Problem& p) {
       const std::string gat = at + ", group '" + g.group + "'";
       if (!seen.insert(g.group).second)
         throw std::invalid_argument(gat + ": named twice in the stage; give its conditions once");
-      const bool anyImposed =
-          g.dof[0] != GroupCondition::Dof::Free || g.dof[1] != GroupCondition::Dof::Free;
+      const bool anyRotated = g.rotatedHeld[0] || g.rotatedHeld[1];
+      const bool anyImposed = g.dof[0] != GroupCondition::Dof::Free ||
+                              g.dof[1] != GroupCondition::Dof::Free || anyRotated;
+      if (anyRotated) {
+        if (g.dof[0] != GroupCondition::Dof::Free || g.dof[1] != GroupCondition::Dof::Free)
+          throw std::invalid_argument(gat + ": un, ut and ux, uy together; a group is held in "
+                                            "its own frame or in x, y: give one of them");
+        if (g.tractioned[0] || g.tractioned[1])
+          throw std::invalid_argument(gat + ": un or ut with a traction; a DOF is either "
+                                            "imposed or loaded: drop one of them");
+        for (int c = 0; c < 2; ++c)
+          if (g.rotatedHeld[static_cast<std::size_t>(c)] &&
+              !std::isfinite(g.rotatedValue[static_cast<std::size_t>(c)]))
+            throw std::invalid_argument(gat + ": " + (c ? "ut" : "un") + " must be finite");
+        try {
+          groupNormal(mesh, g.group);
+        } catch (const std::exception& e) {
+          throw std::invalid_argument(at + ": " + e.what());
+        }
+      }
       if (g.pressured && anyImposed)
         throw std::invalid_argument(
             gat + ": has a pressure and an imposed displacement; a DOF is either imposed or "
                   "loaded: split the boundary into two groups, or drop one of them");
       const bool anyTraction = g.tractioned[0] || g.tractioned[1];
       if (!g.pressured && !anyImposed && !anyTraction)
-        throw std::invalid_argument(gat + ": sets nothing (give ux, uy, strain_x, strain_y, "
-                                          "pressure, traction_x or traction_y, or leave the "
-                                          "group out: it is free)");
+        throw std::invalid_argument(gat + ": sets nothing (give ux, uy, un, ut, strain_x, "
+                                          "strain_y, pressure, traction_x or traction_y, or "
+                                          "leave the group out: it is free)");
       for (int c = 0; c < 2; ++c) {
         const auto ck = static_cast<std::size_t>(c);
         if (!g.tractioned[ck]) continue;
@@ -275,7 +412,7 @@ void checkProblem(const Mesh& mesh, const Problem& p) {
       if (!byStrain && !g.strainFrom.empty())
         throw std::invalid_argument(gat + ": strain_from without strain_x or strain_y");
     }
-    checkRigidModes(mesh, imposed, at);
+    checkRigidModes(mesh, imposed, rotatedConstraints(mesh, s, imposed, at), at);
   }
 }
 
@@ -310,6 +447,23 @@ Stage solverStage(const Mesh& mesh, const Problem& p, std::size_t k,
       }
       st.tractions.push_back(t);
     }
+  }
+  if (std::any_of(s.groups.begin(), s.groups.end(),
+                  [](const GroupCondition& g) { return g.rotatedHeld[0] || g.rotatedHeld[1]; })) {
+    XYSupports xy;
+    for (std::size_t i = 0; i < st.dofs.size(); ++i)
+      xy.emplace(st.dofs[i], std::make_pair(std::string(), st.increments[i]));
+    st.rotated = rotatedSupports(mesh, s, xy, where(s, k));
+    // A corner fixed by a rotated support and an x or y one is the rotated support's alone.
+    std::set<int> taken;
+    for (const auto& r : st.rotated)
+      taken.insert(r.node);
+    std::vector<int> dofs;
+    std::vector<double> increments;
+    for (std::size_t i = 0; i < st.dofs.size(); ++i)
+      if (!taken.count(st.dofs[i] / 2))
+        dofs.push_back(st.dofs[i]), increments.push_back(st.increments[i]);
+    st.dofs = std::move(dofs), st.increments = std::move(increments);
   }
   // Gravity in every stage; ramped in over the first unless a geostatic stress carries it.
   const double g = -p.initial.unitWeight;

@@ -42,6 +42,13 @@ struct GroupCondition {
   // holds.
   std::array<bool, 2> tractioned{false, false};
   std::array<double, 2> traction{0.0, 0.0};
+  // A support in the group's own frame (an inclined side): the components along its
+  // outward unit normal n (0) and its tangent t = (-n_y, n_x) (1), held like ux, uy (an
+  // increment over the stage; 0.0 holds it). The group must be straight, and takes no ux,
+  // uy, pressure or traction with them. At a node it shares with a group that holds both ux
+  // and uy, that group's condition holds (a fixed corner).
+  std::array<bool, 2> rotatedHeld{false, false};
+  std::array<double, 2> rotatedValue{0.0, 0.0};
 };
 
 struct ProblemStage {
@@ -87,6 +94,10 @@ std::vector<double> geostaticStress(const Mesh& mesh, const InitialState& initia
 // that is negative or not finite; a geostatic stress with k0 <= 0, a negative surcharge, or a
 // Gauss point where sigma_v would not be a compression (above the surface).
 void checkProblem(const Mesh& mesh, const Problem& problem);
+
+// The outward unit normal of a straight boundary group; throws std::invalid_argument naming
+// the group where its edges are not on one line (to 1e-6 of an edge's length).
+std::array<double, 2> groupNormal(const Mesh& mesh, const std::string& group);
 
 // The pressure group `group` starts stage k with (GroupCondition::pressureStart).
 double pressureAtStart(const Problem& problem, std::size_t stage, const std::string& group);

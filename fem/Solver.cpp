@@ -237,6 +237,45 @@ std::vector<int> Solver::groupDofs(const std::string& group, int component) cons
   return d;
 }
 
+void Solver::toLocal(std::vector<double>& v) const {
+  for (const auto& r : rotated_) {
+    double* x = &v[2 * static_cast<std::size_t>(r.node)];
+    const double a = r.n[0] * x[0] + r.n[1] * x[1], b = -r.n[1] * x[0] + r.n[0] * x[1];
+    x[0] = a, x[1] = b;
+  }
+}
+
+void Solver::toGlobal(std::vector<double>& v) const {
+  for (const auto& r : rotated_) {
+    double* x = &v[2 * static_cast<std::size_t>(r.node)];
+    const double a = x[0], b = x[1]; // u = a n + b t
+    x[0] = a * r.n[0] - b * r.n[1], x[1] = a * r.n[1] + b * r.n[0];
+  }
+}
+
+void Solver::rotateBlock(int nn, const int* nodes, double* K) const {
+  const int m = 2 * nn;
+  for (int a = 0; a < nn; ++a) {
+    const int k = rotatedOf_[static_cast<std::size_t>(nodes[a])];
+    if (k < 0) continue;
+    const double nx = rotated_[static_cast<std::size_t>(k)].n[0];
+    const double ny = rotated_[static_cast<std::size_t>(k)].n[1];
+    // Rows 2a, 2a+1 <- Q^T rows; columns 2a, 2a+1 <- columns Q; Q = [n t].
+    for (int j = 0; j < m; ++j) {
+      double& r0 = K[(2 * a) * m + j];
+      double& r1 = K[(2 * a + 1) * m + j];
+      const double x = r0, y = r1;
+      r0 = nx * x + ny * y, r1 = -ny * x + nx * y;
+    }
+    for (int i = 0; i < m; ++i) {
+      double& c0 = K[i * m + 2 * a];
+      double& c1 = K[i * m + 2 * a + 1];
+      const double x = c0, y = c1;
+      c0 = x * nx + y * ny, c1 = -x * ny + y * nx;
+    }
+  }
+}
+
 std::vector<double> Solver::boundaryForce() const {
   std::vector<double> f = fint_;
   for (std::size_t d = 0; d < fbody_.size() && d < f.size(); ++d)
@@ -339,6 +378,7 @@ void Solver::assembleSystem(const Stage& stage, double lam, const std::vector<do
               Ke[2 * a + i][2 * b + m] += w * k;
             }
     }
+    if (withK && !rotated_.empty()) rotateBlock(8, c, &Ke[0][0]);
     for (int r = 0; r < 16; ++r) {
       const int dr = 2 * c[r / 2] + r % 2;
       fint_[static_cast<std::size_t>(dr)] += fe[r];
@@ -388,6 +428,7 @@ void Solver::assembleSystem(const Stage& stage, double lam, const std::vector<do
         }
       }
       if (!withK) continue;
+      if (!rotated_.empty()) rotateBlock(3, edge.nodes.data(), &Kl[0][0]);
       for (int r = 0; r < 6; ++r) {
         const int dr = 2 * edge.nodes[r / 2] + r % 2;
         const int fr = im.freeIndex[static_cast<std::size_t>(dr)];
@@ -451,8 +492,10 @@ void Solver::assembleSystem(const Stage& stage, double lam, const std::vector<do
   R.resize(u_.size());
   fextNorm = 0.0;
   nodalForceNorm_ = 0.0;
-  for (std::size_t d = 0; d < u_.size(); ++d) {
+  for (std::size_t d = 0; d < u_.size(); ++d)
     R[d] = fint_[d] - fext[d];
+  toLocal(R); // the equations of rotated nodes are in their frame
+  for (std::size_t d = 0; d < u_.size(); ++d) {
     fextNorm += fext[d] * fext[d];
     const int f = im.freeIndex[d];
     if (f >= 0) {
@@ -474,6 +517,21 @@ Solver::Attempt Solver::attempt(const Stage& stage, const std::vector<double>& s
   for (std::size_t k = 0; k < stage.dofs.size(); ++k) {
     const auto d = static_cast<std::size_t>(stage.dofs[k]);
     dup[d] = stageStart[d] + lam1 * stage.increments[k] - u_[d];
+  }
+  if (!rotated_.empty()) { // in the (n, t) frame of each rotated node
+    std::vector<double> gap(u_.size(), 0.0);
+    for (const auto& r : rotated_)
+      for (int c = 0; c < 2; ++c) {
+        const auto d = 2 * static_cast<std::size_t>(r.node) + static_cast<std::size_t>(c);
+        gap[d] = stageStart[d] - u_[d];
+      }
+    toLocal(gap);
+    for (const auto& r : rotated_)
+      for (int c = 0; c < 2; ++c)
+        if (r.held[c]) {
+          const auto d = 2 * static_cast<std::size_t>(r.node) + static_cast<std::size_t>(c);
+          dup[d] = gap[d] + lam1 * r.increment[c];
+        }
   }
   // The committed state (iteration 0 evaluates there), and each point's state at its last
   // secant update.
@@ -588,8 +646,15 @@ Solver::Attempt Solver::attempt(const Stage& stage, const std::vector<double>& s
       // the material's noise? The same state once more, moved by noiseProbe of the step.
       if (opt_.noiseFactor > 0 && !probed && stalledNow) {
         const std::vector<double> Rk = R;
+        std::vector<double> move(u_.size());
         for (std::size_t d = 0; d < u_.size(); ++d)
-          if (im.freeIndex[d] >= 0) u_[d] += opt_.noiseProbe * (u_[d] - uStart[d]);
+          move[d] = u_[d] - uStart[d];
+        toLocal(move); // along the free DOFs, those of rotated nodes in their frame
+        for (std::size_t d = 0; d < u_.size(); ++d)
+          move[d] = im.freeIndex[d] >= 0 ? opt_.noiseProbe * move[d] : 0.0;
+        toGlobal(move);
+        for (std::size_t d = 0; d < u_.size(); ++d)
+          u_[d] += move[d];
         assemble(stage, lam1, dup, R, rhs, !secant && !keep, !secant && !keep, fextNorm);
         haveK = !secant && !keep;
         measure();
@@ -658,17 +723,22 @@ Solver::Attempt Solver::attempt(const Stage& stage, const std::vector<double>& s
       timings_.push_back(timing);
       if (opt_.andersonDepth > 0 && it > 0) { // the prescribed values are reached
         Eigen::VectorXd x(im.numFree);
+        std::vector<double> ul = u_;
+        toLocal(ul);
         for (std::size_t d = 0; d < u_.size(); ++d)
-          if (im.freeIndex[d] >= 0) x[im.freeIndex[d]] = u_[d];
+          if (im.freeIndex[d] >= 0) x[im.freeIndex[d]] = ul[d];
         du = anderson.next(x, du, opt_.andersonDepth);
       }
       lastIncrement = 0.0;
+      std::vector<double> inc(u_.size());
       for (std::size_t d = 0; d < u_.size(); ++d) {
         const int f = im.freeIndex[d];
-        const double inc = f >= 0 ? du[f] : dup[d];
-        u_[d] += inc;
-        lastIncrement = std::max(lastIncrement, std::abs(inc));
+        inc[d] = f >= 0 ? du[f] : dup[d];
+        lastIncrement = std::max(lastIncrement, std::abs(inc[d]));
       }
+      toGlobal(inc); // rotated nodes' increments are in their frame
+      for (std::size_t d = 0; d < u_.size(); ++d)
+        u_[d] += inc[d];
       std::fill(dup.begin(), dup.end(), 0.0); // prescribed values reached after iteration 0
       if (!std::isfinite(lastIncrement)) {
         out.failure = "increment is not finite";
@@ -692,6 +762,25 @@ void Solver::runStage(const Stage& stage, const std::function<void(const StepRep
     if (d < 0 || d >= numDofs())
       throw SolverError("stage '" + stage.name + "': prescribed DOF out of range");
     im.freeIndex[static_cast<std::size_t>(d)] = -1;
+  }
+  rotated_ = stage.rotated;
+  rotatedOf_.clear();
+  if (!rotated_.empty()) rotatedOf_.assign(static_cast<std::size_t>(mesh_.numNodes()), -1);
+  for (std::size_t k = 0; k < rotated_.size(); ++k) {
+    const auto& r = rotated_[k];
+    if (r.node < 0 || r.node >= mesh_.numNodes())
+      throw SolverError("stage '" + stage.name + "': rotated support at a node out of range");
+    const double len = std::hypot(r.n[0], r.n[1]);
+    if (!(std::abs(len - 1.0) < 1e-12))
+      throw SolverError("stage '" + stage.name + "': a rotated support's n is not a unit vector");
+    for (int c = 0; c < 2; ++c) {
+      auto& f = im.freeIndex[2 * static_cast<std::size_t>(r.node) + static_cast<std::size_t>(c)];
+      if (rotatedOf_[static_cast<std::size_t>(r.node)] >= 0 || f < 0)
+        throw SolverError("stage '" + stage.name + "': node " + std::to_string(r.node) +
+                          " has a rotated support and another condition");
+      if (r.held[c]) f = -1;
+    }
+    rotatedOf_[static_cast<std::size_t>(r.node)] = static_cast<int>(k);
   }
   im.numFree = 0;
   for (int& f : im.freeIndex)

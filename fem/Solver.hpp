@@ -157,6 +157,17 @@ struct BodyForce {
   double end[2] = {0.0, 0.0};
 };
 
+// A support in a rotated frame at one node (an inclined side): the displacement's
+// components along the unit vector n (component 0) and t = (-n_y, n_x) (component 1); a
+// held one is imposed like a DOF (its increment over the stage, from the stage's start),
+// the other is free. The node must not be among the stage's dofs.
+struct RotatedSupport {
+  int node = -1;
+  double n[2] = {1.0, 0.0};
+  bool held[2] = {false, false};
+  double increment[2] = {0.0, 0.0};
+};
+
 struct Stage {
   std::string name;
   int steps = 1;
@@ -167,6 +178,7 @@ struct Stage {
   std::vector<PressureLoad> pressures;
   std::vector<TractionLoad> tractions;
   BodyForce bodyForce;
+  std::vector<RotatedSupport> rotated;
 };
 
 struct StepReport {
@@ -288,6 +300,14 @@ private:
                       std::vector<double>& R, std::vector<double>& rhs, bool withK,
                       double& fextNorm);
 
+  // RotatedSupport: during a stage with rotated supports the equations and the prescribed
+  // and free DOFs of those nodes are in their (n, t) frame; u_ stays in x, y. These turn a
+  // nodal vector (2 per node) between the two, in place; nothing without such nodes.
+  void toLocal(std::vector<double>& v) const;
+  void toGlobal(std::vector<double>& v) const;
+  // K <- T^T K T for a block of nn nodes (K row-major, 2 nn x 2 nn).
+  void rotateBlock(int nn, const int* nodes, double* K) const;
+
   const Mesh& mesh_;
   BatchedMaterial& material_;
   SolverOptions opt_;
@@ -295,7 +315,9 @@ private:
   std::vector<double> wdet_; // per point
   double length_ = 1.0;
   std::vector<double> u_, F_, sigma_, fint_;
-  std::vector<double> fbody_;   // the nodal body force of the last assembly (empty: none)
+  std::vector<double> fbody_;           // the nodal body force of the last assembly (empty: none)
+  std::vector<int> rotatedOf_;          // node -> index into rotated_, -1 (empty: no rotated node)
+  std::vector<RotatedSupport> rotated_; // those of the stage being run
   double nodalForceNorm_ = 0.0; // ||q|| of ResidualScale::NodalForces, from the last assembly
   std::vector<double> dsdF_;
   struct Impl;

@@ -43,6 +43,20 @@ coarse biaxial.toml an.toml -e 's/"2x4"/"1x2"/' -e 's/steps = 20/steps = 4/' -e 
 "$exe" fem biaxial --mesh 1x2 --strain 0.05 --steps 4 --out an_biaxial > an_biaxial.log 2>&1 || fail "$(cat an_biaxial.log)"
 cmp an_solve/groups.csv an_biaxial/groups.csv || fail "analytic: groups.csv of fem solve and fem biaxial differ"
 ok "biaxial.toml with neo-Hookean: the same bit for bit"
+# The rollers as supports in the sides' own frames (un = 0: the outward normals of the
+# bottom and the left are -y and -x; the top-left corner is fixed by the left's normal and
+# the platen's y), with the analytic law: the same run to 1e-9 of the largest value (the
+# frames are exact quarter turns, but they number the free equations otherwise, and the
+# sparse LU's ordering and round-off follow).
+sed -e 's/bottom = { uy = 0.0 }/bottom = { un = 0.0 }/' -e 's/left = { ux = 0.0 }/left = { un = 0.0 }/' \
+  an.toml > an_rotated.toml
+"$exe" fem solve an_rotated.toml --out rotated > rotated.log 2>&1 || fail "un, ut: $(cat rotated.log)"
+paste -d, rotated/groups.csv an_solve/groups.csv | awk -F, 'NR > 1 {
+    n = NF / 2; for (i = 1; i <= n; i++) { d = $i - $(i + n); d = d < 0 ? -d : d
+      m = $(i + n) < 0 ? -$(i + n) : $(i + n); if (d > worst) worst = d; if (m > big) big = m } }
+    END { if (!(worst <= 1e-9 * big)) { print worst, big; exit 1 } }' ||
+  fail "rollers held by un differ from rollers held by ux, uy: $(diff rotated/groups.csv an_solve/groups.csv | head -4)"
+ok "biaxial.toml with its rollers as un = 0: the same run"
 if [ -n "$py" ]; then
   "$py" - solve/results.h5 biaxial/results.h5 <<'EOF' || fail "results.h5 of fem solve and fem biaxial differ"
 import sys, h5py, numpy as np
@@ -220,6 +234,10 @@ printf "$base$stage""top = { uy = -1e-2.5 }\n" > bad_number.toml
 bad bad_number "line 10: '-1e-2.5' is not a value"
 printf "$base" > no_stage.toml
 bad no_stage "no \[\[stage\]\]"
+printf "$base$stage""top = { un = 0.0, uy = -0.01 }\n" > rotated_and_xy.toml
+bad rotated_and_xy "group 'top': un, ut and ux, uy together"
+printf "$base$stage""top = { un = 0.0, ut = 0.0 }\n" > rotated_corner.toml
+bad rotated_corner "node [0-9]+ is held by group 'top' \(un, ut\) and by group 'left' in a way that does not fix it"
 printf "$base$stage""top = { ux = 0.1, uy = -0.01 }\n" > conflict.toml
 bad conflict "groups 'left' and 'top' impose different displacements on node"
 rev="[material]\nrev = \"$ex/rev100_s1.h5\"\n"

@@ -6,6 +6,7 @@
 #include "fem/CompositeMaterial.hpp"
 #include "fem/InitialStress.hpp"
 #include "fem/Problem.hpp"
+#include "fem/Solver.hpp"
 
 #include <doctest/doctest.h>
 
@@ -328,4 +329,60 @@ TEST_CASE("a material per region: two elastic layers in series match the closed 
   gap.push_back({"a", makeAnalyticMaterial("elastic", 2, soft), {0, 2}});
   CHECK(has(messageOf<std::invalid_argument>([&] { CompositeMaterial c(std::move(gap), 3); }),
             "Gauss point 1 has no material"));
+}
+
+TEST_CASE("supports in a rotated frame: a rotated oedometer is the rotated solution") {
+  // The oedometer above on a mesh turned by 30 degrees: the sides and the base on rollers
+  // along their own normals (un = 0; the corners fixed by their two normals), the top
+  // pushed in by d along its normal (un = -d). A change of coordinates for the
+  // small-strain elastic law: the displacements are those of the unturned problem, turned,
+  // to round-off (1e-10 of d); wrong signs or frames move them by d.
+  const ElasticConstants c{1000.0, 0.3};
+  const double d = 1.5e-3, th = 0.5235987755982988, cs = std::cos(th), sn = std::sin(th);
+  const Mesh flat = structuredRectangle(2, 3, 1.0, 1.5);
+  Mesh turned = flat;
+  for (int n = 0; n < turned.numNodes(); ++n) {
+    const double x = flat.x[2 * n], y = flat.x[2 * n + 1];
+    turned.x[2 * n] = cs * x - sn * y, turned.x[2 * n + 1] = sn * x + cs * y;
+  }
+  const auto normal = [](const std::string& g, double v) {
+    GroupCondition r;
+    r.group = g;
+    r.rotatedHeld[0] = true;
+    r.rotatedValue[0] = v;
+    return r;
+  };
+  Problem flatP, turnedP;
+  flatP.stages.push_back(
+      {"press", 2, {held("bottom", 1), held("left", 0), held("right", 0), held("top", 1, -d)}});
+  turnedP.stages.push_back(
+      {"press",
+       2,
+       {normal("bottom", 0.0), normal("left", 0.0), normal("right", 0.0), normal("top", -d)}});
+  REQUIRE(refusal(turned, turnedP) == "(no exception)");
+  const auto n = groupNormal(turned, "top");
+  CHECK(n[0] == doctest::Approx(-sn).epsilon(1e-12));
+  CHECK(n[1] == doctest::Approx(cs).epsilon(1e-12));
+  auto m1 = makeAnalyticMaterial("elastic", static_cast<std::size_t>(flat.numGaussPoints()), c);
+  auto m2 = makeAnalyticMaterial("elastic", static_cast<std::size_t>(flat.numGaussPoints()), c);
+  Solver a(flat, *m1), b(turned, *m2);
+  runProblem(a, flatP, {}, {});
+  runProblem(b, turnedP, {}, {});
+  double worst = 0.0;
+  for (int k = 0; k < flat.numNodes(); ++k) {
+    const double ux = a.displacement()[2 * k], uy = a.displacement()[2 * k + 1];
+    worst = std::max({worst, std::abs(b.displacement()[2 * k] - (cs * ux - sn * uy)),
+                      std::abs(b.displacement()[2 * k + 1] - (sn * ux + cs * uy))});
+  }
+  CHECK(worst < 1e-10 * d);
+  // A corner held twice over (un and ut on the base, x on the side) is refused, and a
+  // group held both ways.
+  Problem bad = turnedP;
+  bad.stages[0].groups[0].rotatedHeld[1] = true;
+  bad.stages[0].groups[1] = held("left", 0);
+  CHECK(has(refusal(turned, bad), "is held by group 'bottom' (un, ut) and by group 'left' in "
+                                  "a way that does not fix it"));
+  bad = turnedP;
+  bad.stages[0].groups[0].dof[0] = GroupCondition::Dof::Displacement;
+  CHECK(has(refusal(turned, bad), "un, ut and ux, uy together"));
 }
