@@ -165,6 +165,7 @@ Solver::Solver(const Mesh& mesh, BatchedMaterial& material, SolverOptions option
                       material_.name() + "'");
   dNdX_.resize(static_cast<std::size_t>(np) * 16);
   wdet_.resize(static_cast<std::size_t>(np));
+  nodalArea_.assign(static_cast<std::size_t>(mesh_.numNodes()), 0.0);
   for (int e = 0; e < mesh_.numElements(); ++e) {
     const int* c = &mesh_.conn[static_cast<std::size_t>(8 * e)];
     for (int g = 0; g < 4; ++g) {
@@ -177,7 +178,9 @@ Solver::Solver(const Mesh& mesh, BatchedMaterial& material, SolverOptions option
       }
       const double det = J[0] * J[3] - J[1] * J[2];
       const std::size_t p = static_cast<std::size_t>(4 * e + g);
-      wdet_[p] = det;               // 2x2 Gauss weights are 1
+      wdet_[p] = det; // 2x2 Gauss weights are 1
+      for (int a = 0; a < 8; ++a)
+        nodalArea_[static_cast<std::size_t>(c[a])] += det * N[a];
       for (int a = 0; a < 8; ++a) { // dN/dX = J^-T dN/dxi
         dNdX_[(p * 8 + a) * 2 + 0] = (J[3] * dxi[a] - J[2] * deta[a]) / det;
         dNdX_[(p * 8 + a) * 2 + 1] = (-J[1] * dxi[a] + J[0] * deta[a]) / det;
@@ -465,29 +468,17 @@ void Solver::assembleSystem(const Stage& stage, double lam, const std::vector<do
             fext[2 * edge.nodes[a] + i] += w3[gp] * N[a] * t0[i] * ds0;
       }
   }
-  // 6. Dead body force: f_a += int N_a b dA0 over the reference element (gravity).
+  // 6. Dead body force: f_a = b int N_a dA0 over the reference mesh (gravity).
   double b[2];
   for (int i = 0; i < 2; ++i)
     b[i] = stage.bodyForce.start[i] + lam * (stage.bodyForce.end[i] - stage.bodyForce.start[i]);
   fbody_.clear();
   if (b[0] != 0.0 || b[1] != 0.0) {
     fbody_.assign(u_.size(), 0.0);
-    double N[4][8];
-    for (int g = 0; g < 4; ++g) {
-      double dxi[8], deta[8];
-      Q8::shape(Gauss2x2::xi(g), Gauss2x2::eta(g), N[g], dxi, deta);
-    }
-    for (int e = 0; e < ne; ++e)
-      for (int g = 0; g < 4; ++g) {
-        const double w = wdet_[static_cast<std::size_t>(4 * e + g)];
-        for (int a = 0; a < 8; ++a) {
-          const int n = mesh_.conn[static_cast<std::size_t>(8 * e + a)];
-          for (int i = 0; i < 2; ++i)
-            fbody_[2 * static_cast<std::size_t>(n) + i] += w * N[g][a] * b[i];
-        }
-      }
-    for (std::size_t d = 0; d < fext.size(); ++d)
+    for (std::size_t d = 0; d < fext.size(); ++d) {
+      fbody_[d] = nodalArea_[d / 2] * b[d % 2];
       fext[d] += fbody_[d];
+    }
   }
   R.resize(u_.size());
   fextNorm = 0.0;

@@ -311,8 +311,9 @@ private:
   const Mesh& mesh_;
   BatchedMaterial& material_;
   SolverOptions opt_;
-  std::vector<double> dNdX_; // (p*8 + a)*2 + J
-  std::vector<double> wdet_; // per point
+  std::vector<double> dNdX_;      // (p*8 + a)*2 + J
+  std::vector<double> wdet_;      // per point
+  std::vector<double> nodalArea_; // per node, int N_a dA0: the nodal share of a body force
   double length_ = 1.0;
   std::vector<double> u_, F_, sigma_, fint_;
   std::vector<double> fbody_;           // the nodal body force of the last assembly (empty: none)
