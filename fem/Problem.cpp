@@ -42,14 +42,15 @@ std::string describe(const Imposed& i, int c) {
   return s + b;
 }
 
-// Throws when the imposed DOFs leave a rigid-body mode of the plane free: the Gram matrix of
-// the three modes (x and y translation, rotation about the centroid) restricted to the
-// imposed DOFs must be regular.
 // A held component along a unit vector at a node (a rotated support).
 struct Constraint {
   int node;
   double e[2];
 };
+
+// Throws when the imposed DOFs and the rotated supports leave a rigid-body mode of the
+// plane free: the Gram matrix of the three modes (x and y translation, rotation about the
+// centroid) restricted to the held components must be regular.
 
 void checkRigidModes(const Mesh& mesh, const std::map<int, Imposed>& imposed,
                      const std::vector<Constraint>& rotated, const std::string& at) {
@@ -100,6 +101,7 @@ void checkRigidModes(const Mesh& mesh, const std::map<int, Imposed>& imposed,
 }
 
 // The x, y supports of a stage, as rotatedSupports needs them: DOF -> (group, increment).
+// (checkProblem passes a strain's value there: it needs only which components are held.)
 using XYSupports = std::map<int, std::pair<std::string, double>>;
 
 // The rotated supports of a stage at every node where they apply. At a node another group
@@ -182,17 +184,20 @@ std::vector<Constraint> rotatedConstraints(const Mesh& mesh, const ProblemStage&
 
 std::array<double, 2> groupNormal(const Mesh& mesh, const std::string& group) {
   const auto edges = orientedEdges(mesh, group);
-  std::array<double, 2> n{0.0, 0.0};
-  const std::size_t o = 2 * static_cast<std::size_t>(edges.front().nodes[0]);
-  for (const auto& e : edges) {
-    // Counter-clockwise, the domain on the left: the outward normal is the edge's direction
-    // turned clockwise.
+  // Counter-clockwise, the domain on the left: the outward normal is the edge's direction
+  // turned clockwise.
+  auto normalOf = [&](const OrientedEdge& e, double& len) {
     const std::size_t a = 2 * static_cast<std::size_t>(e.nodes[0]);
     const std::size_t b = 2 * static_cast<std::size_t>(e.nodes[1]);
     const double dx = mesh.x[b] - mesh.x[a], dy = mesh.x[b + 1] - mesh.x[a + 1];
-    const double len = std::hypot(dx, dy);
-    const std::array<double, 2> here{dy / len, -dx / len};
-    if (n[0] == 0.0 && n[1] == 0.0) n = here;
+    len = std::hypot(dx, dy);
+    return std::array<double, 2>{dy / len, -dx / len};
+  };
+  double len = 0.0;
+  const std::array<double, 2> n = normalOf(edges.front(), len);
+  const std::size_t o = 2 * static_cast<std::size_t>(edges.front().nodes[0]);
+  for (const auto& e : edges) {
+    const std::array<double, 2> here = normalOf(e, len);
     // Every node of the edge on the line of the first edge (to 1e-6 of the edge's length).
     for (int q = 0; q < 3; ++q) {
       const std::size_t c = 2 * static_cast<std::size_t>(e.nodes[static_cast<std::size_t>(q)]);
