@@ -70,6 +70,11 @@ struct Fingerprint {
     for (std::size_t i = 0; i < n; ++i)
       h = (h ^ c[i]) * 1099511628211ull;
   }
+  void text(const std::string& t) { // its length first: "ab" + "c" is not "a" + "bc"
+    const std::uint64_t n = t.size();
+    bytes(&n, sizeof n);
+    bytes(t.data(), t.size());
+  }
   template <class T> void add(const std::vector<T>& v) {
     const std::uint64_t n = v.size();
     bytes(&n, sizeof n);
@@ -107,12 +112,7 @@ std::string fingerprint(const batch::RevState& r) {
 
 std::string fingerprint(const ProblemFile& p) {
   Fingerprint f;
-  auto text = [&](const std::string& t) {
-    const std::uint64_t n = t.size();
-    f.bytes(&n, sizeof n);
-    f.bytes(t.data(), t.size());
-  };
-  text(p.meshFile), text(p.law), text(p.rev);
+  f.text(p.meshFile), f.text(p.law), f.text(p.rev);
   const double q[] = {
       static_cast<double>(p.nx), static_cast<double>(p.ny), p.width, p.height, p.E, p.nu};
   f.bytes(q, sizeof q);
@@ -123,10 +123,10 @@ std::string fingerprint(const ProblemFile& p) {
     f.bytes(i, sizeof i);
   }
   for (const auto& s : p.problem.stages) {
-    text(s.name);
+    f.text(s.name);
     f.bytes(&s.steps, sizeof s.steps);
     for (const auto& g : s.groups) {
-      text(g.group), text(g.strainFrom);
+      f.text(g.group), f.text(g.strainFrom);
       const int dofs[] = {static_cast<int>(g.dof[0]), static_cast<int>(g.dof[1]),
                           g.pressured ? 1 : 0};
       f.bytes(dofs, sizeof dofs);
@@ -151,13 +151,8 @@ std::string fingerprint(const ProblemFile& p) {
 
 std::string regionsFingerprint(const ProblemFile& p, const fem::Mesh& m) {
   Fingerprint f;
-  auto text = [&](const std::string& t) {
-    const std::uint64_t n = t.size();
-    f.bytes(&n, sizeof n);
-    f.bytes(t.data(), t.size());
-  };
   for (const auto& [region, spec] : p.regionMaterials) {
-    text(region), text(spec.law), text(spec.rev);
+    f.text(region), f.text(spec.law), f.text(spec.rev);
     const double q[] = {spec.E, spec.nu};
     f.bytes(q, sizeof q);
     f.add(spec.revSeeds);

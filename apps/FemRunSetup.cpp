@@ -330,6 +330,15 @@ void planParts(const BiaxialArgs& a, const CLI::App& cmd, FemRun& run) {
     run.revOfPoint[static_cast<std::size_t>(run.revPoints[r])] = static_cast<int>(r);
 }
 
+// An analytic law that starts from the geostatic stress sigma (4 per point of the law).
+std::unique_ptr<fem::BatchedMaterial> withGeostatic(std::unique_ptr<fem::BatchedMaterial> law,
+                                                    const fem::InitialState& initial,
+                                                    std::vector<double> sigma) {
+  return std::make_unique<fem::InitialStressMaterial>(std::move(law), std::move(sigma),
+                                                      "from the geostatic stress (K0 " +
+                                                          formatted("%g", initial.k0) + ")");
+}
+
 // The material of a problem with a material per region: the REVs (built by setUpRevs over
 // run.revPoints, in run.material) as the first part, an analytic law on each other region.
 void buildComposite(FemRun& run) {
@@ -352,9 +361,7 @@ void buildComposite(FemRun& run) {
       for (int g : part.points)
         own.insert(own.end(), &sigma[4 * static_cast<std::size_t>(g)],
                    &sigma[4 * static_cast<std::size_t>(g) + 4]);
-      law = std::make_unique<fem::InitialStressMaterial>(std::move(law), own,
-                                                         "from the geostatic stress (K0 " +
-                                                             formatted("%g", initial->k0) + ")");
+      law = withGeostatic(std::move(law), *initial, std::move(own));
     }
     parts.push_back({part.region, std::move(law), part.points});
   }
@@ -631,9 +638,8 @@ FemRun setUpBiaxialRun(BiaxialArgs& a, const CLI::App& cmd, const coupling::Comm
       run.material = fem::makeAnalyticMaterial(a.material, run.mesh.numGaussPoints(), c);
       const fem::InitialState* initial = run.solve() ? &run.problemFile->problem.initial : nullptr;
       if (initial && initial->geostatic)
-        run.material = std::make_unique<fem::InitialStressMaterial>(
-            std::move(run.material), fem::geostaticStress(run.mesh, *initial),
-            "from the geostatic stress (K0 " + formatted("%g", initial->k0) + ")");
+        run.material = withGeostatic(std::move(run.material), *initial,
+                                     fem::geostaticStress(run.mesh, *initial));
       o.isotropicSteps = a.isotropicSteps;
       if (a.newtonTol > 0) o.solver.residualTol = a.newtonTol;
       o.sigma0 = a.sigma0;
