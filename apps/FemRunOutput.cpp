@@ -197,6 +197,9 @@ void RunRecorder::onPoint(const fem::Solver& s, const fem::StepReport* r,
     extra = "  REVs active " + std::to_string(st.lastActive) + "/" +
             std::to_string(dm->numPoints()) + "  REV-steps " + std::to_string(st.revSteps);
     if (a_.tangent == "auto") extra += "  frozen fallbacks " + std::to_string(st.lastFallbacks);
+    if (st.unjammed) // REVs accepted without a contact network (coupling/DemMaterial.hpp)
+      extra += "  unjammed " + std::to_string(st.lastUnjammed) + " (" +
+               std::to_string(st.unjammed) + " in all evaluations)";
     if (biaxial && p.stage == 0) recent_.assign(1, {0.0, el}); // the axial stage starts here
     if (biaxial && p.stage == 1) {
       // The rate of the last steps (wall time over the strain they imposed), not of the whole

@@ -743,6 +743,7 @@ template <class ExecSpace> AdvanceReport RevBatch<ExecSpace>::advance(std::int64
         if (phase(r) > 0) {
           phase(r) = -1; // halted at the step limit, not at equilibrium
           ++report.notConverged;
+          report.halted.push_back(r);
           changed = true;
         }
       }
@@ -795,6 +796,21 @@ std::vector<std::array<double, 4>> RevBatch<ExecSpace>::deformationGradients() c
 template <class ExecSpace> std::vector<int> RevBatch<ExecSpace>::phases() const {
   auto h = downloadAll(impl_->cur.phase);
   return std::vector<int>(h.data(), h.data() + config_.numRevs);
+}
+
+template <class ExecSpace> void RevBatch<ExecSpace>::resume(const std::vector<int>& revs) {
+  auto phase = downloadAll(impl_->cur.phase);
+  auto left = downloadAll(impl_->cur.stepsLeft);
+  for (int r : revs) {
+    checkRev(r);
+    if (phase(r) == -1) phase(r) = left(r) > 0 ? 1 : 2; // the phase it was halted in
+  }
+  Kokkos::deep_copy(impl_->cur.phase, phase);
+}
+
+template <class ExecSpace> bool RevBatch<ExecSpace>::deformed(int rev) const {
+  checkRev(rev);
+  return downloadAll(impl_->cur.stepsLeft)(rev) <= 0;
 }
 
 template <class ExecSpace> RevSummary RevBatch<ExecSpace>::summary(int rev) const {

@@ -128,6 +128,11 @@ public:
   std::vector<std::array<double, 4>> deformationGradients() const;
   // 0 at equilibrium, 1 deforming, 2 relaxing, -1 halted at the step limit
   std::vector<int> phases() const;
+  // REVs halted at the step limit go on where they stopped (the rest of their imposed
+  // increment, or their relaxation) in the next advance; the others are left as they are.
+  void resume(const std::vector<int>& revs);
+  // Whether the REV has imposed all of its last increment (halted while relaxing, or done).
+  bool deformed(int rev) const;
   RevSummary summary(int rev) const;
 
   // Device-side replication (tangents, issue 5): slot dst[k] becomes an exact copy of slot

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdint>
 #include <string>
+#include <vector>
 
 namespace femxdem::batch {
 
@@ -84,7 +85,8 @@ struct AdvanceReport {
   std::int64_t revSteps = 0;      // sum over REVs of the DEM steps each took
   std::int64_t particleSteps = 0; // sum over REVs of steps * particles
   std::int64_t maxStepsOneRev = 0;
-  int notConverged = 0; // REVs that hit the step limit
+  int notConverged = 0;    // REVs that hit the step limit
+  std::vector<int> halted; // which: their slots, in the order they halted
   double seconds = 0;
 };
 

@@ -187,6 +187,7 @@ void accumulate(AdvanceReport& total, const AdvanceReport& part) {
   total.maxStepsOneRev += part.maxStepsOneRev; // exact for one REV, an upper bound otherwise
   total.seconds += part.seconds;
   total.notConverged += part.notConverged;
+  total.halted.insert(total.halted.end(), part.halted.begin(), part.halted.end());
 }
 
 std::vector<RevLoading> isotropicLoading(int revs, double s0) {

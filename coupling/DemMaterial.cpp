@@ -2,6 +2,7 @@
 
 #include "io/Hdf5File.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <sstream>
@@ -121,20 +122,15 @@ void DemMaterial<ExecSpace>::evaluate(const std::vector<double>& F, std::vector<
       for (std::size_t g = 0; g < points_; ++g)
         all[baseSlot(static_cast<int>(g))] = h[g];
       batch_->imposeIncrement(all);
-      rep = batch_->advance(options_.maxStepsPerRev);
-      if (rep.notConverged) {
-        std::ostringstream m;
-        m << rep.notConverged << " REV(s) did not reach equilibrium within "
-          << options_.maxStepsPerRev << " DEM steps";
-        throw fem::MaterialFailure(m.str());
-      }
+      rep = advanceBase();
+      if (rep.notConverged) throw fem::MaterialFailure(haltedMessage(rep));
       const auto all_stress = batch_->stresses();
       stress.resize(points_);
       for (std::size_t g = 0; g < points_; ++g)
         stress[g] = all_stress[baseSlot(static_cast<int>(g))];
       if (dCauchydF) {
         if (tangent == 2) {
-          T = batch::frozenTangent(*batch_, baseSlots(), options_.frozen).tangent;
+          T = frozenTangents();
         } else {
           T = initialTangents_;
         }
@@ -173,7 +169,7 @@ DemMaterial<ExecSpace>::numericalTangents(const std::vector<std::array<double, 4
   if (autoFallback) {
     // The base REVs hold the trial state: its frozen-contact tangent where the numerical
     // one would make the Newton matrix indefinite.
-    const auto frozen = batch::frozenTangent(*batch_, baseSlots(), options_.frozen).tangent;
+    const auto frozen = frozenTangents();
     stats_.lastFallbacks = 0;
     for (std::size_t g = 0; g < points_; ++g)
       if (!(batch::minEigenSymmetricStrain(res.tangent[g]) > 0)) {
@@ -217,7 +213,7 @@ void DemMaterial<ExecSpace>::trialTangent(const std::vector<double>& F,
   }
   if (tangent == 2) {
     try { // the base REVs hold the trial state
-      fillTangents(batch::frozenTangent(*batch_, baseSlots(), options_.frozen).tangent, dCauchydF);
+      fillTangents(frozenTangents(), dCauchydF);
     } catch (const batch::RevBatchError& e) {
       throw fem::MaterialFailure(std::string("DEM: ") + e.what());
     }
@@ -235,6 +231,96 @@ void DemMaterial<ExecSpace>::countAdvance(const batch::AdvanceReport& rep, bool 
   stats_.revSteps += rep.revSteps;
   stats_.lockstepRevSteps += rep.maxStepsOneRev * batch_->config().numRevs;
   stats_.particleSteps += rep.particleSteps;
+}
+
+template <class ExecSpace> std::vector<batch::Tangent> DemMaterial<ExecSpace>::frozenTangents() {
+  // A REV without a contact network (its stress below the unjammed limit, as advanceBase
+  // accepts it, in a trial or a committed state) has none to freeze: its tangent is zero,
+  // and its CG would meet the mechanisms of a gas.
+  const auto sigma = batch_->stresses();
+  std::vector<int> slots;
+  std::vector<std::size_t> at;
+  for (std::size_t g = 0; g < points_; ++g) {
+    const int slot = baseSlot(static_cast<int>(g));
+    if (!belowUnjammedStress(sigma[slot])) slots.push_back(slot), at.push_back(g);
+  }
+  std::vector<batch::Tangent> T(points_, batch::Tangent{});
+  if (slots.empty()) return T;
+  const auto t = batch::frozenTangent(*batch_, slots, options_.frozen).tangent;
+  for (std::size_t k = 0; k < at.size(); ++k)
+    T[at[k]] = t[k];
+  return T;
+}
+
+template <class ExecSpace>
+bool DemMaterial<ExecSpace>::belowUnjammedStress(const std::array<double, 4>& sigma) const {
+  if (options_.unjammedCheckSteps <= 0) return false;
+  const double limit = options_.unjammedStress * batch_->config().params.sigma0;
+  return std::all_of(sigma.begin(), sigma.end(), [&](double c) { return std::abs(c) < limit; });
+}
+
+template <class ExecSpace> bool DemMaterial<ExecSpace>::unjammed(int slot) const {
+  // halted before its increment was imposed: not a state of the asked F
+  return batch_->deformed(slot) && belowUnjammedStress(batch_->summary(slot).stress);
+}
+
+template <class ExecSpace> batch::AdvanceReport DemMaterial<ExecSpace>::advanceBase() {
+  const std::int64_t cap = options_.maxStepsPerRev;
+  const std::int64_t check = options_.unjammedCheckSteps;
+  stats_.lastUnjammed = 0;
+  if (check <= 0) return batch_->advance(cap);
+  const int stride = numerical_ ? layout_.stride() : 1; // the base REVs are advanced here
+  auto rep = batch_->advance(std::min(check, cap));
+  // The halted REVs: the unjammed ones stay as they are, the others go on to the cap.
+  auto sort = [&](batch::AdvanceReport& r) {
+    std::vector<int> jammed;
+    for (int slot : r.halted)
+      if (slot % stride == 0 && unjammed(slot))
+        ++stats_.lastUnjammed;
+      else
+        jammed.push_back(slot);
+    r.halted = jammed;
+    r.notConverged = static_cast<int>(jammed.size());
+  };
+  sort(rep);
+  if (rep.notConverged && check < cap) {
+    batch_->resume(rep.halted);
+    auto more = batch_->advance(cap - check);
+    sort(more);
+    rep.launches += more.launches;
+    rep.revSteps += more.revSteps;
+    rep.particleSteps += more.particleSteps;
+    rep.maxStepsOneRev = check + more.maxStepsOneRev; // the slowest went on
+    rep.notConverged = more.notConverged;
+    rep.halted = more.halted;
+    rep.seconds += more.seconds;
+  }
+  stats_.unjammed += stats_.lastUnjammed;
+  return rep;
+}
+
+template <class ExecSpace>
+std::string DemMaterial<ExecSpace>::haltedMessage(const batch::AdvanceReport& rep) const {
+  std::ostringstream m;
+  m << rep.notConverged << " REV(s) did not reach equilibrium within " << options_.maxStepsPerRev
+    << " DEM steps";
+  // The state each was left in says why: a ratio still far above the tolerance with a
+  // pressure near zero is a packing that lost its load-bearing network (a gas does not
+  // settle at a fixed cell); one hovering at the tolerance is a slow creep.
+  const int stride = numerical_ ? layout_.stride() : 1;
+  const double s0 = batch_->config().params.sigma0;
+  const std::size_t shown = std::min<std::size_t>(rep.halted.size(), 3);
+  for (std::size_t k = 0; k < shown; ++k) {
+    const int slot = rep.halted[k];
+    const auto s = batch_->summary(slot);
+    m << (k ? "; " : " (") << "Gauss point " << slot / stride;
+    if (slot % stride) m << ", perturbed copy " << slot % stride;
+    m << ": unbalanced ratio " << s.unbalanced << ", p/sigma0 "
+      << 0.5 * (s.stress[0] + s.stress[3]) / s0 << ", " << s.contacts << " contacts, coordination "
+      << s.coordination << ", packing fraction " << s.packingFraction;
+  }
+  if (shown) m << (rep.halted.size() > shown ? "; ...)" : ")");
+  return m.str();
 }
 
 template <class ExecSpace> std::vector<int> DemMaterial<ExecSpace>::baseSlots() const {
@@ -281,6 +367,7 @@ void DemMaterial<ExecSpace>::writeCheckpoint(io::Hdf5File& f, const std::string&
   f.writeAttribute(group, "rev_steps", stats_.revSteps);
   f.writeAttribute(group, "lockstep_rev_steps", stats_.lockstepRevSteps);
   f.writeAttribute(group, "fallbacks", stats_.fallbacks);
+  f.writeAttribute(group, "unjammed", stats_.unjammed);
   f.writeAttribute(group, "tangent_evaluations", stats_.tangentEvaluations);
   f.writeAttribute(group, "particle_steps", stats_.particleSteps);
   f.writeAttribute(group, "seconds", stats_.seconds);
@@ -306,6 +393,8 @@ void DemMaterial<ExecSpace>::readCheckpoint(const io::Hdf5File& f, const std::st
   stats_.revSteps = f.readAttributeInt(group, "rev_steps");
   stats_.lockstepRevSteps = f.readAttributeInt(group, "lockstep_rev_steps");
   stats_.fallbacks = f.readAttributeInt(group, "fallbacks");
+  // (checkpoints from before the unjammed acceptance have none)
+  stats_.unjammed = f.hasAttribute(group, "unjammed") ? f.readAttributeInt(group, "unjammed") : 0;
   stats_.tangentEvaluations = f.readAttributeInt(group, "tangent_evaluations");
   stats_.particleSteps = f.readAttributeInt(group, "particle_steps");
   stats_.seconds = f.readAttributeDouble(group, "seconds");

@@ -31,6 +31,15 @@ struct DemMaterialOptions {
   // its own correction instead of those of the whole step. Frozen and initial tangents
   // only (the numerical tangent's copies start from the committed states).
   bool continueIterates = false;
+  // A REV that has lost its contact network (sheared or stretched until it no longer
+  // jams) is a granular gas in a fixed cell: its discs keep colliding and it never meets
+  // the unbalanced-force criterion, however long it runs. Its stress is what a point
+  // without a network carries, zero. So a REV still moving after unjammedCheckSteps DEM
+  // steps, whose increment is imposed and whose stress is below unjammedStress sigma0 in
+  // every component, is accepted as it stands (DemMaterialStats::lastUnjammed counts it);
+  // the others go on to maxStepsPerRev. unjammedCheckSteps 0: no such acceptance.
+  std::int64_t unjammedCheckSteps = 200000;
+  double unjammedStress = 1e-3;
 };
 
 struct DemMaterialStats {
@@ -46,6 +55,10 @@ struct DemMaterialStats {
   std::int64_t lastFallbacks = 0;
   std::int64_t fallbacks = 0;
   std::int64_t tangentEvaluations = 0; // Gauss-point tangents computed
+  // REVs accepted without a contact network (DemMaterialOptions::unjammedStress): in the
+  // last evaluation, and summed over evaluations
+  std::int64_t lastUnjammed = 0;
+  std::int64_t unjammed = 0;
   double seconds = 0;
 };
 
@@ -100,6 +113,14 @@ private:
   void fillTangents(const std::vector<batch::Tangent>& T, std::vector<double>& dCauchydF) const;
   // One batch advance into the statistics (an evaluation; its tangents where it gave them).
   void countAdvance(const batch::AdvanceReport& rep, bool withTangents);
+  // Why an advance failed: the REVs that hit the step limit and the state they were left in.
+  std::string haltedMessage(const batch::AdvanceReport& rep) const;
+  // The base REVs' advance of an evaluation, with the acceptance of unjammed REVs.
+  batch::AdvanceReport advanceBase();
+  bool unjammed(int slot) const;
+  bool belowUnjammedStress(const std::array<double, 4>& sigma) const;
+  // The frozen-contact tangents of the base REVs as they stand, zero where unjammed.
+  std::vector<batch::Tangent> frozenTangents();
 
   std::size_t points_;
   bool numerical_;

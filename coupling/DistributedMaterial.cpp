@@ -9,11 +9,12 @@ namespace {
 // Outcome of a rank's local evaluation, ordered by severity (the worst one wins).
 constexpr std::int64_t kOk = 0, kMaterialFailure = 1, kError = 2;
 // Values per rank in the outcome exchange: outcome, then the local statistics.
-constexpr std::size_t kOutcomeFields = 9;
+constexpr std::size_t kOutcomeFields = 11;
 
 std::vector<std::int64_t> packStats(std::int64_t outcome, const DemMaterialStats& s) {
-  return {outcome,         s.evaluations, s.tangentEvaluations, s.revSteps, s.lockstepRevSteps,
-          s.particleSteps, s.lastActive,  s.lastFallbacks,      s.fallbacks};
+  return {outcome,         s.evaluations, s.tangentEvaluations, s.revSteps,  s.lockstepRevSteps,
+          s.particleSteps, s.lastActive,  s.lastFallbacks,      s.fallbacks, s.lastUnjammed,
+          s.unjammed};
 }
 } // namespace
 
@@ -51,6 +52,7 @@ std::pair<int, std::int64_t> DistributedMaterial<ExecSpace>::exchangeOutcome(std
     g.evaluations = std::max(g.evaluations, v[1]); // every rank evaluates every time
     g.tangentEvaluations += v[2], g.revSteps += v[3], g.lockstepRevSteps += v[4];
     g.particleSteps += v[5], g.lastActive += v[6], g.lastFallbacks += v[7], g.fallbacks += v[8];
+    g.lastUnjammed += v[9], g.unjammed += v[10];
   }
   global_ = g;
   return {-1, kOk};

@@ -257,3 +257,43 @@ TEST_CASE("REVs that go on from the last iterate take only the correction") {
   o.numericalCopies = true;
   CHECK_THROWS_AS(coupling::DemMaterial<Exec>({rev60()}, o), std::invalid_argument);
 }
+
+TEST_CASE("a REV stretched until it has no contact network is accepted with zero stress") {
+  // Cohesionless discs (p* = 0; cohesive ones gather into a floating cluster instead).
+  // Point 0 is dilated by 30 % each way: the discs part (packing fraction 0.83 -> 0.49, far
+  // below jamming) and keep the velocities their released contacts gave them, a gas that
+  // never meets the unbalanced-force criterion. Point 1 is held at F = I.
+  batch::RevParams loose;
+  loose.pstar = 0;
+  static const batch::RevState rev =
+      batch::prepareFromSeeds<Exec>(loose, 60, {3}, batch::DemControls{}, 4000000)[0];
+  coupling::DemMaterialOptions o;
+  o.numericalCopies = false;
+  o.controls.inertialNumber = 1e-3; // the stretch in about 3e4 DEM steps
+  o.maxStepsPerRev = 400000;
+  o.unjammedCheckSteps = 100000;
+  const std::vector<double> F = {1.3, 0, 0, 1.3, 1, 0, 0, 1};
+  std::vector<double> s, C;
+  {
+    auto strict = o;
+    strict.unjammedCheckSteps = 0; // the criterion alone: the gas is a failure
+    coupling::DemMaterial<Exec> m({rev, rev}, strict);
+    CHECK_THROWS_AS(m.evaluate(F, s, &C, 2), fem::MaterialFailure);
+  }
+  coupling::DemMaterial<Exec> m({rev, rev}, o);
+  m.evaluate(F, s, &C, 2);
+  CHECK(m.stats().lastUnjammed == 1);
+  CHECK(m.stats().unjammed == 1);
+  for (int c = 0; c < 4; ++c) {
+    CHECK(std::abs(s[c]) < o.unjammedStress); // sigma0 = 1
+    for (int d = 0; d < 4; ++d)
+      CHECK(C[16 * 0 + 4 * c + d] == 0); // no network, no stiffness
+  }
+  CHECK(s[4 + 0] == doctest::Approx(-1.0).epsilon(2e-4)); // the other point as prepared
+  CHECK(C[16 * 1 + 3 * 4 + 3] > 100);
+  // The gas was stopped at the first check, not run on to the cap.
+  CHECK(m.stats().revSteps < 2 * o.unjammedCheckSteps);
+  m.commit();
+  m.evaluate(F, s, &C, 2); // the committed gas again: no increment, no failure
+  CHECK(std::abs(s[0]) < o.unjammedStress);
+}
