@@ -38,8 +38,8 @@ constexpr const char* kCsvHeader =
     "sigma2_over_sigma0,contacts,cohesive_contacts,tensile_contacts,steps";
 
 struct BiaxialCliOptions {
-  std::string rev, mode = "compression", csv, out;
-  double strain = 0.05, pointEvery = 1e-4;
+  std::string rev, mode = "compression", csv, out, servo = "proportional";
+  double strain = 0.05, pointEvery = 1e-4, servoTransits = batch::BiaxialOptions{}.servoTransits;
   bool freeShear = false;
   DemOptions dem;
 };
@@ -57,6 +57,10 @@ void runBiaxialCli(const BiaxialCliOptions& o) {
   b.strain = o.strain;
   b.pointEvery = o.pointEvery;
   b.freeShear = o.freeShear;
+  if (o.servo != "proportional" && o.servo != "feed-forward")
+    throw std::runtime_error("--servo must be proportional or feed-forward, not '" + o.servo + "'");
+  b.servoFeedForward = o.servo == "feed-forward";
+  b.servoTransits = o.servoTransits;
   batch::validateBiaxialOptions(b);
   io::checkOutputs({{"--rev", o.rev}}, {{"--csv", o.csv}, {"--out", o.out}});
   checkLoadingRate(o.dem.controls);
@@ -289,6 +293,16 @@ void addDemCommands(CLI::App& root) {
       ->capture_default_str();
   b->add_flag("--free-shear", bo->freeShear,
               "hold sigma_xy = 0 through F_xy instead of a rectangular cell");
+  b->add_option("--servo", bo->servo,
+                "the lateral stress servo: proportional (sigma_xx lags sigma0 by the lateral "
+                "strain rate over the gain) or feed-forward (each increment starts from the "
+                "lateral strain rate of the one before; docs/validation.md compares them)")
+      ->capture_default_str();
+  b->add_option("--servo-transits", bo->servoTransits,
+                "the lateral servo's time constant in shear-wave transits of the cell: its "
+                "strain rate is (sigma_xx - sigma0) over (k_n / 2) times this time")
+      ->capture_default_str()
+      ->check(finiteIn(0.01, 100));
   b->add_option("--csv", bo->csv, "curve to write")->required();
   b->add_option("--out", bo->out, "final REV state to write (HDF5)")->required();
   addDemOptions(b, bo->dem);

@@ -79,6 +79,9 @@ void validateBiaxialOptions(const BiaxialOptions& o) {
   if (!(o.pointEvery > 0 && o.pointEvery <= o.strain))
     throw RevBatchError("biaxial: --point-every (strain between curve points) must be in "
                         "(0, strain]");
+  if (!(o.servoTransits > 0) || !std::isfinite(o.servoTransits))
+    throw RevBatchError("biaxial: the servo time (--servo-transits) must be a positive number "
+                        "of wave transits");
   if (!(o.lostControl > 0) || !std::isfinite(o.lostControl))
     throw RevBatchError("biaxial: the lost-control threshold must be a positive fraction");
 }
@@ -94,6 +97,7 @@ BiaxialResult runBiaxial(const RevState& start, const BiaxialOptions& o, const D
   cfg.maxParticles = start.numParticles();
   cfg.params = p;
   cfg.controls = ctl;
+  cfg.controls.servoTransits = o.servoTransits;
   RevBatch<ExecSpace> batch(cfg, space);
   batch.load(0, start);
 
@@ -146,6 +150,7 @@ BiaxialResult runBiaxial(const RevState& start, const BiaxialOptions& o, const D
   const int total = static_cast<int>(std::ceil(o.strain / o.pointEvery - 1e-9));
   // The next point beyond the start (a point within 1e-6 of a spacing of it is the start).
   const int first = static_cast<int>(std::floor(reached / o.pointEvery + 1e-6)) + 1;
+  double lastDEps = 0, lastDF[2] = {0, 0}; // the feed-forward's increment before
   for (int k = first; k <= total; ++k) {
     const double target = std::min(o.strain, k * o.pointEvery);
     const double dEps = target - std::abs(last.eps1);
@@ -171,6 +176,9 @@ BiaxialResult runBiaxial(const RevState& start, const BiaxialOptions& o, const D
       break;
     }
     load.dF = {0, 0, 0, sign * dEps};
+    if (o.servoFeedForward && lastDEps > 0) // the last increment's lateral motion, rescaled
+      for (int c : {0, 1})
+        if (load.stressMask & (1u << c)) load.dF[c] = lastDF[c] * (dEps / lastDEps);
     batch.impose({load});
     AdvanceReport rep;
     try {
@@ -209,6 +217,9 @@ BiaxialResult runBiaxial(const RevState& start, const BiaxialOptions& o, const D
       break;
     }
     report(pt);
+    for (int c : {0, 1})
+      lastDF[c] = pt.F[c] - last.F[c];
+    lastDEps = dEps;
     s.seed = start.seed;
     s.prepared = start.prepared;
     res.final = std::move(s);

@@ -26,6 +26,15 @@ struct BiaxialOptions {
   // Complete failure: the lateral stress is no longer held, |sigma_xx - sigma0| > this
   // fraction of sigma0, or the sample lost its contact network.
   double lostControl = 0.5;
+  // The lateral servo's time constant in shear-wave transits of the cell (it replaces
+  // DemControls::servoTransits, which preparation keeps at 1). A proportional servo trails
+  // the lateral strain rate by rate / gain: at 1 transit sigma_xx sat 0.8 % above sigma0
+  // in compression at I = 1e-5, at 0.05 it stays within 0.3 % at the 99th percentile
+  // (docs/validation.md, "Stress control along the test").
+  double servoTransits = 0.05;
+  // false: proportional; true: each increment feeds forward the lateral strain rate of the
+  // one before, the servo correcting only what changed (no lag at a steady rate).
+  bool servoFeedForward = false;
 };
 
 // One point of the curve. Strains from F (H = F H0): eps1 = 1 - F_yy (compression

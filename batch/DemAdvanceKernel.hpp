@@ -875,9 +875,11 @@ template <class Exec, class Real, class PairReal = Real> struct DemAdvanceKernel
     M2 Fdot;
     for (int c = 0; c < 4; ++c) {
       if (mask & (1 << c)) {
+        // Stress-controlled: the servo's correction (capped) on top of the component's
+        // feed-forward rate (RevLoading::dF over the phase; 0: a proportional servo).
         Real r = servoGain * (own.sigma[c] - target[c]);
         r = r > servoMaxRate ? servoMaxRate : (r < -servoMaxRate ? -servoMaxRate : r);
-        Fdot[c] = r;
+        Fdot[c] = rate[c] + r;
       } else {
         Fdot[c] = phase == 1 ? rate[c] : Real(0);
       }

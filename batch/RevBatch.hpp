@@ -37,6 +37,9 @@ public:
 // without strain-controlled part (dF = 0 off the mask) has no deformation phase and relaxes
 // whatever the flag.
 struct RevLoading {
+  // The increment of F over the deformation phase. Of a stress-controlled component
+  // (stressMask) it is a feed-forward: the servo's corrections are added to its rate
+  // (0: a proportional servo, whose lag is the rate it must follow over its gain).
   std::array<double, 4> dF{0, 0, 0, 0};
   unsigned stressMask = 0;
   std::array<double, 4> stressTarget{0, 0, 0, 0};

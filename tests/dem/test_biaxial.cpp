@@ -140,6 +140,42 @@ TEST_CASE_TEMPLATE("biaxial compression: sigma_xx stays at sigma0 along the whol
     CHECK(p.inertialNumber <= 5e-5);
 }
 
+TEST_CASE("the lateral servo: a slow proportional one lags, the default and feed-forward do not") {
+  const auto& s = prepared(100, 1, 1.0);
+  auto lateral = [&](double transits, bool feedForward) {
+    batch::BiaxialOptions o;
+    o.strain = 0.008;
+    o.pointEvery = 1e-4; // the CLI's: the feed-forward takes the rate of the last 1e-4
+    o.servoTransits = transits;
+    o.servoFeedForward = feedForward;
+    std::vector<double> e;
+    const auto r = batch::runBiaxial<Host>(s, o, batch::DemControls{}, [&](const auto& p) {
+      if (p.eps1 > 0) e.push_back(p.stress[0] - 1);
+    });
+    REQUIRE(r.end == batch::BiaxialEnd::Completed);
+    double mean = 0, worst = 0;
+    for (double x : e)
+      mean += x / e.size(), worst = std::max(worst, std::abs(x));
+    MESSAGE("transits " << transits << " feed-forward " << feedForward << ": mean " << mean
+                        << " max " << worst);
+    return std::make_pair(mean, worst);
+  };
+  // Compression through the peak of a 100-disc REV at I = 1e-5, sigma_xx - sigma0 over
+  // sigma0 at every point. A proportional servo of one wave transit sits above sigma0 by
+  // the lateral rate over its gain (measured: mean +0.19 %); fed the last increment's rate
+  // it no longer lags (mean +0.004 %), though a slip event still throws it off (3.2 %).
+  const auto slow = lateral(1.0, false), slowFed = lateral(1.0, true);
+  CHECK(slow.first > 1e-3);
+  CHECK(std::abs(slowFed.first) < slow.first / 5);
+  // The default, 20 times stiffer: mean +0.013 %, at most 0.50 % at the slip events of
+  // 100 discs; fed forward: +0.003 %, 0.49 %.
+  for (bool fed : {false, true}) {
+    const auto stiff = lateral(batch::BiaxialOptions{}.servoTransits, fed);
+    CHECK(std::abs(stiff.first) < 5e-4);
+    CHECK(stiff.second < 1e-2);
+  }
+}
+
 TEST_CASE_TEMPLATE("--free-shear: sigma_xy held at zero through F_xy, F_yx untouched", Exec,
                    FEMXDEM_BACKENDS) {
   const auto& s = prepared(100, 2, 1.0);
