@@ -41,7 +41,7 @@ DemMaterial<ExecSpace>::DemMaterial(const std::vector<batch::RevState>& revs,
   for (std::size_t g = 0; g < revs.size(); ++g) {
     if (!revs[g].prepared) {
       std::ostringstream m;
-      m << "the REV of Gauss point " << g
+      m << "the REV of Gauss point " << options.firstPoint + g
         << " is not a prepared state: make it with `femxdem rev prepare`";
       throw std::invalid_argument(m.str());
     }
@@ -100,7 +100,7 @@ void DemMaterial<ExecSpace>::evaluate(const std::vector<double>& F, std::vector<
       trialF_[g][c] = F[4 * g + c];
       if (!std::isfinite(h[g][c])) {
         std::ostringstream m;
-        m << "Gauss point " << g << ": deformation gradient is not finite";
+        m << "Gauss point " << options_.firstPoint + g << ": deformation gradient is not finite";
         throw fem::MaterialFailure(m.str());
       }
     }
@@ -313,7 +313,7 @@ std::string DemMaterial<ExecSpace>::haltedMessage(const batch::AdvanceReport& re
   for (std::size_t k = 0; k < shown; ++k) {
     const int slot = rep.halted[k];
     const auto s = batch_->summary(slot);
-    m << (k ? "; " : " (") << "Gauss point " << slot / stride;
+    m << (k ? "; " : " (") << "Gauss point " << options_.firstPoint + slot / stride;
     if (slot % stride) m << ", perturbed copy " << slot % stride;
     m << ": unbalanced ratio " << s.unbalanced << ", p/sigma0 "
       << 0.5 * (s.stress[0] + s.stress[3]) / s0 << ", " << s.contacts << " contacts, coordination "

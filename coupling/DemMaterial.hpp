@@ -40,6 +40,9 @@ struct DemMaterialOptions {
   // the others go on to maxStepsPerRev. unjammedCheckSteps 0: no such acceptance.
   std::int64_t unjammedCheckSteps = 200000;
   double unjammedStress = 1e-3;
+  // The mesh's index of this material's first point (DistributedMaterial: the rank's
+  // slice), so that messages name Gauss points as the mesh numbers them.
+  std::size_t firstPoint = 0;
 };
 
 struct DemMaterialStats {

@@ -29,7 +29,9 @@ DistributedMaterial<ExecSpace>::DistributedMaterial(const Communicator& comm,
       localRevs.size() != slice.size())
     throw std::invalid_argument("DistributedMaterial: the REVs given are not this rank's slice "
                                 "(pointSlice) of the Gauss points");
-  local_ = std::make_unique<DemMaterial<ExecSpace>>(localRevs, options);
+  auto local = options;
+  local.firstPoint = slice.begin;
+  local_ = std::make_unique<DemMaterial<ExecSpace>>(localRevs, local);
   for (int r = 0; r < comm_.size(); ++r)
     pointsPerRank_.push_back(static_cast<int>(pointSlice(totalPoints, comm_.size(), r).size()));
   global_ = local_->stats();
