@@ -10,7 +10,8 @@ q/sigma0, and `dem mohr-coulomb`'s two parameter sets (peak; mean circles over |
         --revs REV_DIR --seeds 1,2,3
 
 REV_DIR holds rev_sN.h5 (as perf/large_strain.py prepares them); the curves go to
-OUT/sN_MODE_VARIANT.csv (a finished curve is not run again), the table to OUT/table.md.
+OUT/sN_MODE_VARIANT.csv (a finished curve is not run again), the table to OUT/table.md;
+--png draws the lateral error and q/sigma0 of the first seed's curves.
 """
 import argparse
 import os
@@ -32,6 +33,7 @@ ap.add_argument("--revs", required=True)
 ap.add_argument("--seeds", default="1,2,3")
 ap.add_argument("--strain", default="0.06")
 ap.add_argument("--variants", default=",".join(VARIANTS))
+ap.add_argument("--png", default="")
 a = ap.parse_args()
 os.makedirs(a.out, exist_ok=True)
 
@@ -78,3 +80,27 @@ with open(os.path.join(a.out, "table.md"), "w") as f:
                 f"{100*e[1]:.2f}, {100*e[2]:.2f}, {100*e[3]:.2f} % | {c[4]:.3f} | {peak} | "
                 f"{large} |\n")
 print(open(os.path.join(a.out, "table.md")).read())
+
+if a.png:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    seed = a.seeds.split(",")[0]
+    fig, ax = plt.subplots(2, 2, figsize=(11, 7), sharex="col")
+    for col, mode in enumerate(("compression", "extension")):
+        for v in a.variants.split(","):
+            d = np.genfromtxt(os.path.join(a.out, f"s{seed}_{mode}_{v}.csv"), delimiter=",",
+                              names=True)
+            e = np.abs(d["eps1"]) * 100
+            ax[0, col].plot(e, 100 * (d["sigma_xx_over_sigma0"] - 1), lw=0.7, label=v)
+            ax[1, col].plot(e, d["q_over_sigma0"], lw=0.7, label=v)
+        ax[0, col].set_title(f"seed {seed}, {mode}")
+        ax[0, col].set_ylabel("(σ_xx − σ0)/σ0 (%)")
+        ax[1, col].set_ylabel("q/σ0")
+        ax[1, col].set_xlabel("|ε1| (%)")
+        ax[0, col].axhline(0, color="k", lw=0.5)
+        ax[0, col].legend(title="servo (p: proportional, ff: feed-forward; transits)")
+    fig.tight_layout()
+    fig.savefig(a.png, dpi=120)
