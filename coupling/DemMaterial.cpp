@@ -130,7 +130,7 @@ void DemMaterial<ExecSpace>::evaluate(const std::vector<double>& F, std::vector<
         stress[g] = all_stress[baseSlot(static_cast<int>(g))];
       if (dCauchydF) {
         if (tangent == 2) {
-          T = frozenTangents();
+          T = frozenTangents(all_stress);
         } else {
           T = initialTangents_;
         }
@@ -169,7 +169,7 @@ DemMaterial<ExecSpace>::numericalTangents(const std::vector<std::array<double, 4
   if (autoFallback) {
     // The base REVs hold the trial state: its frozen-contact tangent where the numerical
     // one would make the Newton matrix indefinite.
-    const auto frozen = frozenTangents();
+    const auto frozen = frozenTangents(batch_->stresses());
     stats_.lastFallbacks = 0;
     for (std::size_t g = 0; g < points_; ++g)
       if (!(batch::minEigenSymmetricStrain(res.tangent[g]) > 0)) {
@@ -213,7 +213,7 @@ void DemMaterial<ExecSpace>::trialTangent(const std::vector<double>& F,
   }
   if (tangent == 2) {
     try { // the base REVs hold the trial state
-      fillTangents(frozenTangents(), dCauchydF);
+      fillTangents(frozenTangents(batch_->stresses()), dCauchydF);
     } catch (const batch::RevBatchError& e) {
       throw fem::MaterialFailure(std::string("DEM: ") + e.what());
     }
@@ -233,11 +233,12 @@ void DemMaterial<ExecSpace>::countAdvance(const batch::AdvanceReport& rep, bool 
   stats_.particleSteps += rep.particleSteps;
 }
 
-template <class ExecSpace> std::vector<batch::Tangent> DemMaterial<ExecSpace>::frozenTangents() {
+template <class ExecSpace>
+std::vector<batch::Tangent>
+DemMaterial<ExecSpace>::frozenTangents(const std::vector<std::array<double, 4>>& sigma) {
   // A REV without a contact network (its stress below the unjammed limit, as advanceBase
   // accepts it, in a trial or a committed state) has none to freeze: its tangent is zero,
   // and its CG would meet the mechanisms of a gas.
-  const auto sigma = batch_->stresses();
   std::vector<int> slots;
   std::vector<std::size_t> at;
   for (std::size_t g = 0; g < points_; ++g) {
@@ -259,9 +260,11 @@ bool DemMaterial<ExecSpace>::belowUnjammedStress(const std::array<double, 4>& si
   return std::all_of(sigma.begin(), sigma.end(), [&](double c) { return std::abs(c) < limit; });
 }
 
-template <class ExecSpace> bool DemMaterial<ExecSpace>::unjammed(int slot) const {
+template <class ExecSpace>
+bool DemMaterial<ExecSpace>::unjammed(int slot,
+                                      const std::vector<std::array<double, 4>>& sigma) const {
   // halted before its increment was imposed: not a state of the asked F
-  return batch_->deformed(slot) && belowUnjammedStress(batch_->summary(slot).stress);
+  return batch_->deformed(slot) && belowUnjammedStress(sigma[slot]);
 }
 
 template <class ExecSpace> batch::AdvanceReport DemMaterial<ExecSpace>::advanceBase() {
@@ -269,13 +272,14 @@ template <class ExecSpace> batch::AdvanceReport DemMaterial<ExecSpace>::advanceB
   const std::int64_t check = options_.unjammedCheckSteps;
   stats_.lastUnjammed = 0;
   if (check <= 0) return batch_->advance(cap);
-  const int stride = numerical_ ? layout_.stride() : 1; // the base REVs are advanced here
+  const int stride = slotsPerPoint(); // the base REVs are advanced here
   auto rep = batch_->advance(std::min(check, cap));
   // The halted REVs: the unjammed ones stay as they are, the others go on to the cap.
   auto sort = [&](batch::AdvanceReport& r) {
     std::vector<int> jammed;
+    const auto sigma = r.halted.empty() ? std::vector<std::array<double, 4>>{} : batch_->stresses();
     for (int slot : r.halted)
-      if (slot % stride == 0 && unjammed(slot))
+      if (slot % stride == 0 && unjammed(slot, sigma))
         ++stats_.lastUnjammed;
       else
         jammed.push_back(slot);
@@ -307,7 +311,7 @@ std::string DemMaterial<ExecSpace>::haltedMessage(const batch::AdvanceReport& re
   // The state each was left in says why: a ratio still far above the tolerance with a
   // pressure near zero is a packing that lost its load-bearing network (a gas does not
   // settle at a fixed cell); one hovering at the tolerance is a slow creep.
-  const int stride = numerical_ ? layout_.stride() : 1;
+  const int stride = slotsPerPoint();
   const double s0 = batch_->config().params.sigma0;
   const std::size_t shown = std::min<std::size_t>(rep.halted.size(), 3);
   for (std::size_t k = 0; k < shown; ++k) {

@@ -106,6 +106,8 @@ public:
   // rank leaves no trace, as a failed one leaves none here).
   void setStats(const DemMaterialStats& s) { stats_ = s; }
   int baseSlot(int g) const { return numerical_ ? layout_.base(g) : g; }
+  // Slots of the batch per point: its base REV and, with the numerical tangent, the copies.
+  int slotsPerPoint() const { return numerical_ ? layout_.stride() : 1; }
 
 private:
   std::vector<int> baseSlots() const; // the slot of every Gauss point's base REV
@@ -120,10 +122,12 @@ private:
   std::string haltedMessage(const batch::AdvanceReport& rep) const;
   // The base REVs' advance of an evaluation, with the acceptance of unjammed REVs.
   batch::AdvanceReport advanceBase();
-  bool unjammed(int slot) const;
+  // sigma: the batch's stresses as they stand
+  bool unjammed(int slot, const std::vector<std::array<double, 4>>& sigma) const;
   bool belowUnjammedStress(const std::array<double, 4>& sigma) const;
-  // The frozen-contact tangents of the base REVs as they stand, zero where unjammed.
-  std::vector<batch::Tangent> frozenTangents();
+  // The frozen-contact tangents of the base REVs as they stand, zero where unjammed
+  // (sigma: the batch's stresses, batch_->stresses()).
+  std::vector<batch::Tangent> frozenTangents(const std::vector<std::array<double, 4>>& sigma);
 
   std::size_t points_;
   bool numerical_;
