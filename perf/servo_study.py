@@ -53,7 +53,7 @@ def mohr(comp, ext):
     out = subprocess.run([a.femxdem, "dem", "mohr-coulomb", "--compression", comp,
                           "--extension", ext], check=True, capture_output=True, text=True).stdout
     sets = re.findall(r"phi = ([-0-9.]+) deg  C/sigma0 = ([-0-9.]+)", out)
-    return [(float(p), float(c)) for p, c in sets], out
+    return [(float(p), float(c)) for p, c in sets]
 
 
 rows = []
@@ -65,7 +65,7 @@ for seed in a.seeds.split(","):
             d = np.genfromtxt(paths[m], delimiter=",", names=True)
             e = np.abs(d["sigma_xx_over_sigma0"][1:] - 1)
             stats.append((m, np.median(e), np.percentile(e, 99), e.max(), d["q_over_sigma0"].max()))
-        sets, _ = mohr(paths["compression"], paths["extension"])
+        sets = mohr(paths["compression"], paths["extension"])
         rows.append((seed, v, stats, sets))
 
 with open(os.path.join(a.out, "table.md"), "w") as f:
