@@ -20,6 +20,7 @@
 #include <stdexcept>
 #include <string>
 #include <unistd.h>
+#include <utility>
 #include <vector>
 
 #ifndef FEMXDEM_SCRIPTS_DIR
@@ -193,20 +194,24 @@ Circle plateauCircle(const Curve& c, double largeStrain, const std::string& path
 }
 
 struct MohrCliOptions {
-  std::string compression, extension, circles, png;
+  std::vector<std::string> compression, extension;
+  std::string circles, png;
   double largeStrain = 0.04;
 };
 
-void runMohr(const MohrCliOptions& o) {
-  const std::string circlesPath =
-      o.circles.empty() && !o.png.empty() ? o.png + ".circles.csv" : o.circles;
-  io::checkOutputs(
-      {{"--compression", o.compression}, {"--extension", o.extension}},
-      {{o.circles.empty() ? "--png" : "--circles", circlesPath, true}, {"--png", o.png, true}});
-  const Curve c = readCurve(o.compression), e = readCurve(o.extension);
-  const Circle cp = peakCircle(c), ep = peakCircle(e);
-  const Circle cl = plateauCircle(c, o.largeStrain, o.compression);
-  const Circle el = plateauCircle(e, o.largeStrain, o.extension);
+// The four circles of one compression / extension pair and the two lines (paper Fig. 4).
+struct MohrPair {
+  Circle cp, ep, cl, el;
+  batch::MohrCoulomb peak, large;
+};
+
+MohrPair mohrPair(const std::string& compression, const std::string& extension,
+                  double largeStrain) {
+  const Curve c = readCurve(compression), e = readCurve(extension);
+  MohrPair m;
+  m.cp = peakCircle(c), m.ep = peakCircle(e);
+  m.cl = plateauCircle(c, largeStrain, compression);
+  m.el = plateauCircle(e, largeStrain, extension);
   // dem biaxial writes eps1 = 1 - F_yy: positive in compression, negative in extension.
   auto sign = [](const Curve& k) {
     double s = 0;
@@ -215,52 +220,121 @@ void runMohr(const MohrCliOptions& o) {
     return s;
   };
   if (!(sign(c) > 0))
-    throw std::runtime_error("--compression " + o.compression +
+    throw std::runtime_error("--compression " + compression +
                              " has eps1 <= 0: it is not a compression curve (dem biaxial --mode "
                              "compression); were the two curves swapped?");
   if (!(sign(e) < 0))
-    throw std::runtime_error("--extension " + o.extension +
+    throw std::runtime_error("--extension " + extension +
                              " has eps1 >= 0: it is not an extension curve (dem biaxial --mode "
                              "extension); were the two curves swapped?");
-  const auto peak = batch::mohrCoulombFit(cp.s1, cp.s3, ep.s1, ep.s3);
-  const auto large = batch::mohrCoulombFit(cl.s1, cl.s3, el.s1, el.s3);
-  std::printf("femxdem dem mohr-coulomb: compression %s, extension %s\n", o.compression.c_str(),
-              o.extension.c_str());
+  m.peak = batch::mohrCoulombFit(m.cp.s1, m.cp.s3, m.ep.s1, m.ep.s3);
+  m.large = batch::mohrCoulombFit(m.cl.s1, m.cl.s3, m.el.s1, m.el.s3);
+  return m;
+}
+
+void printLine(const char* what, const batch::MohrCoulomb& m) {
+  if (m.valid)
+    std::printf("  %s phi = %.2f deg  C/sigma0 = %.4f\n", what, m.phiDegrees, m.cohesion);
+  else
+    std::printf("  %s no common tangent (circles nested or concentric)\n", what);
+}
+
+void printPair(const MohrPair& m, double largeStrain) {
   std::printf(
       "  circle I   (compression peak, eps1 %+.4f): sigma1/sigma0 %.4f sigma3/sigma0 %.4f\n",
-      cp.eps1, cp.s1, cp.s3);
+      m.cp.eps1, m.cp.s1, m.cp.s3);
   std::printf(
       "  circle II  (extension peak,   eps1 %+.4f): sigma1/sigma0 %.4f sigma3/sigma0 %.4f\n",
-      ep.eps1, ep.s1, ep.s3);
+      m.ep.eps1, m.ep.s1, m.ep.s3);
   std::printf("  circle III (compression, mean over |eps1| > %g): sigma1/sigma0 %.4f sigma3/sigma0 "
               "%.4f\n",
-              o.largeStrain, cl.s1, cl.s3);
+              largeStrain, m.cl.s1, m.cl.s3);
   std::printf("  circle IV  (extension,   mean over |eps1| > %g): sigma1/sigma0 %.4f sigma3/sigma0 "
               "%.4f\n",
-              o.largeStrain, el.s1, el.s3);
-  auto line = [](const char* what, const batch::MohrCoulomb& m) {
-    if (m.valid)
-      std::printf("  %s phi = %.2f deg  C/sigma0 = %.4f\n", what, m.phiDegrees, m.cohesion);
-    else
-      std::printf("  %s no common tangent (circles nested or concentric)\n", what);
-  };
-  line("peak        (I, II):  ", peak);
-  line("large strain (III, IV):", large);
-  if (!peak.valid || !large.valid)
-    throw std::runtime_error("no Mohr-Coulomb line touches both circles");
+              largeStrain, m.el.s1, m.el.s3);
+  printLine("peak        (I, II):  ", m.peak);
+  printLine("large strain (III, IV):", m.large);
+}
+
+// Mean and sample standard deviation of one parameter over the pairs.
+std::pair<double, double> spread(const std::vector<MohrPair>& pairs,
+                                 double (*get)(const MohrPair&)) {
+  double sum = 0, sq = 0;
+  for (const auto& m : pairs)
+    sum += get(m);
+  const double mean = sum / pairs.size();
+  for (const auto& m : pairs)
+    sq += (get(m) - mean) * (get(m) - mean);
+  return {mean, pairs.size() > 1 ? std::sqrt(sq / (pairs.size() - 1)) : 0.0};
+}
+
+void runMohr(const MohrCliOptions& o) {
+  if (o.compression.size() != o.extension.size())
+    throw std::runtime_error(
+        "--compression names " + std::to_string(o.compression.size()) +
+        " curve(s) and --extension " + std::to_string(o.extension.size()) +
+        ": give one extension curve per compression curve, in the same order (one pair a seed)");
+  const std::string circlesPath =
+      o.circles.empty() && !o.png.empty() ? o.png + ".circles.csv" : o.circles;
+  std::vector<io::NamedPath> inputs;
+  for (const auto& f : o.compression)
+    inputs.push_back({"--compression", f});
+  for (const auto& f : o.extension)
+    inputs.push_back({"--extension", f});
+  io::checkOutputs(inputs, {{o.circles.empty() ? "--png" : "--circles", circlesPath, true},
+                            {"--png", o.png, true}});
+  std::vector<MohrPair> pairs;
+  for (std::size_t k = 0; k < o.compression.size(); ++k)
+    pairs.push_back(mohrPair(o.compression[k], o.extension[k], o.largeStrain));
+  // The circles averaged over the pairs, and their lines (the mean material of Fig. 4).
+  MohrPair mean;
+  for (const auto& m : pairs) {
+    for (auto [to, from] :
+         {std::pair{&mean.cp, &m.cp}, {&mean.ep, &m.ep}, {&mean.cl, &m.cl}, {&mean.el, &m.el}}) {
+      to->s1 += from->s1 / pairs.size(), to->s3 += from->s3 / pairs.size();
+      to->eps1 += from->eps1 / pairs.size();
+    }
+  }
+  mean.peak = batch::mohrCoulombFit(mean.cp.s1, mean.cp.s3, mean.ep.s1, mean.ep.s3);
+  mean.large = batch::mohrCoulombFit(mean.cl.s1, mean.cl.s3, mean.el.s1, mean.el.s3);
+  bool valid = true;
+  for (std::size_t k = 0; k < pairs.size(); ++k) {
+    std::printf("femxdem dem mohr-coulomb: compression %s, extension %s\n",
+                o.compression[k].c_str(), o.extension[k].c_str());
+    printPair(pairs[k], o.largeStrain);
+    valid = valid && pairs[k].peak.valid && pairs[k].large.valid;
+  }
+  if (!valid) throw std::runtime_error("no Mohr-Coulomb line touches both circles");
+  if (pairs.size() > 1) {
+    std::printf("over the %zu pairs (mean +- sample standard deviation):\n", pairs.size());
+    const auto pp = spread(pairs, [](const MohrPair& m) { return m.peak.phiDegrees; });
+    const auto pc = spread(pairs, [](const MohrPair& m) { return m.peak.cohesion; });
+    const auto lp = spread(pairs, [](const MohrPair& m) { return m.large.phiDegrees; });
+    const auto lc = spread(pairs, [](const MohrPair& m) { return m.large.cohesion; });
+    std::printf("  peak         phi = %.2f +- %.2f deg  C/sigma0 = %.4f +- %.4f\n", pp.first,
+                pp.second, pc.first, pc.second);
+    std::printf("  large strain phi = %.2f +- %.2f deg  C/sigma0 = %.4f +- %.4f\n", lp.first,
+                lp.second, lc.first, lc.second);
+    std::printf("the circles averaged over the pairs:\n");
+    printPair(mean, o.largeStrain);
+    if (!mean.peak.valid || !mean.large.valid)
+      throw std::runtime_error("no Mohr-Coulomb line touches both mean circles");
+  }
   if (!o.circles.empty() || !o.png.empty()) {
+    // One pair: its circles; several: the mean circles and their lines.
+    const MohrPair& m = pairs.size() > 1 ? mean : pairs.front();
     const std::string& path = circlesPath;
     io::TextOutput file(path);
     std::ostream& out = file.stream();
     out << "circle,state,sigma1_over_sigma0,sigma3_over_sigma0,phi_deg,c_over_sigma0\n";
-    out << "I,peak," << cp.s1 << "," << cp.s3 << "," << peak.phiDegrees << "," << peak.cohesion
-        << "\n";
-    out << "II,peak," << ep.s1 << "," << ep.s3 << "," << peak.phiDegrees << "," << peak.cohesion
-        << "\n";
-    out << "III,large," << cl.s1 << "," << cl.s3 << "," << large.phiDegrees << "," << large.cohesion
-        << "\n";
-    out << "IV,large," << el.s1 << "," << el.s3 << "," << large.phiDegrees << "," << large.cohesion
-        << "\n";
+    out << "I,peak," << m.cp.s1 << "," << m.cp.s3 << "," << m.peak.phiDegrees << ","
+        << m.peak.cohesion << "\n";
+    out << "II,peak," << m.ep.s1 << "," << m.ep.s3 << "," << m.peak.phiDegrees << ","
+        << m.peak.cohesion << "\n";
+    out << "III,large," << m.cl.s1 << "," << m.cl.s3 << "," << m.large.phiDegrees << ","
+        << m.large.cohesion << "\n";
+    out << "IV,large," << m.el.s1 << "," << m.el.s3 << "," << m.large.phiDegrees << ","
+        << m.large.cohesion << "\n";
     file.commit();
     std::printf("wrote %s\n", path.c_str());
     if (!o.png.empty()) {
@@ -312,9 +386,13 @@ void addDemCommands(CLI::App& root) {
   auto* m = dem->add_subcommand("mohr-coulomb",
                                 "phi and C/sigma0 at peak and at large strain from a compression "
                                 "and an extension curve (paper Fig. 4)");
-  m->add_option("--compression", mo->compression, "curve of dem biaxial --mode compression")
+  m->add_option("--compression", mo->compression,
+                "curve(s) of dem biaxial --mode compression; several (one a seed): each pair's "
+                "sets, their mean and spread, and the lines of the mean circles")
       ->required();
-  m->add_option("--extension", mo->extension, "curve of dem biaxial --mode extension")->required();
+  m->add_option("--extension", mo->extension,
+                "curve(s) of dem biaxial --mode extension, as many as --compression, same order")
+      ->required();
   m->add_option("--large-strain", mo->largeStrain, "plateau: points with |eps1| above this")
       ->check(finiteIn(0, 0.9, true, true))
       ->capture_default_str();

@@ -38,4 +38,15 @@ grep -Eq "stopped at eps1 = .*test is incomplete" big.log || fail "message: $(ca
 grep -qi nan big.csv && fail "NaN in big.csv"
 out=$("$exe" dem mohr-coulomb --compression c.csv --extension e.csv 2>&1) && fail "mohr-coulomb accepted curves without plateau"
 grep -q "does not reach |eps1| > 0.04" <<<"$out" || fail "mohr-coulomb message: $out"
+# Several pairs (one a seed): each pair's sets, then their mean and spread. Two copies of one
+# pair spread by nothing; two different pairs give the mean of their own angles.
+out=$("$exe" dem mohr-coulomb --compression c.csv c.csv --extension e.csv e.csv --large-strain 0.002 2>&1) ||
+  fail "mohr-coulomb of two pairs: $out"
+grep -Eq "peak +phi = [-0-9.]+ \+- 0\.00 deg" <<<"$out" || fail "two equal pairs spread: $out"
+out=$("$exe" dem mohr-coulomb --compression c.csv c2.csv --extension e.csv e.csv --large-strain 0.002 2>&1) ||
+  fail "mohr-coulomb of two different pairs: $out"
+awk '/^  peak        \(I, II\)/ && n < 2 { s += $(NF - 4); n++ }
+     /^  peak         phi =/ { m = $4 }
+     END { if (n != 2 || (s / 2 - m) > 0.01 || (m - s / 2) > 0.01) exit 1 }' <<<"$out" ||
+  fail "mean of two pairs' peak angles: $out"
 echo "ok"
