@@ -813,6 +813,42 @@ template <class ExecSpace> bool RevBatch<ExecSpace>::deformed(int rev) const {
   return downloadAll(impl_->cur.stepsLeft)(rev) <= 0;
 }
 
+template <class ExecSpace>
+AdvanceReport RevBatch<ExecSpace>::advance(std::int64_t maxStepsPerRev, const UnjammedRule& rule) {
+  if (rule.checkSteps <= 0) return advance(maxStepsPerRev);
+  const std::int64_t check = std::min(rule.checkSteps, maxStepsPerRev);
+  auto rep = advance(check);
+  // Of the halted REVs, the unjammed ones stay as they are; the others are left halted.
+  auto sort = [&](AdvanceReport& r) {
+    if (r.halted.empty()) return;
+    const auto sigma = stresses();
+    const auto left = downloadAll(impl_->cur.stepsLeft);
+    std::vector<int> jammed;
+    for (int slot : r.halted)
+      if (left(slot) <= 0 && rule.below(sigma[slot]))
+        r.unjammed.push_back(slot);
+      else
+        jammed.push_back(slot);
+    r.halted = jammed;
+    r.notConverged = static_cast<int>(jammed.size());
+  };
+  sort(rep);
+  if (rep.notConverged && check < maxStepsPerRev) {
+    resume(rep.halted);
+    auto more = advance(maxStepsPerRev - check);
+    sort(more);
+    rep.launches += more.launches;
+    rep.revSteps += more.revSteps;
+    rep.particleSteps += more.particleSteps;
+    rep.maxStepsOneRev = check + more.maxStepsOneRev; // the slowest went on
+    rep.notConverged = more.notConverged;
+    rep.halted = more.halted;
+    rep.unjammed.insert(rep.unjammed.end(), more.unjammed.begin(), more.unjammed.end());
+    rep.seconds += more.seconds;
+  }
+  return rep;
+}
+
 template <class ExecSpace> RevSummary RevBatch<ExecSpace>::summary(int rev) const {
   RevSummary s = summarize(extract(rev));
   auto u = downloadAll(impl_->cur.unbalanced);

@@ -122,6 +122,12 @@ public:
   // relaxation), at most maxStepsPerRev DEM steps each. REVs that do not converge are
   // counted in the report; errors (NaN, neighbour overflow, cell too small) throw.
   AdvanceReport advance(std::int64_t maxStepsPerRev);
+  // The same with the acceptance of unjammed REVs: advance rule.checkSteps steps; of the
+  // REVs still moving, those deformed (their increment imposed) with a stress below the
+  // rule's limit stay as they are (report.unjammed), the others go on to maxStepsPerRev
+  // from where they stopped. The report counts both parts; notConverged and halted name
+  // only the REVs neither at equilibrium nor accepted.
+  AdvanceReport advance(std::int64_t maxStepsPerRev, const UnjammedRule& rule);
 
   // Keep or go back to the state at the last commit (Newton iterations restart there).
   void commit();

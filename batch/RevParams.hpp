@@ -4,6 +4,7 @@
 // diameter `a` is the one measured on the sample (paper §3: p* = |f_c| / (a sigma0)).
 #include "batch/KernelOptions.hpp"
 
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <string>
@@ -79,14 +80,31 @@ struct DemControls {
   KernelOptions kernel;
 };
 
+// The acceptance of a REV that lost its contact network (docs/design.md, "A REV without a
+// contact network"): in a fixed cell such a granular gas never meets the equilibrium
+// criterion, and the stress a material without a network carries is zero. After checkSteps
+// DEM steps, a REV still moving whose increment is imposed and whose every stress component
+// is below stressLimit is accepted as it stands. checkSteps 0: no such acceptance.
+struct UnjammedRule {
+  std::int64_t checkSteps = 0;
+  double stressLimit = 0; // absolute (a fraction of sigma0 times sigma0)
+  bool below(const std::array<double, 4>& sigma) const {
+    if (checkSteps <= 0) return false;
+    for (double c : sigma)
+      if (!(std::abs(c) < stressLimit)) return false;
+    return true;
+  }
+};
+
 // Outcome of advancing a batch.
 struct AdvanceReport {
   std::int64_t launches = 0;
   std::int64_t revSteps = 0;      // sum over REVs of the DEM steps each took
   std::int64_t particleSteps = 0; // sum over REVs of steps * particles
   std::int64_t maxStepsOneRev = 0;
-  int notConverged = 0;    // REVs that hit the step limit
-  std::vector<int> halted; // which: their slots, in the order they halted
+  int notConverged = 0;      // REVs that hit the step limit
+  std::vector<int> halted;   // which: their slots, in the order they halted
+  std::vector<int> unjammed; // accepted without a contact network (UnjammedRule), by slot
   double seconds = 0;
 };
 

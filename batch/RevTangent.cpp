@@ -68,7 +68,7 @@ NumericalTangentResult numericalTangent(RevBatch<ExecSpace>& batch, const Tangen
   } else
     batch.replicate(src, dst);
   batch.impose(loading);
-  out.report = batch.advance(o.maxStepsPerRev);
+  out.report = batch.advance(o.maxStepsPerRev, o.unjammed);
   if (out.report.notConverged) {
     Kokkos::Profiling::popRegion();
     std::ostringstream m;
@@ -83,6 +83,8 @@ NumericalTangentResult numericalTangent(RevBatch<ExecSpace>& batch, const Tangen
     const auto& s0 = st[layout.base(g)];
     out.stress[g] = s0;
     const double eps = out.epsilon[g];
+    out.tangent[g] = Tangent{};
+    if (o.unjammed.below(s0)) continue; // no network, no stiffness: a zero tangent
     for (int b = 0; b < 4; ++b) {
       const auto& sp = st[layout.perturbed(g, b, +1)];
       for (int a = 0; a < 4; ++a)

@@ -67,6 +67,10 @@ struct NumericalTangentOptions {
   // (RevBatch::replicateCommitted), only they are advanced, and the base slots are left as
   // they are. Same tangent, bit for bit on the host, for 4 (forward) of the 5 REV advances.
   bool baseHoldsTrial = false;
+  // REVs that lost their contact network are accepted as they stand (RevBatch::advance with
+  // this rule); a point whose base REV is so accepted has a zero tangent, as a material
+  // without a network has. The default: none accepted.
+  UnjammedRule unjammed;
 };
 
 struct NumericalTangentResult {

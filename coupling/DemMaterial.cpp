@@ -165,7 +165,14 @@ DemMaterial<ExecSpace>::numericalTangents(const std::vector<std::array<double, 4
   auto o = options_.numerical;
   o.maxStepsPerRev = options_.maxStepsPerRev;
   o.baseHoldsTrial = baseHoldsTrial;
+  o.unjammed = unjammedRule();
   auto res = batch::numericalTangent(*batch_, layout_, h, o);
+  // The unjammed base REVs: the copies of a base REV that holds its trial state are not
+  // counted again.
+  stats_.lastUnjammed = 0;
+  for (int slot : res.report.unjammed)
+    if (slot % layout_.stride() == 0) ++stats_.lastUnjammed;
+  stats_.unjammed += stats_.lastUnjammed;
   if (autoFallback) {
     // The base REVs hold the trial state: its frozen-contact tangent where the numerical
     // one would make the Newton matrix indefinite.
@@ -239,11 +246,12 @@ DemMaterial<ExecSpace>::frozenTangents(const std::vector<std::array<double, 4>>&
   // A REV without a contact network (its stress below the unjammed limit, as advanceBase
   // accepts it, in a trial or a committed state) has none to freeze: its tangent is zero,
   // and its CG would meet the mechanisms of a gas.
+  const auto rule = unjammedRule();
   std::vector<int> slots;
   std::vector<std::size_t> at;
   for (std::size_t g = 0; g < points_; ++g) {
     const int slot = baseSlot(static_cast<int>(g));
-    if (!belowUnjammedStress(sigma[slot])) slots.push_back(slot), at.push_back(g);
+    if (!rule.below(sigma[slot])) slots.push_back(slot), at.push_back(g);
   }
   std::vector<batch::Tangent> T(points_, batch::Tangent{});
   if (slots.empty()) return T;
@@ -253,52 +261,16 @@ DemMaterial<ExecSpace>::frozenTangents(const std::vector<std::array<double, 4>>&
   return T;
 }
 
-template <class ExecSpace>
-bool DemMaterial<ExecSpace>::belowUnjammedStress(const std::array<double, 4>& sigma) const {
-  if (options_.unjammedCheckSteps <= 0) return false;
-  const double limit = options_.unjammedStress * batch_->config().params.sigma0;
-  return std::all_of(sigma.begin(), sigma.end(), [&](double c) { return std::abs(c) < limit; });
-}
-
-template <class ExecSpace>
-bool DemMaterial<ExecSpace>::unjammed(int slot,
-                                      const std::vector<std::array<double, 4>>& sigma) const {
-  // halted before its increment was imposed: not a state of the asked F
-  return batch_->deformed(slot) && belowUnjammedStress(sigma[slot]);
+template <class ExecSpace> batch::UnjammedRule DemMaterial<ExecSpace>::unjammedRule() const {
+  batch::UnjammedRule rule;
+  rule.checkSteps = options_.unjammedCheckSteps;
+  rule.stressLimit = options_.unjammedStress * batch_->config().params.sigma0;
+  return rule;
 }
 
 template <class ExecSpace> batch::AdvanceReport DemMaterial<ExecSpace>::advanceBase() {
-  const std::int64_t cap = options_.maxStepsPerRev;
-  const std::int64_t check = options_.unjammedCheckSteps;
-  stats_.lastUnjammed = 0;
-  if (check <= 0) return batch_->advance(cap);
-  const int stride = slotsPerPoint(); // the base REVs are advanced here
-  auto rep = batch_->advance(std::min(check, cap));
-  // The halted REVs: the unjammed ones stay as they are, the others go on to the cap.
-  auto sort = [&](batch::AdvanceReport& r) {
-    std::vector<int> jammed;
-    const auto sigma = r.halted.empty() ? std::vector<std::array<double, 4>>{} : batch_->stresses();
-    for (int slot : r.halted)
-      if (slot % stride == 0 && unjammed(slot, sigma))
-        ++stats_.lastUnjammed;
-      else
-        jammed.push_back(slot);
-    r.halted = jammed;
-    r.notConverged = static_cast<int>(jammed.size());
-  };
-  sort(rep);
-  if (rep.notConverged && check < cap) {
-    batch_->resume(rep.halted);
-    auto more = batch_->advance(cap - check);
-    sort(more);
-    rep.launches += more.launches;
-    rep.revSteps += more.revSteps;
-    rep.particleSteps += more.particleSteps;
-    rep.maxStepsOneRev = check + more.maxStepsOneRev; // the slowest went on
-    rep.notConverged = more.notConverged;
-    rep.halted = more.halted;
-    rep.seconds += more.seconds;
-  }
+  auto rep = batch_->advance(options_.maxStepsPerRev, unjammedRule());
+  stats_.lastUnjammed = static_cast<std::int64_t>(rep.unjammed.size());
   stats_.unjammed += stats_.lastUnjammed;
   return rep;
 }

@@ -122,9 +122,8 @@ private:
   std::string haltedMessage(const batch::AdvanceReport& rep) const;
   // The base REVs' advance of an evaluation, with the acceptance of unjammed REVs.
   batch::AdvanceReport advanceBase();
-  // sigma: the batch's stresses as they stand
-  bool unjammed(int slot, const std::vector<std::array<double, 4>>& sigma) const;
-  bool belowUnjammedStress(const std::array<double, 4>& sigma) const;
+  // DemMaterialOptions' unjammed acceptance in the batch's units.
+  batch::UnjammedRule unjammedRule() const;
   // The frozen-contact tangents of the base REVs as they stand, zero where unjammed
   // (sigma: the batch's stresses, batch_->stresses()).
   std::vector<batch::Tangent> frozenTangents(const std::vector<std::array<double, 4>>& sigma);

@@ -296,4 +296,25 @@ TEST_CASE("a REV stretched until it has no contact network is accepted with zero
   m.commit();
   m.evaluate(F, s, &C, 2); // the committed gas again: no increment, no failure
   CHECK(std::abs(s[0]) < o.unjammedStress);
+  // The numerical and auto tangents (tangent codes 0 and 3) run the same acceptance on the
+  // base REVs and their perturbed copies: zero stress and tangent at the gas, and a finite
+  // difference of two gas stresses over eps is not taken for a stiffness.
+  for (int tangent : {0, 3}) {
+    CAPTURE(tangent);
+    auto n = o;
+    n.numericalCopies = true;
+    coupling::DemMaterial<Exec> mn({rev, rev}, n);
+    mn.evaluate(F, s, &C, tangent);
+    CHECK(mn.stats().lastUnjammed == 1);
+    for (int c = 0; c < 16; ++c)
+      CHECK(C[c] == 0);
+    for (int c = 0; c < 4; ++c)
+      CHECK(std::abs(s[c]) < o.unjammedStress);
+    CHECK(s[4 + 0] == doctest::Approx(-1.0).epsilon(2e-4));
+    CHECK(C[16 * 1 + 3 * 4 + 3] > 100);
+    auto strict = n;
+    strict.unjammedCheckSteps = 0;
+    coupling::DemMaterial<Exec> ms({rev, rev}, strict);
+    CHECK_THROWS_AS(ms.evaluate(F, s, &C, tangent), fem::MaterialFailure);
+  }
 }
