@@ -102,8 +102,18 @@ struct PrepareOptions {
   std::vector<double> cell;
   batch::RevParams params;
   double initialPacking = 0.5;
+  std::string bonds = "dense";
   DemOptions dem;
 };
+
+batch::BondStage bondStageFromName(const std::string& name) {
+  if (name == "dense") return batch::BondStage::Dense;
+  if (name == "loose") return batch::BondStage::Loose;
+  if (name == "dense-contacts") return batch::BondStage::DenseContacts;
+  if (name == "frictionless") return batch::BondStage::Frictionless;
+  throw std::runtime_error("--bonds must be dense, loose, dense-contacts or frictionless, not '" +
+                           name + "'");
+}
 
 void runPrepare(const PrepareOptions& o) {
   io::checkOutputs({{"--from-csv", o.csv}}, {{"--out", o.out}});
@@ -111,6 +121,7 @@ void runPrepare(const PrepareOptions& o) {
     throw std::invalid_argument("--cell sizes the cell of a --from-csv packing; a generated "
                                 "packing (no --from-csv) makes its own: leave --cell out");
   checkLoadingRate(o.dem.controls);
+  const auto bonds = bondStageFromName(o.bonds);
   KokkosSession kokkos(o.dem.threads);
   batch::RevState start;
   if (!o.csv.empty()) {
@@ -126,6 +137,7 @@ void runPrepare(const PrepareOptions& o) {
   cfg.maxParticles = start.numParticles();
   cfg.params = start.params;
   cfg.controls = o.dem.controls;
+  cfg.controls.bonds = bonds;
   Batch batch(cfg);
   batch.load(0, start);
   std::printf("femxdem rev prepare: %d discs, R_max/R_min %.2f, kappa %.0f, kn/kt %.2f, mu %.2f, "
@@ -134,11 +146,15 @@ void runPrepare(const PrepareOptions& o) {
               cfg.params.mu, cfg.params.pstar, cfg.params.sigma0, batch.timeStep(),
               cfg.controls.localDamping, Exec::name());
   const auto rep = batch::prepareIsotropic(batch, o.dem.maxSteps);
-  std::printf("  stage 1a (mu = 0, compaction to 0.9 sigma0): %lld steps, %.2f s\n",
+  const char* bonded = bonds == batch::BondStage::Loose ? ", bonds" : "";
+  std::printf("  stage 1a (mu = 0%s, compaction to 0.9 sigma0): %lld steps, %.2f s\n", bonded,
               static_cast<long long>(rep.compaction.maxStepsOneRev), rep.compaction.seconds);
-  std::printf("  stage 1b (mu = 0, relaxation at sigma0)   : %lld steps, %.2f s\n",
+  std::printf("  stage 1b (mu = 0%s, relaxation at sigma0)   : %lld steps, %.2f s\n", bonded,
               static_cast<long long>(rep.relaxation.maxStepsOneRev), rep.relaxation.seconds);
-  std::printf("  stage 2  (mu, cohesion, relaxation)       : %lld steps, %.2f s\n",
+  std::printf("  stage 2  (mu, %s, relaxation)       : %lld steps, %.2f s\n",
+              bonds == batch::BondStage::Dense || bonds == batch::BondStage::Loose
+                  ? "cohesion"
+                  : "bonds of stage 1b only",
               static_cast<long long>(rep.cohesion.maxStepsOneRev), rep.cohesion.seconds);
   if (rep.notConverged)
     throw std::runtime_error("preparation did not reach equilibrium within --max-steps " +
@@ -256,6 +272,14 @@ void addRevCommands(CLI::App& root) {
                 "(0: those already in the frictionless stage)")
       ->capture_default_str()
       ->check(finiteIn(0, 1, false, true));
+  p->add_option("--bonds", prep->bonds,
+                "when contacts get their cohesive bonds: dense (once the frictionless packing "
+                "is dense at sigma0, to its contacts and those made while friction settles "
+                "it), loose (from the loose gas on: the attraction acts while the packing is "
+                "made), dense-contacts (the dense frictionless packing's contacts only) or "
+                "frictionless (those contacts, settled before friction is switched on)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"dense", "loose", "dense-contacts", "frictionless"}));
   addDemOptions(p, prep->dem);
   p->callback(guarded([prep]() { runPrepare(*prep); }));
 

@@ -29,6 +29,15 @@ struct RevParams {
 
 enum class ContactPrecision { fp64, fp32 };
 
+// When preparation gives the contacts their bonds (paper Fig. 5: at sigma0 every contact is
+// cohesive). Dense: once the frictionless packing is dense at sigma0, to every contact it has
+// and every contact made while it re-equilibrates with friction. Loose: from the loose gas
+// on, so the attraction acts while the packing is made. DenseContacts: to the contacts of the
+// dense frictionless packing only; a contact made afterwards has none. Frictionless: the
+// same bonds, re-equilibrated at sigma0 while still frictionless, friction switched on at
+// rest, so that the bonds' pull moves no contact tangentially.
+enum class BondStage { Dense, Loose, DenseContacts, Frictionless };
+
 struct DemControls {
   // Time step as a fraction of sqrt(m_min / max(k_n, k_t)). Stability of one contact
   // between two of the smallest discs, with rotation, needs dtFactor < 0.816 (tangential
@@ -70,6 +79,7 @@ struct DemControls {
   // somewhere in it keep its mean unbalanced force at 1e-3..1e-2 for many wave transits), and
   // the frictional stage after it re-equilibrates to unbalancedTol and stressTol anyway.
   double compactionTol = 1e-2;
+  BondStage bonds = BondStage::Dense;
   // Arithmetic of the per-pair contact geometry and kinematics (DemAdvanceKernel's
   // PairReal): fp64, or fp32 with positions, velocities, the cell, the contact law and its
   // history kept in fp64 (docs/performance.md, "fp32 contacts", gives its error).

@@ -216,7 +216,8 @@ AdvanceReport compactIsotropic(RevBatch<ExecSpace>& batch, std::int64_t maxSteps
   AdvanceReport rep;
   // Stage 1: frictionless compaction gives a dense packing (paper §3: "dense").
   batch.setFriction(0.0);
-  batch.setCohesionOnNewContacts(false);
+  // BondStage::Loose: the attraction acts from the first contact of the gas on.
+  batch.setCohesionOnNewContacts(ctl.bonds == BondStage::Loose);
   batch.setServoInertialCap(ctl.compactionInertial);
   if (ctl.compactionBand > 0) {
     // A gain independent of the cell size: the cell shrinks at the capped rate (inertial
@@ -286,14 +287,32 @@ PreparationReport prepareIsotropic(RevBatch<ExecSpace>& batch, std::int64_t maxS
   batch.setServoInertialCap(ctl.maxServoInertial);
   batch.resetServoGain();
   // Stage 2: friction and cohesion on every contact, re-equilibrated at sigma0.
+  const bool bondsToNewContacts =
+      ctl.bonds != BondStage::DenseContacts && ctl.bonds != BondStage::Frictionless;
+  if (!bondsToNewContacts) {
+    // The bonds of the dense frictionless packing alone: every contact touching now (f_n > 0,
+    // there is no cohesion yet) becomes cohesive, and no contact made later does.
+    for (int r = 0; r < batch.size(); ++r) {
+      if (batch.particleCount(r) == 0) continue;
+      RevState s = batch.extract(r);
+      for (std::size_t c = 0; c < s.fn.size(); ++c)
+        s.cohesive[c] = s.fn[c] > 0;
+      batch.load(r, s);
+    }
+  }
+  if (ctl.bonds == BondStage::Frictionless) {
+    batch.setCohesionOnNewContacts(false);
+    batch.impose(isotropic);
+    accumulate(rep.relaxation, batch.advance(maxSteps));
+  }
   batch.setFriction(par.mu);
-  batch.setCohesionOnNewContacts(true);
+  batch.setCohesionOnNewContacts(bondsToNewContacts);
   batch.impose(isotropic);
   rep.cohesion = batch.advance(maxSteps);
   // A pair that came into touch in the very last position update of a REV has had no force
   // evaluation yet, so no cohesion (seen once among 45500 contacts of 22500 discs). Relax
   // again, cohesion still on, until every touching contact is cohesive (paper Fig. 5).
-  for (int again = 0; again < 3; ++again) {
+  for (int again = 0; again < 3 && bondsToNewContacts; ++again) {
     bool all = true;
     for (int r = 0; r < batch.size(); ++r) {
       if (batch.particleCount(r) == 0) continue;

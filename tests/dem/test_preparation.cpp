@@ -8,14 +8,19 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <map>
 
 using namespace femxdem;
 using Host = Kokkos::DefaultHostExecutionSpace;
 
 namespace {
-template <class Exec = Host> batch::RevState prepared(int n, std::uint64_t seed) {
+template <class Exec = Host>
+batch::RevState prepared(int n, std::uint64_t seed,
+                         batch::BondStage bonds = batch::BondStage::Dense) {
   auto s = batch::generateLoosePacking(test::tableOne(), n, seed, 0.5);
-  auto b = test::makeBatch<Exec>(1, n, test::tableOne(), batch::DemControls{});
+  batch::DemControls ctl;
+  ctl.bonds = bonds;
+  auto b = test::makeBatch<Exec>(1, n, test::tableOne(), ctl);
   b.load(0, s);
   const auto rep = batch::prepareIsotropic(b, 4000000);
   REQUIRE(rep.notConverged == 0);
@@ -45,6 +50,43 @@ TEST_CASE_TEMPLATE("isotropic preparation: sigma0 I, dense, every contact cohesi
   CHECK(s.H == s.H0);
   MESSAGE("tensile contacts (f_n < 0) after preparation: " << sum.tensileContacts << " of "
                                                            << sum.contacts);
+}
+
+TEST_CASE("when the bonds are given: every preparation ends at sigma0 I, with its own bonds") {
+  // Mean |f_t| over mean f_n of the touching contacts.
+  auto tangential = [](const batch::RevState& s) {
+    double ft = 0, fn = 0;
+    for (std::size_t c = 0; c < s.fn.size(); ++c)
+      if (s.fn[c] != 0) ft += std::abs(s.ft[c]), fn += std::abs(s.fn[c]);
+    return ft / fn;
+  };
+  std::map<batch::BondStage, batch::RevState> rev;
+  for (auto b : {batch::BondStage::Dense, batch::BondStage::Loose, batch::BondStage::DenseContacts,
+                 batch::BondStage::Frictionless}) {
+    rev[b] = prepared(120, 2, b);
+    const auto sum = batch::summarize(rev[b]);
+    CHECK(std::abs(rev[b].stress[0] - 1.0) <= 1e-4);
+    CHECK(std::abs(rev[b].stress[3] - 1.0) <= 1e-4);
+    CHECK(sum.cohesiveContacts > 0.9 * sum.contacts);
+    MESSAGE("bonds " << static_cast<int>(b) << ": " << sum.contacts << " contacts, "
+                     << sum.cohesiveContacts << " cohesive, " << sum.tensileContacts
+                     << " tensile, mean |f_t| / mean f_n " << tangential(rev[b]));
+  }
+  // Bonds from the gas on: every contact is cohesive, as with bonds given once dense.
+  const auto loose = batch::summarize(rev[batch::BondStage::Loose]);
+  CHECK(loose.cohesiveContacts == loose.contacts);
+  // Bonds of the dense frictionless packing only: a contact made afterwards has none, and
+  // the bonded ones are those of the same packing, so both bond-only-once preparations keep
+  // the same number of bonds within the few that open while friction settles the REV.
+  const auto only = batch::summarize(rev[batch::BondStage::DenseContacts]);
+  const auto fl = batch::summarize(rev[batch::BondStage::Frictionless]);
+  CHECK(only.cohesiveContacts <= only.contacts);
+  CHECK(std::abs(only.cohesiveContacts - fl.cohesiveContacts) <= 0.05 * only.cohesiveContacts);
+  // Settled frictionless under the bonds' pull, the contacts carry no tangential force when
+  // friction comes on; bonded with friction on, the pull shears them by ~|f_c| / k_t, a few
+  // per cent of f_n (4e-2 on 400 discs, seed 1).
+  CHECK(tangential(rev[batch::BondStage::Frictionless]) < 1e-3);
+  CHECK(tangential(rev[batch::BondStage::Dense]) > 1e-2);
 }
 
 TEST_CASE_TEMPLATE("prestressed REVs rest at their own stress, F = I, their bonds kept", Exec,
