@@ -3,6 +3,7 @@
 
   biaxial_figures.py curve OUT.png A.csv [B.csv ...]   Fig. 3a: q/sigma0 and eps_v vs eps1
   biaxial_figures.py rev OUT.png STATE.h5              Fig. 3b: discs and contact forces
+  biaxial_figures.py revs OUT.png [TITLE=]STATE.h5 ...  the same for several states
   biaxial_figures.py strain OUT.png REF.h5 CUR.h5      Fig. 9: strain map, Delaunay triangles
 
 Curves are CSVs of `femxdem dem biaxial`; states are REV HDF5 files (/particles/{x,y,r},
@@ -58,11 +59,11 @@ def reduced(H, x, y):
     return s - np.floor(s)
 
 
-def fig_rev(png, path):
+def draw_rev(ax, path, title=None):
+    """Discs and contact-force lines of one REV state into ax (paper Fig. 3b)."""
     H, x, y, r, ci, cj, fn, coh = read_state(path)
     s = reduced(H, x, y)
     X = H @ s
-    fig, ax = plt.subplots(figsize=(7, 7))
     corners = H @ np.array([[0, 1, 1, 0], [0, 0, 1, 1]])
     cell = Polygon(corners.T, closed=True, fill=False, ec="k", lw=1)
     discs = []
@@ -87,10 +88,30 @@ def fig_rev(png, path):
     ax.set_xlim(corners[0].min() - pad, corners[0].max() + pad)
     ax.set_ylim(corners[1].min() - pad, corners[1].max() + pad)
     ax.set_axis_off()
-    ax.set_title("%s: %d discs, %d contacts (%d cohesive, red); width $\\propto f_n$"
-                 % (path.rsplit("/", 1)[-1], len(r), len(ci), int((coh != 0).sum())), fontsize=9)
+    head = title + "\n" if title else path.rsplit("/", 1)[-1] + ": "
+    ax.set_title("%s%d discs, %d contacts (%d cohesive, red); width $\\propto f_n$"
+                 % (head, len(r), len(ci), int((coh != 0).sum())), fontsize=9)
+
+
+def fig_rev(png, path):
+    fig, ax = plt.subplots(figsize=(7, 7))
+    draw_rev(ax, path)
     fig.tight_layout()
     fig.savefig(png, dpi=130)
+
+
+def fig_revs(png, paths):
+    """Several REV states side by side, two a row; a path may be TITLE=STATE.h5."""
+    cols = min(2, len(paths))
+    rows = (len(paths) + cols - 1) // cols
+    fig, axes = plt.subplots(rows, cols, figsize=(5 * cols, 5 * rows), squeeze=False)
+    for ax, p in zip(axes.flat, paths):
+        title, _, path = p.rpartition("=")
+        draw_rev(ax, path, title or None)
+    for ax in axes.flat[len(paths):]:
+        ax.set_axis_off()
+    fig.tight_layout()
+    fig.savefig(png, dpi=80)
 
 
 def fig_strain(png, ref, cur):
@@ -151,6 +172,8 @@ if __name__ == "__main__":
         fig_curve(png, args)
     elif kind == "rev":
         fig_rev(png, args[0])
+    elif kind == "revs":
+        fig_revs(png, args)
     elif kind == "strain":
         fig_strain(png, args[0], args[1])
     else:
