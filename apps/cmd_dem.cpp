@@ -39,7 +39,7 @@ constexpr const char* kCsvHeader =
     "sigma2_over_sigma0,contacts,cohesive_contacts,tensile_contacts,steps";
 
 struct BiaxialCliOptions {
-  std::string rev, mode = "compression", csv, out, servo = "proportional";
+  std::string rev, mode = "compression", csv, out, servo = "proportional", bondRule = "opening";
   double strain = 0.05, pointEvery = 1e-4, servoTransits = batch::BiaxialOptions{}.servoTransits;
   bool freeShear = false;
   DemOptions dem;
@@ -99,7 +99,9 @@ void runBiaxialCli(const BiaxialCliOptions& o) {
                    p.stress[0], p.inertialNumber, tty ? "" : "\n");
     ++count;
   };
-  const auto res = batch::runBiaxial<Exec>(state, b, o.dem.controls, onPoint);
+  auto controls = o.dem.controls;
+  controls.bondBreaksOnSliding = o.bondRule == "opening-or-sliding";
+  const auto res = batch::runBiaxial<Exec>(state, b, controls, onPoint);
   if (tty) std::fprintf(stderr, "\n");
   csvFile.commit();
   auto final = res.final;
@@ -372,6 +374,12 @@ void addDemCommands(CLI::App& root) {
                 "strain rate over the gain) or feed-forward (each increment starts from the "
                 "lateral strain rate of the one before; docs/validation.md compares them)")
       ->capture_default_str();
+  b->add_option("--bond-rule", bo->bondRule,
+                "where a contact loses its bond: opening (the paper's rule, the default) or "
+                "opening-or-sliding (also where it slides; a study of the rule, "
+                "docs/validation.md)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"opening", "opening-or-sliding"}));
   b->add_option("--servo-transits", bo->servoTransits,
                 "the lateral servo's time constant in shear-wave transits of the cell: its "
                 "strain rate is (sigma_xx - sigma0) over (k_n / 2) times this time")

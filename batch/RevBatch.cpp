@@ -453,7 +453,12 @@ template <class ExecSpace> AdvanceReport RevBatch<ExecSpace>::advance(std::int64
     throw RevBatchError("advance: no REV has been loaded");
   Kernel k;
   k.v = impl_->cur;
-  k.law = {p.kn(), p.kt(), impl_->mu, p.fc(), impl_->cohesionOnNew};
+  k.law = {p.kn(),
+           p.kt(),
+           impl_->mu,
+           p.fc(),
+           impl_->cohesionOnNew,
+           config_.controls.bondBreaksOnSliding};
   k.damping = c.localDamping;
   k.skin = skin() * p.meanDiameter;
   k.servoMaxRate = impl_->servoInertialCap * std::sqrt(p.sigma0 / p.density) / p.meanDiameter;

@@ -80,6 +80,9 @@ struct DemControls {
   // the frictional stage after it re-equilibrates to unbalancedTol and stressTol anyway.
   double compactionTol = 1e-2;
   BondStage bonds = BondStage::Dense;
+  // CohesiveContactLaw::bondBreaksOnSliding: a bond is lost where its contact slides as well
+  // as where it opens (a study of the bond rule; the paper's rule is opening alone).
+  bool bondBreaksOnSliding = false;
   // Arithmetic of the per-pair contact geometry and kinematics (DemAdvanceKernel's
   // PairReal): fp64, or fp32 with positions, velocities, the cell, the contact law and its
   // history kept in fp64 (docs/performance.md, "fp32 contacts", gives its error).

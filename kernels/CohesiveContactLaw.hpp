@@ -11,6 +11,9 @@
 // When a contact opens (delta > 0) both f_t and cohesion are lost for good: a later
 // contact between the same pair starts with f_t = 0 and no cohesion, unless the caller is
 // still preparing the sample (cohesion given to every contact, paper §4 / Fig. 5).
+// bondBreaksOnSliding (off by default, never while preparing): a sliding contact loses its
+// cohesion too, the reading of the paper's "separation" that spends bonds fastest
+// (docs/validation.md measures it against the paper's peak).
 #include <Kokkos_Core.hpp>
 
 namespace femxdem::kernels {
@@ -29,6 +32,7 @@ template <class Real> struct CohesiveContactLaw {
   Real mu;                    // intergranular friction coefficient
   Real fc;                    // cohesive force, <= 0 (attractive)
   bool cohesionOnNewContacts; // preparation only: every touching contact becomes cohesive
+  bool bondBreaksOnSliding = false;
 
   // delta: interpenetration now; dut: tangential relative displacement over the step;
   // ftPrev, cohesivePrev: the contact's history.
@@ -47,6 +51,7 @@ template <class Real> struct CohesiveContactLaw {
     } else {
       out.ft = ftTrial;
     }
+    if (out.sliding && bondBreaksOnSliding && !cohesionOnNewContacts) out.cohesive = false;
     out.fn = fel + (out.cohesive ? fc : Real(0));
     return out;
   }

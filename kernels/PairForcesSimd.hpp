@@ -123,13 +123,14 @@ inline LawLanes<V> contactLawLanes(const V& delta, const V& vt, const V& ftPrev,
   using Real = typename V::value_type;
   const V zero(Real(0));
   const auto touching = !(delta > zero);
-  const auto cohesive =
-      touching & ((cohesivePrev != zero) | xsimd::batch_bool<Real>(law.cohesionOnNewContacts));
   const V fel = V(-law.kn) * delta;
   const V ftTrial = ftPrev + V(law.kt) * (vt * V(dt));
   const V cap = V(law.mu) * fel;
-  const V ft =
-      xsimd::select(xsimd::abs(ftTrial) > cap, xsimd::select(ftTrial > zero, cap, -cap), ftTrial);
+  const auto sliding = xsimd::abs(ftTrial) > cap;
+  const auto kept = (cohesivePrev != zero) | xsimd::batch_bool<Real>(law.cohesionOnNewContacts);
+  const auto cohesive =
+      touching & (law.bondBreaksOnSliding && !law.cohesionOnNewContacts ? kept & !sliding : kept);
+  const V ft = xsimd::select(sliding, xsimd::select(ftTrial > zero, cap, -cap), ftTrial);
   return {xsimd::select(touching, ft, zero),
           xsimd::select(touching, fel + xsimd::select(cohesive, V(law.fc), zero), zero), cohesive};
 }

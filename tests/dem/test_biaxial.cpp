@@ -239,6 +239,32 @@ TEST_CASE("a cohesionless sample (p* = 0) shows no cohesion intercept, p* = 1 do
   CHECK(none.phiDegrees > 10); // still frictional (mu = 0.5)
 }
 
+TEST_CASE("the sliding bond rule spends the bonds faster, alike on the host's two pair paths") {
+  // DemControls::bondBreaksOnSliding, the study of docs/validation.md: a sliding contact
+  // loses its bond too. The host's SIMD pass and its scalar law take the same operations
+  // in the same order, so the two curves agree to the bit.
+  const auto& s = prepared(100, 1, 1.0);
+  auto c = fastControls();
+  const auto opening = run(s, batch::BiaxialMode::Compression, 0.01, c);
+  c.bondBreaksOnSliding = true;
+  const auto sliding = run(s, batch::BiaxialMode::Compression, 0.01, c);
+  c.kernel.hostSimd = 0;
+  const auto scalar = run(s, batch::BiaxialMode::Compression, 0.01, c);
+  REQUIRE(opening.result.end == batch::BiaxialEnd::Completed);
+  REQUIRE(sliding.result.end == batch::BiaxialEnd::Completed);
+  REQUIRE(scalar.points.size() == sliding.points.size());
+  for (std::size_t k = 0; k < sliding.points.size(); ++k) {
+    CHECK(scalar.points[k].q == sliding.points[k].q);
+    CHECK(scalar.points[k].cohesiveContacts == sliding.points[k].cohesiveContacts);
+  }
+  const double kept = opening.points.back().cohesiveFraction;
+  const double spent = sliding.points.back().cohesiveFraction;
+  MESSAGE("cohesive at 1 %: opening " << kept << ", opening or sliding " << spent);
+  // At 1 % the paper's rule keeps ~95 % of the bonds (docs/validation.md: 0.84 at 3 % on
+  // 400 discs); sliding breaks them from the first loading on.
+  CHECK(spent < kept - 0.1);
+}
+
 TEST_CASE("extension with strong cohesion passes into tension and reports it") {
   const auto& s = prepared(100, 3, 4.0); // p* = 4: C ~ sigma0, sigma3 can go below zero
   const auto e = run(s, batch::BiaxialMode::Extension, 0.01);

@@ -60,6 +60,24 @@ TEST_CASE("cohesion is lost for good when the contact opens") {
   CHECK(preparing(-1e-3, 0.0, 0.0, false).cohesive);
 }
 
+TEST_CASE("the sliding bond rule: a sliding contact loses its bond, a sticking one keeps it") {
+  CohesiveContactLaw<double> sliding = law;
+  sliding.bondBreaksOnSliding = true;
+  // f_el = 2, cap 1: a slip of 5e-3 (k_t du = 5) slides, 5e-4 (0.5) sticks.
+  const auto slid = sliding(-2e-3, 5e-3, 0.0, true);
+  CHECK(slid.sliding);
+  CHECK_FALSE(slid.cohesive);
+  CHECK(slid.fn == doctest::Approx(2.0).epsilon(kRoundOff)); // f_el alone, this very step
+  const auto stuck = sliding(-2e-3, 5e-4, 0.0, true);
+  CHECK(stuck.cohesive);
+  CHECK(stuck.fn == doctest::Approx(1.0).epsilon(kRoundOff));
+  // The paper's rule keeps the bond of the sliding contact.
+  CHECK(law(-2e-3, 5e-3, 0.0, true).cohesive);
+  // Never while preparing: bonds are being given then, not spent.
+  sliding.cohesionOnNewContacts = true;
+  CHECK(sliding(-2e-3, 5e-3, 0.0, true).cohesive);
+}
+
 TEST_CASE("float instantiation agrees with double to float precision") {
   const CohesiveContactLaw<float> lawf{1000.f, 1000.f, 0.5f, -1.f, false};
   auto rf = lawf(-2e-3f, 1e-4f, 0.3f, true);
