@@ -4,7 +4,7 @@ Fig. 5; docs/validation.md, "Pure-DEM biaxial tests", the bullets from "No prepa
 every f_n > 0" to "The decision").
 
 A candidate is a preparation (`rev prepare` options: when the contacts get their bonds,
-`--bonds`) and a test (`dem biaxial` options: rate, damping). For each candidate and seed:
+`--bonds`) and a test (`dem biaxial` options: rate, damping, the bond rule). For each candidate and seed:
 the prepared REV at sigma0 (contacts, cohesive ones, tensile ones f_n < 0 and the most
 tensile f_n / |f_c|: the paper's Fig. 5 has every f_n > 0 and every contact cohesive), then
 `dem biaxial` in compression and extension to --strain (10 %), `dem mohr-coulomb`'s peak set
@@ -36,6 +36,7 @@ CANDIDATES = {  # name: (rev prepare options, dem biaxial options)
     "I3e-6": (["--bonds", "dense"], ["--inertial", "3e-6"]),
     "damping0.1": (["--bonds", "dense"], ["--damping", "0.1"]),
     "damping0.7": (["--bonds", "dense"], ["--damping", "0.7"]),
+    "sliding": (["--bonds", "dense"], ["--bond-rule", "opening-or-sliding"]),
 }
 
 ap = argparse.ArgumentParser()
