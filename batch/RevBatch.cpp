@@ -813,11 +813,6 @@ template <class ExecSpace> void RevBatch<ExecSpace>::resume(const std::vector<in
   Kokkos::deep_copy(impl_->cur.phase, phase);
 }
 
-template <class ExecSpace> bool RevBatch<ExecSpace>::deformed(int rev) const {
-  checkRev(rev);
-  return downloadAll(impl_->cur.stepsLeft)(rev) <= 0;
-}
-
 template <class ExecSpace>
 AdvanceReport RevBatch<ExecSpace>::advance(std::int64_t maxStepsPerRev, const UnjammedRule& rule) {
   if (rule.checkSteps <= 0) return advance(maxStepsPerRev);
@@ -827,7 +822,7 @@ AdvanceReport RevBatch<ExecSpace>::advance(std::int64_t maxStepsPerRev, const Un
   auto sort = [&](AdvanceReport& r) {
     if (r.halted.empty()) return;
     const auto sigma = stresses();
-    const auto left = downloadAll(impl_->cur.stepsLeft);
+    const auto left = downloadAll(impl_->cur.stepsLeft); // <= 0: its increment is imposed
     std::vector<int> jammed;
     for (int slot : r.halted)
       if (left(slot) <= 0 && rule.below(sigma[slot]))

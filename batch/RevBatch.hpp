@@ -140,8 +140,6 @@ public:
   // REVs halted at the step limit go on where they stopped (the rest of their imposed
   // increment, or their relaxation) in the next advance; the others are left as they are.
   void resume(const std::vector<int>& revs);
-  // Whether the REV has imposed all of its last increment (halted while relaxing, or done).
-  bool deformed(int rev) const;
   RevSummary summary(int rev) const;
 
   // Device-side replication (tangents, issue 5): slot dst[k] becomes an exact copy of slot
