@@ -67,6 +67,8 @@ TEST_CASE("when the bonds are given: every preparation ends at sigma0 I, with it
     const auto sum = batch::summarize(rev[b]);
     CHECK(std::abs(rev[b].stress[0] - 1.0) <= 1e-4);
     CHECK(std::abs(rev[b].stress[3] - 1.0) <= 1e-4);
+    // Bonded at least nine in ten: the bond-once preparations leave the contacts made
+    // after the dense packing without a bond (4 of 251 here, 2-3 % on 400 discs).
     CHECK(sum.cohesiveContacts > 0.9 * sum.contacts);
     MESSAGE("bonds " << static_cast<int>(b) << ": " << sum.contacts << " contacts, "
                      << sum.cohesiveContacts << " cohesive, " << sum.tensileContacts
