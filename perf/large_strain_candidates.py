@@ -11,7 +11,8 @@ tensile f_n / |f_c|: the paper's Fig. 5 has every f_n > 0 and every contact cohe
 and the line tangent to the mean circles of two windows of |eps1| (4-6 % and the last 2 % of
 the test), and the cohesive fraction at 3, 6 and 10 %.
 
-    /usr/bin/python3 perf/large_strain_candidates.py OUT --femxdem build/release/apps/femxdem \
+    PYTHONPATH=build/release/python /usr/bin/python3 perf/large_strain_candidates.py OUT \
+        --femxdem build/release/apps/femxdem \
         --seeds 1,2,3,4,5 --candidates dense,loose,dense-contacts,frictionless \
         --png FIG.png --fig3b FIG3B.png
 
@@ -27,6 +28,8 @@ import subprocess
 
 import h5py
 import numpy as np
+
+import femxdem
 
 CANDIDATES = {  # name: (rev prepare options, dem biaxial options)
     "dense": (["--bonds", "dense"], []),  # the default of both
@@ -102,19 +105,15 @@ def peak_set(comp, ext):
 
 
 def window_set(dc, de, lo, hi):
-    """The line tangent to the mean circles (compression, extension) over lo < |eps1| <= hi."""
+    """The line tangent to the mean circles (compression, extension) over lo < |eps1| <= hi,
+    fitted as `dem mohr-coulomb` fits it."""
     circles = []
     for d in (dc, de):
         e = np.abs(d["eps1"])
         m = (e > lo) & (e <= hi)
-        s1, s3 = d["sigma1_over_sigma0"][m].mean(), d["sigma2_over_sigma0"][m].mean()
-        circles.append(((s1 + s3) / 2, (s1 - s3) / 2))  # centre, radius
-    (c1, r1), (c2, r2) = circles
-    sphi = (r1 - r2) / (c1 - c2)  # r = c sin(phi) + C cos(phi) for both circles
-    if abs(sphi) >= 1:
-        return float("nan"), float("nan")
-    cphi = np.sqrt(1 - sphi * sphi)
-    return np.degrees(np.arcsin(sphi)), (r1 - c1 * sphi) / cphi
+        circles += [d["sigma1_over_sigma0"][m].mean(), d["sigma2_over_sigma0"][m].mean()]
+    fit = femxdem.mohr_coulomb_fit(*circles)
+    return fit if fit is not None else (float("nan"), float("nan"))
 
 
 def at(d, eps, col):
