@@ -4,7 +4,7 @@
 #   gpu_args "$@"          BIN_DIR OUT_DIR: checks both, makes OUT_DIR, sets BIN_DIR and OUT
 #                          (absolute) and LD_LIBRARY_PATH; -h or --help prints the header
 #   gpu_program VAR NAME.. VAR = the path of the first program NAME found for BIN_DIR
-#   gpu_input VAR          VAR = the REV file that REV400, SHEARED400 or REV100 names, checked
+#   gpu_input VAR          VAR = the REV file that REV400, SHEARED400, REV100 or REV100_S2 names, checked
 #   gpu_folder VAR DIR NAME  VAR = DIR made absolute; the usage line naming NAME if no folder
 #   gpu_usage [MESSAGE]    the usage line and MESSAGE on stderr, exit 2
 #   gpu_line [FIELDS]      nvidia-smi's line on the GPUs (FIELDS of --query-gpu), or "no nvidia-smi"
@@ -33,6 +33,8 @@
 #                   --csv out/bench/sheared400.csv --out out/bench/sheared400.h5
 #   REV100      the demo's 100-disc REV (rev.h5, out/demo/rev.h5):
 #                 femxdem rev prepare --particles 100 --seed 1 --out out/demo/rev.h5
+#   REV100_S2   the 100-disc REV of seed 2, the brittle one (rev100_s2.h5, out/prep/rev100_s2.h5):
+#                 femxdem rev prepare --particles 100 --seed 2 --out out/prep/rev100_s2.h5
 # OpenMP: OMP_PROC_BIND=false and OMP_WAIT_POLICY=passive unless they are set.
 
 GPU_HERE=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
@@ -90,7 +92,7 @@ gpu_program() { # gpu_program VAR NAME...: the first NAME found, in the order of
   gpu_usage "BIN_DIR: no program ${names// / or } in $BIN_DIR, nor in its apps/, tests/dem/, tests/coupling/ or those beside it"
 }
 
-gpu_input() { # gpu_input VAR (REV400, SHEARED400 or REV100)
+gpu_input() { # gpu_input VAR (REV400, SHEARED400, REV100 or REV100_S2)
   local var=$1 name fallback how file
   case "$var" in
     REV400) name=rev400_s1.h5 fallback=out/prep/rev400_s1.h5
@@ -99,6 +101,8 @@ gpu_input() { # gpu_input VAR (REV400, SHEARED400 or REV100)
       how="femxdem dem biaxial --rev REV400 --strain 0.02 --inertial 1e-4 --csv C.csv --out FILE" ;;
     REV100) name=rev.h5 fallback=out/demo/rev.h5
       how="femxdem rev prepare --particles 100 --seed 1 --out FILE" ;;
+    REV100_S2) name=rev100_s2.h5 fallback=out/prep/rev100_s2.h5
+      how="femxdem rev prepare --particles 100 --seed 2 --out FILE" ;;
     *) echo "gpu_input: unknown input $var" >&2; exit 2 ;;
   esac
   file=${!var:-}

@@ -11,6 +11,7 @@
 #            of --save-revs
 # Knobs: MESHES ("fd64 fd106 fd128"; a name may carry a tag, fd64_ref: a second FD64 run
 # with its own EXTRA; NXxNY: that structured mesh), REV400 (the 400-disc REV, common.sh),
+# REV (another REV file at every Gauss point instead of REV400, e.g. a 100-disc one),
 # STRAIN (0.012), STEPS (24), INERTIAL (1e-4: the paper's quasi-static bound), TANGENT
 # (auto), LIMIT (seconds per mesh, 170), EXTRA (more fem biaxial options; "--newton-tol 1e-2"
 # got FD64 and FD128 past the peak, docs/validation.md, "Mesh study"), RUNS (the folder of
@@ -30,7 +31,13 @@ GPU_ARGS="BIN_DIR OUT_DIR"
 . "$(dirname "${BASH_SOURCE[0]}")/common.sh"
 gpu_args "$@"
 gpu_program femxdem femxdem
-gpu_input REV400
+if [ -n "${REV:-}" ]; then
+  [ -f "$REV" ] || gpu_usage "REV: no file $REV (a REV of femxdem rev prepare)"
+  rev=$(cd "$(dirname "$REV")" && pwd)/$(basename "$REV")
+else
+  gpu_input REV400
+  rev=$REV400
+fi
 meshes=${MESHES:-fd64 fd106 fd128}
 for m in $meshes; do
   case ${m%%_*} in
@@ -59,7 +66,7 @@ for m in $meshes; do
     echo "=== $m: resuming from $(ls "$run/checkpoint") of an earlier run ===" > "$OUT/$m.log"
     timeout "${LIMIT:-170}" "$femxdem" fem biaxial --resume "$run" ${RESUME_EXTRA:-} >> "$OUT/$m.log" 2>&1
   else
-    timeout "${LIMIT:-170}" "$femxdem" fem biaxial "${geo[@]}" --rev "$REV400" \
+    timeout "${LIMIT:-170}" "$femxdem" fem biaxial "${geo[@]}" --rev "$rev" \
       --tangent "${TANGENT:-auto}" --strain "${STRAIN:-0.012}" --steps "${STEPS:-24}" \
       --inertial "${INERTIAL:-1e-4}" ${EXTRA:-} --out "$run" > "$OUT/$m.log" 2>&1
   fi
