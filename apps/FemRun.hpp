@@ -29,35 +29,48 @@ struct FemRun {
   fem::Mesh mesh;
   std::unique_ptr<KokkosSession> kokkos; // declared before the material, which it outlives
   std::unique_ptr<fem::BatchedMaterial> material;
-  Material* demMaterial = nullptr;        // the REVs of --rev; nullptr for an analytic material
-  coupling::PointSlice slice;             // this rank's Gauss points (REVs)
-  batch::RevState rev;                    // the REV of --rev every point starts from
-  fem::BiaxialOptions options;            // fem solve: its solver options alone
-  std::optional<ProblemFile> problemFile; // fem solve's problem
+  // The REVs, one batch per set of contact parameters: one with --rev, several where the
+  // regions of a problem have REVs of different parameters (a batch advances one set).
+  // Each is spread over the MPI ranks as its own material; none for an analytic material.
+  struct RevSet {
+    std::string regions;             // its regions, "a+b" ("" with --rev over the whole mesh)
+    std::vector<int> points;         // its Gauss points, ascending (empty: every point, REV r at r)
+    coupling::PointSlice slice;      // this rank's REVs of it
+    batch::RevState rev;             // the REV its points start from: its parameters
+    std::unique_ptr<Material> owned; // until the run's material takes it over
+    Material* material = nullptr;
+    int pointOfRev(std::size_t r) const { return points.empty() ? static_cast<int>(r) : points[r]; }
+  };
+  std::vector<RevSet> revSets;
+  fem::BiaxialOptions options;                   // fem solve: its solver options alone
+  std::optional<ProblemFile> problemFile;        // fem solve's problem
   std::string meshPrint, revPrint, problemPrint; // fingerprints the checkpoints record
   std::unique_ptr<io::Hdf5File> resumeFile, rankResumeFile;
   fem::BiaxialResume resume;
   std::string newtonLog;                     // newton.csv: its header, a resume's earlier rows
   std::unique_ptr<fem::ResultWriter> writer; // rank 0 alone writes the results
-  std::vector<std::int64_t> placement;       // this rank's first point, end, device
+  std::vector<std::int64_t> placement; // per REV set: this rank's first point, end; then device
   // A material per region ([material.REGION]): the parts, REVs first; empty when one
-  // material covers the mesh. revPoints: the Gauss point of every REV, ascending (empty:
-  // every Gauss point has one, REV r at point r); revOfPoint its inverse (-1: no REV).
+  // material covers the mesh.
   struct Part {
     std::string region;
     MaterialSpec spec;
     std::vector<int> points;
   };
   std::vector<Part> parts;
-  std::vector<int> revPoints, revOfPoint;
-  int revIndex(int g) const {
-    return revOfPoint.empty() ? g : revOfPoint[static_cast<std::size_t>(g)];
+  // Gauss point g's REV: its set and its index there ({-1, -1}: an analytic law). Without
+  // regions the one set holds every point, REV g at point g.
+  std::vector<std::pair<int, int>> revOfPoint;
+  std::pair<int, int> revOf(int g) const {
+    return revOfPoint.empty() ? std::pair<int, int>{0, g} : revOfPoint[static_cast<std::size_t>(g)];
   }
-  int pointOfRev(std::size_t r) const {
-    return revPoints.empty() ? static_cast<int>(r) : revPoints[r];
-  }
+  // The REVs of every set: their number, and their statistics summed (the sets are
+  // evaluated one after the other, every one in every evaluation).
+  std::size_t numRevs() const;
+  coupling::DemMaterialStats revStats() const;
+  coupling::ExchangeStats revExchange() const;
 
-  bool dem() const { return demMaterial != nullptr; }
+  bool dem() const { return !revSets.empty(); }
   bool solve() const { return problemFile.has_value(); }
   // "fem biaxial" or "fem solve", for messages.
   std::string command() const { return solve() ? "fem solve" : "fem biaxial"; }
@@ -76,5 +89,8 @@ FemRun setUpBiaxialRun(BiaxialArgs& a, const CLI::App& cmd, const coupling::Comm
 
 // The checkpoint file of one rank's REVs.
 std::string rankFileName(int rank);
+// What the names of a set of REVs carry in that file: "" for the first (/material,
+// first_point), "_k" for the k-th of the others (/material_1, first_point_1, ...).
+std::string revSetSuffix(std::size_t set);
 
 } // namespace femxdem::apps

@@ -85,7 +85,7 @@ std::function<void(const fem::IterationProgress&)> inStepProgress(double every) 
 }
 
 RunRecorder::RunRecorder(const BiaxialArgs& a, FemRun& run) : a_(a), run_(run) {
-  revSecondsSeen_ = run.demMaterial ? run.demMaterial->stats().seconds : 0;
+  revSecondsSeen_ = run.dem() ? run.revStats().seconds : 0;
   if (run.checkpoint.empty()) return;
   // The REV snapshots of the steps before the checkpoint are on disk from before the stop.
   for (int g : a.saveRevs)
@@ -107,20 +107,21 @@ RunRecorder::RunRecorder(const BiaxialArgs& a, FemRun& run) : a_(a), run_(run) {
   // The REVs' statistics, their wall time among them, come back from the checkpoint when
   // the run restores its material, after this constructor: the first step's REV time is
   // counted from there, not from the zero of a fresh material.
-  if (run.demMaterial) {
+  if (run.dem()) {
     auto restore = std::move(run.resume.restoreMaterial);
     run.resume.restoreMaterial = [this, restore = std::move(restore)] {
       if (restore) restore();
-      revSecondsSeen_ = run_.demMaterial->stats().seconds;
+      revSecondsSeen_ = run_.revStats().seconds;
     };
   }
 }
 
 void RunRecorder::appendNewtonRows(const fem::StepReport& r, double elapsed) {
-  const Material* dm = run_.demMaterial;
-  const long long active = dm ? dm->stats().lastActive : -1;
-  const long long revSteps = dm ? dm->stats().revSteps : -1;
-  const long long fallbacks = dm ? dm->stats().fallbacks : -1;
+  const bool dem = run_.dem();
+  const auto st = dem ? run_.revStats() : coupling::DemMaterialStats{};
+  const long long active = dem ? st.lastActive : -1;
+  const long long revSteps = dem ? st.revSteps : -1;
+  const long long fallbacks = dem ? st.fallbacks : -1;
   auto row = [&](int attempt, double from, double to, bool ok, const std::vector<double>& res,
                  const std::string& failure, double noise, bool atNoise, double floor,
                  bool atFloor) {
@@ -166,12 +167,13 @@ void removeRunningFiles(const BiaxialArgs& a) {
 
 void RunRecorder::onPoint(const fem::Solver& s, const fem::StepReport* r,
                           const fem::BiaxialPoint& p) {
-  Material* dm = run_.demMaterial;
+  const bool dm = run_.dem();
+  const auto revStats = dm ? run_.revStats() : coupling::DemMaterialStats{};
   const bool biaxial = !run_.solve();
-  if (dm && biaxial && p.stage == 0) isotropicRevSteps_ = dm->stats().revSteps;
+  if (dm && biaxial && p.stage == 0) isotropicRevSteps_ = revStats.revSteps;
   if (dm && biaxial && p.stage == 1) {
     if (costCurve_.empty()) costCurve_.push_back({0.0, 0.0, isotropicRevSteps_});
-    costCurve_.push_back({p.eps1, p.qOverSigma0, dm->stats().revSteps});
+    costCurve_.push_back({p.eps1, p.qOverSigma0, revStats.revSteps});
   }
   const auto written = std::chrono::steady_clock::now();
   // Collective for the REVs over MPI ranks: every rank gathers, rank 0 writes.
@@ -193,9 +195,9 @@ void RunRecorder::onPoint(const fem::Solver& s, const fem::StepReport* r,
   writeRunningFiles();
   std::string extra;
   if (dm) {
-    const auto& st = dm->stats();
+    const auto& st = revStats;
     extra = "  REVs active " + std::to_string(st.lastActive) + "/" +
-            std::to_string(dm->numPoints()) + "  REV-steps " + std::to_string(st.revSteps);
+            std::to_string(run_.numRevs()) + "  REV-steps " + std::to_string(st.revSteps);
     if (a_.tangent == "auto") extra += "  frozen fallbacks " + std::to_string(st.lastFallbacks);
     if (st.unjammed) // REVs accepted without a contact network (coupling/DemMaterial.hpp)
       extra += "  unjammed " + std::to_string(st.lastUnjammed) + " (" +
@@ -214,10 +216,12 @@ void RunRecorder::onPoint(const fem::Solver& s, const fem::StepReport* r,
         extra += "  ETA " + std::to_string(static_cast<long long>(eta)) + "s";
       }
     }
-    for (int g : a_.saveRevs)
-      if (dm->owns(run_.revIndex(g))) // written by the rank that holds the REV
-        batch::writeRevState(a_.out + "/rev_gp" + std::to_string(g) + ".h5",
-                             dm->revState(run_.revIndex(g)));
+    for (int g : a_.saveRevs) {
+      const auto [set, rev] = run_.revOf(g);
+      const Material& m = *run_.revSets[static_cast<std::size_t>(set)].material;
+      if (m.owns(rev)) // written by the rank that holds the REV
+        batch::writeRevState(a_.out + "/rev_gp" + std::to_string(g) + ".h5", m.revState(rev));
+    }
     saveRevSnapshots(r->totalSteps, p.time);
   }
   // Where the time of this step's Newton iterations went (the macro solve is replicated
@@ -228,8 +232,8 @@ void RunRecorder::onPoint(const fem::Solver& s, const fem::StepReport* r,
   const auto& times = s.timings();
   for (; timingsSeen_ < times.size(); ++timingsSeen_)
     solveS += times[timingsSeen_].factorize + times[timingsSeen_].solve;
-  const double materialS = dm ? dm->stats().seconds - revSecondsSeen_ : 0;
-  if (dm) revSecondsSeen_ = dm->stats().seconds;
+  const double materialS = dm ? revStats.seconds - revSecondsSeen_ : 0;
+  if (dm) revSecondsSeen_ = revStats.seconds;
   char split[128] = "";
   if (dm)
     std::snprintf(split, sizeof split, "  (REVs %.2fs, linear solve %.3fs, output %.2fs)",
@@ -252,18 +256,18 @@ void RunRecorder::onPoint(const fem::Solver& s, const fem::StepReport* r,
 }
 
 void RunRecorder::saveRevSnapshots(int step, double time) {
-  Material* dm = run_.demMaterial;
-  if (!dm) return;
+  if (!run_.dem()) return;
   namespace fs = std::filesystem;
   for (int g : a_.saveRevs) {
-    if (!dm->owns(run_.revIndex(g))) continue; // written by the rank that holds the REV
+    const auto [set, rev] = run_.revOf(g);
+    const Material& m = *run_.revSets[static_cast<std::size_t>(set)].material;
+    if (!m.owns(rev)) continue; // written by the rank that holds the REV
     const std::string gp = "gp" + std::to_string(g);
     const fs::path dir = fs::path(a_.out) / "revs" / gp;
     fs::create_directories(dir);
     char name[32];
     std::snprintf(name, sizeof name, "step_%05d.vtp", step);
-    io::writeTextAtomically((dir / name).string(),
-                            batch::revSnapshotVtp(dm->revState(run_.revIndex(g))));
+    io::writeTextAtomically((dir / name).string(), batch::revSnapshotVtp(m.revState(rev)));
     auto& series = revSeries_[g];
     // A resumed run redoes no step it has: only steps after the checkpoint come here.
     while (!series.empty() && series.back().first >= time)
@@ -317,15 +321,19 @@ void RunCheckpoints::updateStopMessage(const std::string& last) {
 }
 
 void RunCheckpoints::writeRankFile(const std::string& dir) {
-  if (!run_.demMaterial) return;
+  if (!run_.dem()) return;
   const int rank = comm_.rank();
   auto f = io::Hdf5File::create(dir + "/" + rankFileName(rank));
   f.writeAttribute("/", "rank", static_cast<std::int64_t>(rank));
   f.writeAttribute("/", "ranks", static_cast<std::int64_t>(comm_.size()));
-  f.writeAttribute("/", "first_point", static_cast<std::int64_t>(run_.slice.begin));
-  f.writeAttribute("/", "end_point", static_cast<std::int64_t>(run_.slice.end));
-  f.createGroup("/material");
-  run_.demMaterial->local().writeCheckpoint(f, "/material");
+  for (std::size_t k = 0; k < run_.revSets.size(); ++k) {
+    const auto& set = run_.revSets[k];
+    const std::string tail = revSetSuffix(k);
+    f.writeAttribute("/", "first_point" + tail, static_cast<std::int64_t>(set.slice.begin));
+    f.writeAttribute("/", "end_point" + tail, static_cast<std::int64_t>(set.slice.end));
+    f.createGroup("/material" + tail);
+    set.material->local().writeCheckpoint(f, "/material" + tail);
+  }
   f.commit();
 }
 
@@ -381,17 +389,17 @@ void RunCheckpoints::write(const fem::BiaxialState& st) {
 }
 
 void reportDemWork(const FemRun& run, const std::vector<CostPoint>& costCurve) {
-  if (!run.demMaterial) return;
+  if (!run.dem()) return;
   // REVs at equilibrium stop working (issue 7): the DEM work done against a batch whose
   // REVs all ran as long as the slowest one (with several ranks: of each rank's batch).
-  const auto& st = run.demMaterial->stats();
+  const auto st = run.revStats();
   say("DEM work: %lld REV-steps in %lld evaluations (%.2f s, %lld Gauss-point tangents "
       "included); a batch without per-REV equilibrium exit would take %lld (%.1f %% saved)\n",
       static_cast<long long>(st.revSteps), static_cast<long long>(st.evaluations), st.seconds,
       static_cast<long long>(st.tangentEvaluations), static_cast<long long>(st.lockstepRevSteps),
       st.lockstepRevSteps > 0 ? 100.0 * (1.0 - double(st.revSteps) / st.lockstepRevSteps) : 0.0);
   // What the ranks exchange per evaluation (on one rank: what they would).
-  const auto& x = run.demMaterial->exchange();
+  const auto x = run.revExchange();
   say("exchange: %lld collective calls (evaluations, tangents), the last one gathered %lld "
       "bytes on every rank (rank 0 sent %lld); rank 0 spent %.2f s in its REVs and %.3f s "
       "in the exchange\n",

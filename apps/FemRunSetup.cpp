@@ -32,6 +32,43 @@ std::string rankFileName(int rank) {
   return "rank" + std::to_string(rank) + ".h5";
 }
 
+std::string revSetSuffix(std::size_t set) {
+  return set == 0 ? std::string() : "_" + std::to_string(set);
+}
+
+std::size_t FemRun::numRevs() const {
+  std::size_t n = 0;
+  for (const auto& set : revSets)
+    n += set.material->numPoints();
+  return n;
+}
+
+coupling::DemMaterialStats FemRun::revStats() const {
+  coupling::DemMaterialStats t;
+  for (const auto& set : revSets) {
+    const auto& s = set.material->stats();
+    t.evaluations = std::max(t.evaluations, s.evaluations); // every set in every evaluation
+    t.revSteps += s.revSteps, t.lockstepRevSteps += s.lockstepRevSteps;
+    t.particleSteps += s.particleSteps, t.lastActive += s.lastActive;
+    t.lastFallbacks += s.lastFallbacks, t.fallbacks += s.fallbacks;
+    t.tangentEvaluations += s.tangentEvaluations;
+    t.lastUnjammed += s.lastUnjammed, t.unjammed += s.unjammed;
+    t.seconds += s.seconds;
+  }
+  return t;
+}
+
+coupling::ExchangeStats FemRun::revExchange() const {
+  coupling::ExchangeStats t;
+  for (const auto& set : revSets) {
+    const auto& x = set.material->exchange();
+    t.evaluations += x.evaluations; // each set's collectives are calls of their own
+    t.lastBytesSent += x.lastBytesSent, t.lastBytesReceived += x.lastBytesReceived;
+    t.localSeconds += x.localSeconds, t.exchangeSeconds += x.exchangeSeconds;
+  }
+  return t;
+}
+
 const std::vector<std::string>& curveColumns() {
   static const std::vector<std::string> columns{"eps1",       "q_over_sigma0", "sigma1", "sigma2",
                                                 "eps_v",      "time",          "stage",  "step",
@@ -157,18 +194,22 @@ std::vector<std::pair<std::string, std::string>> provenance(BiaxialArgs a, const
   visitRunSettings(a, [&](const char* key, auto& field) {
     p.emplace_back(std::string("setting ") + key, settingText(field));
   });
-  if (run.dem()) {
-    const auto& q = run.rev.params;
-    p.emplace_back("rev_fingerprint", run.revPrint);
-    p.emplace_back("rev_particles", std::to_string(run.rev.numParticles()));
-    for (const auto& [name, value] : {std::pair<const char*, double>{"rev_sigma0", q.sigma0},
-                                      {"rev_kn", q.kn()},
-                                      {"rev_kt", q.kt()},
-                                      {"rev_mu", q.mu},
-                                      {"rev_fc", q.fc()},
-                                      {"rev_density", q.density},
-                                      {"rev_mean_diameter", q.meanDiameter}})
-      p.emplace_back(name, settingText(value));
+  if (run.dem()) p.emplace_back("rev_fingerprint", run.revPrint);
+  // Each set of REVs: rev_* for the first, rev1_*, rev2_*, ... for the others.
+  for (std::size_t k = 0; k < run.revSets.size(); ++k) {
+    const auto& rev = run.revSets[k].rev;
+    const auto& q = rev.params;
+    const std::string pre = k == 0 ? "rev_" : "rev" + std::to_string(k) + "_";
+    if (k > 0) p.emplace_back(pre + "regions", run.revSets[k].regions);
+    p.emplace_back(pre + "particles", std::to_string(rev.numParticles()));
+    for (const auto& [name, value] : {std::pair<const char*, double>{"sigma0", q.sigma0},
+                                      {"kn", q.kn()},
+                                      {"kt", q.kt()},
+                                      {"mu", q.mu},
+                                      {"fc", q.fc()},
+                                      {"density", q.density},
+                                      {"mean_diameter", q.meanDiameter}})
+      p.emplace_back(pre + name, settingText(value));
   }
   if (run.solve()) p.emplace_back("problem_fingerprint", run.problemPrint);
   return p;
@@ -321,13 +362,6 @@ void planParts(const BiaxialArgs& a, const CLI::App& cmd, FemRun& run) {
   std::stable_partition(parts.begin(), parts.end(),
                         [](const FemRun::Part& p) { return !p.spec.rev.empty(); });
   run.parts = std::move(parts);
-  run.revOfPoint.assign(static_cast<std::size_t>(mesh.numGaussPoints()), -1);
-  for (const auto& part : run.parts)
-    if (!part.spec.rev.empty())
-      run.revPoints.insert(run.revPoints.end(), part.points.begin(), part.points.end());
-  std::sort(run.revPoints.begin(), run.revPoints.end());
-  for (std::size_t r = 0; r < run.revPoints.size(); ++r)
-    run.revOfPoint[static_cast<std::size_t>(run.revPoints[r])] = static_cast<int>(r);
 }
 
 // An analytic law that starts from the geostatic stress sigma (4 per point of the law).
@@ -339,19 +373,15 @@ std::unique_ptr<fem::BatchedMaterial> withGeostatic(std::unique_ptr<fem::Batched
                                                           formatted("%g", initial.k0) + ")");
 }
 
-// The material of a problem with a material per region: the REVs (built by setUpRevs over
-// run.revPoints, in run.material) as the first part, an analytic law on each other region.
+// The material of a problem with a material per region: each set of REVs (built by
+// setUpRevs) as a part, first, then an analytic law on each other region.
 void buildComposite(FemRun& run) {
   std::vector<fem::MaterialPart> parts;
   const fem::InitialState* initial = &run.problemFile->problem.initial;
   const std::vector<double> sigma =
       initial->geostatic ? fem::geostaticStress(run.mesh, *initial) : std::vector<double>();
-  if (run.dem()) {
-    std::string regions;
-    for (const auto& part : run.parts)
-      if (!part.spec.rev.empty()) regions += (regions.empty() ? "" : "+") + part.region;
-    parts.push_back({regions, std::move(run.material), run.revPoints});
-  }
+  for (auto& set : run.revSets)
+    parts.push_back({set.regions, std::move(set.owned), set.points});
   for (const auto& part : run.parts) {
     if (!part.spec.rev.empty()) continue;
     auto law = fem::makeAnalyticMaterial(part.spec.law, part.points.size(),
@@ -370,68 +400,93 @@ void buildComposite(FemRun& run) {
 }
 
 // The REVs of this rank's Gauss points, from the --rev file or prepared from --rev-seeds,
-// and the DEM material that advances them.
+// and the DEM materials that advance them: one per set of contact parameters.
 void setUpRevs(BiaxialArgs& a, const coupling::Communicator& comm, FemRun& run) {
   const int ranks = comm.size(), rank = comm.rank();
   const fem::Mesh& mesh = run.mesh;
-  auto& slice = run.slice;
-  auto& rev = run.rev;
   auto& o = run.options;
-  // Every Gauss point's REV, or those of the regions with REVs (run.revPoints).
-  const std::size_t points =
-      run.parts.empty() ? static_cast<std::size_t>(mesh.numGaussPoints()) : run.revPoints.size();
-  try {
-    slice = coupling::pointSlice(points, ranks, rank);
-  } catch (const std::invalid_argument& e) {
-    throw std::invalid_argument("mpirun -np " + std::to_string(ranks) + " with " + mesh.source +
-                                ": " + e.what());
-  }
-  // The REV sources: --rev (--rev-seeds), or one per part with REVs, all with the contact
-  // parameters of the first (a batch holds one set).
+  // The REV sources: --rev (--rev-seeds), or one per part with REVs. The sources of one
+  // set of contact parameters share a batch, the sets in the order of their first part.
   struct Source {
     std::string file;
     std::vector<int> seeds;
     batch::RevState state;
+    std::size_t set;
   };
   std::vector<Source> sources;
-  std::vector<int> sourceOfRev(points, 0);
   if (run.parts.empty()) {
-    sources.push_back({a.rev, a.revSeeds, batch::readRevState(a.rev)});
+    sources.push_back({a.rev, a.revSeeds, batch::readRevState(a.rev), 0});
   } else {
-    for (const auto& part : run.parts) {
-      if (part.spec.rev.empty()) continue;
-      const int k = static_cast<int>(sources.size());
-      sources.push_back({part.spec.rev, part.spec.revSeeds, batch::readRevState(part.spec.rev)});
-      for (int g : part.points)
-        sourceOfRev[static_cast<std::size_t>(run.revIndex(g))] = k;
-    }
+    for (const auto& part : run.parts)
+      if (!part.spec.rev.empty())
+        sources.push_back(
+            {part.spec.rev, part.spec.revSeeds, batch::readRevState(part.spec.rev), 0});
   }
-  rev = sources.front().state;
-  for (const auto& src : sources) {
+  auto& sets = run.revSets;
+  for (auto& src : sources) {
     if (!src.state.prepared)
       throw std::invalid_argument((run.parts.empty() ? "--rev " : "REV file ") + src.file +
                                   " is not a prepared REV (rev prepare)");
-    const auto &p = src.state.params, &q = rev.params;
-    if (p.kappa != q.kappa || p.knOverKt != q.knOverKt || p.mu != q.mu || p.pstar != q.pstar ||
-        p.sigma0 != q.sigma0 || p.density != q.density || p.meanDiameter != q.meanDiameter ||
-        p.radiusRatio != q.radiusRatio)
-      throw std::invalid_argument(
-          "the REVs of " + src.file + " and of " + sources.front().file +
-          " have different parameters (kappa, mu, p*, sigma0, density or mean diameter), and "
-          "one batch advances them all with one set: give the regions REVs of one file, "
-          "another packing of it through rev_seeds");
+    const auto& p = src.state.params;
+    src.set = sets.size();
+    for (std::size_t k = 0; k < sets.size() && src.set == sets.size(); ++k) {
+      const auto& q = sets[k].rev.params;
+      if (p.kappa == q.kappa && p.knOverKt == q.knOverKt && p.mu == q.mu && p.pstar == q.pstar &&
+          p.sigma0 == q.sigma0 && p.density == q.density && p.meanDiameter == q.meanDiameter &&
+          p.radiusRatio == q.radiusRatio)
+        src.set = k;
+    }
+    if (src.set == sets.size()) {
+      // One macro problem starts from one isotropic state: every set at the same sigma0.
+      if (!sets.empty() && p.sigma0 != sets.front().rev.params.sigma0)
+        throw std::invalid_argument(
+            "the REVs of " + src.file + " were prepared at sigma0 = " + formatted("%g", p.sigma0) +
+            " and those of " + sources.front().file + " at " +
+            formatted("%g", sets.front().rev.params.sigma0) +
+            ": the problem starts from one isotropic state; prepare them at one sigma0 "
+            "(rev prepare --sigma0)");
+      sets.emplace_back();
+      sets.back().rev = src.state;
+    }
+  }
+  // Each set's Gauss points; every Gauss point's REV (its set and its index there).
+  std::vector<std::vector<int>> sourceOfRev(sets.size());
+  if (run.parts.empty()) {
+    sourceOfRev[0].assign(static_cast<std::size_t>(mesh.numGaussPoints()), 0);
+  } else {
+    std::vector<int> sourceOfPoint(static_cast<std::size_t>(mesh.numGaussPoints()), -1);
+    std::size_t s = 0;
+    for (const auto& part : run.parts) {
+      if (part.spec.rev.empty()) continue;
+      auto& set = sets[sources[s].set];
+      set.regions += (set.regions.empty() ? "" : "+") + part.region;
+      set.points.insert(set.points.end(), part.points.begin(), part.points.end());
+      for (int g : part.points)
+        sourceOfPoint[static_cast<std::size_t>(g)] = static_cast<int>(s);
+      ++s;
+    }
+    run.revOfPoint.assign(static_cast<std::size_t>(mesh.numGaussPoints()), {-1, -1});
+    for (std::size_t k = 0; k < sets.size(); ++k) {
+      std::sort(sets[k].points.begin(), sets[k].points.end());
+      for (std::size_t r = 0; r < sets[k].points.size(); ++r) {
+        const auto g = static_cast<std::size_t>(sets[k].points[r]);
+        run.revOfPoint[g] = {static_cast<int>(k), static_cast<int>(r)};
+        sourceOfRev[k].push_back(sourceOfPoint[g]);
+      }
+    }
   }
   for (int g : a.saveRevs) {
     if (g < 0 || g >= mesh.numGaussPoints())
       throw std::invalid_argument("--save-revs: Gauss point " + std::to_string(g) +
                                   " outside [0, " + std::to_string(mesh.numGaussPoints()) + ")");
-    if (run.revIndex(g) < 0)
+    if (run.revOf(g).first < 0)
       throw std::invalid_argument("--save-revs: Gauss point " + std::to_string(g) + " (" +
                                   mesh.elementName(g / 4) +
                                   ") has an analytic law, no REV: choose points of the "
                                   "regions with REVs");
   }
-  o.sigma0 = rev.params.sigma0; // the REVs are at sigma0: the isotropic state is theirs
+  o.sigma0 =
+      sets.front().rev.params.sigma0; // the REVs are at sigma0: the isotropic state is theirs
   const std::vector<std::string> names{"numerical", "initial", "frozen", "auto"};
   if (std::find(names.begin(), names.end(), a.tangent) == names.end())
     throw std::invalid_argument("--tangent '" + a.tangent +
@@ -451,73 +506,89 @@ void setUpRevs(BiaxialArgs& a, const coupling::Communicator& comm, FemRun& run) 
     throw std::invalid_argument("--rev-iterates continue with --tangent " + a.tangent +
                                 ": the numerical tangent's REV copies start from the "
                                 "committed REVs; use --tangent frozen or initial");
-  // Only this rank's REVs exist here (80,000 REVs of 400 discs would be ~4 GB per rank).
-  std::vector<batch::RevState> revs(slice.size());
-  for (std::size_t r = slice.begin; r < slice.end; ++r)
-    revs[r - slice.begin] = sources[static_cast<std::size_t>(sourceOfRev[r])].state;
-  for (std::size_t si = 0; si < sources.size(); ++si) {
-    if (sources[si].seeds.empty()) continue;
-    const auto& seedList = sources[si].seeds;
-    // One batch prepares the distinct seeds this rank's points need (rev prepare's
-    // protocol and default controls); point g takes seed (g mod k). A REV's preparation
-    // depends on its seed alone, so a rank prepares what one rank would for its points.
-    const std::size_t k = seedList.size();
-    std::vector<std::size_t> need;
-    for (std::size_t r = slice.begin; r < slice.end; ++r)
-      if (sourceOfRev[r] == static_cast<int>(si))
-        need.push_back(static_cast<std::size_t>(run.pointOfRev(r)) % k);
-    if (need.empty()) continue;
-    std::sort(need.begin(), need.end());
-    need.erase(std::unique(need.begin(), need.end()), need.end());
-    std::vector<std::uint64_t> seeds;
-    for (std::size_t i : need)
-      seeds.push_back(static_cast<std::uint64_t>(seedList[i]));
-    const auto& from = sources[si].state;
-    const auto t0 = std::chrono::steady_clock::now();
-    const auto prepared = batch::prepareFromSeeds<Kokkos::DefaultExecutionSpace>(
-        from.params, from.numParticles(), seeds, batch::DemControls{}, a.dem.maxSteps);
-    for (std::size_t r = slice.begin; r < slice.end; ++r) {
-      if (sourceOfRev[r] != static_cast<int>(si)) continue;
-      const std::size_t g = static_cast<std::size_t>(run.pointOfRev(r));
-      const auto at = std::lower_bound(need.begin(), need.end(), g % k) - need.begin();
-      revs[r - slice.begin] = prepared[static_cast<std::size_t>(at)];
-    }
-    say("prepared %zu REVs of %d discs (seeds", need.size(), from.numParticles());
-    for (std::uint64_t seed : seeds)
-      say(" %llu", static_cast<unsigned long long>(seed));
-    say(") with the parameters of %s in %.1f s%s; Gauss point g takes the (g mod %zu)-th\n",
-        sources[si].file.c_str(),
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(),
-        ranks > 1 ? " on rank 0 (each rank those of its points)" : "", k);
-  }
   const fem::InitialState* initial = run.solve() ? &run.problemFile->problem.initial : nullptr;
-  if (initial && initial->geostatic) {
-    // Every run, a resumed one too: the material's kept initial tangents are those of the
-    // REVs it is built from, so a resume builds it from the same states.
-    const auto sigma = fem::geostaticStress(mesh, *initial);
-    std::vector<std::array<double, 4>> target(slice.size());
-    double lo = 1e300, hi = -1e300;
-    for (std::size_t r = 0; r < points; ++r) {
-      const std::size_t g = static_cast<std::size_t>(run.pointOfRev(r));
-      lo = std::min(lo, -sigma[4 * g + 3]), hi = std::max(hi, -sigma[4 * g + 3]);
-      if (r >= slice.begin && r < slice.end) // Love-Weber: compression positive
-        target[r - slice.begin] = {-sigma[4 * g], -sigma[4 * g + 1], -sigma[4 * g + 2],
-                                   -sigma[4 * g + 3]};
+  const auto sigma =
+      initial && initial->geostatic ? fem::geostaticStress(mesh, *initial) : std::vector<double>();
+  for (std::size_t k = 0; k < sets.size(); ++k) {
+    auto& set = sets[k];
+    const std::size_t points = sourceOfRev[k].size();
+    auto& slice = set.slice;
+    try {
+      slice = coupling::pointSlice(points, ranks, rank);
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument(
+          "mpirun -np " + std::to_string(ranks) + " with " + mesh.source +
+          (set.regions.empty() ? "" : " (the REVs of " + set.regions + ")") + ": " + e.what());
     }
-    const auto t0 = std::chrono::steady_clock::now();
-    batch::AdvanceReport rep;
-    revs = batch::prestressRevs<Kokkos::DefaultExecutionSpace>(revs, target, a.dem.controls,
-                                                               a.dem.maxSteps, &rep);
-    say("took the REVs to the geostatic stress (sigma_v/sigma0 %.4g to %.4g, K0 %g) in %.1f s, "
-        "%.3g DEM steps per REV%s\n",
-        lo / rev.params.sigma0, hi / rev.params.sigma0, initial->k0,
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(),
-        revs.empty() ? 0.0 : double(rep.revSteps) / double(revs.size()),
-        ranks > 1 ? " on rank 0 (each rank its own)" : "");
+    // Only this rank's REVs exist here (80,000 REVs of 400 discs would be ~4 GB per rank).
+    std::vector<batch::RevState> revs(slice.size());
+    for (std::size_t r = slice.begin; r < slice.end; ++r)
+      revs[r - slice.begin] = sources[static_cast<std::size_t>(sourceOfRev[k][r])].state;
+    for (std::size_t si = 0; si < sources.size(); ++si) {
+      if (sources[si].set != k || sources[si].seeds.empty()) continue;
+      const auto& seedList = sources[si].seeds;
+      // One batch prepares the distinct seeds this rank's points need (rev prepare's
+      // protocol and default controls); point g takes seed (g mod k). A REV's preparation
+      // depends on its seed alone, so a rank prepares what one rank would for its points.
+      const std::size_t n = seedList.size();
+      std::vector<std::size_t> need;
+      for (std::size_t r = slice.begin; r < slice.end; ++r)
+        if (sourceOfRev[k][r] == static_cast<int>(si))
+          need.push_back(static_cast<std::size_t>(set.pointOfRev(r)) % n);
+      if (need.empty()) continue;
+      std::sort(need.begin(), need.end());
+      need.erase(std::unique(need.begin(), need.end()), need.end());
+      std::vector<std::uint64_t> seeds;
+      for (std::size_t i : need)
+        seeds.push_back(static_cast<std::uint64_t>(seedList[i]));
+      const auto& from = sources[si].state;
+      const auto t0 = std::chrono::steady_clock::now();
+      const auto prepared = batch::prepareFromSeeds<Kokkos::DefaultExecutionSpace>(
+          from.params, from.numParticles(), seeds, batch::DemControls{}, a.dem.maxSteps);
+      for (std::size_t r = slice.begin; r < slice.end; ++r) {
+        if (sourceOfRev[k][r] != static_cast<int>(si)) continue;
+        const std::size_t g = static_cast<std::size_t>(set.pointOfRev(r));
+        const auto at = std::lower_bound(need.begin(), need.end(), g % n) - need.begin();
+        revs[r - slice.begin] = prepared[static_cast<std::size_t>(at)];
+      }
+      say("prepared %zu REVs of %d discs (seeds", need.size(), from.numParticles());
+      for (std::uint64_t seed : seeds)
+        say(" %llu", static_cast<unsigned long long>(seed));
+      say(") with the parameters of %s in %.1f s%s; Gauss point g takes the (g mod %zu)-th\n",
+          sources[si].file.c_str(),
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(),
+          ranks > 1 ? " on rank 0 (each rank those of its points)" : "", n);
+    }
+    if (!sigma.empty()) {
+      // Every run, a resumed one too: the material's kept initial tangents are those of the
+      // REVs it is built from, so a resume builds it from the same states.
+      std::vector<std::array<double, 4>> target(slice.size());
+      double lo = 1e300, hi = -1e300;
+      for (std::size_t r = 0; r < points; ++r) {
+        const std::size_t g = static_cast<std::size_t>(set.pointOfRev(r));
+        lo = std::min(lo, -sigma[4 * g + 3]), hi = std::max(hi, -sigma[4 * g + 3]);
+        if (r >= slice.begin && r < slice.end) // Love-Weber: compression positive
+          target[r - slice.begin] = {-sigma[4 * g], -sigma[4 * g + 1], -sigma[4 * g + 2],
+                                     -sigma[4 * g + 3]};
+      }
+      const auto t0 = std::chrono::steady_clock::now();
+      batch::AdvanceReport rep;
+      revs = batch::prestressRevs<Kokkos::DefaultExecutionSpace>(revs, target, a.dem.controls,
+                                                                 a.dem.maxSteps, &rep);
+      say("took the REVs%s to the geostatic stress (sigma_v/sigma0 %.4g to %.4g, K0 %g) in "
+          "%.1f s, %.3g DEM steps per REV%s\n",
+          sets.size() > 1 ? (" of " + set.regions).c_str() : "", lo / o.sigma0, hi / o.sigma0,
+          initial->k0, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(),
+          revs.empty() ? 0.0 : double(rep.revSteps) / double(revs.size()),
+          ranks > 1 ? " on rank 0 (each rank its own)" : "");
+    }
+    set.owned = std::make_unique<Material>(comm, points, slice, revs, mo);
+    set.material = set.owned.get();
+    run.placement.push_back(static_cast<std::int64_t>(slice.begin));
+    run.placement.push_back(static_cast<std::int64_t>(slice.end));
   }
-  auto m = std::make_unique<Material>(comm, points, slice, revs, mo);
-  run.demMaterial = m.get();
-  run.material = std::move(m);
+  run.placement.push_back(device);
+  if (run.parts.empty()) run.material = std::move(sets.front().owned);
   // The REVs hold sigma0 at F = I: the pressure is applied at once, in equilibrium.
   o.isotropicSteps = 1;
   // Past the peak the REVs' response is stick-slip: a Newton correction makes contacts
@@ -528,8 +599,6 @@ void setUpRevs(BiaxialArgs& a, const coupling::Communicator& comm, FemRun& run) 
   // diagonal (1 % of a 1e-3 axial strain step).
   o.solver.residualTol = a.newtonTol > 0 ? a.newtonTol : 1e-2;
   o.solver.incrementTol = 1e-5;
-  run.placement = {static_cast<std::int64_t>(slice.begin), static_cast<std::int64_t>(slice.end),
-                   device};
 }
 
 // --resume: the checkpoint's solver state, this rank's REVs (restored when the run starts)
@@ -538,9 +607,7 @@ void readResumeCheckpoint(const BiaxialArgs& a, const coupling::Communicator& co
   const int ranks = comm.size(), rank = comm.rank();
   const std::string& checkpoint = run.checkpoint;
   const fem::Mesh& mesh = run.mesh;
-  const auto& slice = run.slice;
   auto& resume = run.resume;
-  Material* demMaterial = run.demMaterial;
   run.resumeFile =
       std::make_unique<io::Hdf5File>(io::Hdf5File::openRead(checkpoint + "/" + kStateFile));
   auto& f = *run.resumeFile;
@@ -572,20 +639,30 @@ void readResumeCheckpoint(const BiaxialArgs& a, const coupling::Communicator& co
         f.path() + ": its solver state (" + std::to_string(resume.state.solver.u.size() / 2) +
         " nodes) does not fit the run's mesh " + mesh.source + " (" +
         std::to_string(mesh.numNodes()) + " nodes): the checkpoint is damaged");
-  if (demMaterial) {
+  if (run.dem()) {
     const std::string own = checkpoint + "/" + rankFileName(rank);
     run.rankResumeFile = std::make_unique<io::Hdf5File>(io::Hdf5File::openRead(own));
     auto& rf = *run.rankResumeFile;
-    if (rf.readAttributeInt("/", "rank") != rank || rf.readAttributeInt("/", "ranks") != ranks ||
-        rf.readAttributeInt("/", "first_point") != static_cast<std::int64_t>(slice.begin) ||
-        rf.readAttributeInt("/", "end_point") != static_cast<std::int64_t>(slice.end))
+    if (rf.readAttributeInt("/", "rank") != rank || rf.readAttributeInt("/", "ranks") != ranks)
       throw std::invalid_argument(own + " is not the checkpoint of rank " + std::to_string(rank) +
-                                  " of " + std::to_string(ranks) + " (Gauss points " +
-                                  std::to_string(slice.begin) + "-" +
-                                  std::to_string(slice.end - 1) + ")");
-    resume.restoreMaterial = [&rf, demMaterial]() {
-      demMaterial->local().readCheckpoint(rf, "/material");
-      demMaterial->gatherStats(); // collective: every rank restores at this point
+                                  " of " + std::to_string(ranks));
+    for (std::size_t k = 0; k < run.revSets.size(); ++k) {
+      const auto& slice = run.revSets[k].slice;
+      const std::string tail = revSetSuffix(k);
+      if (rf.readAttributeInt("/", "first_point" + tail) !=
+              static_cast<std::int64_t>(slice.begin) ||
+          rf.readAttributeInt("/", "end_point" + tail) != static_cast<std::int64_t>(slice.end))
+        throw std::invalid_argument(
+            own + " is not the checkpoint of rank " + std::to_string(rank) + " of " +
+            std::to_string(ranks) + " (REVs " + std::to_string(slice.begin) + "-" +
+            std::to_string(slice.end - 1) +
+            (run.revSets.size() > 1 ? " of " + run.revSets[k].regions : std::string()) + ")");
+    }
+    resume.restoreMaterial = [&rf, &run]() {
+      for (std::size_t k = 0; k < run.revSets.size(); ++k) {
+        run.revSets[k].material->local().readCheckpoint(rf, "/material" + revSetSuffix(k));
+        run.revSets[k].material->gatherStats(); // collective: every rank restores here
+      }
     };
   }
   std::ifstream log(checkpoint + "/" + kNewtonLog);
@@ -662,7 +739,9 @@ FemRun setUpBiaxialRun(BiaxialArgs& a, const CLI::App& cmd, const coupling::Comm
     o.solver.extraIterations = a.extraIterations;
     if (gRoot) o.solver.onIteration = inStepProgress(a.progressEvery);
     if (!run.solve()) fem::checkBiaxial(run.mesh, o);
-    run.meshPrint = fingerprint(run.mesh), run.revPrint = dem ? fingerprint(run.rev) : "";
+    run.meshPrint = fingerprint(run.mesh);
+    for (std::size_t k = 0; k < run.revSets.size(); ++k) // one REV: the fingerprint of old
+      run.revPrint += (k ? "+" : "") + fingerprint(run.revSets[k].rev);
     if (!run.checkpoint.empty()) readResumeCheckpoint(a, comm, run);
     const auto& columns = run.solve() ? solveCurveColumns() : curveColumns();
     if (gRoot)
@@ -681,12 +760,16 @@ FemRun setUpBiaxialRun(BiaxialArgs& a, const CLI::App& cmd, const coupling::Comm
   // material error) stops each cleanly.
   if (run.dem() && ranks > 1) {
     const auto where = comm.allGather(run.placement);
-    say("MPI: %d ranks, one RevBatch each:", ranks);
-    for (int r = 0; r < ranks; ++r) {
-      const std::int64_t* p = &where[static_cast<std::size_t>(3 * r)];
-      say(" rank %d points %lld-%lld%s", r, static_cast<long long>(p[0]),
-          static_cast<long long>(p[1] - 1),
-          p[2] >= 0 ? (" GPU " + std::to_string(p[2])).c_str() : "");
+    const std::size_t sets = run.revSets.size(), per = 2 * sets + 1;
+    say("MPI: %d ranks, one RevBatch each%s:", ranks, sets > 1 ? " per set of REVs" : "");
+    for (std::size_t k = 0; k < sets; ++k) {
+      if (sets > 1) say("%s %s:", k ? ";" : "", run.revSets[k].regions.c_str());
+      for (int r = 0; r < ranks; ++r) {
+        const std::int64_t* p = &where[per * static_cast<std::size_t>(r)];
+        say(" rank %d points %lld-%lld%s", r, static_cast<long long>(p[2 * k]),
+            static_cast<long long>(p[2 * k + 1] - 1),
+            k + 1 == sets && p[per - 1] >= 0 ? (" GPU " + std::to_string(p[per - 1])).c_str() : "");
+      }
     }
     say("\n");
   }

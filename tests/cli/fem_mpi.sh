@@ -5,7 +5,8 @@
 #  1. 2 ranks give the 1-rank result bit for bit: curve.csv byte for byte, the Newton
 #     history, every dataset and attribute of results.h5, the --save-revs files written by
 #     the rank that owns each point; also with --rev-seeds (each rank prepares its own), and
-#     for a fem solve with REVs in one region and an elastic law in another.
+#     for a fem solve with REVs in one region and an elastic law in another, and with REVs
+#     of two sets of contact parameters in two regions.
 #  2. A rank killed (SIGKILL) right after a checkpoint, and one killed while a checkpoint
 #     is being written, stop the whole job (no hang: every wait here has a time limit) and
 #     leave a complete checkpoint; --resume with 2 ranks continues to the uninterrupted
@@ -75,6 +76,17 @@ grep -q "MPI: 2 ranks, one RevBatch each: rank 0 points 0-41 rank 1 points 42-83
 cmp rock1/groups.csv rock2/groups.csv || fail "fem solve: groups.csv of 1 and 2 ranks differ"
 same_run rock1 rock2
 for g in 60 130; do same_h5 "rock1/rev_gp$g.h5" "rock2/rev_gp$g.h5" || fail "fem solve: rev_gp$g.h5 differs"; done
+# REVs of two sets of contact parameters, one batch each, each spread over the ranks: the
+# rock given REVs of another friction (40 discs, mu = 0.3) beside the sand's.
+"$exe" rev prepare --particles 40 --seed 1 --mu 0.3 --threads 1 --out mu03.h5 > mu03.log 2>&1 ||
+  fail "rev prepare --mu 0.3: $(cat mu03.log)"
+sed -e 's#^law = "elastic"#rev = "mu03.h5"#' -e '/^E = /d' -e '/^nu = /d' rock.toml > sets.toml
+"$exe" fem solve sets.toml --out sets1 --threads 1 --save-revs 0,60 > sets1.log 2>&1 || fail "1-rank two REV sets: $(cat sets1.log)"
+mpi 2 fem solve sets.toml --out sets2 --threads 1 --save-revs 0,60 > sets2.log 2>&1 || fail "2-rank two REV sets: $(cat sets2.log)"
+grep -q "MPI: 2 ranks, one RevBatch each per set of REVs: sand: rank 0 points 0-41 rank 1 points 42-83; rock: rank 0 points 0-27 rank 1 points 28-55" sets2.log ||
+  fail "two REV sets: not the sand's 84 and the rock's 56 REVs over 2 ranks: $(grep MPI sets2.log)"
+same_run sets1 sets2
+for g in 0 60; do same_h5 "sets1/rev_gp$g.h5" "sets2/rev_gp$g.h5" || fail "two REV sets: rev_gp$g.h5 differs"; done
 fi
 
 if [ "$part" = kill ]; then

@@ -9,6 +9,7 @@
 #   displacement curve and the eps_D map;
 # - examples/footing_geostatic.toml starts in equilibrium with the layer's weight;
 # - examples/footing_on_rock.toml has REVs in one region and an elastic law in another;
+#   given REVs of another friction in the rock, it runs one batch per set and resumes;
 # - the flexible strip load of examples/footing_elastic.toml matches the half-space's
 #   closed form (Flamant) under the axis near the surface (with a PYTHON that has h5py);
 # - bad problem files are refused before any REV is advanced, naming the line or group.
@@ -188,6 +189,27 @@ cmp rock_revs/groups.csv footing_on_rock/groups.csv || fail "footing_on_rock: --
 grep -q "Gauss point 0 (element .*) has an analytic law, no REV" rock_gp0.log ||
   fail "footing_on_rock --save-revs 0: $(cat rock_gp0.log)"
 ok "footing_on_rock: REVs in the sand, an elastic rock, the sand's REVs saved"
+# Two sets of contact parameters, one batch each: the rock given REVs of another friction
+# (40 discs, mu = 0.3). Killed after a checkpoint and resumed, both batches go on from it.
+"$exe" rev prepare --particles 40 --seed 1 --mu 0.3 --threads 1 --out mu03.h5 > mu03.log 2>&1 ||
+  fail "rev prepare --mu 0.3: $(cat mu03.log)"
+sed -e 's#^law = "elastic"#rev = "mu03.h5"#' -e '/^E = /d' -e '/^nu = /d' footing_on_rock.toml > two_sets.toml
+"$exe" fem solve two_sets.toml --out two_sets --threads 1 --save-revs 0,60 > two_sets.log 2>&1 ||
+  fail "two REV sets: $(cat two_sets.log)"
+grep -q "material sand: DEM REVs (100 discs, kappa 1000, mu 0.5, p\* 1); rock: DEM REVs (40 discs, kappa 1000, mu 0.3, p\* 1)" \
+  two_sets.log || fail "two REV sets: not the two materials: $(head -1 two_sets.log)"
+grep -q "REVs active 140/140" two_sets.log ||
+  fail "two REV sets: not the 140 REVs: $(grep active two_sets.log | head -1)"
+"$exe" rev info --rev two_sets/rev_gp0.h5 | grep -Eq "particles +40$" &&
+  "$exe" rev info --rev two_sets/rev_gp60.h5 | grep -Eq "particles +100$" ||
+  fail "two REV sets: the rock's REV (Gauss point 0) or the sand's (60) is not its own"
+"$exe" fem solve two_sets.toml --out two_killed --threads 1 --save-revs 0,60 --test-kill-after-step 2 \
+  > two_killed.log 2>&1
+"$exe" fem solve --resume two_killed --threads 1 > two_resumed.log 2>&1 ||
+  fail "two REV sets resume: $(cat two_resumed.log)"
+cmp two_killed/groups.csv two_sets/groups.csv && cmp two_killed/revs/gp0/step_00003.vtp two_sets/revs/gp0/step_00003.vtp ||
+  fail "two REV sets: the resumed run differs from the uninterrupted one"
+ok "two REV sets (mu 0.5 in the sand, 0.3 in the rock): one batch each, killed and resumed"
 # A resume takes the REVs to the geostatic stress again and goes on bit for bit.
 "$exe" fem solve footing_geostatic.toml --out geo_killed --threads 1 --test-kill-after-step 2 \
   > geo_killed.log 2>&1
@@ -264,11 +286,11 @@ printf "$rock$sand[material.rock]\nlaw = \"elastic\"\nnu = 0.3\n$rstage" > regio
 bad region_no_E "\[material.rock\]: elastic needs E > 0 and nu in \(-1, 0.5\), both given \(E = nan"
 printf "$rock$sand$rstage" > region_gap.toml
 bad region_gap "14 elements \(the first element [0-9]+ of .*\) are in no region with a material: give \[material\]"
-# REVs of other contact parameters in the rock: one batch holds one set.
-"$exe" rev prepare --particles 20 --seed 1 --mu 0.3 --threads 1 --out mu03.h5 > mu03.log 2>&1 ||
-  fail "rev prepare --mu 0.3: $(cat mu03.log)"
-printf "$rock$sand[material.rock]\nrev = \"mu03.h5\"\n$rstage" > region_params.toml
-bad region_params "the REVs of .*mu03.h5 and of .*rev100_s1.h5 have different parameters .* one batch advances them all with one set"
+# REVs prepared at another sigma0 in the rock: one problem starts from one isotropic state.
+"$exe" rev prepare --particles 20 --seed 1 --sigma0 2 --threads 1 --out sigma2.h5 > sigma2.log 2>&1 ||
+  fail "rev prepare --sigma0 2: $(cat sigma2.log)"
+printf "$rock$sand[material.rock]\nrev = \"sigma2.h5\"\n$rstage" > region_sigma0.toml
+bad region_sigma0 "the REVs of .*sigma2.h5 were prepared at sigma0 = 2 and those of .*rev100_s1.h5 at 1: the problem starts from one isotropic state"
 printf "$rock[material.]\nlaw = \"elastic\"\n$rstage" > region_empty.toml
 bad region_empty "line 3: \[material.\]: a region's material is \[material.REGION\]"
 printf "$base[material]\nlaw = \"elastic\"\n$stage""top = { uy = -0.01 }\n" > material_twice.toml
