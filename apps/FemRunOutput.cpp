@@ -398,6 +398,13 @@ void reportDemWork(const FemRun& run, const std::vector<CostPoint>& costCurve) {
       static_cast<long long>(st.revSteps), static_cast<long long>(st.evaluations), st.seconds,
       static_cast<long long>(st.tangentEvaluations), static_cast<long long>(st.lockstepRevSteps),
       st.lockstepRevSteps > 0 ? 100.0 * (1.0 - double(st.revSteps) / st.lockstepRevSteps) : 0.0);
+  // Where rank 0's REV time went (its own REVs; the particle-steps are every rank's).
+  say("REV time on rank 0: %.2f s, of which %.2f s imposing increments and advancing the REVs "
+      "(%.3g particle-steps/s), %.2f s in frozen-contact tangents, %.2f s else (copies of "
+      "increments, stresses and tangents; with MPI ranks the exchange)\n",
+      st.seconds, st.advanceSeconds,
+      st.advanceSeconds > 0 ? double(st.particleSteps) / st.advanceSeconds : 0.0, st.tangentSeconds,
+      st.seconds - st.advanceSeconds - st.tangentSeconds);
   // What the ranks exchange per evaluation (on one rank: what they would).
   const auto x = run.revExchange();
   say("exchange: %lld collective calls (evaluations, tangents), the last one gathered %lld "

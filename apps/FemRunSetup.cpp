@@ -53,7 +53,8 @@ coupling::DemMaterialStats FemRun::revStats() const {
     t.lastFallbacks += s.lastFallbacks, t.fallbacks += s.fallbacks;
     t.tangentEvaluations += s.tangentEvaluations;
     t.lastUnjammed += s.lastUnjammed, t.unjammed += s.unjammed;
-    t.seconds += s.seconds;
+    t.seconds += s.seconds, t.advanceSeconds += s.advanceSeconds;
+    t.tangentSeconds += s.tangentSeconds;
   }
   return t;
 }

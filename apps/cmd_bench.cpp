@@ -1,4 +1,6 @@
 // `femxdem bench rev`: particle-steps per second of the batched DEM (perf/ benchmark 1).
+// `femxdem bench fem`: the same for the REV evaluations of coupled steps, and where their
+// time goes.
 #include "apps/Commands.hpp"
 #include "apps/DemOptions.hpp"
 #include "apps/KokkosSession.hpp"
@@ -6,8 +8,12 @@
 #include "batch/RevBatch.hpp"
 #include "batch/RevPreparation.hpp"
 #include "batch/RevStateFile.hpp"
+#include "coupling/DemMaterial.hpp"
+#include "fem/Material.hpp"
 
 #include <algorithm>
+#include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <memory>
 #include <stdexcept>
@@ -118,6 +124,104 @@ void bench(const BenchOptions& o) {
   }
 }
 
+struct FemBenchOptions {
+  int points = 256; // FD64's Gauss points
+  int particles = 400;
+  unsigned long long seed = 1;
+  std::string rev;
+  int steps = 5;
+  int iterations = 8;
+  double strainStep = 6e-4; // fem biaxial's default step: 3 % in 50
+  double inertial = 1e-4;
+  std::string tangent = "frozen";
+  double frozenTol = 1e-6; // fem biaxial's --frozen-tol
+  int threads = 0;
+};
+
+// The REV work of coupled steps without the macro solve: `points` REVs (a mesh's Gauss
+// points), each step `iterations` evaluations as Newton makes them with the REVs going on
+// from the last iterate (the default of fem biaxial --rev): the first imposes the step's
+// axial strain increment (and half of it laterally, the sample's dilation), each next one
+// a correction of -0.5 times the last (a linearly converging Newton, as with the frozen
+// tangent), all but the last with a tangent; then the step is committed. Every point gets
+// the same F, so the REVs of one file come to rest alike: the pre-peak workload of a
+// homogeneous sample, the best case of a batch's equilibrium exits.
+void benchFem(const FemBenchOptions& o) {
+  if (o.tangent != "frozen" && o.tangent != "initial")
+    throw std::invalid_argument("--tangent " + o.tangent +
+                                ": the bench's REVs have no numerical tangent's copies; use "
+                                "frozen or initial");
+  KokkosSession kokkos(o.threads);
+  using Exec = Kokkos::DefaultExecutionSpace;
+  batch::RevState base;
+  if (!o.rev.empty()) {
+    base = batch::readRevState(o.rev);
+    if (!base.prepared)
+      throw std::invalid_argument("--rev " + o.rev + " is not a prepared REV (rev prepare)");
+  } else {
+    base = batch::prepareFromSeeds<Kokkos::DefaultHostExecutionSpace>(
+        batch::RevParams{}, o.particles, {o.seed}, batch::DemControls{}, 20000000)[0];
+  }
+  coupling::DemMaterialOptions mo;
+  mo.controls.inertialNumber = o.inertial;
+  mo.numericalCopies = false;
+  mo.continueIterates = true;
+  mo.frozen.tolerance = o.frozenTol;
+  const auto tb = std::chrono::steady_clock::now();
+  coupling::DemMaterial<Exec> m(std::vector<batch::RevState>(o.points, base), mo);
+  const double buildS =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - tb).count();
+  const int tangent = fem::tangentIndex(m, o.tangent);
+  const std::size_t n = static_cast<std::size_t>(o.points);
+  std::vector<double> F(4 * n), cauchy, dC;
+  for (std::size_t g = 0; g < n; ++g)
+    F[4 * g] = F[4 * g + 3] = 1.0;
+  const auto before = m.stats();
+  double commitS = 0, wallS = 0;
+  std::vector<double> stepRates;
+  for (int s = 0; s < o.steps; ++s) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const auto ps0 = m.stats().particleSteps;
+    double d = o.strainStep;
+    for (int k = 0; k < o.iterations; ++k, d *= -0.5) {
+      for (std::size_t g = 0; g < n; ++g)
+        F[4 * g] += 0.5 * d, F[4 * g + 3] -= d; // compression: eps_yy < 0
+      m.evaluate(F, cauchy, k + 1 < o.iterations ? &dC : nullptr, tangent);
+    }
+    const auto tc = std::chrono::steady_clock::now();
+    m.commit();
+    const auto t1 = std::chrono::steady_clock::now();
+    commitS += std::chrono::duration<double>(t1 - tc).count();
+    const double stepS = std::chrono::duration<double>(t1 - t0).count();
+    wallS += stepS;
+    stepRates.push_back(double(m.stats().particleSteps - ps0) / stepS);
+  }
+  const auto& st = m.stats();
+  const double evalS = st.seconds - before.seconds;
+  const double advS = st.advanceSeconds - before.advanceSeconds;
+  const double tanS = st.tangentSeconds - before.tangentSeconds;
+  const double ps = double(st.particleSteps - before.particleSteps);
+  const double revSteps = double(st.revSteps - before.revSteps);
+  const long long evals = static_cast<long long>(st.evaluations - before.evaluations);
+  std::sort(stepRates.begin(), stepRates.end());
+  std::printf("femxdem bench fem: backend %s (concurrency %d), %d REVs of %d discs, %d steps of "
+              "%d evaluations (axial strain step %g, I %g, tangent %s, CG %g); built in %.2f s\n",
+              Exec::name(), Exec::concurrency(), o.points, base.numParticles(), o.steps,
+              o.iterations, o.strainStep, o.inertial, o.tangent.c_str(), o.frozenTol, buildS);
+  std::printf("  %lld evaluations, %.3g REV-steps (%.0f per REV per evaluation), %.3f s: "
+              "advancing the REVs %.3f s (%.1f %%), frozen tangents %.3f s (%.1f %%), host "
+              "copies %.3f s (%.1f %%), commits %.3f s (%.1f %%)\n",
+              evals, revSteps, revSteps / double(n) / double(std::max(evals, 1LL)), wallS, advS,
+              100 * advS / wallS, tanS, 100 * tanS / wallS, evalS - advS - tanS,
+              100 * (evalS - advS - tanS) / wallS, commitS, 100 * commitS / wallS);
+  std::printf("  particle-steps/s: %.3e while advancing, %.3e over the steps (median step "
+              "%.3e)\n",
+              advS > 0 ? ps / advS : 0.0, ps / wallS, stepRates[stepRates.size() / 2]);
+  std::printf("advance_particle_steps_per_s=%.6e\n", advS > 0 ? ps / advS : 0.0);
+  std::printf("particle_steps_per_s=%.6e\n", ps / wallS);
+  std::printf("fixed_fraction=%.4f\n", 1.0 - advS / wallS);
+}
+
 } // namespace
 
 void addBenchCommands(CLI::App& root) {
@@ -157,6 +261,41 @@ void addBenchCommands(CLI::App& root) {
   addPrecisionOption(r, o->precision);
   addKernelOption(r, o->kernel);
   r->callback(guarded([o]() { bench(*o); }));
+
+  auto f = std::make_shared<FemBenchOptions>();
+  auto* fm = b->add_subcommand(
+      "fem", "particle-steps per second of the REV evaluations of coupled steps, and their "
+             "split (advance, frozen tangent, host copies, commit)");
+  fm->add_option("--points", f->points,
+                 "REVs, one per Gauss point (FD64 256, FD106 416, FD128 512)")
+      ->capture_default_str()
+      ->check(finiteIn(1, 1e6));
+  fm->add_option("--rev", f->rev, "prepared REV file at every point (else one is prepared)");
+  fm->add_option("--particles", f->particles, "discs of the prepared REV (without --rev)")
+      ->capture_default_str()
+      ->check(finiteIn(16, batch::kMaxParticlesPerRev));
+  fm->add_option("--seed", f->seed, "seed of the prepared REV")
+      ->capture_default_str()
+      ->check(finiteIn(0, 9e18));
+  fm->add_option("--steps", f->steps, "coupled steps timed")
+      ->capture_default_str()
+      ->check(finiteIn(1, 1e6));
+  fm->add_option("--iterations", f->iterations, "evaluations per step (Newton iterations)")
+      ->capture_default_str()
+      ->check(finiteIn(1, 1000));
+  fm->add_option("--strain-step", f->strainStep, "axial strain imposed per step")
+      ->capture_default_str()
+      ->check(finiteIn(1e-8, 0.05));
+  fm->add_option("--inertial", f->inertial, "inertial number of the imposed increments")
+      ->capture_default_str()
+      ->check(finiteIn(1e-7, 1e-1));
+  fm->add_option("--tangent", f->tangent, "frozen | initial")->capture_default_str();
+  fm->add_option("--frozen-tol", f->frozenTol,
+                 "relative residual of the frozen tangent's CG (fem biaxial's default)")
+      ->capture_default_str()
+      ->check(finiteIn(1e-14, 1e-1));
+  fm->add_option("--threads", f->threads, "OpenMP threads")->check(finiteIn(0, 4096));
+  fm->callback(guarded([f]() { benchFem(*f); }));
 }
 
 } // namespace femxdem::apps

@@ -113,7 +113,12 @@ void DemMaterial<ExecSpace>::evaluate(const std::vector<double>& F, std::vector<
   batch::AdvanceReport rep;
   try {
     if (wantNumerical) {
+      const auto ta = std::chrono::steady_clock::now();
+      const double frozenBefore = stats_.tangentSeconds; // auto's fallback counts there
       auto res = numericalTangents(h, wantAuto, false);
+      stats_.advanceSeconds +=
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - ta).count() -
+          (stats_.tangentSeconds - frozenBefore);
       stress = res.stress;
       T = res.tangent;
       rep = res.report;
@@ -121,8 +126,11 @@ void DemMaterial<ExecSpace>::evaluate(const std::vector<double>& F, std::vector<
       std::vector<std::array<double, 4>> all(batch_->size(), {0, 0, 0, 0});
       for (std::size_t g = 0; g < points_; ++g)
         all[baseSlot(static_cast<int>(g))] = h[g];
+      const auto ta = std::chrono::steady_clock::now();
       batch_->imposeIncrement(all);
       rep = advanceBase();
+      stats_.advanceSeconds +=
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - ta).count();
       if (rep.notConverged) throw fem::MaterialFailure(haltedMessage(rep));
       const auto all_stress = batch_->stresses();
       stress.resize(points_);
@@ -209,7 +217,11 @@ void DemMaterial<ExecSpace>::trialTangent(const std::vector<double>& F,
         h[g][c] = trialF_[g][c] - committedF_[g][c];
     batch::NumericalTangentResult res;
     try {
+      const double frozenBefore = stats_.tangentSeconds; // auto's fallback counts there
       res = numericalTangents(h, tangent == 3, true);
+      stats_.advanceSeconds +=
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() -
+          (stats_.tangentSeconds - frozenBefore);
     } catch (const batch::RevBatchError& e) {
       throw fem::MaterialFailure(std::string("DEM: ") + e.what());
     }
@@ -255,7 +267,10 @@ DemMaterial<ExecSpace>::frozenTangents(const std::vector<std::array<double, 4>>&
   }
   std::vector<batch::Tangent> T(points_, batch::Tangent{});
   if (slots.empty()) return T;
+  const auto t0 = std::chrono::steady_clock::now();
   const auto t = batch::frozenTangent(*batch_, slots, options_.frozen).tangent;
+  stats_.tangentSeconds +=
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   for (std::size_t k = 0; k < at.size(); ++k)
     T[at[k]] = t[k];
   return T;
@@ -347,6 +362,8 @@ void DemMaterial<ExecSpace>::writeCheckpoint(io::Hdf5File& f, const std::string&
   f.writeAttribute(group, "tangent_evaluations", stats_.tangentEvaluations);
   f.writeAttribute(group, "particle_steps", stats_.particleSteps);
   f.writeAttribute(group, "seconds", stats_.seconds);
+  f.writeAttribute(group, "advance_seconds", stats_.advanceSeconds);
+  f.writeAttribute(group, "tangent_seconds", stats_.tangentSeconds);
 }
 
 template <class ExecSpace>
@@ -374,6 +391,13 @@ void DemMaterial<ExecSpace>::readCheckpoint(const io::Hdf5File& f, const std::st
   stats_.tangentEvaluations = f.readAttributeInt(group, "tangent_evaluations");
   stats_.particleSteps = f.readAttributeInt(group, "particle_steps");
   stats_.seconds = f.readAttributeDouble(group, "seconds");
+  // Checkpoints written before the split: its parts count from here (the rest as host).
+  stats_.advanceSeconds = f.hasAttribute(group, "advance_seconds")
+                              ? f.readAttributeDouble(group, "advance_seconds")
+                              : 0.0;
+  stats_.tangentSeconds = f.hasAttribute(group, "tangent_seconds")
+                              ? f.readAttributeDouble(group, "tangent_seconds")
+                              : 0.0;
 }
 
 template <class ExecSpace> batch::RevState DemMaterial<ExecSpace>::revState(int g) const {

@@ -62,7 +62,12 @@ struct DemMaterialStats {
   // last evaluation, and summed over evaluations
   std::int64_t lastUnjammed = 0;
   std::int64_t unjammed = 0;
-  double seconds = 0;
+  double seconds = 0; // in evaluate() and trialTangent(), of which:
+  // the increments imposed and the REVs advanced to equilibrium (the numerical tangent's
+  // copies with them), and the frozen-contact tangents; the rest is host work (copies of
+  // increments, stresses and tangents).
+  double advanceSeconds = 0;
+  double tangentSeconds = 0;
 };
 
 template <class ExecSpace> class DemMaterial final : public fem::BatchedMaterial {

@@ -48,7 +48,9 @@ std::pair<int, std::int64_t> DistributedMaterial<ExecSpace>::exchangeOutcome(std
   }
   if (worst != kOk) return {worstRank, worst};
   DemMaterialStats g;
-  g.seconds = global_.seconds;
+  g.seconds = global_.seconds; // this rank's wall time, as its split:
+  g.advanceSeconds = local_->stats().advanceSeconds;
+  g.tangentSeconds = local_->stats().tangentSeconds;
   for (int r = 0; r < comm_.size(); ++r) {
     const std::int64_t* v = &all[static_cast<std::size_t>(r) * kOutcomeFields];
     g.evaluations = std::max(g.evaluations, v[1]); // every rank evaluates every time

@@ -13,6 +13,13 @@ if(FEMXDEM_ENABLE_TESTS)
   set_tests_properties("perf smoke: bench rev --state sheared" PROPERTIES
                        PASS_REGULAR_EXPRESSION "state sheared.*particle_steps_per_s=[0-9.]+e[+-][0-9]+"
                        ENVIRONMENT "OMP_PROC_BIND=false;OMP_WAIT_POLICY=passive")
+  # Benchmark 2, the REV evaluations of coupled steps: one short step of 3 evaluations.
+  add_test(NAME "perf smoke: bench fem"
+           COMMAND femxdem bench fem --points 4 --particles 40 --steps 1 --iterations 3
+                   --threads 2)
+  set_tests_properties("perf smoke: bench fem" PROPERTIES
+                       PASS_REGULAR_EXPRESSION "3 evaluations.*particle_steps_per_s=[0-9.]+e[+-][0-9]+.*fixed_fraction=0[.][0-9]+"
+                       ENVIRONMENT "OMP_PROC_BIND=false;OMP_WAIT_POLICY=passive")
 endif()
 
 # Accuracy and cost of the REV tangents along a biaxial path (docs/tangents.md).

@@ -7,10 +7,13 @@
 #include "coupling/DemMaterial.hpp"
 #include "fem/Biaxial.hpp"
 #include "fem/Mesh.hpp"
+#include "io/Hdf5File.hpp"
 
 #include <Kokkos_Core.hpp>
 
 #include <cmath>
+#include <cstdio>
+#include <string>
 
 using namespace femxdem;
 using Exec = Kokkos::DefaultExecutionSpace;
@@ -317,4 +320,44 @@ TEST_CASE("a REV stretched until it has no contact network is accepted with zero
     coupling::DemMaterial<Exec> ms({rev, rev}, strict);
     CHECK_THROWS_AS(ms.evaluate(F, s, &C, tangent), fem::MaterialFailure);
   }
+}
+
+TEST_CASE("the REV time splits into advancing, frozen tangents and the rest, and survives a "
+          "checkpoint") {
+  coupling::DemMaterialOptions o;
+  o.numericalCopies = false;
+  o.continueIterates = true;
+  coupling::DemMaterial<Exec> m({rev60(), rev60()}, o);
+  std::vector<double> F = {1.0001, 0, 0, 0.9998, 1.0001, 0, 0, 0.9998}, s, C;
+  // The initial tangent is kept from construction: no frozen tangent is computed.
+  m.evaluate(F, s, &C, 1);
+  const auto a = m.stats();
+  CHECK(a.advanceSeconds > 0);
+  CHECK(a.tangentSeconds == 0);
+  CHECK(a.advanceSeconds <= a.seconds);
+  // A frozen tangent is timed as such, and the parts never exceed the whole.
+  F[3] = F[7] = 0.9996;
+  m.evaluate(F, s, &C, 2);
+  const auto b = m.stats();
+  CHECK(b.tangentSeconds > 0);
+  CHECK(b.advanceSeconds > a.advanceSeconds);
+  CHECK(b.advanceSeconds + b.tangentSeconds <= b.seconds);
+  // A stress-only evaluation adds to the advance alone.
+  F[3] = F[7] = 0.9995;
+  m.evaluate(F, s, nullptr, 2);
+  CHECK(m.stats().tangentSeconds == b.tangentSeconds);
+  m.commit();
+  const std::string path = "test_dem_material_split.h5";
+  {
+    auto f = io::Hdf5File::create(path);
+    f.createGroup("/m");
+    m.writeCheckpoint(f, "/m");
+    f.commit();
+  }
+  coupling::DemMaterial<Exec> r({rev60(), rev60()}, o);
+  const auto f = io::Hdf5File::openRead(path);
+  r.readCheckpoint(f, "/m");
+  CHECK(r.stats().advanceSeconds == m.stats().advanceSeconds);
+  CHECK(r.stats().tangentSeconds == m.stats().tangentSeconds);
+  std::remove(path.c_str());
 }
