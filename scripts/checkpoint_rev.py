@@ -3,10 +3,14 @@
 that `femxdem rev deform`, `rev info` or `dem biaxial` read.
 
     /usr/bin/python3 scripts/checkpoint_rev.py CHECKPOINT --template REV.h5 --points 194,107 \
-        [--out rev_gp{g}.h5]
+        [--set K] [--out rev_gp{g}.h5]
 
 CHECKPOINT is a step folder (DIR/checkpoint/step_NNNNN, its rank*.h5 in rank order) or one
-rankN.h5. The template is a REV file with the run's contact parameters (the run's --rev
+rankN.h5. A point is a REV's index in its set: the Gauss point where every point has a
+REV (fem biaxial, or fem solve with one material); with a material per region, the
+position of the Gauss point among its set's points in ascending order. --set K: the K-th
+set of REVs of other contact parameters (fem solve with such regions; 0, the default, the
+first). The template is a REV file with that set's contact parameters (the run's --rev
 file): its attributes are kept, its particles, contacts, cell and stress replaced. The
 committed state is written: positions from the reduced coordinates and the cell H = F H0,
 velocities and spins, and the touching pairs of the neighbour list with their tangential
@@ -26,7 +30,8 @@ import numpy as np
 ap = argparse.ArgumentParser()
 ap.add_argument("checkpoint")
 ap.add_argument("--template", required=True)
-ap.add_argument("--points", required=True, help="Gauss points (mesh numbering), comma separated")
+ap.add_argument("--points", required=True, help="REVs (their index in the set), comma separated")
+ap.add_argument("--set", type=int, default=0, help="the set of REVs (0: the first)")
 ap.add_argument("--out", default="rev_gp{g}.h5", help="file name, {g} the Gauss point")
 a = ap.parse_args()
 
@@ -39,8 +44,11 @@ wanted = [int(g) for g in a.points.split(",")]
 first = 0  # the mesh index of this rank file's first point
 for path in files:
     f = h5py.File(path, "r")
-    b = f["material/batch"]
-    points = f["material/committed_F"].shape[0]
+    group = "material" if a.set == 0 else f"material_{a.set}"
+    if group not in f:
+        raise SystemExit(f"checkpoint_rev: {path} has no set {a.set} of REVs (no /{group})")
+    b = f[f"{group}/batch"]
+    points = f[f"{group}/committed_F"].shape[0]
     stride = b.attrs["num_revs"] // points  # base REV and the numerical tangent's copies
     P, kn, fc = b.attrs["max_particles"], b.attrs["kn"], b.attrs["fc"]
     count, npart = b["nb_count"][:], b["num_particles"][:]
@@ -89,7 +97,8 @@ for path in files:
                             ("stress", np.array([sigma[0], sigma[3], sigma[1]]))]:
                 del o[name]
                 o[name] = v
-        print(f"{out}: Gauss point {g}, p/sigma0 {(sigma[0] + sigma[3]) / 2:.4g}, "
+        which = f"REV {g} of set {a.set}" if a.set else f"REV {g}"
+        print(f"{out}: {which}, p/sigma0 {(sigma[0] + sigma[3]) / 2:.4g}, "
               f"{len(ci)} contacts ({sum(coh)} cohesive)")
     first += points
     f.close()
