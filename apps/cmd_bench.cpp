@@ -23,17 +23,38 @@
 namespace femxdem::apps {
 namespace {
 
+// The REV a bench replicates: a file (--rev), else one prepared from --particles, --seed.
+struct BenchRev {
+  std::string rev;
+  int particles = 400;
+  unsigned long long seed = 1;
+};
+
+void addBenchRevOptions(CLI::App* app, BenchRev& o, const std::string& revHelp) {
+  app->add_option("--rev", o.rev, revHelp);
+  app->add_option("--particles", o.particles, "discs of the prepared REV (without --rev)")
+      ->capture_default_str()
+      ->check(finiteIn(16, batch::kMaxParticlesPerRev));
+  app->add_option("--seed", o.seed, "seed of the prepared REV")
+      ->capture_default_str()
+      ->check(finiteIn(0, 9e18));
+}
+
+batch::RevState benchRev(const BenchRev& o) {
+  if (!o.rev.empty()) return batch::readRevState(o.rev);
+  return batch::prepareFromSeeds<Kokkos::DefaultHostExecutionSpace>(
+      batch::RevParams{}, o.particles, {o.seed}, batch::DemControls{}, 20000000)[0];
+}
+
 struct BenchOptions {
   int batchSize = 16;
-  int particles = 400;
   long long steps = 2000;
   int repeats = 5;
   int threads = 0;
   std::string backend = "default";
-  std::string rev;
+  BenchRev source;
   std::string state = "isotropic";
   double shearStrain = 0.02;
-  unsigned long long seed = 1;
   batch::ContactPrecision precision = batch::ContactPrecision::fp64;
   double skin = batch::DemControls{}.skin; // Verlet skin / mean diameter
   batch::KernelOptions kernel;             // --kernel NAME=VALUE
@@ -101,13 +122,7 @@ void bench(const BenchOptions& o) {
   if (!(o.shearStrain > 0 && o.shearStrain < 0.5))
     throw std::invalid_argument("--shear-strain must be in (0, 0.5)");
   KokkosSession kokkos(o.threads);
-  batch::RevState base;
-  if (!o.rev.empty()) {
-    base = batch::readRevState(o.rev);
-  } else {
-    base = batch::prepareFromSeeds<Kokkos::DefaultHostExecutionSpace>(
-        batch::RevParams{}, o.particles, {o.seed}, batch::DemControls{}, 20000000)[0];
-  }
+  batch::RevState base = benchRev(o.source);
   if (o.state == "sheared") base = shear(base, o.shearStrain);
   if (o.backend == "default") {
     runBench<Kokkos::DefaultExecutionSpace>(o, base);
@@ -126,9 +141,7 @@ void bench(const BenchOptions& o) {
 
 struct FemBenchOptions {
   int points = 256; // FD64's Gauss points
-  int particles = 400;
-  unsigned long long seed = 1;
-  std::string rev;
+  BenchRev source;
   int steps = 5;
   int iterations = 8;
   double strainStep = 6e-4; // fem biaxial's default step: 3 % in 50
@@ -153,15 +166,9 @@ void benchFem(const FemBenchOptions& o) {
                                 "frozen or initial");
   KokkosSession kokkos(o.threads);
   using Exec = Kokkos::DefaultExecutionSpace;
-  batch::RevState base;
-  if (!o.rev.empty()) {
-    base = batch::readRevState(o.rev);
-    if (!base.prepared)
-      throw std::invalid_argument("--rev " + o.rev + " is not a prepared REV (rev prepare)");
-  } else {
-    base = batch::prepareFromSeeds<Kokkos::DefaultHostExecutionSpace>(
-        batch::RevParams{}, o.particles, {o.seed}, batch::DemControls{}, 20000000)[0];
-  }
+  const batch::RevState base = benchRev(o.source);
+  if (!base.prepared)
+    throw std::invalid_argument("--rev " + o.source.rev + " is not a prepared REV (rev prepare)");
   coupling::DemMaterialOptions mo;
   mo.controls.inertialNumber = o.inertial;
   mo.numericalCopies = false;
@@ -233,9 +240,6 @@ void addBenchCommands(CLI::App& root) {
   r->add_option("--batch", o->batchSize, "number of REVs")
       ->capture_default_str()
       ->check(finiteIn(1, 1e5));
-  r->add_option("--particles", o->particles, "discs per REV (ignored with --rev)")
-      ->capture_default_str()
-      ->check(finiteIn(16, batch::kMaxParticlesPerRev));
   r->add_option("--steps", o->steps, "DEM steps per timed run")
       ->capture_default_str()
       ->check(finiteIn(1, 1e9));
@@ -244,16 +248,13 @@ void addBenchCommands(CLI::App& root) {
       ->check(finiteIn(1, 1000));
   r->add_option("--threads", o->threads, "OpenMP threads")->check(finiteIn(0, 4096));
   r->add_option("--backend", o->backend, "default | serial")->capture_default_str();
-  r->add_option("--rev", o->rev, "prepared REV file to replicate (else one is prepared)");
+  addBenchRevOptions(r, o->source, "prepared REV file to replicate (else one is prepared)");
   r->add_option("--state", o->state,
                 "isotropic (as prepared) | sheared (after a biaxial compression to "
                 "--shear-strain)")
       ->capture_default_str();
   r->add_option("--shear-strain", o->shearStrain, "axial strain of the sheared state")
       ->capture_default_str();
-  r->add_option("--seed", o->seed, "seed of the prepared REV")
-      ->capture_default_str()
-      ->check(finiteIn(0, 9e18));
   r->add_option("--skin", o->skin,
                 skinHelp() + "; a speed knob: it changes which pairs are listed and how often, "
                              "not the contact forces")
@@ -270,13 +271,7 @@ void addBenchCommands(CLI::App& root) {
                  "REVs, one per Gauss point (FD64 256, FD106 416, FD128 512)")
       ->capture_default_str()
       ->check(finiteIn(1, 1e6));
-  fm->add_option("--rev", f->rev, "prepared REV file at every point (else one is prepared)");
-  fm->add_option("--particles", f->particles, "discs of the prepared REV (without --rev)")
-      ->capture_default_str()
-      ->check(finiteIn(16, batch::kMaxParticlesPerRev));
-  fm->add_option("--seed", f->seed, "seed of the prepared REV")
-      ->capture_default_str()
-      ->check(finiteIn(0, 9e18));
+  addBenchRevOptions(fm, f->source, "prepared REV file at every point (else one is prepared)");
   fm->add_option("--steps", f->steps, "coupled steps timed")
       ->capture_default_str()
       ->check(finiteIn(1, 1e6));
