@@ -100,6 +100,8 @@ void writeBiaxialState(io::Hdf5File& f, const std::string& group, const BiaxialS
   f.writeAttribute(g + "solver", "load_factor", v.loadFactor);
   f.writeAttribute(g + "solver", "next_increment", v.nextIncrement);
   f.writeAttribute(g + "solver", "residual_floor", v.residualFloor);
+  f.writeAttribute(g + "solver", "last_step_increment", v.lastStepIncrement);
+  if (!v.lastStepDu.empty()) f.write(g + "solver/last_step_du", v.lastStepDu);
   std::vector<double> pts;
   for (const auto& p : s.points)
     pts.insert(pts.end(), {static_cast<double>(p.stage), static_cast<double>(p.step), p.time,
@@ -133,6 +135,11 @@ BiaxialState readBiaxialState(const io::Hdf5File& f, const std::string& group) {
   // Written since SolverOptions::maxFloor exists; a checkpoint without it had no floor.
   if (f.hasAttribute(g + "solver", "residual_floor"))
     v.residualFloor = f.readAttributeDouble(g + "solver", "residual_floor");
+  // Written since SolverOptions::extrapolate exists; without them the next step starts
+  // from the committed state, as every step did then.
+  if (f.hasAttribute(g + "solver", "last_step_increment"))
+    v.lastStepIncrement = f.readAttributeDouble(g + "solver", "last_step_increment");
+  if (v.lastStepIncrement > 0) v.lastStepDu = f.readDoubles(g + "solver/last_step_du");
   std::vector<std::uint64_t> d;
   const auto pts = f.readDoubles(g + "points", &d);
   if (d.size() != 2 || d[1] != kPointColumns)
@@ -154,7 +161,7 @@ BiaxialState readBiaxialState(const io::Hdf5File& f, const std::string& group) {
                              " (the checkpoint is damaged; resume from an intact copy or start "
                              "the run again)");
   };
-  for (const auto* values : {&v.u, &v.F, &v.sigma, &v.fint, &v.stageStart})
+  for (const auto* values : {&v.u, &v.F, &v.sigma, &v.fint, &v.stageStart, &v.lastStepDu})
     for (double x : *values)
       if (!std::isfinite(x)) bad("solver/ holds a value that is not finite");
   if (v.stage < 0 || v.stage > 1)
@@ -165,6 +172,11 @@ BiaxialState readBiaxialState(const io::Hdf5File& f, const std::string& group) {
     bad("solver@next_increment is outside (0, 1]");
   if (!(v.residualFloor >= 0 && v.residualFloor <= 1))
     bad("solver@residual_floor is outside [0, 1]");
+  if (!(v.lastStepIncrement >= 0 && v.lastStepIncrement <= 1))
+    bad("solver@last_step_increment is outside [0, 1]");
+  if (v.lastStepIncrement > 0 && v.lastStepDu.size() != v.u.size())
+    bad("solver/last_step_du has " + std::to_string(v.lastStepDu.size()) + " values, u has " +
+        std::to_string(v.u.size()));
   // 0 until the isotropic stage has set them.
   if (!(s.height >= 0) || !std::isfinite(s.height) || !std::isfinite(s.topStart) ||
       !(s.areaStart >= 0) || !std::isfinite(s.areaStart))

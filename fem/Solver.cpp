@@ -217,13 +217,14 @@ SolverState Solver::state() const {
 void Solver::setState(const SolverState& s) {
   const std::size_t nd = u_.size(), np4 = F_.size();
   if (s.u.size() != nd || s.fint.size() != nd || s.stageStart.size() != nd || s.F.size() != np4 ||
-      s.sigma.size() != np4)
+      s.sigma.size() != np4 || (!s.lastStepDu.empty() && s.lastStepDu.size() != nd))
     throw SolverError(
         "the checkpoint's solver state of " + std::to_string(s.u.size() / 2) + " nodes and " +
         std::to_string(s.F.size() / 4) + " Gauss points does not fit the mesh " + mesh_.source +
         " (" + std::to_string(nd / 2) + " nodes, " + std::to_string(np4 / 4) + " Gauss points)");
   if (s.stage < 0 || s.step < 0 || s.totalSteps < 0 || !(s.loadFactor >= 0.0) ||
-      !(s.loadFactor <= 1.0) || !(s.nextIncrement > 0.0) || !(s.nextIncrement <= 1.0))
+      !(s.loadFactor <= 1.0) || !(s.nextIncrement > 0.0) || !(s.nextIncrement <= 1.0) ||
+      !(s.lastStepIncrement >= 0.0) || !(s.lastStepIncrement <= 1.0))
     throw SolverError("solver state: stage, step or load factor out of range");
   u_ = s.u, F_ = s.F, sigma_ = s.sigma, fint_ = s.fint;
   totalSteps_ = s.totalSteps;
@@ -500,10 +501,18 @@ void Solver::assembleSystem(const Stage& stage, double lam, const std::vector<do
 }
 
 Solver::Attempt Solver::attempt(const Stage& stage, const std::vector<double>& stageStart,
-                                double lam1) {
+                                double lam0, double lam1) {
   Impl& im = *impl_;
   Attempt out;
   const std::vector<double> uStart = u_;
+  // SolverOptions::extrapolate: start from the load path's linear extrapolation. The
+  // prescribed DOFs land on their targets (to rounding), so dup below is ~0 there.
+  if (opt_.extrapolate && progress_.lastStepIncrement > 0.0 &&
+      progress_.lastStepDu.size() == u_.size()) {
+    const double ratio = (lam1 - lam0) / progress_.lastStepIncrement;
+    for (std::size_t d = 0; d < u_.size(); ++d)
+      u_[d] += ratio * progress_.lastStepDu[d];
+  }
   std::vector<double> dup(u_.size(), 0.0), R, rhs;
   for (std::size_t k = 0; k < stage.dofs.size(); ++k) {
     const auto d = static_cast<std::size_t>(stage.dofs[k]);
@@ -793,6 +802,8 @@ void Solver::runStage(const Stage& stage, const std::function<void(const StepRep
     resumePending_ = false;
   } else {
     progress_.residualFloor = 0.0; // a new stage measures its own floor
+    progress_.lastStepDu.clear();  // and extrapolates from its own steps
+    progress_.lastStepIncrement = 0.0;
   }
   progress_.stage = stageCount_;
   progress_.stageStart = stageStart;
@@ -801,7 +812,8 @@ void Solver::runStage(const Stage& stage, const std::function<void(const StepRep
   while (lam < 1.0 - 1e-14) {
     const double target = std::min(1.0, lam + dlam);
     cutsOfStep_ = cuts;
-    Attempt a = attempt(stage, stageStart, target);
+    const std::vector<double> uCommitted = u_;
+    Attempt a = attempt(stage, stageStart, lam, target);
     if (!a.converged) {
       material_.restore();
       lastFailure = a.failure;
@@ -837,6 +849,10 @@ void Solver::runStage(const Stage& stage, const std::function<void(const StepRep
     progress_.step = step;
     progress_.loadFactor = lam;
     progress_.nextIncrement = dlam;
+    progress_.lastStepDu.resize(u_.size());
+    for (std::size_t d = 0; d < u_.size(); ++d)
+      progress_.lastStepDu[d] = u_[d] - uCommitted[d];
+    progress_.lastStepIncrement = lam - from;
     if (onStep) {
       StepReport r;
       r.stage = stage.name;

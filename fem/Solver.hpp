@@ -131,6 +131,13 @@ struct SolverOptions {
   // evaluation's time); iterations converge as with a tangent that lags by one step.
   // Ignored with secantUpdate.
   bool tangentPerAttempt = false;
+  // The first iterate of a step (docs/design.md, "Where a step's iterations start"). false:
+  // the committed state, the step's prescribed values reached by the first correction with
+  // the committed tangent. true: the committed state moved on by the last converged step's
+  // displacement change of the stage, scaled to this step's load-factor increment (the
+  // linear extrapolation of the load path; exact on the prescribed DOFs, whose ramp is
+  // linear); the first step of a stage starts from the committed state.
+  bool extrapolate = false;
   // Called after each iteration's evaluation (no effect on the solution).
   std::function<void(const IterationProgress&)> onIteration;
 };
@@ -233,6 +240,10 @@ struct SolverState {
   double nextIncrement = 0.0;            // the next step's load-factor increment
   double residualFloor = 0.0;            // SolverOptions::maxFloor's floor in force (0: none)
   std::vector<double> stageStart;        // u at the start of that stage
+  // The last converged step of that stage: its change of u and its load-factor increment
+  // (SolverOptions::extrapolate; empty and 0 before the stage's first step).
+  std::vector<double> lastStepDu;
+  double lastStepIncrement = 0.0;
 };
 
 class Solver {
@@ -282,7 +293,9 @@ private:
     // > 0: accepted at this floor (progress_.residualFloor or the attempt's own).
     double floor = 0.0;
   };
-  Attempt attempt(const Stage& stage, const std::vector<double>& stageStart, double lam1);
+  // One Newton attempt from the committed state at load factor lam0 to lam1.
+  Attempt attempt(const Stage& stage, const std::vector<double>& stageStart, double lam0,
+                  double lam1);
   // Assembles at u_: f_int into fint_, residual R = f_int - f_ext, K on free DOFs and the
   // right-hand side -(R_f + K_fp dup). Evaluates the material (F_, sigma_), with its
   // tangent into dsdF_ when materialTangent.

@@ -672,3 +672,76 @@ TEST_CASE("modified Newton: one tangent per attempt, the converged state of full
   CHECK(diff < 1e-8);
   CHECK(modified.solves > full.solves);
 }
+
+TEST_CASE("the extrapolated predictor: the same converged states in fewer iterations") {
+  // The beam of runBeam in 8 steps, tight tolerances: each step's first iterate the last
+  // step's displacement change carried on (SolverOptions::extrapolate) against the committed
+  // state, with the exact tangent and with the initial one (linear convergence, like the
+  // frozen tangent of REVs whose contacts slide). The first step has no last step and is
+  // the same; the converged u is the same to the tolerance (as in the quasi-Newton case).
+  for (int tangent : {0, 1}) {
+    CAPTURE(tangent);
+    BeamRun committed, extrapolated;
+    runBeam(committed, tangent, 8, 1e-10, 1e-10);
+    runBeam(extrapolated, tangent, 8, 1e-10, 1e-10, [](SolverOptions& o) { o.extrapolate = true; });
+    REQUIRE(committed.residuals.size() == 8);
+    REQUIRE(extrapolated.residuals.size() == 8);
+    CHECK(extrapolated.residuals[0] == committed.residuals[0]);
+    double diff = 0;
+    for (std::size_t d = 0; d < committed.u.size(); ++d)
+      diff = std::max(diff, std::abs(extrapolated.u[d] - committed.u[d]));
+    CHECK(diff < 1e-8);
+    // Steps 2-8 start near their solution: fewer iterations (measured 21 against 28 with
+    // the exact tangent, 46 against 55 with the initial one).
+    int itCommitted = 0, itExtrapolated = 0;
+    for (std::size_t k = 1; k < 8; ++k) {
+      itCommitted += static_cast<int>(committed.residuals[k].size()) - 1;
+      itExtrapolated += static_cast<int>(extrapolated.residuals[k].size()) - 1;
+    }
+    MESSAGE("tangent " << tangent << ", iterations of steps 2-8: committed " << itCommitted
+                       << ", extrapolated " << itExtrapolated);
+    CHECK(itExtrapolated < itCommitted);
+  }
+}
+
+TEST_CASE("the extrapolated predictor resumes bit for bit from a solver state") {
+  // Steps 4-6 of the beam after setState(the state after step 3) take the very residuals of
+  // the uninterrupted run: the last step's change of u travels with the state.
+  const Mesh m = structuredRectangle(8, 2, 4.0, 1.0);
+  SolverOptions opt;
+  opt.maxIterations = 200;
+  opt.residualTol = opt.incrementTol = 1e-10;
+  opt.extrapolate = true;
+  const Stage st = bendStage(m, 0.2, 6);
+  NeoHookean whole(static_cast<std::size_t>(m.numGaussPoints()), kC);
+  Solver a(m, whole, opt);
+  std::vector<std::vector<double>> res;
+  SolverState after3;
+  a.runStage(st, [&](const StepReport& r) {
+    res.push_back(r.residuals);
+    if (r.step == 3) after3 = a.state();
+  });
+  REQUIRE(res.size() == 6);
+  CHECK(after3.lastStepIncrement > 0);
+  CHECK(after3.lastStepDu.size() == a.displacement().size());
+  NeoHookean again(static_cast<std::size_t>(m.numGaussPoints()), kC); // stateless: no restore
+  Solver b(m, again, opt);
+  b.setState(after3);
+  std::vector<std::vector<double>> resumed;
+  b.runStage(st, [&](const StepReport& r) { resumed.push_back(r.residuals); });
+  REQUIRE(resumed.size() == 3);
+  for (std::size_t k = 0; k < 3; ++k)
+    CHECK(resumed[k] == res[k + 3]);
+  CHECK(b.displacement() == a.displacement());
+  // Without the last step (a state written before it was kept) the next step starts from the
+  // committed state: another first residual.
+  SolverState old = after3;
+  old.lastStepDu.clear(), old.lastStepIncrement = 0;
+  NeoHookean third(static_cast<std::size_t>(m.numGaussPoints()), kC);
+  Solver c(m, third, opt);
+  c.setState(old);
+  std::vector<std::vector<double>> fromOld;
+  c.runStage(st, [&](const StepReport& r) { fromOld.push_back(r.residuals); });
+  REQUIRE(fromOld.size() == 3);
+  CHECK(fromOld[0].front() != res[3].front());
+}

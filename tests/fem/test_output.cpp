@@ -263,23 +263,35 @@ TEST_CASE("a checkpoint keeps the floor of the cut attempts in force; older ones
   s.solver.stage = 1, s.solver.step = 3, s.solver.totalSteps = 4;
   s.solver.loadFactor = 0.25, s.solver.nextIncrement = 0.125;
   s.solver.residualFloor = 0.0131;
+  s.solver.lastStepDu = {2e-4, -1e-4}, s.solver.lastStepIncrement = 0.0625;
   const std::string path = (dir / "state.h5").string();
   {
     auto f = femxdem::io::Hdf5File::create(path);
     writeBiaxialState(f, "/biaxial", s);
     f.commit();
   }
-  CHECK(readBiaxialState(femxdem::io::Hdf5File::openRead(path), "/biaxial").solver.residualFloor ==
-        0.0131);
+  {
+    const auto back = readBiaxialState(femxdem::io::Hdf5File::openRead(path), "/biaxial").solver;
+    CHECK(back.residualFloor == 0.0131);
+    // SolverOptions::extrapolate's last step, exactly.
+    CHECK(back.lastStepIncrement == 0.0625);
+    CHECK(back.lastStepDu == s.solver.lastStepDu);
+  }
   // A checkpoint written before the attribute existed: no floor in force.
   {
     const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
     REQUIRE(f >= 0);
     CHECK(H5Adelete_by_name(f, "/biaxial/solver", "residual_floor", H5P_DEFAULT) >= 0);
+    CHECK(H5Adelete_by_name(f, "/biaxial/solver", "last_step_increment", H5P_DEFAULT) >= 0);
     H5Fclose(f);
   }
-  CHECK(readBiaxialState(femxdem::io::Hdf5File::openRead(path), "/biaxial").solver.residualFloor ==
-        0.0);
+  {
+    // One written before: no floor in force, and no last step to extrapolate from.
+    const auto back = readBiaxialState(femxdem::io::Hdf5File::openRead(path), "/biaxial").solver;
+    CHECK(back.residualFloor == 0.0);
+    CHECK(back.lastStepIncrement == 0.0);
+    CHECK(back.lastStepDu.empty());
+  }
   fs::remove_all(dir);
 }
 
