@@ -176,7 +176,7 @@ bool changeableOnResume(const std::string& key) {
   return key == "--newton-tol" || key == "--max-iterations" || key == "--max-cuts" ||
          key == "--residual-scale" || key == "--frozen-tol" || key == "--quasi-newton" ||
          key == "--noise-factor" || key == "--rev-iterates" || key == "--tangent-update" ||
-         key == "--max-floor" || key == "--extra-iterations" || key == "--predictor";
+         key == "--max-floor" || key == "--extra-iterations" || key == "--extrapolate";
 }
 
 // Settings added after checkpoints were first written: what a checkpoint without one stands
@@ -187,7 +187,7 @@ const char* whereNotRecorded(const std::string& key) {
   if (key == "--max-floor" || key == "--extra-iterations") return "0";
   if (key == "--residual-scale" || key == "--frozen-tol" || key == "--quasi-newton" ||
       key == "--noise-factor" || key == "--rev-iterates" || key == "--tangent-update" ||
-      key == "--problem" || key == "--predictor")
+      key == "--problem" || key == "--extrapolate")
     return "";
   return nullptr;
 }

@@ -57,9 +57,9 @@ struct BiaxialArgs {
   // "attempt": the tangent of iteration 0 serves the whole attempt (modified Newton,
   // fem::SolverOptions::tangentPerAttempt); "iteration": a new one at every iteration.
   std::string tangentUpdate = "iteration";
-  // The first iterate of a step (fem::SolverOptions::extrapolate): "committed" (the
-  // committed state) or "extrapolate" (the last step's displacement change carried on).
-  std::string predictor = "committed";
+  // The first iterate of a step (fem::SolverOptions::extrapolate): the committed state
+  // moved on by this part of the last step's displacement change (0: not moved).
+  double extrapolate = 0.0;
   DemOptions dem;
   std::string resume; // go on with the run in this directory from its last checkpoint
   // A checkpoint after every N-th converged step. Not a run setting (it changes no result;
@@ -98,7 +98,7 @@ template <class Visit> void visitRunSettings(BiaxialArgs& a, Visit&& v) {
   v("--noise-factor", a.noiseFactor), v("--rev-iterates", a.revIterates);
   v("--max-floor", a.maxFloor), v("--extra-iterations", a.extraIterations);
   v("--tangent-update", a.tangentUpdate), v("--problem", a.problem);
-  v("--predictor", a.predictor);
+  v("--extrapolate", a.extrapolate);
   auto& c = a.dem.controls;
   v("--dt-factor", c.dtFactor), v("--damping", c.localDamping), v("--inertial", c.inertialNumber);
   v("--tol-unbalanced", c.unbalancedTol), v("--tol-stress", c.stressTol), v("--skin", c.skin);

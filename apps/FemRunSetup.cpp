@@ -249,8 +249,6 @@ void checkOptions(BiaxialArgs& a, const CLI::App& cmd, FemRun& run) {
   if (a.quasiNewton != "secant" && a.quasiNewton != "none" && a.quasiNewton != "anderson")
     throw std::invalid_argument("--quasi-newton '" + a.quasiNewton +
                                 "': use anderson, secant or none");
-  if (a.predictor != "committed" && a.predictor != "extrapolate")
-    throw std::invalid_argument("--predictor '" + a.predictor + "': use committed or extrapolate");
   if (a.tangentUpdate != "iteration" && a.tangentUpdate != "attempt")
     throw std::invalid_argument("--tangent-update '" + a.tangentUpdate +
                                 "': use iteration or attempt");
@@ -736,7 +734,7 @@ FemRun setUpBiaxialRun(BiaxialArgs& a, const CLI::App& cmd, const coupling::Comm
     o.solver.maxIterations = a.maxIterations;
     o.solver.secantUpdate = a.quasiNewton == "secant";
     o.solver.andersonDepth = a.quasiNewton == "anderson" ? 4 : 0;
-    o.solver.extrapolate = a.predictor == "extrapolate";
+    o.solver.extrapolate = a.extrapolate;
     o.solver.tangentPerAttempt = a.tangentUpdate == "attempt";
     o.solver.noiseFactor = a.noiseFactor;
     o.solver.maxFloor = a.maxFloor;

@@ -168,11 +168,13 @@ void addRunOptions(CLI::App* b, BiaxialArgs& a, bool biaxial) {
                 "anderson: the corrections mixed with those of the last 4 iterates "
                 "(docs/validation.md compares them); may change on --resume")
       ->capture_default_str();
-  b->add_option("--predictor", a.predictor,
-                "committed: each step's Newton iterations start from the last converged state; "
-                "extrapolate: from that state moved on by the last step's displacement change, "
-                "scaled to this step (docs/design.md); may change on --resume")
-      ->capture_default_str();
+  b->add_option("--extrapolate", a.extrapolate,
+                "each step's Newton iterations start from the last converged state moved on by "
+                "this part of the last step's displacement change, scaled to this step (0: from "
+                "the converged state; 1: the load path's linear extrapolation; docs/design.md); "
+                "may change on --resume")
+      ->capture_default_str()
+      ->check(finiteIn(0, 1));
   b->add_option("--rev-iterates", a.revIterates,
                 "restart: every Newton iteration re-runs the REVs from the last converged step "
                 "to the iterate; continue: the REVs go on from the last iterate, each "

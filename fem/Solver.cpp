@@ -217,7 +217,7 @@ SolverState Solver::state() const {
 void Solver::setState(const SolverState& s) {
   const std::size_t nd = u_.size(), np4 = F_.size();
   if (s.u.size() != nd || s.fint.size() != nd || s.stageStart.size() != nd || s.F.size() != np4 ||
-      s.sigma.size() != np4 || (!s.lastStepDu.empty() && s.lastStepDu.size() != nd))
+      s.sigma.size() != np4)
     throw SolverError(
         "the checkpoint's solver state of " + std::to_string(s.u.size() / 2) + " nodes and " +
         std::to_string(s.F.size() / 4) + " Gauss points does not fit the mesh " + mesh_.source +
@@ -226,6 +226,10 @@ void Solver::setState(const SolverState& s) {
       !(s.loadFactor <= 1.0) || !(s.nextIncrement > 0.0) || !(s.nextIncrement <= 1.0) ||
       !(s.lastStepIncrement >= 0.0) || !(s.lastStepIncrement <= 1.0))
     throw SolverError("solver state: stage, step or load factor out of range");
+  if (!s.lastStepDu.empty() && s.lastStepDu.size() != nd)
+    throw SolverError("solver state: the last step's change of u has " +
+                      std::to_string(s.lastStepDu.size()) + " values, u has " + std::to_string(nd) +
+                      " (a damaged checkpoint)");
   u_ = s.u, F_ = s.F, sigma_ = s.sigma, fint_ = s.fint;
   totalSteps_ = s.totalSteps;
   stageCount_ = s.stage;
@@ -505,11 +509,11 @@ Solver::Attempt Solver::attempt(const Stage& stage, const std::vector<double>& s
   Impl& im = *impl_;
   Attempt out;
   const std::vector<double> uStart = u_;
-  // SolverOptions::extrapolate: start from the load path's linear extrapolation. The
-  // prescribed DOFs land on their targets (to rounding), so dup below is ~0 there.
-  if (opt_.extrapolate && progress_.lastStepIncrement > 0.0 &&
+  // SolverOptions::extrapolate: start from (a part of) the load path's linear extrapolation;
+  // dup below takes the prescribed DOFs the rest of the way to their targets.
+  if (opt_.extrapolate > 0.0 && progress_.lastStepIncrement > 0.0 &&
       progress_.lastStepDu.size() == u_.size()) {
-    const double ratio = (lam1 - lam0) / progress_.lastStepIncrement;
+    const double ratio = opt_.extrapolate * (lam1 - lam0) / progress_.lastStepIncrement;
     for (std::size_t d = 0; d < u_.size(); ++d)
       u_[d] += ratio * progress_.lastStepDu[d];
   }

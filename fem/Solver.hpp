@@ -131,13 +131,14 @@ struct SolverOptions {
   // evaluation's time); iterations converge as with a tangent that lags by one step.
   // Ignored with secantUpdate.
   bool tangentPerAttempt = false;
-  // The first iterate of a step (docs/design.md, "Where a step's iterations start"). false:
-  // the committed state, the step's prescribed values reached by the first correction with
-  // the committed tangent. true: the committed state moved on by the last converged step's
-  // displacement change of the stage, scaled to this step's load-factor increment (the
-  // linear extrapolation of the load path; exact on the prescribed DOFs, whose ramp is
-  // linear); the first step of a stage starts from the committed state.
-  bool extrapolate = false;
+  // The first iterate of a step (docs/design.md, "Where a step's iterations start"). 0: the
+  // committed state, the step's prescribed values reached by the first correction with the
+  // committed tangent. e in (0, 1]: the committed state moved on by e times the last
+  // converged step's displacement change of the stage, scaled to this step's load-factor
+  // increment (1: the linear extrapolation of the load path); the prescribed DOFs are then
+  // moved to their targets by the first correction as with 0. The first step of a stage
+  // starts from the committed state.
+  double extrapolate = 0.0;
   // Called after each iteration's evaluation (no effect on the solution).
   std::function<void(const IterationProgress&)> onIteration;
 };

@@ -18,8 +18,10 @@
 #            MESH_checkpoint.tgz, which RESUME=FOLDER (a folder holding them) continues
 #            later with the run's own settings; coupling_tests.log
 # Knobs: REV400 (the 400-disc REV, common.sh), REV100_S2 (for fd106_s2), LIMIT (seconds per
-# run, 480), MESHES ("fd106 fd128 fd64_ref"; also fd64, fd106_s2), RESUME, RUNS (the runs'
-# folders, as mesh_study.sh's).
+# run, 480), MESHES ("fd106 fd128 fd64_ref"; also fd64, fd106_s2), EXTRA (more fem biaxial
+# options for every run, e.g. "--predictor extrapolate"), SERIAL (1: the coupling tests
+# first, then one run after the other, each alone on the GPU: the wall times to quote; else
+# all at once), RESUME, RUNS (the runs' folders, as mesh_study.sh's).
 #   LIMIT=480 bash perf/gpu/through_peak.sh build/cuda out/gpu/peak
 set -u
 GPU_ARGS="BIN_DIR OUT_DIR"
@@ -39,6 +41,12 @@ for m in $meshes; do
 done
 [ -z "${RESUME:-}" ] || [ -d "$RESUME" ] || gpu_usage "RESUME: no folder $RESUME"
 gpu_line name,memory.total
+serial=${SERIAL:-0}
+coupling() { # this GPU against the host: the coupling tests (Cuda REVs against host)
+  timeout 120 "$coupling_tests" > "$OUT/coupling_tests.log" 2>&1
+  echo "coupling tests rc=$?: $(grep -E 'test cases' "$OUT/coupling_tests.log")"
+}
+[ "$serial" != 1 ] || coupling
 for m in $meshes; do
   case $m in
     fd106 | fd106_s2) g=$(seq -s, 0 28 415) x="" i=1e-4 ;; # every 7th element's first REV
@@ -48,12 +56,23 @@ for m in $meshes; do
   esac
   r=""
   [ "$m" != fd106_s2 ] || r=$REV100_S2
-  (REV=$r TANGENT=frozen STRAIN=0.03 STEPS=50 INERTIAL=$i MESHES=$m LIMIT=$lim EXTRA="$x --save-revs $g" \
-    RESUME=${RESUME:-} bash "$GPU_HERE/mesh_study.sh" "$BIN_DIR" "$OUT" > "$OUT/$m.driver.log" 2>&1 &)
+  study() {
+    REV=$r TANGENT=frozen STRAIN=0.03 STEPS=50 INERTIAL=$i MESHES=$m LIMIT=$lim \
+      EXTRA="${EXTRA:-} $x --save-revs $g" RESUME=${RESUME:-} \
+      bash "$GPU_HERE/mesh_study.sh" "$BIN_DIR" "$OUT" > "$OUT/$m.driver.log" 2>&1
+  }
+  if [ "$serial" = 1 ]; then
+    study
+    grep -E "^$m: exit" "$OUT/$m.driver.log"
+  else
+    (study &)
+  fi
 done
-# This GPU against the host while the runs go: the coupling tests (Cuda REVs against host).
-timeout 120 "$coupling_tests" > "$OUT/coupling_tests.log" 2>&1
-echo "coupling tests rc=$?: $(grep -E 'test cases' "$OUT/coupling_tests.log")"
-sleep 5
-MESHES="$meshes" WAIT=$((lim + 15)) EVERY=60 bash "$GPU_HERE/mesh_study_status.sh" "$OUT" "$OUT"
+if [ "$serial" = 1 ]; then
+  MESHES="$meshes" WAIT=0 bash "$GPU_HERE/mesh_study_status.sh" "$OUT" "$OUT"
+else
+  coupling # while the runs go
+  sleep 5
+  MESHES="$meshes" WAIT=$((lim + 15)) EVERY=60 bash "$GPU_HERE/mesh_study_status.sh" "$OUT" "$OUT"
+fi
 for m in $meshes; do cat "$OUT/$m.driver.log"; done

@@ -683,7 +683,7 @@ TEST_CASE("the extrapolated predictor: the same converged states in fewer iterat
     CAPTURE(tangent);
     BeamRun committed, extrapolated;
     runBeam(committed, tangent, 8, 1e-10, 1e-10);
-    runBeam(extrapolated, tangent, 8, 1e-10, 1e-10, [](SolverOptions& o) { o.extrapolate = true; });
+    runBeam(extrapolated, tangent, 8, 1e-10, 1e-10, [](SolverOptions& o) { o.extrapolate = 1.0; });
     REQUIRE(committed.residuals.size() == 8);
     REQUIRE(extrapolated.residuals.size() == 8);
     CHECK(extrapolated.residuals[0] == committed.residuals[0]);
@@ -711,7 +711,7 @@ TEST_CASE("the extrapolated predictor resumes bit for bit from a solver state") 
   SolverOptions opt;
   opt.maxIterations = 200;
   opt.residualTol = opt.incrementTol = 1e-10;
-  opt.extrapolate = true;
+  opt.extrapolate = 1.0;
   const Stage st = bendStage(m, 0.2, 6);
   NeoHookean whole(static_cast<std::size_t>(m.numGaussPoints()), kC);
   Solver a(m, whole, opt);
