@@ -19,9 +19,9 @@
 #            later with the run's own settings; coupling_tests.log
 # Knobs: REV400 (the 400-disc REV, common.sh), REV100_S2 (for fd106_s2), LIMIT (seconds per
 # run, 480), MESHES ("fd106 fd128 fd64_ref"; also fd64, fd106_s2), EXTRA (more fem biaxial
-# options for every run, e.g. "--predictor extrapolate"), SERIAL (1: the coupling tests
-# first, then one run after the other, each alone on the GPU: the wall times to quote; else
-# all at once), RESUME, RUNS (the runs' folders, as mesh_study.sh's).
+# options for every run, e.g. "--predictor extrapolate"), SERIAL (1: one run after the other,
+# each alone on the GPU, the wall times to quote, then the coupling tests; else all at once,
+# the coupling tests beside them), RESUME, RUNS (the runs' folders, as mesh_study.sh's).
 #   LIMIT=480 bash perf/gpu/through_peak.sh build/cuda out/gpu/peak
 set -u
 GPU_ARGS="BIN_DIR OUT_DIR"
@@ -46,7 +46,6 @@ coupling() { # this GPU against the host: the coupling tests (Cuda REVs against 
   timeout 120 "$coupling_tests" > "$OUT/coupling_tests.log" 2>&1
   echo "coupling tests rc=$?: $(grep -E 'test cases' "$OUT/coupling_tests.log")"
 }
-[ "$serial" != 1 ] || coupling
 for m in $meshes; do
   case $m in
     fd106 | fd106_s2) g=$(seq -s, 0 28 415) x="" i=1e-4 ;; # every 7th element's first REV
@@ -70,6 +69,7 @@ for m in $meshes; do
 done
 if [ "$serial" = 1 ]; then
   MESHES="$meshes" WAIT=0 bash "$GPU_HERE/mesh_study_status.sh" "$OUT" "$OUT"
+  coupling
 else
   coupling # while the runs go
   sleep 5
