@@ -185,9 +185,11 @@ bool changeableOnResume(const std::string& key) {
 // before it existed no step was accepted at a floor; --extra-iterations: none was given).
 const char* whereNotRecorded(const std::string& key) {
   if (key == "--max-floor" || key == "--extra-iterations") return "0";
+  // Its default was iteration until attempt became the default with REVs.
+  if (key == "--tangent-update") return "iteration";
   if (key == "--residual-scale" || key == "--frozen-tol" || key == "--quasi-newton" ||
-      key == "--noise-factor" || key == "--rev-iterates" || key == "--tangent-update" ||
-      key == "--problem" || key == "--extrapolate")
+      key == "--noise-factor" || key == "--rev-iterates" || key == "--problem" ||
+      key == "--extrapolate")
     return "";
   return nullptr;
 }

@@ -56,7 +56,8 @@ struct BiaxialArgs {
   std::string revIterates;
   // "attempt": the tangent of iteration 0 serves the whole attempt (modified Newton,
   // fem::SolverOptions::tangentPerAttempt); "iteration": a new one at every iteration.
-  std::string tangentUpdate = "iteration";
+  // "": attempt with --rev and the frozen or initial tangent, iteration otherwise.
+  std::string tangentUpdate;
   // The first iterate of a step (fem::SolverOptions::extrapolate): the committed state
   // moved on by this part of the last step's displacement change (0: not moved).
   double extrapolate = 0.0;

@@ -249,6 +249,12 @@ void checkOptions(BiaxialArgs& a, const CLI::App& cmd, FemRun& run) {
   if (a.quasiNewton != "secant" && a.quasiNewton != "none" && a.quasiNewton != "anderson")
     throw std::invalid_argument("--quasi-newton '" + a.quasiNewton +
                                 "': use anderson, secant or none");
+  // docs/design.md, "What an iteration's tangent costs": with REVs the frozen tangent of the
+  // committed state steers a step's iterations as well as a new one each iteration, and
+  // computing it is most of a GPU's REV time.
+  if (a.tangentUpdate.empty())
+    a.tangentUpdate =
+        dem && (a.tangent == "frozen" || a.tangent == "initial") ? "attempt" : "iteration";
   if (a.tangentUpdate != "iteration" && a.tangentUpdate != "attempt")
     throw std::invalid_argument("--tangent-update '" + a.tangentUpdate +
                                 "': use iteration or attempt");

@@ -183,8 +183,8 @@ void addRunOptions(CLI::App* b, BiaxialArgs& a, bool biaxial) {
   b->add_option("--tangent-update", a.tangentUpdate,
                 "iteration: a new tangent at every Newton iteration; attempt: the tangent of "
                 "the last converged state serves all iterations of a step (modified Newton: "
-                "no tangent and no factorisation after the first); may change on --resume")
-      ->capture_default_str();
+                "no tangent and no factorisation after the first; the default with --rev and "
+                "the frozen or initial tangent, iteration otherwise); may change on --resume");
   b->add_option("--noise-factor", a.noiseFactor,
                 "when Newton stalls, measure the residual's noise at that state (one more "
                 "evaluation) and accept at this many times it (default 2 with --rev, 0 = off "
