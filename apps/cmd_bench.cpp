@@ -147,6 +147,9 @@ struct FemBenchOptions {
   double strainStep = 6e-4; // fem biaxial's default step: 3 % in 50
   double inertial = 1e-4;
   std::string tangent = "frozen";
+  // fem biaxial's --tangent-update: "attempt" (its default with REVs), a tangent with a
+  // step's first evaluation only; "iteration", with all but its last.
+  std::string tangentUpdate = "attempt";
   double frozenTol = 1e-6; // fem biaxial's --frozen-tol
   int threads = 0;
 };
@@ -156,7 +159,8 @@ struct FemBenchOptions {
 // from the last iterate (the default of fem biaxial --rev): the first imposes the step's
 // axial strain increment (and half of it laterally, the sample's dilation), each next one
 // a correction of -0.5 times the last (a linearly converging Newton, as with the frozen
-// tangent), all but the last with a tangent; then the step is committed. Every point gets
+// tangent), the first with a tangent (all but the last with --tangent-update iteration);
+// then the step is committed. Every point gets
 // the same F, so the REVs of one file come to rest alike: the pre-peak workload of a
 // homogeneous sample, the best case of a batch's equilibrium exits.
 void benchFem(const FemBenchOptions& o) {
@@ -164,6 +168,9 @@ void benchFem(const FemBenchOptions& o) {
     throw std::invalid_argument("--tangent " + o.tangent +
                                 ": the bench's REVs have no numerical tangent's copies; use "
                                 "frozen or initial");
+  if (o.tangentUpdate != "attempt" && o.tangentUpdate != "iteration")
+    throw std::invalid_argument("--tangent-update " + o.tangentUpdate +
+                                ": use attempt (a tangent per step) or iteration");
   KokkosSession kokkos(o.threads);
   using Exec = Kokkos::DefaultExecutionSpace;
   const batch::RevState base = benchRev(o.source);
@@ -193,7 +200,9 @@ void benchFem(const FemBenchOptions& o) {
     for (int k = 0; k < o.iterations; ++k, d *= -0.5) {
       for (std::size_t g = 0; g < n; ++g)
         F[4 * g] += 0.5 * d, F[4 * g + 3] -= d; // compression: eps_yy < 0
-      m.evaluate(F, cauchy, k + 1 < o.iterations ? &dC : nullptr, tangent);
+      const bool withTangent =
+          o.tangentUpdate == "attempt" ? k == 0 && o.iterations > 1 : k + 1 < o.iterations;
+      m.evaluate(F, cauchy, withTangent ? &dC : nullptr, tangent);
     }
     const auto tc = std::chrono::steady_clock::now();
     m.commit();
@@ -212,9 +221,11 @@ void benchFem(const FemBenchOptions& o) {
   const long long evals = static_cast<long long>(st.evaluations - before.evaluations);
   std::sort(stepRates.begin(), stepRates.end());
   std::printf("femxdem bench fem: backend %s (concurrency %d), %d REVs of %d discs, %d steps of "
-              "%d evaluations (axial strain step %g, I %g, tangent %s, CG %g); built in %.2f s\n",
+              "%d evaluations (axial strain step %g, I %g, tangent %s per %s, CG %g); built in "
+              "%.2f s\n",
               Exec::name(), Exec::concurrency(), o.points, base.numParticles(), o.steps,
-              o.iterations, o.strainStep, o.inertial, o.tangent.c_str(), o.frozenTol, buildS);
+              o.iterations, o.strainStep, o.inertial, o.tangent.c_str(),
+              o.tangentUpdate == "attempt" ? "step" : "iteration", o.frozenTol, buildS);
   std::printf("  %lld evaluations, %.3g REV-steps (%.0f per REV per evaluation), %.3f s: "
               "advancing the REVs %.3f s (%.1f %%), frozen tangents %.3f s (%.1f %%), host "
               "copies %.3f s (%.1f %%), commits %.3f s (%.1f %%)\n",
@@ -285,6 +296,10 @@ void addBenchCommands(CLI::App& root) {
       ->capture_default_str()
       ->check(finiteIn(1e-7, 1e-1));
   fm->add_option("--tangent", f->tangent, "frozen | initial")->capture_default_str();
+  fm->add_option("--tangent-update", f->tangentUpdate,
+                 "attempt: a tangent with each step's first evaluation (fem biaxial's default "
+                 "with --rev); iteration: with all but its last")
+      ->capture_default_str();
   fm->add_option("--frozen-tol", f->frozenTol,
                  "relative residual of the frozen tangent's CG (fem biaxial's default)")
       ->capture_default_str()

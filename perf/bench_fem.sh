@@ -6,7 +6,9 @@
 # pass; each row the median of its passes, every pass in the CSV's `runs`.
 #   perf/bench_fem.sh [femxdem] [out.csv]
 # Knobs: POINTS (REVs, default 64), STEPS (2), ITERATIONS (8: a pre-peak step's Newton
-# iterations with the defaults, docs/validation.md), RUNS.
+# iterations with the defaults, docs/validation.md), TANGENT_UPDATE (iteration: a tangent
+# with every evaluation but a step's last, the table of docs/performance.md; attempt: with
+# its first only, fem biaxial's default with --rev), RUNS.
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 exe=${1:-build/release/apps/femxdem}
@@ -23,7 +25,8 @@ for run in $(seq 1 "${RUNS:-3}"); do
   for cfg in "100 1" "400 1" "100 2" "400 2"; do
     set -- $cfg
     out=$(OMP_NUM_THREADS=$2 "$exe" bench fem --rev out/bench/rev$1.h5 --points "${POINTS:-64}" \
-            --steps "${STEPS:-2}" --iterations "${ITERATIONS:-8}" --threads "$2")
+            --steps "${STEPS:-2}" --iterations "${ITERATIONS:-8}" \
+            --tangent-update "${TANGENT_UPDATE:-iteration}" --threads "$2")
     adv=$(sed -n 's/^advance_particle_steps_per_s=//p' <<< "$out")
     all=$(sed -n 's/^particle_steps_per_s=//p' <<< "$out")
     fixed=$(sed -n 's/^fixed_fraction=//p' <<< "$out")
