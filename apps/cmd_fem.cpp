@@ -59,23 +59,25 @@ int runFemCommand(BiaxialArgs& a, const CLI::App& cmd) {
   RunRecorder recorder(a, run);
   RunCheckpoints checkpoints(a, run, comm, recorder.outputSeconds());
   const fem::Mesh& mesh = run.mesh;
+  // fem::SolverOptions::tangentPerAttempt, the default with REVs
+  const char* perStep = a.tangentUpdate == "attempt" ? " (one per step)" : "";
   if (run.solve()) {
     const auto& stages = run.problemFile->problem.stages;
     int steps = 0;
     for (const auto& st : stages)
       steps += st.steps;
-    say("femxdem fem solve: %s, %s, %d elements, %d Gauss points, material %s, tangent %s, "
+    say("femxdem fem solve: %s, %s, %d elements, %d Gauss points, material %s, tangent %s%s, "
         "%zu stages of %d steps%s -> %s\n",
         a.problem.c_str(), mesh.source.c_str(), mesh.numElements(), mesh.numGaussPoints(),
-        run.material->name().c_str(), a.tangent.c_str(), stages.size(), steps,
+        run.material->name().c_str(), a.tangent.c_str(), perStep, stages.size(), steps,
         run.dem() ? formatted(", inertial number %.1e", a.dem.controls.inertialNumber).c_str() : "",
         a.out.c_str());
   } else if (run.dem())
     say("femxdem fem biaxial: %s, %d elements, %d Gauss points, material %s, tangent "
-        "%s, sigma0=%g, strain=%g in %d steps, inertial number %.1e -> %s\n",
+        "%s%s, sigma0=%g, strain=%g in %d steps, inertial number %.1e -> %s\n",
         mesh.source.c_str(), mesh.numElements(), mesh.numGaussPoints(),
-        run.material->name().c_str(), a.tangent.c_str(), run.options.sigma0, a.strain, a.steps,
-        a.dem.controls.inertialNumber, a.out.c_str());
+        run.material->name().c_str(), a.tangent.c_str(), perStep, run.options.sigma0, a.strain,
+        a.steps, a.dem.controls.inertialNumber, a.out.c_str());
   else
     say("femxdem fem biaxial: %s, %d elements, %d Gauss points, material %s (E=%g, "
         "nu=%g, tangent %s), sigma0=%g, strain=%g in %d steps -> %s\n",
