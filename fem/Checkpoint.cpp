@@ -174,7 +174,6 @@ BiaxialState readBiaxialState(const io::Hdf5File& f, const std::string& group) {
     bad("solver@residual_floor is outside [0, 1]");
   if (!(v.lastStepIncrement >= 0 && v.lastStepIncrement <= 1))
     bad("solver@last_step_increment is outside [0, 1]");
-
   // 0 until the isotropic stage has set them.
   if (!(s.height >= 0) || !std::isfinite(s.height) || !std::isfinite(s.topStart) ||
       !(s.areaStart >= 0) || !std::isfinite(s.areaStart))

@@ -816,7 +816,10 @@ void Solver::runStage(const Stage& stage, const std::function<void(const StepRep
   while (lam < 1.0 - 1e-14) {
     const double target = std::min(1.0, lam + dlam);
     cutsOfStep_ = cuts;
-    const std::vector<double> uCommitted = u_;
+    // SolverOptions::extrapolate: the committed u, for this step's change (attempt() keeps
+    // its own copy to go back to; this one outlives it).
+    std::vector<double> uCommitted;
+    if (opt_.extrapolate > 0.0) uCommitted = u_;
     Attempt a = attempt(stage, stageStart, lam, target);
     if (!a.converged) {
       material_.restore();
@@ -853,10 +856,15 @@ void Solver::runStage(const Stage& stage, const std::function<void(const StepRep
     progress_.step = step;
     progress_.loadFactor = lam;
     progress_.nextIncrement = dlam;
-    progress_.lastStepDu.resize(u_.size());
-    for (std::size_t d = 0; d < u_.size(); ++d)
-      progress_.lastStepDu[d] = u_[d] - uCommitted[d];
-    progress_.lastStepIncrement = lam - from;
+    if (opt_.extrapolate > 0.0) {
+      progress_.lastStepDu.resize(u_.size());
+      for (std::size_t d = 0; d < u_.size(); ++d)
+        progress_.lastStepDu[d] = u_[d] - uCommitted[d];
+      progress_.lastStepIncrement = lam - from;
+    } else { // none kept (a state resumed from one that had it would carry it on stale)
+      progress_.lastStepDu.clear();
+      progress_.lastStepIncrement = 0.0;
+    }
     if (onStep) {
       StepReport r;
       r.stage = stage.name;

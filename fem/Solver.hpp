@@ -242,7 +242,8 @@ struct SolverState {
   double residualFloor = 0.0;            // SolverOptions::maxFloor's floor in force (0: none)
   std::vector<double> stageStart;        // u at the start of that stage
   // The last converged step of that stage: its change of u and its load-factor increment
-  // (SolverOptions::extrapolate; empty and 0 before the stage's first step).
+  // (kept with SolverOptions::extrapolate only; empty and 0 before the stage's first step
+  // and without it, so a run resumed with it turned on starts from the committed state).
   std::vector<double> lastStepDu;
   double lastStepIncrement = 0.0;
 };
